@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(indoormap VERSION 0.1.0 DESCRIPTION "Indoor point clouds to walls, rooms and navigation networks" LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(INDOORMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(INDOORMAP_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(INDOORMAP_BUILD_APPS "Build the indoormap CLI" ON)
+option(INDOORMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(INDOORMAP_IO_ONLY "Build only core + io and their tests (the sanitizer job)" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+add_compile_options(-Wall -Wextra)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 reports false -Wrestrict/-Wstringop-overflow inside libstdc++'s string and vector code at -O2
+  # (GCC bugs 105329, 106199); they point at no bug of ours and would bury real warnings.
+  add_compile_options(-Wno-restrict -Wno-stringop-overflow)
+endif()
+if(INDOORMAP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(cmake/Dependencies.cmake)
+
+add_subdirectory(src)
+if(INDOORMAP_BUILD_APPS AND NOT INDOORMAP_IO_ONLY)
+  add_subdirectory(apps/indoormap)
+endif()
+if(INDOORMAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(INDOORMAP_BUILD_BENCH AND NOT INDOORMAP_IO_ONLY)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,5 @@
+add_executable(indoormap
+  main.cpp
+  cmd_info.cpp)
+target_link_libraries(indoormap PRIVATE indoormap_io indoormap_preprocess CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(indoormap PRIVATE INDOORMAP_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,113 @@
+// indoormap info FILE... — what is in a set of scans: points, fields, bounds, viewpoints, a storey guess.
+#include "commands.hpp"
+
+#include "indoormap/io/scan_set_io.hpp"
+#include "indoormap/preprocess/height_histogram.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+
+namespace indoormap::cli {
+
+namespace {
+
+struct InfoOptions {
+    std::vector<std::string> files;
+    std::string viewpoints, trajectory;
+    bool json = false;
+    bool drop_invalid = false;
+};
+
+std::string join(const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& e : v) s += (s.empty() ? "" : " ") + e;
+    return s;
+}
+
+int run_info(const InfoOptions& o, const GlobalOptions& g) {
+    auto ctx = make_context(g);
+    io::ScanSetOptions so;
+    so.read.drop_invalid = o.drop_invalid;
+    so.viewpoints_file = o.viewpoints;
+    so.trajectory_file = o.trajectory;
+    std::vector<std::filesystem::path> paths(o.files.begin(), o.files.end());
+    const ScanSet set = read_scan_set(paths, so, *ctx);
+    const PointCloud& pc = set.points;
+    const Bounds b = pc.bounds();
+    const auto peaks = height_peaks(pc);
+    const auto storeys = guess_storeys(peaks);
+    std::vector<std::string> fields = pc.field_names();
+    fields.erase(std::remove(fields.begin(), fields.end(), "scan_id"), fields.end());
+
+    if (o.json) {
+        nlohmann::json j;
+        j["points"] = pc.size();
+        j["fields"] = fields;
+        j["scans"] = nlohmann::json::array();
+        for (const auto& s : set.scans) {
+            nlohmann::json e{{"file", s.source}, {"points", s.size()}};
+            if (s.viewpoint) e["viewpoint"] = {s.viewpoint->position.x(), s.viewpoint->position.y(), s.viewpoint->position.z()};
+            else e["viewpoint"] = nullptr;
+            j["scans"].push_back(e);
+        }
+        j["viewpoints"] = set.viewpoint_count();
+        j["trajectory_poses"] = set.trajectory.size();
+        j["origin"] = {pc.origin.x(), pc.origin.y(), pc.origin.z()};
+        if (!b.empty()) j["bounds"] = {{"min", {b.min.x(), b.min.y(), b.min.z()}}, {"max", {b.max.x(), b.max.y(), b.max.z()}}};
+        j["height_peaks"] = nlohmann::json::array();
+        for (const auto& p : peaks) j["height_peaks"].push_back({{"z", p.z}, {"share", p.share}});
+        j["storeys_guess"] = nlohmann::json::array();
+        for (const auto& s : storeys) j["storeys_guess"].push_back({{"floor_z", s.floor_z}, {"ceiling_z", s.ceiling_z}});
+        std::printf("%s\n", j.dump(2).c_str());
+        return 0;
+    }
+    std::string out;
+    if (set.scans.size() > 1) {
+        out += fmt::format("{:<40} {:>12}  {}\n", "scan", "points", "viewpoint");
+        for (const auto& s : set.scans) {
+            const std::string name = std::filesystem::path(s.source).filename().string();
+            out += fmt::format("{:<40} {:>12}  {}\n", name, s.size(),
+                               s.viewpoint ? fmt::format("{:.3f} {:.3f} {:.3f}", s.viewpoint->position.x(),
+                                                         s.viewpoint->position.y(), s.viewpoint->position.z())
+                                           : std::string("-"));
+        }
+        out += "\n";
+    }
+    out += fmt::format("points:      {}\n", pc.size());
+    out += fmt::format("scans:       {} ({} with a viewpoint)\n", set.scans.size(), set.viewpoint_count());
+    if (!set.trajectory.empty()) out += fmt::format("trajectory:  {} poses\n", set.trajectory.size());
+    out += fmt::format("fields:      {}\n", join(fields));
+    if (!b.empty()) {
+        const auto sz = b.size();
+        out += fmt::format("bounds:      x {:.3f} .. {:.3f}   y {:.3f} .. {:.3f}   z {:.3f} .. {:.3f}\n", b.min.x(),
+                           b.max.x(), b.min.y(), b.max.y(), b.min.z(), b.max.z());
+        out += fmt::format("size:        {:.2f} x {:.2f} x {:.2f} m\n", sz.x(), sz.y(), sz.z());
+    }
+    std::string pk;
+    for (const auto& p : peaks) pk += fmt::format("{}{:.2f} ({:.0f}%)", pk.empty() ? "" : ", ", p.z, 100 * p.share);
+    out += fmt::format("z peaks:     {}\n", pk.empty() ? "-" : pk);
+    if (storeys.empty()) out += "storeys:     no floor/ceiling pair found\n";
+    for (const auto& s : storeys)
+        out += fmt::format("storey:      floor {:.2f} m, ceiling {:.2f} m (height {:.2f} m)\n", s.floor_z, s.ceiling_z,
+                           s.ceiling_z - s.floor_z);
+    std::fputs(out.c_str(), stdout);
+    return 0;
+}
+
+}  // namespace
+
+void add_info(CLI::App& app, Runner* run) {
+    auto o = std::make_shared<InfoOptions>();
+    auto* cmd = app.add_subcommand("info", "Points, fields, bounds, scans/viewpoints and a storey guess of scans");
+    cmd->add_option("files", o->files, "Point-cloud files (PLY, PCD, LAS, XYZ/TXT/CSV/PTS), one scan each")->required();
+    cmd->add_option("--viewpoints", o->viewpoints, "Viewpoints file: one 'x y z' line per scan, or JSON");
+    cmd->add_option("--trajectory", o->trajectory, "Trajectory file: 'time x y z [qx qy qz qw]' per line");
+    cmd->add_flag("--json", o->json, "Print JSON instead of a table");
+    cmd->add_flag("--drop-invalid", o->drop_invalid, "Skip points with NaN/Inf coordinates instead of failing");
+    cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_info(*o, g); }; });
+}
+
+}  // namespace indoormap::cli

@@ -1,0 +1,38 @@
+# Every third-party library comes from a Debian 12 package (scripts/install-deps.sh installs them).
+# Each is exposed as an imported target; modules link only what they use.
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(Threads REQUIRED)
+
+if(NOT INDOORMAP_IO_ONLY)
+  find_package(CLI11 REQUIRED)
+  find_package(Boost 1.74 REQUIRED COMPONENTS graph)
+  # OpenVDB ships a find module rather than a config file on Debian.
+  list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+  find_package(OpenVDB REQUIRED)
+  find_package(embree 3 REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+endif()
+
+# PCL: the PCD compression codec (lzf) in io, and the reference implementations our tests and
+# benchmarks compare against. Only the components we use are searched, to keep configure fast.
+# VTK (pulled in by PCL) names MPI::MPI_C in its targets without finding MPI itself (needs C enabled).
+find_package(MPI QUIET COMPONENTS C)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters surface QUIET)
+add_library(indoormap_pcl INTERFACE)
+target_include_directories(indoormap_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_link_libraries(indoormap_pcl INTERFACE ${PCL_LIBRARIES})
+target_compile_definitions(indoormap_pcl INTERFACE ${PCL_DEFINITIONS})
+
+if(INDOORMAP_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(INDOORMAP_BUILD_BENCH AND NOT INDOORMAP_IO_ONLY)
+  find_package(benchmark REQUIRED)
+endif()

@@ -1,0 +1,34 @@
+// Scan sets: several files as the scans of one building, with their viewpoints or a trajectory.
+#pragma once
+
+#include "indoormap/core/context.hpp"
+#include "indoormap/core/scan_set.hpp"
+#include "indoormap/io/cloud_io.hpp"
+
+#include <filesystem>
+#include <vector>
+
+namespace indoormap::io {
+
+/// Viewpoints file, one scan per entry, in scan order. Two forms:
+///  - text: one "x y z" line per scan (optionally "x y z qw qx qy qz"); '#' starts a comment;
+///  - JSON: {"viewpoints": [{"scan": "name", "position": [x, y, z], "orientation": [qw, qx, qy, qz]}, ...]}
+///    or a bare array of such objects or of [x, y, z] triples.
+std::vector<Viewpoint> read_viewpoints(const std::filesystem::path& path);
+void write_viewpoints_json(const std::filesystem::path& path, const std::vector<Scan>& scans);
+
+/// Trajectory text file: "time x y z [qx qy qz qw]" per line, '#' comments, sorted by time on reading.
+Trajectory read_trajectory(const std::filesystem::path& path);
+void write_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
+
+struct ScanSetOptions {
+    ReadOptions read;
+    std::filesystem::path viewpoints_file;  ///< overrides viewpoints found in the files
+    std::filesystem::path trajectory_file;  ///< mobile mapping poses; points need a time field
+};
+
+/// Read each file as one scan (files are read in parallel, concatenated in the given order); points get
+/// scan_id = file index. A viewpoints file must list exactly one viewpoint per input file.
+ScanSet read_scan_set(const std::vector<std::filesystem::path>& files, const ScanSetOptions& options, Context& ctx);
+
+}  // namespace indoormap::io

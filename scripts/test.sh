@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The whole test suite: the Release build's tests, then the I/O tests under AddressSanitizer + UBSan.
+# Exits non-zero when any test fails. Tests that need ../shared/data skip with a message when it is absent.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+status=0
+bash scripts/build.sh
+(cd build && ctest --output-on-failure --parallel "$(nproc)") || status=1
+bash scripts/build.sh --asan
+(cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --output-on-failure --parallel "$(nproc)") || status=1
+if [ $status -ne 0 ]; then echo "test.sh: FAILED"; else echo "test.sh: all tests passed"; fi
+exit $status

@@ -1,0 +1,29 @@
+# One static library per module; each depends only on core, io and the modules before it in the data flow
+# (docs/DESIGN.md §2).
+
+add_library(indoormap_core STATIC
+  core/context.cpp
+  core/point_cloud.cpp
+  core/scan_set.cpp)
+target_include_directories(indoormap_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(indoormap_core PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt TBB::tbb Threads::Threads)
+add_library(indoormap::core ALIAS indoormap_core)
+
+add_library(indoormap_io STATIC
+  io/common.cpp
+  io/file.cpp
+  io/las.cpp
+  io/pcd.cpp
+  io/ply.cpp
+  io/record_codec.cpp
+  io/scan_set_io.cpp
+  io/xyz.cpp)
+target_link_libraries(indoormap_io PUBLIC indoormap_core PRIVATE nlohmann_json::nlohmann_json lzf)
+add_library(indoormap::io ALIAS indoormap_io)
+
+if(NOT INDOORMAP_IO_ONLY)
+  add_library(indoormap_preprocess STATIC
+    preprocess/height_histogram.cpp)
+  target_link_libraries(indoormap_preprocess PUBLIC indoormap_core)
+  add_library(indoormap::preprocess ALIAS indoormap_preprocess)
+endif()

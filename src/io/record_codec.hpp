@@ -1,0 +1,60 @@
+// Internal: one description of a binary or text point record, used by the PLY and PCD readers and writers.
+// A reader fills a list of Column (where each property goes), then decodes all records column by column.
+#pragma once
+
+#include "binary.hpp"
+#include "indoormap/io/file.hpp"
+
+#include <charconv>
+#include <string>
+#include <vector>
+
+namespace indoormap::io::detail {
+
+enum class Target { X, Y, Z, Intensity, Red, Green, Blue, RgbPacked, Time, ScanId, Classification, Extra, Skip };
+
+struct Column {
+    std::string name;
+    ScalarType type = ScalarType::Float32;
+    std::size_t offset = 0;  ///< byte offset in the record (binary)
+    Target target = Target::Skip;
+    int extra_index = -1;    ///< index into PointCloud::extra for Target::Extra
+};
+
+/// Map a property name (PLY, PCD, text header) to its destination.
+Target target_for_name(std::string_view name);
+
+/// Creates the cloud's optional arrays and extra fields for these columns, sized n.
+void prepare_cloud(PointCloud& cloud, std::vector<Column>& columns, std::size_t n);
+
+/// The origin for a cloud whose first record is `record` (see local_origin_for).
+Eigen::Vector3d origin_of_record(const std::byte* record, const std::vector<Column>& columns, bool swap);
+
+/// Decode n fixed-size records starting at `base` into points [first, first + n) of the cloud (already sized).
+/// Coordinates become local to cloud.origin; 16-bit and float colour channels are scaled to 8 bits.
+void decode_records(const std::byte* base, std::size_t stride, std::size_t first, std::size_t n,
+                    const std::vector<Column>& columns, bool swap, PointCloud& cloud);
+
+/// Read n records of `stride` bytes from the file at `offset` into the (sized) cloud: the origin from the
+/// first record, then chunks read with pread and decoded in parallel blocks.
+void decode_binary_body(const MappedFile& file, std::size_t offset, std::size_t stride, std::size_t n,
+                        const std::vector<Column>& columns, bool swap, PointCloud& cloud);
+
+/// Store one value (already parsed from text) of record i.
+void set_value(PointCloud& cloud, const Column& c, std::size_t i, double v);
+
+/// Columns a writer emits for this cloud, in order, with types (x/y/z float, or double when the origin is
+/// far from zero so that world coordinates keep their precision). Offsets are filled for a packed record.
+std::vector<Column> columns_for_cloud(const PointCloud& cloud, std::size_t& record_size);
+
+/// Value of column c for point i, in world units for coordinates.
+double get_value(const PointCloud& cloud, const Column& c, std::size_t i);
+
+/// Encode n records starting at point `first` into `out` (record_size bytes each, host little endian).
+void encode_records(const PointCloud& cloud, const std::vector<Column>& columns, std::size_t record_size,
+                    std::size_t first, std::size_t n, std::byte* out);
+
+/// Append the text form of v: integers plainly, coordinates with 0.1 mm resolution, others shortest.
+void append_number(std::string& out, double v, const Column& c);
+
+}  // namespace indoormap::io::detail

@@ -1,0 +1,263 @@
+// Text point clouds (.xyz .txt .csv .pts .asc): one point per line, values separated by whitespace, commas or
+// semicolons. An optional first line of names maps columns (x y z intensity red green blue time scan_id
+// classification; others become extra fields). Without names: 3 columns = x y z, 4 = + intensity,
+// 6 = + red green blue (when integers 0-255), 7 = + intensity red green blue (the PTS order);
+// further columns become extras "column_<n>". Lines starting with '#' are comments. A PTS file's first
+// line holding only the point count is skipped.
+//
+// Parsing runs in parallel over chunks of the memory-mapped file with std::from_chars; the result does not
+// depend on the thread count.
+#include "binary.hpp"
+#include "indoormap/io/cloud_io.hpp"
+#include "indoormap/io/file.hpp"
+#include "record_codec.hpp"
+
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cstring>
+#include <optional>
+
+namespace indoormap::io {
+
+using namespace detail;
+
+namespace {
+
+bool is_blank_or_comment(const char* b, const char* e) {
+    while (b < e && (*b == ' ' || *b == '\t' || *b == '\r')) ++b;
+    return b == e || *b == '#';
+}
+
+// Splits [b, e) into tokens at the delimiter (or whitespace when delim == 0). Returns false on too many tokens.
+std::size_t tokenize(const char* b, const char* e, char delim, std::string_view* out, std::size_t max_tokens) {
+    std::size_t n = 0;
+    while (e > b && (e[-1] == '\r' || e[-1] == ' ' || e[-1] == '\t')) --e;
+    while (b < e) {
+        while (b < e && (*b == ' ' || *b == '\t')) ++b;
+        const char* t = b;
+        if (delim) {
+            while (b < e && *b != delim) ++b;
+            const char* te = b;
+            while (te > t && (te[-1] == ' ' || te[-1] == '\t')) --te;
+            if (n < max_tokens) out[n] = {t, std::size_t(te - t)};
+            ++n;
+            if (b < e) ++b;  // skip the delimiter
+            if (b == e) break;  // a trailing delimiter does not open an empty token
+        } else {
+            while (b < e && *b != ' ' && *b != '\t') ++b;
+            if (b > t) {
+                if (n < max_tokens) out[n] = {t, std::size_t(b - t)};
+                ++n;
+            }
+        }
+    }
+    return n;
+}
+
+struct Chunk {
+    const char* begin = nullptr;
+    const char* end = nullptr;
+    std::size_t data_lines = 0;  // points in this chunk
+    std::size_t raw_lines = 0;   // newlines before this chunk's end, for messages
+    std::size_t first_point = 0;
+    std::size_t first_line = 0;
+    std::optional<std::string> error;
+};
+
+}  // namespace
+
+CloudFile read_xyz(const std::filesystem::path& fspath, const ReadOptions& options) {
+    MappedFile file(fspath);
+    const std::string& path = file.path();
+    const char* const b = reinterpret_cast<const char*>(file.data());
+    const char* const e = b + file.size();
+    if (std::memchr(b, '\0', std::min<std::size_t>(file.size(), 4096)))
+        throw InputError(path, "binary data in a text point-cloud file");
+
+    // First meaningful line: header names, a PTS count, or the first point.
+    const char* p = b;
+    std::size_t line_no = 0;
+    auto next_line = [&](const char*& lb, const char*& le) {
+        while (p < e) {
+            lb = p;
+            le = static_cast<const char*>(std::memchr(p, '\n', std::size_t(e - p)));
+            if (!le) le = e;
+            p = le < e ? le + 1 : e;
+            ++line_no;
+            if (!is_blank_or_comment(lb, le)) return true;
+        }
+        return false;
+    };
+    const char *lb = nullptr, *le = nullptr;
+    if (!next_line(lb, le)) throw InputError(path, "no points (only blank or comment lines)");
+    const std::string_view first(lb, std::size_t(le - lb));
+    const char delim = first.find(',') != std::string_view::npos   ? ','
+                       : first.find(';') != std::string_view::npos ? ';'
+                                                                   : '\0';
+    constexpr std::size_t kMaxCols = 64;
+    std::string_view tok[kMaxCols];
+    std::size_t nt = tokenize(lb, le, delim, tok, kMaxCols);
+    if (nt > kMaxCols) throw InputError(path, fmt::format("line {}: more than {} columns", line_no, kMaxCols));
+    std::vector<double> v(kMaxCols);
+    bool numeric = true;
+    for (std::size_t k = 0; k < nt; ++k) numeric = numeric && parse_number(tok[k], v[k]);
+
+    std::vector<Column> cols;
+    const char* data_begin = lb;
+    if (!numeric) {  // header line
+        for (std::size_t k = 0; k < nt; ++k) {
+            std::string name(tok[k]);
+            if (k == 0 && name.starts_with("//")) name.erase(0, 2);
+            Target t = target_for_name(name);
+            if (t == Target::RgbPacked || t == Target::Skip) t = Target::Extra;
+            ScalarType type = (t == Target::Red || t == Target::Green || t == Target::Blue) ? ScalarType::UInt8
+                              : t == Target::Time ? ScalarType::Float64
+                                                  : ScalarType::Float32;
+            cols.push_back({name, type, 0, t});
+        }
+        data_begin = p;
+        if (!next_line(lb, le)) throw InputError(path, "no points after the header line");
+        nt = tokenize(lb, le, delim, tok, kMaxCols);
+        for (std::size_t k = 0; k < std::min(nt, kMaxCols); ++k)
+            if (!parse_number(tok[k], v[k]))
+                throw InputError(path, fmt::format("line {}: cannot read '{}' as a number", line_no, tok[k]));
+    } else {
+        if (nt == 1) {  // PTS: a point count line first
+            data_begin = p;
+            if (!next_line(lb, le)) throw InputError(path, "no points after the point-count line");
+            nt = tokenize(lb, le, delim, tok, kMaxCols);
+            for (std::size_t k = 0; k < std::min(nt, kMaxCols); ++k)
+                if (!parse_number(tok[k], v[k]))
+                    throw InputError(path, fmt::format("line {}: cannot read '{}' as a number", line_no, tok[k]));
+        }
+        if (nt < 3) throw InputError(path, fmt::format("line {}: expected at least x y z, found {} values", line_no, nt));
+        const auto is_byte = [&](std::size_t k) { return v[k] >= 0 && v[k] <= 255 && v[k] == std::floor(v[k]); };
+        cols = {{"x", ScalarType::Float32, 0, Target::X}, {"y", ScalarType::Float32, 0, Target::Y},
+                {"z", ScalarType::Float32, 0, Target::Z}};
+        std::size_t k = 3;
+        if (nt == 4) {
+            cols.push_back({"intensity", ScalarType::Float32, 0, Target::Intensity});
+            k = 4;
+        } else if (nt == 6 && is_byte(3) && is_byte(4) && is_byte(5)) {
+            cols.push_back({"red", ScalarType::UInt8, 0, Target::Red});
+            cols.push_back({"green", ScalarType::UInt8, 0, Target::Green});
+            cols.push_back({"blue", ScalarType::UInt8, 0, Target::Blue});
+            k = 6;
+        } else if (nt == 7 && is_byte(4) && is_byte(5) && is_byte(6)) {
+            cols.push_back({"intensity", ScalarType::Float32, 0, Target::Intensity});
+            cols.push_back({"red", ScalarType::UInt8, 0, Target::Red});
+            cols.push_back({"green", ScalarType::UInt8, 0, Target::Green});
+            cols.push_back({"blue", ScalarType::UInt8, 0, Target::Blue});
+            k = 7;
+        }
+        for (; k < nt; ++k) cols.push_back({fmt::format("column_{}", k + 1), ScalarType::Float32, 0, Target::Extra});
+    }
+    bool has[3] = {false, false, false};
+    double first_xyz[3] = {0, 0, 0};
+    for (std::size_t k = 0; k < cols.size(); ++k) {
+        const int a = cols[k].target == Target::X ? 0 : cols[k].target == Target::Y ? 1 : cols[k].target == Target::Z ? 2 : -1;
+        if (a >= 0) {
+            has[a] = true;
+            if (k < nt) first_xyz[a] = v[k];
+        }
+    }
+    if (!has[0] || !has[1] || !has[2]) throw InputError(path, "the header line names no x, y and z columns");
+    const std::size_t ncols = cols.size();
+
+    // Chunks at line boundaries, ~4 MiB each.
+    std::vector<Chunk> chunks;
+    constexpr std::size_t kChunk = 4u << 20;
+    for (const char* c = data_begin; c < e;) {
+        const char* ce = c + std::min<std::size_t>(kChunk, std::size_t(e - c));
+        if (ce < e) {
+            const char* nl = static_cast<const char*>(std::memchr(ce, '\n', std::size_t(e - ce)));
+            ce = nl ? nl + 1 : e;
+        }
+        Chunk ch;
+        ch.begin = c;
+        ch.end = ce;
+        chunks.push_back(std::move(ch));
+        c = ce;
+    }
+    tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t ci) {
+        Chunk& ch = chunks[ci];
+        for (const char* q = ch.begin; q < ch.end;) {
+            const char* nl = static_cast<const char*>(std::memchr(q, '\n', std::size_t(ch.end - q)));
+            const char* qe = nl ? nl : ch.end;
+            ++ch.raw_lines;
+            if (!is_blank_or_comment(q, qe)) ++ch.data_lines;
+            q = nl ? nl + 1 : ch.end;
+        }
+    });
+    std::size_t total = 0;
+    std::size_t lines = std::size_t(std::count(b, data_begin, '\n'));  // raw lines before the data
+    for (auto& ch : chunks) {
+        ch.first_point = total;
+        ch.first_line = lines;
+        total += ch.data_lines;
+        lines += ch.raw_lines;
+    }
+
+    CloudFile out;
+    out.encoding = delim == ',' ? "text, comma separated" : delim == ';' ? "text, semicolon separated" : "text";
+    PointCloud& cloud = out.cloud;
+    prepare_cloud(cloud, cols, total);
+    cloud.origin = pick_origin(first_xyz[0], first_xyz[1], first_xyz[2]);
+    tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t ci) {
+        Chunk& ch = chunks[ci];
+        std::string_view t[kMaxCols];
+        std::size_t i = ch.first_point, ln = ch.first_line;
+        for (const char* q = ch.begin; q < ch.end;) {
+            const char* nl = static_cast<const char*>(std::memchr(q, '\n', std::size_t(ch.end - q)));
+            const char* qe = nl ? nl : ch.end;
+            ++ln;
+            if (!is_blank_or_comment(q, qe)) {
+                const std::size_t m = tokenize(q, qe, delim, t, kMaxCols);
+                if (m != ncols) {
+                    ch.error = fmt::format("line {}: expected {} values, found {}", ln, ncols, m);
+                    return;
+                }
+                for (std::size_t k = 0; k < ncols; ++k) {
+                    double val;
+                    if (!parse_number(t[k], val)) {
+                        ch.error = fmt::format("line {}: cannot read '{}' as a number", ln, t[k]);
+                        return;
+                    }
+                    set_value(cloud, cols[k], i, val);
+                }
+                ++i;
+            }
+            q = nl ? nl + 1 : ch.end;
+        }
+    });
+    for (const auto& ch : chunks)
+        if (ch.error) throw InputError(path, *ch.error);
+    out.dropped_invalid = check_finite(cloud, path, options.drop_invalid);
+    return out;
+}
+
+void write_xyz(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions&) {
+    std::size_t record_size = 0;
+    const auto cols = columns_for_cloud(cloud, record_size);
+    std::string buf = "//";
+    for (std::size_t c = 0; c < cols.size(); ++c) buf += (c ? " " : "") + cols[c].name;
+    buf += '\n';
+    AtomicFile f(path);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        for (std::size_t c = 0; c < cols.size(); ++c) {
+            if (c) buf += ' ';
+            append_number(buf, get_value(cloud, cols[c], i), cols[c]);
+        }
+        buf += '\n';
+        if (buf.size() > (1u << 20)) {
+            f.write(buf);
+            buf.clear();
+        }
+    }
+    f.write(buf);
+    f.commit();
+}
+
+}  // namespace indoormap::io

@@ -1,0 +1,37 @@
+include(GoogleTest)
+
+# Data that lives beside the repository in CI and on developers' machines, never in a user's clone:
+# tests that need it skip with a message when it is absent.
+set(INDOORMAP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data")
+
+function(indoormap_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE INDOORMAP_SHARED_DATA="${INDOORMAP_SHARED_DATA}"
+                                             INDOORMAP_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+indoormap_test(test_core
+  SOURCES core/test_point_cloud.cpp core/test_context.cpp core/test_trajectory.cpp
+  LIBS indoormap_core)
+
+indoormap_test(test_io
+  SOURCES io/test_roundtrip.cpp io/test_handmade.cpp io/test_bad_input.cpp io/test_scan_set.cpp
+  LIBS indoormap_io nlohmann_json::nlohmann_json lzf)
+
+if(NOT INDOORMAP_IO_ONLY)
+  # Our readers against PCL's own reader/writer (an independent implementation of PCD/PLY).
+  indoormap_test(test_io_pcl
+    SOURCES io/test_pcl_compat.cpp
+    LIBS indoormap_io indoormap_pcl)
+  indoormap_test(test_preprocess
+    SOURCES preprocess/test_height_histogram.cpp
+    LIBS indoormap_preprocess indoormap_io)
+  indoormap_test(test_cli
+    SOURCES cli/test_cli.cpp
+    LIBS indoormap_io nlohmann_json::nlohmann_json)
+  add_dependencies(test_cli indoormap)
+endif()

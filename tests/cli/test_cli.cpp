@@ -1,0 +1,109 @@
+// The indoormap binary as a user runs it: exit codes, one-line errors, JSON output.
+#include "indoormap/io/cloud_io.hpp"
+
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+
+#include <fstream>
+#include <sstream>
+
+using namespace indoormap;
+
+namespace {
+
+struct Result {
+    int code = -1;
+    std::string out, err;
+};
+
+std::string slurp(const std::filesystem::path& p) {
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+Result run(const std::string& args, const test::TempDir& dir) {
+    const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
+    const std::string cmd = std::string(INDOORMAP_BIN_DIR) + "/indoormap " + args + " >" + out.string() + " 2>" +
+                            err.string() + " </dev/null";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    std::filesystem::remove(out);
+    std::filesystem::remove(err);
+    return r;
+}
+
+std::size_t lines(const std::string& s) { return std::size_t(std::count(s.begin(), s.end(), '\n')); }
+
+}  // namespace
+
+TEST(Cli, VersionAndHelp) {
+    test::TempDir d;
+    auto r = run("--version", d);
+    EXPECT_EQ(r.code, 0);
+    EXPECT_NE(r.out.find("indoormap "), std::string::npos);
+    r = run("--help", d);
+    EXPECT_EQ(r.code, 0);
+    EXPECT_NE(r.out.find("info"), std::string::npos);
+}
+
+TEST(Cli, BadUsageExitsWith2) {
+    test::TempDir d;
+    EXPECT_EQ(run("", d).code, 2);
+    EXPECT_EQ(run("frobnicate", d).code, 2);
+    EXPECT_EQ(run("info", d).code, 2);  // no files
+    EXPECT_EQ(run("--threads -3 info x.ply", d).code, 2);
+}
+
+TEST(Cli, InfoJsonReportsPointsFieldsAndViewpoint) {
+    test::TempDir d;
+    io::WriteOptions w;
+    w.viewpoint = Viewpoint{{1, 2, 1.5}, Eigen::Quaterniond::Identity()};
+    io::write_cloud(d / "a.ply", test::random_cloud(1234), w);
+    const auto r = run("info --json " + (d / "a.ply").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["points"], 1234);
+    EXPECT_EQ(j["viewpoints"], 1);
+    EXPECT_EQ(j["scans"][0]["viewpoint"][1], 2.0);
+    const auto fields = j["fields"].get<std::vector<std::string>>();
+    EXPECT_NE(std::find(fields.begin(), fields.end(), "label"), fields.end());
+}
+
+TEST(Cli, EachBadInputGivesOneLineAndExit1) {
+    test::TempDir d;
+    std::ofstream(d / "empty.ply").close();
+    std::ofstream(d / "junk.las") << "not a las file at all";
+    std::ofstream(d / "a.laz") << "LASF";
+    std::ofstream(d / "nan.xyz") << "1 2 3\nnan 1 1\n";
+    std::ofstream(d / "a.e57") << "ASTM-E57";
+    std::ofstream(d / "a.foo") << "1 2 3\n";
+    for (const std::string f : {"missing.ply", "empty.ply", "junk.las", "a.laz", "nan.xyz", "a.e57", "a.foo"}) {
+        const auto r = run("info " + (d / f).string(), d);
+        EXPECT_EQ(r.code, 1) << f;
+        EXPECT_EQ(lines(r.err), 1u) << f << ": " << r.err;
+        EXPECT_NE(r.err.find(f), std::string::npos) << r.err;
+        EXPECT_TRUE(r.out.empty()) << r.out;
+    }
+    EXPECT_EQ(run("info --drop-invalid " + (d / "nan.xyz").string(), d).code, 0);
+}
+
+TEST(Cli, ApartmentInfo) {
+    INDOORMAP_REQUIRE_SHARED(dir, "a1-apartment");
+    test::TempDir d;
+    const auto r = run("info --json " + (dir / "scan*.pcd").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["points"], 561113);
+    EXPECT_EQ(j["viewpoints"], 16);
+    ASSERT_EQ(j["storeys_guess"].size(), 1u);
+    EXPECT_NEAR(j["storeys_guess"][0]["floor_z"].get<double>(), -1.73, 0.03);
+}
