@@ -12,6 +12,7 @@ add_library(indoormap::core ALIAS indoormap_core)
 add_library(indoormap_io STATIC
   io/common.cpp
   io/file.cpp
+  io/json_io.cpp
   io/las.cpp
   io/pcd.cpp
   io/ply.cpp
@@ -26,4 +27,21 @@ if(NOT INDOORMAP_IO_ONLY)
     preprocess/height_histogram.cpp)
   target_link_libraries(indoormap_preprocess PUBLIC indoormap_core)
   add_library(indoormap::preprocess ALIAS indoormap_preprocess)
+endif()
+
+if(NOT INDOORMAP_IO_ONLY)
+  add_library(indoormap_synth STATIC
+    synth/dataset.cpp
+    synth/generator.cpp
+    synth/geometry2d.cpp
+    synth/scanner.cpp)
+  target_link_libraries(indoormap_synth PUBLIC indoormap_io nlohmann_json::nlohmann_json PRIVATE embree)
+  add_library(indoormap::synth ALIAS indoormap_synth)
+endif()
+
+if(NOT INDOORMAP_IO_ONLY)
+  add_library(indoormap_report STATIC
+    report/plan_canvas.cpp)
+  target_link_libraries(indoormap_report PUBLIC indoormap_io PRIVATE PkgConfig::CAIRO fmt::fmt)
+  add_library(indoormap::report ALIAS indoormap_report)
 endif()

@@ -35,3 +35,9 @@ if(NOT INDOORMAP_IO_ONLY)
     LIBS indoormap_io nlohmann_json::nlohmann_json)
   add_dependencies(test_cli indoormap)
 endif()
+
+if(NOT INDOORMAP_IO_ONLY)
+  indoormap_test(test_synth
+    SOURCES synth/test_synth.cpp
+    LIBS indoormap_synth)
+endif()

@@ -25,5 +25,6 @@ using Runner = std::function<int(const GlobalOptions&)>;
 
 /// Each add_* registers a subcommand on `app` and sets *run to its action when it is selected.
 void add_info(CLI::App& app, Runner* run);
+void add_synth(CLI::App& app, Runner* run);
 
 }  // namespace indoormap::cli

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
 
     cli::Runner run;
     cli::add_info(app, &run);
+    cli::add_synth(app, &run);
 
     try {
         app.parse(argc, argv);

@@ -107,3 +107,20 @@ TEST(Cli, ApartmentInfo) {
     ASSERT_EQ(j["storeys_guess"].size(), 1u);
     EXPECT_NEAR(j["storeys_guess"][0]["floor_z"].get<double>(), -1.73, 0.03);
 }
+
+TEST(Cli, SynthWritesADatasetAndRefusesANonEmptyFolder) {
+    test::TempDir d;
+    const std::string out = (d / "ds").string();
+    auto r = run("synth --preset apartment --points 20000 --out " + out, d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (const char* f : {"scan_001.ply", "viewpoints.json", "truth.json", "truth_walls.geojson", "truth_rooms.geojson", "plan_0.png"})
+        EXPECT_TRUE(std::filesystem::exists(d / "ds" / f)) << f;
+    r = run("synth --preset apartment --points 20000 --out " + out, d);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("not empty"), std::string::npos) << r.err;
+    EXPECT_EQ(run("synth --preset castle --out " + out, d).code, 2);
+    r = run("info --json " + out + "/scan_*.ply", d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["viewpoints"], j["scans"].size());
+}

@@ -1,0 +1,246 @@
+// Synthetic scenes: the simulated points must agree with the truth they are written with.
+#include "indoormap/core/error.hpp"
+#include "indoormap/io/cloud_io.hpp"
+#include "indoormap/io/json_io.hpp"
+#include "indoormap/synth/dataset.hpp"
+
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <queue>
+#include <set>
+#include <sstream>
+
+using namespace indoormap;
+using namespace indoormap::synth;
+
+namespace {
+
+Context& quiet() {
+    static Context ctx(ContextOptions{0, spdlog::level::warn, ProgressStyle::None});
+    return ctx;
+}
+
+// Signed distance to a convex hexahedron (max over its face planes): < 0 inside, ≈ 0 on the surface.
+double signed_distance(const Building::Solid& s, const Vec3& p) {
+    static constexpr int faces[6][3] = {{0, 2, 1}, {4, 5, 6}, {0, 1, 5}, {1, 2, 6}, {2, 3, 7}, {3, 0, 4}};
+    Vec3 centre = Vec3::Zero();
+    for (const auto& c : s.corners) centre += c / 8.0;
+    double d = -1e300;
+    for (const auto& f : faces) {
+        const Vec3 a = s.corners[std::size_t(f[0])], b = s.corners[std::size_t(f[1])], c = s.corners[std::size_t(f[2])];
+        Vec3 n = (b - a).cross(c - a).normalized();
+        if (n.dot(centre - a) > 0) n = -n;  // outward
+        d = std::max(d, n.dot(p - a));
+    }
+    return d;
+}
+
+struct Case {
+    std::string preset, sensor;
+    std::uint64_t seed;
+};
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.preset << "_" << c.sensor << "_" << c.seed; }
+
+class SynthScene : public ::testing::TestWithParam<Case> {};
+
+TEST_P(SynthScene, PointsAgreeWithTruth) {
+    const Case& c = GetParam();
+    const Building b = generate_building({c.preset, c.seed, -1});
+    ScanParams sp;
+    sp.sensor = c.sensor;
+    sp.points = 60000;
+    sp.seed = c.seed;
+    const Simulation sim = simulate_scans(b, sp, quiet());
+    std::size_t total = 0, wall_points = 0, wall_near = 0, inside = 0;
+    const double sigma = c.sensor == "tls" ? 0.002 : c.sensor == "mobile" ? 0.025 : 0.04;
+    const double tol = 3 * sigma + (c.sensor == "tablet" ? 0.06 : 0.0);  // tablet: + registration error
+    std::vector<const Building::Solid*> walls;
+    for (const auto& s : b.solids)
+        if (s.label == Label::Wall) walls.push_back(&s);
+    std::map<int, std::size_t> per_label;
+    for (const auto& sc : sim.scans) {
+        total += sc.cloud.size();
+        for (std::size_t i = 0; i < sc.cloud.size(); ++i) {
+            const Label l = Label(sc.cloud.classification[i]);
+            ++per_label[int(l)];
+            const Vec3 p = sc.cloud.world(i);
+            double best = 1e300, deepest = 1e300;
+            for (const auto* w : walls) {
+                const double d = signed_distance(*w, p);
+                best = std::min(best, std::abs(d));
+                deepest = std::min(deepest, d);
+            }
+            if (l == Label::Wall) {
+                ++wall_points;
+                wall_near += best <= tol;
+            }
+            // No point lies deep inside a wall body (beyond the noise).
+            if (l != Label::Wall && l != Label::Door && l != Label::WindowFrame) {
+                bool in_wall = false;
+                for (const auto* w : walls) in_wall = in_wall || signed_distance(*w, p) < -(tol + 0.005);
+                inside += in_wall;
+            }
+        }
+    }
+    EXPECT_NEAR(double(total), double(sp.points), 0.3 * double(sp.points));
+    ASSERT_GT(wall_points, total / 10);
+    EXPECT_GE(double(wall_near), 0.99 * double(wall_points)) << wall_near << " of " << wall_points << " wall points near a wall";
+    EXPECT_LE(inside, total / 1000) << inside << " non-wall points inside walls";
+    EXPECT_GT(per_label[int(Label::Floor)], 0u);
+    EXPECT_GT(per_label[int(Label::Ceiling)], 0u);
+    EXPECT_GT(per_label[int(Label::Furniture)], 0u);
+}
+
+TEST_P(SynthScene, EveryRoomReachableThroughDoors) {
+    const Case& c = GetParam();
+    const Building b = generate_building({c.preset, c.seed, -1});
+    std::map<int, std::set<int>> adj;
+    for (const auto& d : b.doors)
+        if (d.room_a && d.room_b) {
+            adj[d.room_a].insert(d.room_b);
+            adj[d.room_b].insert(d.room_a);
+        }
+    std::set<int> seen{b.rooms.front().id};
+    std::queue<int> q;
+    q.push(b.rooms.front().id);
+    while (!q.empty()) {
+        const int r = q.front();
+        q.pop();
+        for (int n : adj[r])
+            if (seen.insert(n).second) q.push(n);
+    }
+    EXPECT_EQ(seen.size(), b.rooms.size());
+    // The walk of the mobile sensor visits every room.
+    std::set<int> walked;
+    for (const auto& p : b.walk) walked.insert(b.room_at(p + Vec3(0, 0, 1.0)));
+    walked.erase(0);
+    EXPECT_EQ(walked.size(), b.rooms.size());
+    // Every room has a static scan position.
+    std::set<int> scanned;
+    for (const auto& p : b.scan_positions) scanned.insert(b.room_at(p + Vec3(0, 0, 1.0)));
+    for (const auto& r : b.rooms) EXPECT_TRUE(scanned.count(r.id)) << "room " << r.id << " has no scan position";
+}
+
+INSTANTIATE_TEST_SUITE_P(Presets, SynthScene,
+                         ::testing::Values(Case{"apartment", "tls", 1}, Case{"apartment", "mobile", 2},
+                                           Case{"apartment", "tablet", 3}, Case{"office", "tls", 4},
+                                           Case{"office", "mobile", 5}, Case{"hall", "tls", 6},
+                                           Case{"nonmanhattan", "tls", 7}, Case{"nonmanhattan", "tablet", 8},
+                                           Case{"house", "tls", 9}, Case{"house", "mobile", 10},
+                                           Case{"large", "tls", 11}),
+                         [](const auto& info) {
+                             return info.param.preset + "_" + info.param.sensor + "_" + std::to_string(info.param.seed);
+                         });
+
+TEST(Synth, PresetsHaveTheirShape) {
+    for (std::uint64_t seed : {1, 2, 3, 4, 5}) {
+        const Building apt = generate_building({"apartment", seed, -1});
+        EXPECT_GE(apt.rooms.size(), 4u);
+        EXPECT_LE(apt.rooms.size(), 6u);
+        const Building off = generate_building({"office", seed, -1});
+        int corridors = 0;
+        for (const auto& r : off.rooms) corridors += r.kind == "corridor";
+        EXPECT_EQ(corridors, 1);
+        EXPECT_GE(off.rooms.size(), 9u);   // 8-15 rooms + the corridor
+        EXPECT_LE(off.rooms.size(), 16u);
+        const Building house = generate_building({"house", seed, -1});
+        EXPECT_EQ(house.storeys.size(), 3u);
+        EXPECT_EQ(house.stairs.size(), 2u);
+        int double_height = 0;
+        for (const auto& r : house.rooms) double_height += r.storeys.size() == 2;
+        EXPECT_EQ(double_height, 1);
+        const Building hall = generate_building({"hall", seed, -1});
+        int nested = 0;
+        for (const auto& r : hall.rooms) nested += r.parent != 0;
+        EXPECT_EQ(nested, 1);
+        const Building nm = generate_building({"nonmanhattan", seed, -1});
+        int oblique = 0, curved = 0, tilted = 0;
+        for (const auto& w : nm.walls) {
+            const Vec2 d = (w.b - w.a).normalized();
+            const double a = std::fmod(std::abs(std::atan2(d.y(), d.x()) - nm.rotation_rad), M_PI / 2);
+            oblique += a > 0.05 && a < M_PI / 2 - 0.05;
+            curved += w.curve_id != 0;
+            tilted += w.tilt_rad != 0;
+        }
+        EXPECT_GE(oblique, 2);
+        EXPECT_GE(curved, 5);
+        EXPECT_EQ(tilted, 1);
+        // Windows and closed doors exist somewhere.
+        int windows = 0;
+        for (const auto& w : off.walls)
+            for (const auto& o : w.openings) windows += o.kind == Opening::Kind::Window;
+        EXPECT_GT(windows, 3);
+    }
+}
+
+TEST(Synth, SameSeedSameBytes) {
+    test::TempDir d;
+    for (const char* sub : {"a", "b"}) {
+        std::filesystem::create_directories(d / sub);
+        const Building b = generate_building({"apartment", 42, -1});
+        ScanParams sp;
+        sp.sensor = "mobile";
+        sp.points = 20000;
+        sp.seed = 42;
+        write_dataset(d / sub, b, sp, simulate_scans(b, sp, quiet()));
+    }
+    for (const char* f : {"scan.ply", "trajectory.txt", "truth.json", "truth_walls.geojson", "truth_rooms.geojson"}) {
+        std::ifstream a(d / "a" / f, std::ios::binary), b(d / "b" / f, std::ios::binary);
+        std::stringstream sa, sb;
+        sa << a.rdbuf();
+        sb << b.rdbuf();
+        EXPECT_FALSE(sa.str().empty()) << f;
+        EXPECT_EQ(sa.str(), sb.str()) << f;
+    }
+}
+
+TEST(Synth, DatasetReadsBackWithViewpointsAndLabels) {
+    test::TempDir d;
+    const Building b = generate_building({"office", 3, -1});
+    ScanParams sp;
+    sp.points = 30000;
+    const auto files = write_dataset(d.path(), b, sp, simulate_scans(b, sp, quiet()));
+    ASSERT_EQ(files.size(), b.scan_positions.size());
+    const auto f = io::read_cloud(files[0]);
+    ASSERT_TRUE(f.viewpoint);
+    EXPECT_TRUE(f.cloud.has_classification());
+    EXPECT_NE(f.cloud.find_field("room"), nullptr);
+    const auto truth = io::read_json(d / "truth.json");
+    EXPECT_EQ(truth["rooms"].size(), b.rooms.size());
+    EXPECT_EQ(truth["walls"].size(), b.walls.size());
+    EXPECT_EQ(io::read_json(d / "truth_rooms.geojson")["features"].size(), b.rooms.size());
+}
+
+TEST(Synth, TabletRangeAndPedestriansInSomeScans) {
+    const Building b = generate_building({"office", 6, -1});
+    ScanParams sp;
+    sp.sensor = "tablet";
+    sp.points = 60000;
+    const Simulation sim = simulate_scans(b, sp, quiet());
+    std::size_t scans_with_people = 0;
+    for (const auto& sc : sim.scans) {
+        std::size_t people = 0;
+        for (std::size_t i = 0; i < sc.cloud.size(); ++i) {
+            ASSERT_LE((sc.cloud.world(i) - sc.viewpoint->position).norm(), 4.0 * 1.05 + 0.1);
+            people += sc.cloud.classification[i] == std::uint8_t(Label::Pedestrian);
+        }
+        scans_with_people += people > 0;
+    }
+    EXPECT_GT(scans_with_people, 0u);
+    EXPECT_LT(scans_with_people, sim.scans.size());
+}
+
+TEST(Synth, BadParameters) {
+    EXPECT_THROW(generate_building({"castle", 1, -1}), UsageError);
+    const Building b = generate_building({"apartment", 1, -1});
+    ScanParams sp;
+    sp.sensor = "sonar";
+    EXPECT_THROW(simulate_scans(b, sp, quiet()), UsageError);
+}
+
+}  // namespace
