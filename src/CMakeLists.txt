@@ -3,10 +3,11 @@
 
 add_library(indoormap_core STATIC
   core/context.cpp
+  core/kdtree.cpp
   core/point_cloud.cpp
   core/scan_set.cpp)
 target_include_directories(indoormap_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(indoormap_core PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt TBB::tbb Threads::Threads)
+target_link_libraries(indoormap_core PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt TBB::tbb Threads::Threads PRIVATE nanoflann::nanoflann)
 add_library(indoormap::core ALIAS indoormap_core)
 
 add_library(indoormap_io STATIC
@@ -24,8 +25,15 @@ add_library(indoormap::io ALIAS indoormap_io)
 
 if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap_preprocess STATIC
-    preprocess/height_histogram.cpp)
-  target_link_libraries(indoormap_preprocess PUBLIC indoormap_core)
+    preprocess/dynamic_objects.cpp
+    preprocess/height_filter.cpp
+    preprocess/height_histogram.cpp
+    preprocess/mls.cpp
+    preprocess/outliers.cpp
+    preprocess/pipeline.cpp
+    preprocess/storeys.cpp
+    preprocess/voxel_grid.cpp)
+  target_link_libraries(indoormap_preprocess PUBLIC indoormap_core nlohmann_json::nlohmann_json)
   add_library(indoormap::preprocess ALIAS indoormap_preprocess)
 endif()
 

@@ -41,3 +41,12 @@ if(NOT INDOORMAP_IO_ONLY)
     SOURCES synth/test_synth.cpp
     LIBS indoormap_synth)
 endif()
+
+if(NOT INDOORMAP_IO_ONLY)
+  indoormap_test(test_preprocess_chain
+    SOURCES preprocess/test_preprocess.cpp
+    LIBS indoormap_preprocess indoormap_synth)
+  indoormap_test(test_preprocess_pcl
+    SOURCES preprocess/test_preprocess_pcl.cpp
+    LIBS indoormap_preprocess indoormap_io indoormap_pcl)
+endif()

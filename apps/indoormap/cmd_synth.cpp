@@ -58,10 +58,7 @@ void render(const synth::Building& b, const synth::Simulation& sim, const std::f
 int run_synth(const SynthOptions& o, const GlobalOptions& g) {
     auto ctx = make_context(g);
     const std::filesystem::path dir(o.out);
-    if (std::filesystem::exists(dir) && !std::filesystem::is_directory(dir))
-        throw UsageError(fmt::format("--out {}: exists and is not a folder", o.out));
-    if (std::filesystem::exists(dir) && !std::filesystem::is_empty(dir) && !o.overwrite)
-        throw UsageError(fmt::format("--out {}: folder is not empty (use --overwrite to replace its files)", o.out));
+    prepare_output_dir(dir, o.overwrite, {}, {});
     synth::GeneratorParams gp;
     gp.preset = o.preset;
     gp.seed = o.seed;

@@ -6,7 +6,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <functional>
+#include <string>
+#include <vector>
 #include <memory>
 
 namespace indoormap::cli {
@@ -21,10 +24,16 @@ struct GlobalOptions {
 
 std::unique_ptr<Context> make_context(const GlobalOptions& g);
 
+/// An output folder that may be written: refused (UsageError) when it is a file, when it is not empty
+/// and `overwrite` is off, or when one of the files to be written there is one of the inputs.
+void prepare_output_dir(const std::filesystem::path& dir, bool overwrite, const std::vector<std::filesystem::path>& inputs,
+                        const std::vector<std::string>& outputs);
+
 using Runner = std::function<int(const GlobalOptions&)>;
 
 /// Each add_* registers a subcommand on `app` and sets *run to its action when it is selected.
 void add_info(CLI::App& app, Runner* run);
 void add_synth(CLI::App& app, Runner* run);
+void add_preprocess(CLI::App& app, Runner* run);
 
 }  // namespace indoormap::cli

@@ -946,8 +946,8 @@ struct Builder {
                         cc.x() = hi + 2.0;
                     }
             b.scan_positions.push_back(Vec3(cc.x(), cc.y(), z));
-            if (r.area() > 30.0) {
-                // Two more, halfway to the ends of the room's longer axis.
+            if (r.area() > 12.0) {
+                // Two more, halfway to the ends of the room's longer axis: surveys overlap their scans.
                 double lo = 1e300, hi = -1e300;
                 Vec2 axis(1, 0);
                 {

@@ -227,18 +227,18 @@ PointCloud to_cloud(const std::vector<RayResult>& rays, bool with_time, double t
     return c;
 }
 
-// Which pedestrian groups a static scan sees: only the scan(s) standing in the pedestrian's room.
-unsigned static_mask(const Scene& s, const Building& b, const Vec3& pos) {
+// Which pedestrian groups a static scan sees: a pedestrian stands in its room during one scan only — the
+// first scan made in that room — and has walked away for the others.
+unsigned static_mask(const Scene& s, const Building& b, const std::vector<Vec3>& positions, std::size_t scan) {
     unsigned mask = 1u;
-    const int room = b.room_at(pos + Vec3(0, 0, 1.0));
-    std::map<int, bool> done;
-    for (const auto& o : b.objects)
-        if (o.label == Label::Pedestrian && !done[o.pedestrian_group]) {
-            done[o.pedestrian_group] = true;
-            // Present in half the scans of its room (so that other scans of the room see through it).
-            if (o.room == room && (splitmix(std::uint64_t(o.pedestrian_group) * 7919u + std::uint64_t(std::llround(pos.x() * 100))) & 1u))
-                mask |= s.group_mask.at(o.pedestrian_group);
-        }
+    for (const auto& o : b.objects) {
+        if (o.label != Label::Pedestrian) continue;
+        for (std::size_t k = 0; k < positions.size(); ++k)
+            if (b.room_at(positions[k] + Vec3(0, 0, 1.0)) == o.room) {
+                if (k == scan) mask |= s.group_mask.at(o.pedestrian_group);
+                break;
+            }
+    }
     return mask;
 }
 
@@ -323,12 +323,22 @@ Simulation simulate_scans(const Building& b, const ScanParams& params, Context& 
         const std::size_t per_pose = std::max<std::size_t>(8, std::size_t(double(params.points) / frac / double(poses)));
         std::vector<RayResult> rays(poses * per_pose);
         Progress progress(ctx, "simulating mobile", poses);
-        // Pedestrians: each group is present in alternate 10 s slices of the walk.
+        // Pedestrians: each stands where it is for 6 s from when the walk, in its room, first comes within
+        // 5 m of it, and has walked away afterwards.
+        std::map<int, double> arrives;
+        for (const auto& o : b.objects) {
+            if (o.label != Label::Pedestrian || arrives.count(o.pedestrian_group)) continue;
+            arrives[o.pedestrian_group] = -1e300;
+            for (const auto& tp : traj.poses)
+                if ((tp.position.head<2>() - o.centre.head<2>()).norm() < 5.0 && b.room_at(tp.position - Vec3(0, 0, 0.5)) == o.room) {
+                    arrives[o.pedestrian_group] = tp.time;
+                    break;
+                }
+        }
         auto mask_at = [&](double t) {
             unsigned m = 1u;
-            const auto slice = std::uint64_t((t - t_start) / 10.0);
             for (const auto& [g, bit] : scene->group_mask)
-                if ((splitmix(std::uint64_t(g) * 31u + slice) % 3u) == 0) m |= bit;
+                if (t >= arrives[g] && t < arrives[g] + 6.0) m |= bit;
             return m;
         };
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, poses, 16), [&](const auto& r) {
@@ -386,7 +396,7 @@ Simulation simulate_scans(const Building& b, const ScanParams& params, Context& 
         const double step = std::sqrt(2 * M_PI * (el_hi - el_lo) / rays_wanted);
         const std::size_t n_az = std::size_t(std::ceil(2 * M_PI / step)), n_el = std::size_t(std::ceil((el_hi - el_lo) / step));
         const double az0 = 2 * M_PI * unit(mix(seed, s, 0xA2ull));
-        const unsigned mask = static_mask(*scene, b, positions[s]);
+        const unsigned mask = static_mask(*scene, b, positions, s);
         std::vector<RayResult> rays(n_az * n_el);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_az, 8), [&](const auto& r) {
             for (std::size_t a = r.begin(); a < r.end(); ++a) {

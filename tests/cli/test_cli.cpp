@@ -124,3 +124,20 @@ TEST(Cli, SynthWritesADatasetAndRefusesANonEmptyFolder) {
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["viewpoints"], j["scans"].size());
 }
+
+TEST(Cli, PreprocessWritesCleanedCloudAndStoreysAndRejectsBadParameters) {
+    test::TempDir d;
+    ASSERT_EQ(run("synth --preset apartment --points 30000 --no-render --out " + (d / "in").string(), d).code, 0);
+    const std::string in = (d / "in").string() + "/scan_*.ply";
+    auto r = run("preprocess " + in + " --out " + (d / "out").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(std::filesystem::exists(d / "out" / "cleaned.ply"));
+    const auto st = nlohmann::json::parse(slurp(d / "out" / "storeys.json"));
+    EXPECT_EQ(st["storeys"].size(), 1u);
+    EXPECT_NE(r.out.find("outliers"), std::string::npos);
+    for (const std::string bad : {"--sor-k 0", "--mls-radius -1", "--voxel 1000", "--sor-alpha -2"}) {
+        r = run("preprocess " + in + " --overwrite " + bad + " --out " + (d / "out").string(), d);
+        EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << r.err;
+    }
+}

@@ -1,5 +1,5 @@
 // Simulated sensors over a synthetic building: the scene is a triangle mesh, rays are cast with Embree.
-//   tls    — static scanner at 1.5 m in every room, 0.1–30 m, σ = 2 mm, regular angular grid
+//   tls    — static scanner at 1.5 m, 1–3 positions per room, 0.1–30 m, σ = 2 mm, regular angular grid
 //   mobile — a walk through every room at 0.8 m/s, sensor at 1.7 m, 0.1–30 m, σ = 2.5 cm, points timed
 //   tablet — RGB-D at 1.3 m on a 2.5 m grid, 0.5–4 m, σ = 1 % of range, each scan mis-registered by up to
 //            5 cm / 0.5° (the doubled walls of real tablet data)
