@@ -53,3 +53,19 @@ if(NOT INDOORMAP_IO_ONLY)
   target_link_libraries(indoormap_report PUBLIC indoormap_io PRIVATE PkgConfig::CAIRO fmt::fmt)
   add_library(indoormap::report ALIAS indoormap_report)
 endif()
+
+if(NOT INDOORMAP_IO_ONLY)
+  find_package(CGAL REQUIRED)
+  add_library(indoormap_walls STATIC
+    walls/faces.cpp
+    walls/walls.cpp)
+  target_link_libraries(indoormap_walls PUBLIC indoormap_preprocess PRIVATE CGAL::CGAL)
+  add_library(indoormap::walls ALIAS indoormap_walls)
+endif()
+
+if(NOT INDOORMAP_IO_ONLY)
+  add_library(indoormap_eval STATIC
+    eval/walls_eval.cpp)
+  target_link_libraries(indoormap_eval PUBLIC indoormap_walls nlohmann_json::nlohmann_json)
+  add_library(indoormap::eval ALIAS indoormap_eval)
+endif()

@@ -50,3 +50,9 @@ if(NOT INDOORMAP_IO_ONLY)
     SOURCES preprocess/test_preprocess_pcl.cpp
     LIBS indoormap_preprocess indoormap_io indoormap_pcl)
 endif()
+
+if(NOT INDOORMAP_IO_ONLY)
+  indoormap_test(test_walls
+    SOURCES walls/test_walls.cpp
+    LIBS indoormap_eval indoormap_synth indoormap_preprocess)
+endif()

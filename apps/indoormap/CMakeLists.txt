@@ -1,7 +1,9 @@
 add_executable(indoormap
   main.cpp
+  cmd_eval.cpp
   cmd_info.cpp
   cmd_preprocess.cpp
-  cmd_synth.cpp)
-target_link_libraries(indoormap PRIVATE indoormap_io indoormap_preprocess indoormap_synth indoormap_report CLI11::CLI11 nlohmann_json::nlohmann_json)
+  cmd_synth.cpp
+  cmd_walls.cpp)
+target_link_libraries(indoormap PRIVATE indoormap_io indoormap_preprocess indoormap_walls indoormap_eval indoormap_synth indoormap_report CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(indoormap PRIVATE INDOORMAP_VERSION="${PROJECT_VERSION}")

@@ -35,5 +35,7 @@ using Runner = std::function<int(const GlobalOptions&)>;
 void add_info(CLI::App& app, Runner* run);
 void add_synth(CLI::App& app, Runner* run);
 void add_preprocess(CLI::App& app, Runner* run);
+void add_walls(CLI::App& app, Runner* run);
+void add_eval(CLI::App& app, Runner* run);
 
 }  // namespace indoormap::cli

@@ -53,6 +53,8 @@ int main(int argc, char** argv) {
     cli::add_info(app, &run);
     cli::add_synth(app, &run);
     cli::add_preprocess(app, &run);
+    cli::add_walls(app, &run);
+    cli::add_eval(app, &run);
 
     try {
         app.parse(argc, argv);

@@ -141,3 +141,18 @@ TEST(Cli, PreprocessWritesCleanedCloudAndStoreysAndRejectsBadParameters) {
         EXPECT_EQ(lines(r.err), 1u) << r.err;
     }
 }
+
+TEST(Cli, WallsThenEvalWalls) {
+    test::TempDir d;
+    ASSERT_EQ(run("synth --preset apartment --seed 2 --points 150000 --no-render --out " + (d / "in").string(), d).code, 0);
+    auto r = run("walls " + (d / "in").string() + "/scan_*.ply --out " + (d / "w").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (const char* f : {"walls.geojson", "rooms_from_walls.geojson", "openings.geojson", "floorplan.png", "floorplan.svg"})
+        EXPECT_TRUE(std::filesystem::exists(d / "w" / f)) << f;
+    r = run("eval walls --json --truth " + (d / "in" / "truth.json").string() + " " + (d / "w").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_GE(j["completeness"].get<double>(), 0.9);
+    EXPECT_GE(j["correctness"].get<double>(), 0.9);
+    EXPECT_EQ(run("eval walls --truth " + (d / "nothing.json").string() + " " + (d / "w").string(), d).code, 1);
+}

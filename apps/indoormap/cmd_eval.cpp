@@ -1,0 +1,72 @@
+// indoormap eval walls --truth truth.json DIR — wall metrics of a walls run against the truth.
+#include "commands.hpp"
+
+#include "indoormap/core/error.hpp"
+#include "indoormap/eval/walls_eval.hpp"
+#include "indoormap/io/json_io.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+
+namespace indoormap::cli {
+
+namespace {
+
+struct EvalOptions {
+    std::string truth, dir;
+    bool json = false;
+    double buffer = 0.10, share = 0.80;
+};
+
+std::vector<WallSegment> walls_from_geojson(const std::filesystem::path& path) {
+    const auto j = io::read_json(path);
+    std::vector<WallSegment> out;
+    try {
+        for (const auto& f : j.at("features")) {
+            WallSegment w;
+            const auto& c = f.at("geometry").at("coordinates");
+            w.a = {c[0][0].get<double>(), c[0][1].get<double>()};
+            w.b = {c[1][0].get<double>(), c[1][1].get<double>()};
+            w.id = f.at("properties").value("id", 0);
+            w.storey = f.at("properties").value("storey", 0);
+            out.push_back(w);
+        }
+    } catch (const nlohmann::json::exception& e) {
+        throw InputError(path.string(), std::string("not a walls GeoJSON: ") + e.what());
+    }
+    return out;
+}
+
+int run_eval_walls(const EvalOptions& o) {
+    const auto truth = truth_walls_from_json(io::read_json(o.truth));
+    const auto found = walls_from_geojson(std::filesystem::path(o.dir) / "walls.geojson");
+    const WallMetrics m = evaluate_walls(found, truth, o.buffer, o.share);
+    if (o.json) {
+        std::printf("%s\n", nlohmann::json{{"truth_walls", m.truth}, {"found_walls", m.found}, {"detected", m.detected},
+                                           {"correct", m.correct}, {"completeness", m.completeness},
+                                           {"correctness", m.correctness}, {"rms_m", m.rms_m}}.dump(2).c_str());
+        return 0;
+    }
+    std::printf("%-14s %8s\n%-14s %8zu\n%-14s %8zu\n%-14s %7.1f%%  (%zu detected)\n%-14s %7.1f%%  (%zu correct)\n%-14s %8.4f m\n",
+                "walls", "", "truth", m.truth, "found", m.found, "completeness", 100 * m.completeness, m.detected, "correctness",
+                100 * m.correctness, m.correct, "accuracy RMS", m.rms_m);
+    return 0;
+}
+
+}  // namespace
+
+void add_eval(CLI::App& app, Runner* run) {
+    auto* cmd = app.add_subcommand("eval", "Metrics of a run against a truth.json");
+    cmd->require_subcommand(1);
+    auto o = std::make_shared<EvalOptions>();
+    auto* w = cmd->add_subcommand("walls", "Completeness, correctness and RMS of walls.geojson (10 cm buffer, 80 % of length)");
+    w->add_option("--truth", o->truth, "truth.json written by indoormap synth")->required();
+    w->add_option("dir", o->dir, "Output folder of indoormap walls")->required();
+    w->add_option("--buffer", o->buffer, "Buffer around a truth wall [m]")->capture_default_str();
+    w->add_option("--share", o->share, "Share of the length inside the buffer")->capture_default_str();
+    w->add_flag("--json", o->json, "Print JSON");
+    w->callback([run, o] { *run = [o](const GlobalOptions&) { return run_eval_walls(*o); }; });
+}
+
+}  // namespace indoormap::cli

@@ -1,0 +1,67 @@
+// Wall extraction quality and time on synth scenes: presets x sensors x seeds, as the walls command runs
+// (dynamic objects + 5 cm voxel grid, then walls). Prints one row per preset and sensor (mean over seeds).
+//   build/bin/bench_walls [--seeds N] [--points N]
+#include "indoormap/eval/walls_eval.hpp"
+#include "indoormap/preprocess/pipeline.hpp"
+#include "indoormap/synth/dataset.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+
+using namespace indoormap;
+
+int main(int argc, char** argv) {
+    int seeds = 3;
+    std::size_t points = 300000;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::stoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--points") && i + 1 < argc) points = std::stoul(argv[++i]);
+    }
+    Context ctx(ContextOptions{0, spdlog::level::warn, ProgressStyle::None});
+    std::printf("%-13s %-7s %6s %8s %8s %8s %8s %8s\n", "preset", "sensor", "walls", "found", "compl.", "corr.", "RMS [m]", "time [s]");
+    for (const char* preset : {"apartment", "office", "nonmanhattan", "hall", "house"})
+        for (const char* sensor : {"tls", "mobile", "tablet"}) {
+            double c = 0, k = 0, r = 0, t = 0, nt = 0, nf = 0;
+            for (int s = 1; s <= seeds; ++s) {
+                const synth::Building b = synth::generate_building({preset, std::uint64_t(s), -1});
+                synth::ScanParams sp;
+                sp.sensor = sensor;
+                sp.points = points;
+                sp.seed = std::uint64_t(s);
+                const synth::Simulation sim = synth::simulate_scans(b, sp, ctx);
+                ScanSet set;
+                for (std::size_t q = 0; q < sim.scans.size(); ++q) {
+                    PointCloud pc = sim.scans[q].cloud;
+                    pc.scan_id.assign(pc.size(), std::uint16_t(q));
+                    Scan sc;
+                    sc.viewpoint = sim.scans[q].viewpoint;
+                    sc.begin = set.points.size();
+                    set.points.append(pc);
+                    sc.end = set.points.size();
+                    set.scans.push_back(sc);
+                }
+                set.trajectory = sim.trajectory;
+                const auto t0 = std::chrono::steady_clock::now();
+                PreprocessParams pp;
+                pp.outliers = pp.mls = false;
+                const auto pre = preprocess(set, pp, ctx);
+                const auto plans = extract_walls(pre.cloud, pre.storeys, {}, ctx);
+                t += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                std::vector<WallSegment> found;
+                for (const auto& fp : plans) found.insert(found.end(), fp.walls.begin(), fp.walls.end());
+                std::vector<TruthWall> truth;
+                for (const auto& w : b.walls) truth.push_back({w.id, w.storey, w.a, w.b, w.thickness});
+                const auto m = evaluate_walls(found, truth);
+                c += m.completeness;
+                k += m.correctness;
+                r += m.rms_m;
+                nt += double(m.truth);
+                nf += double(m.found);
+            }
+            std::printf("%-13s %-7s %6.1f %8.1f %7.1f%% %7.1f%% %8.4f %8.3f\n", preset, sensor, nt / seeds, nf / seeds, 100 * c / seeds,
+                        100 * k / seeds, r / seeds, t / seeds);
+            std::fflush(stdout);
+        }
+    return 0;
+}

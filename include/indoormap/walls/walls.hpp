@@ -1,0 +1,74 @@
+// Wall extraction and floor plans (seed 000 §4.2), per storey:
+//  1. slice the points 1.7–2.3 m above the floor (above furniture, below ceiling decoration);
+//  2. iterative RANSAC of vertical planes, i.e. 2D lines of the slice, seeded and deterministic;
+//  3. clip each line into continuous segments along a 5 cm grid, bridging gaps shorter than 0.5 m;
+//  4. drop segments shorter than 1 m;
+//  5. cluster segments by orientation and distance: the two faces of a wall (and the doubled faces of
+//     mis-registered scans) become one wall, whose thickness is the faces' distance;
+//  6. fit one segment per cluster (total least squares);
+//  7. extend or trim walls to meet their neighbours at L, T and X junctions;
+//  8. report openings (gaps along a wall: doors when the wall is also missing near the floor, windows when
+//     a sill is there) and per-wall quality.
+// Walls may have any direction: nothing assumes right angles.
+#pragma once
+
+#include "indoormap/core/context.hpp"
+#include "indoormap/core/point_cloud.hpp"
+#include "indoormap/preprocess/storeys.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace indoormap {
+
+struct WallParams {
+    double slice_from_m = 1.7;         ///< slice bottom above the storey floor [m]
+    double slice_to_m = 2.3;           ///< slice top above the storey floor [m]
+    double inlier_m = 0.03;            ///< RANSAC: max distance of an inlier to its line [m]
+    int ransac_iterations = 300;       ///< RANSAC: hypotheses per line
+    std::size_t min_inliers = 40;      ///< RANSAC: stop when the best line has fewer inliers
+    double grid_m = 0.05;              ///< clipping grid cell along a line [m]
+    double max_gap_m = 0.5;            ///< gaps shorter than this are bridged [m]
+    double min_length_m = 1.0;         ///< shorter segments are dropped [m]
+    double cluster_angle_deg = 5.0;    ///< segments within this angle ...
+    double cluster_distance_m = 0.35;  ///< ... and this distance are one wall [m]
+    double snap_m = 0.6;               ///< walls are extended or trimmed to junctions within this distance [m]
+    double opening_band_from_m = 0.3;  ///< band that tells doors (open) from windows (sill) [m above floor]
+    double opening_band_to_m = 0.8;
+    std::uint64_t seed = 1;
+};
+
+struct WallOpening {
+    int wall = 0;
+    double s0 = 0, s1 = 0;  ///< along the wall from its start [m]
+    bool door = false;      ///< open down to the floor (else a window or unseen stretch above a sill)
+};
+
+struct WallSegment {
+    int id = 0;
+    int storey = 0;
+    Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();  ///< world x, y [m]
+    double thickness_m = 0;  ///< distance of the two faces; 0 when one face was seen
+    int faces = 1;
+    double z_min = 0, z_max = 0;
+    std::size_t inliers = 0;
+    double rms_m = 0;        ///< RMS distance of the inliers to their face line
+    double coverage = 0;     ///< share of the length backed by points
+    double length() const { return (b - a).norm(); }
+};
+
+struct FloorPlan {
+    int storey = 0;
+    double floor_z = 0;
+    std::vector<WallSegment> walls;
+    std::vector<WallOpening> openings;
+    std::vector<std::vector<Eigen::Vector2d>> faces;  ///< closed regions bounded by walls (rooms)
+    PointCloud slice;                                  ///< the points the walls were found in
+};
+
+std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys,
+                                     const WallParams& params, Context& ctx);
+
+}  // namespace indoormap

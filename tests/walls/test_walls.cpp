@@ -1,0 +1,88 @@
+#include "indoormap/core/error.hpp"
+#include "indoormap/eval/walls_eval.hpp"
+#include "indoormap/preprocess/pipeline.hpp"
+#include "indoormap/synth/scanner.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace indoormap;
+
+namespace {
+
+Context& quiet() {
+    static Context ctx(ContextOptions{0, spdlog::level::warn, ProgressStyle::None});
+    return ctx;
+}
+
+struct WallRun {
+    synth::Building building;
+    std::vector<FloorPlan> plans;
+    WallMetrics metrics;
+};
+
+WallRun run_walls(const std::string& preset, const std::string& sensor, std::uint64_t seed) {
+    WallRun r;
+    r.building = synth::generate_building({preset, seed, -1});
+    synth::ScanParams sp;
+    sp.sensor = sensor;
+    sp.points = 200000;
+    sp.seed = seed;
+    const auto sim = synth::simulate_scans(r.building, sp, quiet());
+    ScanSet set;
+    for (std::size_t q = 0; q < sim.scans.size(); ++q) {
+        PointCloud pc = sim.scans[q].cloud;
+        pc.scan_id.assign(pc.size(), std::uint16_t(q));
+        Scan sc;
+        sc.viewpoint = sim.scans[q].viewpoint;
+        sc.begin = set.points.size();
+        set.points.append(pc);
+        sc.end = set.points.size();
+        set.scans.push_back(sc);
+    }
+    set.trajectory = sim.trajectory;
+    PreprocessParams pp;
+    pp.outliers = pp.mls = false;
+    const auto pre = preprocess(set, pp, quiet());
+    r.plans = extract_walls(pre.cloud, pre.storeys, {}, quiet());
+    std::vector<WallSegment> found;
+    for (const auto& fp : r.plans) found.insert(found.end(), fp.walls.begin(), fp.walls.end());
+    std::vector<TruthWall> truth;
+    for (const auto& w : r.building.walls) truth.push_back({w.id, w.storey, w.a, w.b, w.thickness});
+    r.metrics = evaluate_walls(found, truth);
+    return r;
+}
+
+}  // namespace
+
+TEST(Walls, ApartmentAndOfficeFromStaticScans) {
+    for (const auto& [preset, seed] : std::vector<std::pair<std::string, std::uint64_t>>{{"apartment", 1}, {"apartment", 2}, {"office", 1}}) {
+        const WallRun r = run_walls(preset, "tls", seed);
+        EXPECT_GE(r.metrics.completeness, 0.95) << preset << " " << seed;
+        EXPECT_GE(r.metrics.correctness, 0.95) << preset << " " << seed;
+        EXPECT_LE(r.metrics.rms_m, 0.02) << preset << " " << seed;
+        // The walls close the plan: one face per room.
+        EXPECT_EQ(r.plans.at(0).faces.size(), r.building.rooms.size()) << preset << " " << seed;
+    }
+}
+
+TEST(Walls, EvaluationCountsMissingAndWrongWalls) {
+    std::vector<TruthWall> truth{{1, 0, {0, 0}, {4, 0}, 0.2}, {2, 0, {4, 0}, {4, 3}, 0.2}};
+    WallSegment good;
+    good.a = {0.05, 0.1};  // on the +y face of wall 1
+    good.b = {3.95, 0.1};
+    WallSegment wrong;
+    wrong.a = {1, 1.5};
+    wrong.b = {3, 1.5};
+    const auto m = evaluate_walls({good, wrong}, truth);
+    EXPECT_EQ(m.detected, 1u);
+    EXPECT_EQ(m.correct, 1u);
+    EXPECT_DOUBLE_EQ(m.completeness, 0.5);
+    EXPECT_DOUBLE_EQ(m.correctness, 0.5);
+    EXPECT_LT(m.rms_m, 0.01);
+}
+
+TEST(Walls, BadParameters) {
+    WallParams p;
+    p.slice_to_m = 1.0;
+    EXPECT_THROW(extract_walls(PointCloud{}, {}, p, quiet()), UsageError);
+}
