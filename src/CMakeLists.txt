@@ -69,3 +69,10 @@ if(NOT INDOORMAP_IO_ONLY)
   target_link_libraries(indoormap_eval PUBLIC indoormap_walls nlohmann_json::nlohmann_json)
   add_library(indoormap::eval ALIAS indoormap_eval)
 endif()
+
+if(NOT INDOORMAP_IO_ONLY)
+  add_library(indoormap_rooms STATIC
+    rooms/rooms.cpp)
+  target_link_libraries(indoormap_rooms PUBLIC indoormap_preprocess PRIVATE Boost::graph)
+  add_library(indoormap::rooms ALIAS indoormap_rooms)
+endif()

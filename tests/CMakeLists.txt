@@ -56,3 +56,9 @@ if(NOT INDOORMAP_IO_ONLY)
     SOURCES walls/test_walls.cpp
     LIBS indoormap_eval indoormap_synth indoormap_preprocess)
 endif()
+
+if(NOT INDOORMAP_IO_ONLY)
+  indoormap_test(test_rooms
+    SOURCES rooms/test_rooms.cpp
+    LIBS indoormap_rooms indoormap_synth indoormap_io)
+endif()

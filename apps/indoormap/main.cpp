@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
     cli::add_preprocess(app, &run);
     cli::add_walls(app, &run);
     cli::add_eval(app, &run);
+    cli::add_rooms(app, &run);
 
     try {
         app.parse(argc, argv);

@@ -156,3 +156,15 @@ TEST(Cli, WallsThenEvalWalls) {
     EXPECT_GE(j["correctness"].get<double>(), 0.9);
     EXPECT_EQ(run("eval walls --truth " + (d / "nothing.json").string() + " " + (d / "w").string(), d).code, 1);
 }
+
+TEST(Cli, RoomsWritesItsOutputs) {
+    test::TempDir d;
+    ASSERT_EQ(run("synth --preset apartment --seed 3 --points 100000 --no-render --out " + (d / "in").string(), d).code, 0);
+    const auto r = run("rooms " + (d / "in").string() + "/scan_*.ply --out " + (d / "r").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (const char* f : {"rooms.json", "rooms.geojson", "doors.geojson", "rooms.ply", "rooms.vdb", "rooms_0.png"})
+        EXPECT_TRUE(std::filesystem::exists(d / "r" / f)) << f;
+    const auto j = nlohmann::json::parse(slurp(d / "r" / "rooms.json"));
+    EXPECT_FALSE(j["rooms"].empty());
+    EXPECT_EQ(run("rooms " + (d / "in").string() + "/scan_*.ply --door-width -1 --overwrite --out " + (d / "r").string(), d).code, 2);
+}

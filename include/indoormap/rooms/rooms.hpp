@@ -1,0 +1,86 @@
+// 3D room segmentation (seed 001, Algorithms 1 and 2):
+//  1. occupancy by ray casting from each scan's viewpoint (or the trajectory pose at each point's time),
+//     Amanatides–Woo traversal, log-odds so one stray ray does not carve a wall;
+//  2. exact Euclidean distance transform of free space to the nearest non-free voxel (separable, parallel);
+//  3. inner-sphere packing above the door threshold: with door width w, voxels farther than w/2 from any
+//     obstacle hold spheres of radius distance − w/2, placed greedily largest first (a priority queue, not
+//     a re-sort per sphere), skipping candidates that overlap a placed sphere by more than δ;
+//  4. sphere graph (an edge where two spheres overlap), connected components, components under τ dropped:
+//     the seed rooms;
+//  5. wavefront growth over the free voxels (26-neighbourhood, breadth-first from all seeds at once, in voxel
+//     order) so every reachable free voxel gets a room;
+//  6. splitting: seeds found with wider door thresholds (in 0.1 m steps up to max_door_width_m) that fall
+//     into one room mean it holds a passage narrower than a door that the given width let the spheres
+//     through; the room is re-grown from those seeds. This keeps the result stable across door widths
+//     (the paper's method under-segments when the width is set below the real doors');
+//  7. doors: where two rooms' voxels touch (centre, width along the contact, height).
+// Known limit: a long corridor whose width exceeds the door threshold gets several seeds and is split into
+// pieces (seed 001 §5 names it); their fronts do not meet at doors, so contact size cannot tell them apart.
+#pragma once
+
+#include "indoormap/core/context.hpp"
+#include "indoormap/core/scan_set.hpp"
+#include "indoormap/preprocess/storeys.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace indoormap {
+
+struct RoomParams {
+    double voxel_m = 0.08;          ///< voxel edge [m]
+    double door_width_m = 0.7;      ///< widest door: spheres start w/2 from obstacles [m]
+    double overlap = 0.8;           ///< δ: max overlap degree (ri + rj − d) / min(ri, rj) of two spheres
+    double min_volume_m3 = 0.3;     ///< τ: smaller seed rooms are dropped [m³]
+    double hit_log_odds = 0.85;     ///< occupancy evidence of a return
+    double miss_log_odds = -0.4;    ///< free evidence of a ray passing
+    double free_log_odds = -2.0;    ///< a voxel with returns is free only below this log-odds
+    double max_door_width_m = 0.8;  ///< rooms are also split at passages up to this width (see 6.): an interior door leaf [m]
+};
+
+struct RoomInfo {
+    int id = 0;
+    std::vector<int> storeys;
+    double volume_m3 = 0, floor_area_m2 = 0;
+    double z_min = 0, z_max = 0;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    std::vector<int> neighbours, doors;
+};
+
+struct DoorInfo {
+    int id = 0;
+    int room_a = 0, room_b = 0;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    double width_m = 0, height_m = 0;
+};
+
+/// Dense label volume: label 0 = not a room (occupied, unknown or unreached free space).
+struct RoomVolume {
+    Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< world position of voxel (0,0,0)'s corner
+    double voxel = 0.08;
+    int nx = 0, ny = 0, nz = 0;
+    std::vector<std::int32_t> label;
+    std::vector<std::uint8_t> state;  ///< 0 unknown, 1 free, 2 occupied
+    std::size_t index(int x, int y, int z) const { return (std::size_t(z) * std::size_t(ny) + std::size_t(y)) * std::size_t(nx) + std::size_t(x); }
+};
+
+struct RoomStepTimes {
+    double occupancy = 0, edt = 0, packing = 0, growth = 0;
+};
+
+struct RoomSegmentation {
+    RoomVolume volume;
+    std::vector<RoomInfo> rooms;
+    std::vector<DoorInfo> doors;
+    std::vector<std::int32_t> point_room;  ///< room of every input point (0 = none)
+    std::size_t spheres = 0, seeds = 0;
+    RoomStepTimes times;
+};
+
+/// Throws UsageError for parameters out of range; InputError when the points have no sensor positions.
+RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInfo>& storeys, const RoomParams& params,
+                               Context& ctx);
+
+}  // namespace indoormap

@@ -1,0 +1,442 @@
+#include "indoormap/rooms/rooms.hpp"
+
+#include "indoormap/core/error.hpp"
+
+#include <Eigen/Dense>
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/connected_components.hpp>
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <numeric>
+#include <unordered_map>
+
+namespace indoormap {
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Squared 1D distance transform of f (Felzenszwalb & Huttenlocher), in place; f holds 0 or "infinity".
+void edt_1d(float* f, std::size_t n, std::size_t stride, std::vector<float>& d, std::vector<int>& v, std::vector<float>& z) {
+    d.resize(n);
+    v.resize(n);
+    z.resize(n + 1);
+    int k = 0;
+    v[0] = 0;
+    z[0] = -1e30f;
+    z[1] = 1e30f;
+    auto F = [&](std::size_t i) { return f[i * stride]; };
+    for (std::size_t q = 1; q < n; ++q) {
+        float s;
+        while (true) {
+            const int p = v[std::size_t(k)];
+            s = ((F(q) + float(q * q)) - (F(std::size_t(p)) + float(p) * float(p))) / (2.0f * float(q) - 2.0f * float(p));
+            if (s <= z[std::size_t(k)] && k > 0) --k;
+            else break;
+        }
+        ++k;
+        v[std::size_t(k)] = int(q);
+        z[std::size_t(k)] = s;
+        z[std::size_t(k) + 1] = 1e30f;
+    }
+    k = 0;
+    for (std::size_t q = 0; q < n; ++q) {
+        while (z[std::size_t(k) + 1] < float(q)) ++k;
+        const float dq = float(q) - float(v[std::size_t(k)]);
+        d[q] = dq * dq + F(std::size_t(v[std::size_t(k)]));
+    }
+    for (std::size_t q = 0; q < n; ++q) f[q * stride] = d[q];
+}
+
+}  // namespace
+
+RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInfo>& storeys, const RoomParams& p, Context& ctx) {
+    if (!(p.voxel_m > 0)) throw UsageError("rooms: voxel must be positive");
+    if (!(p.door_width_m > 0)) throw UsageError("rooms: door width must be positive");
+    if (!(p.overlap >= 0)) throw UsageError("rooms: overlap must not be negative");
+    const PointCloud& c = scans.points;
+    if (!scans.has_sensor_positions())
+        throw InputError(scans.scans.empty() ? "" : scans.scans.front().source,
+                         "room segmentation needs scan viewpoints or a trajectory (free space is found by ray casting)");
+    auto timer = ctx.timer("rooms");
+    RoomSegmentation out;
+    RoomVolume& V = out.volume;
+    V.voxel = p.voxel_m;
+    const double vox = p.voxel_m;
+
+    // ---- 1. occupancy -------------------------------------------------------------------------------------
+    auto t0 = std::chrono::steady_clock::now();
+    Bounds b = c.bounds();
+    for (const auto& s : scans.scans)
+        if (s.viewpoint) b.extend(s.viewpoint->position);
+    const Eigen::Vector3d lo = b.min - Eigen::Vector3d::Constant(2 * vox) - c.origin;  // local
+    V.origin = lo + c.origin;
+    V.nx = int((b.max.x() - b.min.x()) / vox) + 5;
+    V.ny = int((b.max.y() - b.min.y()) / vox) + 5;
+    V.nz = int((b.max.z() - b.min.z()) / vox) + 5;
+    const std::size_t N = std::size_t(V.nx) * std::size_t(V.ny) * std::size_t(V.nz);
+    if (N > 1'500'000'000ull) throw UsageError(fmt::format("rooms: {} voxels at {} m; use a larger --voxel", N, vox));
+    std::vector<std::atomic<std::uint32_t>> hits(N), misses(N);
+    auto cell = [&](const Eigen::Vector3d& q, int& x, int& y, int& z) {
+        x = int(std::floor((q.x() - lo.x()) / vox));
+        y = int(std::floor((q.y() - lo.y()) / vox));
+        z = int(std::floor((q.z() - lo.z()) / vox));
+        return x >= 0 && y >= 0 && z >= 0 && x < V.nx && y < V.ny && z < V.nz;
+    };
+    {
+        Progress progress(ctx, "rooms: ray casting", c.size());
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, c.size(), 4096), [&](const auto& r) {
+            for (std::size_t i = r.begin(); i < r.end(); ++i) {
+                const auto sp = scans.sensor_position(i);
+                if (!sp) continue;
+                const Eigen::Vector3d a = *sp - c.origin, e(c.x[i], c.y[i], c.z[i]);
+                int x, y, z, ex, ey, ez;
+                if (!cell(e, ex, ey, ez)) continue;
+                hits[V.index(ex, ey, ez)].fetch_add(1, std::memory_order_relaxed);
+                if (!cell(a, x, y, z)) continue;
+                // Amanatides & Woo traversal from the sensor to the voxel before the hit.
+                const Eigen::Vector3d d = e - a;
+                int step[3];
+                double tmax[3], tdelta[3];
+                const int cur[3] = {x, y, z};
+                for (int k = 0; k < 3; ++k) {
+                    step[k] = d[k] > 0 ? 1 : (d[k] < 0 ? -1 : 0);
+                    if (!step[k]) {
+                        tmax[k] = tdelta[k] = 1e300;
+                        continue;
+                    }
+                    tmax[k] = (lo[k] + (cur[k] + (step[k] > 0)) * vox - a[k]) / d[k];
+                    tdelta[k] = vox / std::abs(d[k]);
+                }
+                int q[3] = {x, y, z};
+                for (int guard = 0; guard < 1 << 20; ++guard) {
+                    if (q[0] == ex && q[1] == ey && q[2] == ez) break;
+                    misses[V.index(q[0], q[1], q[2])].fetch_add(1, std::memory_order_relaxed);
+                    const int k = tmax[0] < tmax[1] ? (tmax[0] < tmax[2] ? 0 : 2) : (tmax[1] < tmax[2] ? 1 : 2);
+                    if (tmax[k] > 1.0) break;
+                    q[k] += step[k];
+                    tmax[k] += tdelta[k];
+                }
+            }
+            progress.advance(r.size());
+            ctx.check_cancelled();
+        });
+    }
+    V.state.assign(N, 0);
+    tbb::parallel_for(std::size_t(0), N, [&](std::size_t i) {
+        const double h = hits[i].load(), m = misses[i].load();
+        // A voxel with returns stays occupied unless rays crossed it many times more (log-odds below
+        // `free_log_odds`): rays grazing a surface cross the voxels it lies in without carving it.
+        const double L = h * p.hit_log_odds + m * p.miss_log_odds;
+        V.state[i] = h > 0 && L > p.free_log_odds ? 2 : (m > 0 ? 1 : 0);
+    });
+    out.times.occupancy = since(t0);
+
+    // ---- 2. distance transform: distance of free voxels to the nearest non-free voxel --------------------
+    t0 = std::chrono::steady_clock::now();
+    std::vector<float> dist(N);
+    for (std::size_t i = 0; i < N; ++i) dist[i] = V.state[i] == 1 ? 1e20f : 0.0f;
+    const std::size_t sx = 1, sy = std::size_t(V.nx), sz = std::size_t(V.nx) * std::size_t(V.ny);
+    auto pass = [&](std::size_t lines_a, std::size_t lines_b, std::size_t stride_a, std::size_t stride_b, std::size_t n, std::size_t stride) {
+        tbb::parallel_for(std::size_t(0), lines_b, [&](std::size_t j) {
+            std::vector<float> d;
+            std::vector<int> v;
+            std::vector<float> zz;
+            for (std::size_t i = 0; i < lines_a; ++i) edt_1d(dist.data() + i * stride_a + j * stride_b, n, stride, d, v, zz);
+        });
+    };
+    pass(std::size_t(V.ny), std::size_t(V.nz), sy, sz, std::size_t(V.nx), sx);
+    pass(std::size_t(V.nx), std::size_t(V.nz), sx, sz, std::size_t(V.ny), sy);
+    pass(std::size_t(V.nx), std::size_t(V.ny), sx, sy, std::size_t(V.nz), sz);
+    tbb::parallel_for(std::size_t(0), N, [&](std::size_t i) { dist[i] = std::sqrt(dist[i]) * float(vox); });
+    out.times.edt = since(t0);
+
+    // ---- 3.-4. sphere packing and seed rooms, for a door threshold ---------------------------------------
+    t0 = std::chrono::steady_clock::now();
+    auto centre_of = [&](std::uint32_t i) {
+        const int x = int(i % std::uint32_t(V.nx)), y = int((i / std::uint32_t(V.nx)) % std::uint32_t(V.ny)), z = int(i / std::uint32_t(V.nx * V.ny));
+        return Eigen::Vector3d(lo.x() + (x + 0.5) * vox, lo.y() + (y + 0.5) * vox, lo.z() + (z + 0.5) * vox);
+    };
+    struct Sphere {
+        Eigen::Vector3d c;
+        double r;
+    };
+    // Seed labels (1..n, 0 = none) for door width w; returns n.
+    auto seed_rooms = [&](double w, std::vector<std::int32_t>& seed, std::size_t* sphere_count) {
+        const double thr = w / 2;
+        std::vector<std::uint32_t> cand;
+        for (std::size_t i = 0; i < N; ++i)
+            if (V.state[i] == 1 && dist[i] > thr + vox) cand.push_back(std::uint32_t(i));
+        tbb::parallel_sort(cand.begin(), cand.end(), [&](std::uint32_t a, std::uint32_t b2) {
+            return dist[a] != dist[b2] ? dist[a] > dist[b2] : a < b2;
+        });
+        std::vector<Sphere> spheres;
+        std::vector<char> covered(N, 0);
+        const double max_r = cand.empty() ? 0.0 : dist[cand.front()] - thr;
+        const double hcell = std::max(2 * max_r, vox);
+        std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> hash;
+        auto hkey = [&](int a, int b2, int c2) { return (std::uint64_t(a + (1 << 20)) << 42) | (std::uint64_t(b2 + (1 << 20)) << 21) | std::uint64_t(c2 + (1 << 20)); };
+        auto near_spheres = [&](const Eigen::Vector3d& q, auto&& fn) {
+            const int hx = int(std::floor(q.x() / hcell)), hy = int(std::floor(q.y() / hcell)), hz = int(std::floor(q.z() / hcell));
+            for (int dx = -1; dx <= 1; ++dx)
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dz = -1; dz <= 1; ++dz) {
+                        auto it = hash.find(hkey(hx + dx, hy + dy, hz + dz));
+                        if (it == hash.end()) continue;
+                        for (auto j : it->second) fn(j);
+                    }
+        };
+        // Largest first from one sorted list; voxels inside placed spheres are skipped, like the paper's
+        // erase-and-re-sort but without re-sorting.
+        for (std::uint32_t v : cand) {
+            if (covered[v]) continue;
+            const double r = dist[v] - thr;
+            if (r <= vox) break;
+            const Eigen::Vector3d q = centre_of(v);
+            bool reject = false;
+            near_spheres(q, [&](std::uint32_t j) {
+                const double d = (spheres[j].c - q).norm();
+                if (d < r + spheres[j].r && (r + spheres[j].r - d) / std::min(r, spheres[j].r) > p.overlap) reject = true;
+            });
+            covered[v] = 1;
+            if (reject) continue;
+            const std::uint32_t id = std::uint32_t(spheres.size());
+            spheres.push_back({q, r});
+            hash[hkey(int(std::floor(q.x() / hcell)), int(std::floor(q.y() / hcell)), int(std::floor(q.z() / hcell)))].push_back(id);
+            int cx, cy, cz;
+            cell(q, cx, cy, cz);
+            const int R = int(std::ceil(r / vox));
+            for (int z = std::max(0, cz - R); z <= std::min(V.nz - 1, cz + R); ++z)
+                for (int y = std::max(0, cy - R); y <= std::min(V.ny - 1, cy + R); ++y)
+                    for (int x = std::max(0, cx - R); x <= std::min(V.nx - 1, cx + R); ++x)
+                        if (double((x - cx) * (x - cx) + (y - cy) * (y - cy) + (z - cz) * (z - cz)) * vox * vox <= r * r) covered[V.index(x, y, z)] = 1;
+        }
+        if (sphere_count) *sphere_count = spheres.size();
+        // Sphere graph: an edge where two spheres overlap; its connected components are the seed rooms.
+        using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS>;
+        Graph g(spheres.size());
+        for (std::uint32_t i = 0; i < spheres.size(); ++i)
+            near_spheres(spheres[i].c, [&](std::uint32_t j) {
+                if (j > i && (spheres[j].c - spheres[i].c).norm() < spheres[i].r + spheres[j].r) boost::add_edge(i, j, g);
+            });
+        std::vector<int> comp(spheres.size());
+        const int ncomp = spheres.empty() ? 0 : boost::connected_components(g, comp.data());
+        seed.assign(N, 0);
+        std::vector<std::size_t> comp_voxels(static_cast<std::size_t>(ncomp), 0);
+        for (std::uint32_t i = 0; i < spheres.size(); ++i) {
+            int cx, cy, cz;
+            cell(spheres[i].c, cx, cy, cz);
+            const double r = spheres[i].r;
+            const int R = int(std::ceil(r / vox));
+            for (int z = std::max(0, cz - R); z <= std::min(V.nz - 1, cz + R); ++z)
+                for (int y = std::max(0, cy - R); y <= std::min(V.ny - 1, cy + R); ++y)
+                    for (int x = std::max(0, cx - R); x <= std::min(V.nx - 1, cx + R); ++x) {
+                        const std::size_t k = V.index(x, y, z);
+                        if (V.state[k] == 1 && seed[k] == 0 &&
+                            double((x - cx) * (x - cx) + (y - cy) * (y - cy) + (z - cz) * (z - cz)) * vox * vox <= r * r) {
+                            seed[k] = comp[i] + 1;
+                            ++comp_voxels[std::size_t(comp[i])];
+                        }
+                    }
+        }
+        // Components under τ are dropped; the others are numbered 1.. in order of their first voxel.
+        std::vector<int> remap(static_cast<std::size_t>(ncomp) + 1, 0);
+        int n = 0;
+        for (std::size_t k = 0; k < N; ++k) {
+            const int l = seed[k];
+            if (l == 0) continue;
+            if (remap[std::size_t(l)] == 0)
+                remap[std::size_t(l)] = double(comp_voxels[std::size_t(l - 1)]) * vox * vox * vox >= p.min_volume_m3 ? ++n : -1;
+            seed[k] = std::max(0, remap[std::size_t(l)]);
+        }
+        return n;
+    };
+    // Breadth-first growth from the labelled voxels over free voxels (26-neighbourhood) for which `open`.
+    auto grow = [&](std::vector<std::int32_t>& label, auto&& open) {
+        std::deque<std::uint32_t> queue;
+        for (std::size_t k = 0; k < N; ++k)
+            if (label[k] > 0) queue.push_back(std::uint32_t(k));
+        while (!queue.empty()) {
+            const std::uint32_t k = queue.front();
+            queue.pop_front();
+            const int x = int(k % std::uint32_t(V.nx)), y = int((k / std::uint32_t(V.nx)) % std::uint32_t(V.ny)), z = int(k / std::uint32_t(V.nx * V.ny));
+            for (int dz = -1; dz <= 1; ++dz)
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int X = x + dx, Y = y + dy, Z = z + dz;
+                        if (X < 0 || Y < 0 || Z < 0 || X >= V.nx || Y >= V.ny || Z >= V.nz) continue;
+                        const std::size_t n = V.index(X, Y, Z);
+                        if (V.state[n] != 1 || label[n] != 0 || !open(n)) continue;
+                        label[n] = label[k];
+                        queue.push_back(std::uint32_t(n));
+                    }
+        }
+    };
+    int next = seed_rooms(p.door_width_m, V.label, &out.spheres) + 1;
+    out.seeds = std::size_t(next - 1);
+    out.times.packing = since(t0);
+
+    // ---- 5. wavefront growth ---------------------------------------------------------------------------------
+    t0 = std::chrono::steady_clock::now();
+    grow(V.label, [](std::size_t) { return true; });
+    // ---- 6. split rooms at passages up to the widest door: seeds at wider door thresholds that fall in one
+    // room mean it holds a door-narrow passage the given width let the spheres through.
+    for (double w = p.door_width_m + 0.1; w <= p.max_door_width_m + 1e-9; w += 0.1) {
+        std::vector<std::int32_t> seed;
+        const int n = seed_rooms(w, seed, nullptr);
+        if (n < 2) continue;
+        std::vector<std::map<int, std::size_t>> in_room(static_cast<std::size_t>(n) + 1);
+        for (std::size_t k = 0; k < N; ++k)
+            if (seed[k] > 0 && V.label[k] > 0) ++in_room[std::size_t(seed[k])][V.label[k]];
+        std::map<int, std::vector<int>> seeds_of_room;
+        for (int sd = 1; sd <= n; ++sd) {
+            if (in_room[std::size_t(sd)].empty()) continue;
+            auto best = std::max_element(in_room[std::size_t(sd)].begin(), in_room[std::size_t(sd)].end(),
+                                         [](const auto& a, const auto& b2) { return a.second < b2.second; });
+            seeds_of_room[best->first].push_back(sd);
+        }
+        for (const auto& [room, sds] : seeds_of_room) {
+            if (sds.size() < 2) continue;
+            std::vector<std::int32_t> sub(N, 0);
+            std::map<int, int> id;
+            for (std::size_t i = 0; i < sds.size(); ++i) id[sds[i]] = i == 0 ? room : next++;
+            for (std::size_t k = 0; k < N; ++k)
+                if (V.label[k] == room && seed[k] > 0 && id.count(seed[k])) sub[k] = id[seed[k]];
+            grow(sub, [&](std::size_t k) { return V.label[k] == room; });
+            for (std::size_t k = 0; k < N; ++k)
+                if (V.label[k] == room && sub[k] > 0) V.label[k] = sub[k];
+        }
+    }
+    {  // number rooms 1.. in order of their first voxel
+        std::map<int, int> order;
+        for (auto& l : V.label)
+            if (l > 0) {
+                auto [it, fresh] = order.try_emplace(l, int(order.size()) + 1);
+                l = it->second;
+            }
+        next = int(order.size()) + 1;
+    }
+    struct Contact {
+        std::vector<Eigen::Vector3d> pts;
+    };
+    auto contacts = [&]() {
+        std::map<std::pair<int, int>, Contact> m;
+        for (int z = 0; z < V.nz; ++z)
+            for (int y = 0; y < V.ny; ++y)
+                for (int x = 0; x < V.nx; ++x)
+                    for (int axis = 0; axis < 3; ++axis) {
+                        const int X = x + (axis == 0), Y = y + (axis == 1), Z = z + (axis == 2);
+                        if (X >= V.nx || Y >= V.ny || Z >= V.nz) continue;
+                        const int a = V.label[V.index(x, y, z)], b2 = V.label[V.index(X, Y, Z)];
+                        if (a == 0 || b2 == 0 || a == b2) continue;
+                        m[{std::min(a, b2), std::max(a, b2)}].pts.push_back(
+                            lo + Eigen::Vector3d(x + 0.5 + 0.5 * (axis == 0), y + 0.5 + 0.5 * (axis == 1), z + 0.5 + 0.5 * (axis == 2)) * vox);
+                    }
+        return m;
+    };
+    auto extent = [&](const Contact& ct, double& width, double& height, Eigen::Vector3d& centre) {
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (const auto& q : ct.pts) mean += q;
+        mean /= double(ct.pts.size());
+        Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+        double zlo = 1e300, zhi = -1e300;
+        for (const auto& q : ct.pts) {
+            const Eigen::Vector2d d = (q - mean).head<2>();
+            cov += d * d.transpose();
+            zlo = std::min(zlo, q.z());
+            zhi = std::max(zhi, q.z());
+        }
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+        const Eigen::Vector2d axis = es.eigenvectors().col(1);
+        double lo2 = 1e300, hi2 = -1e300;
+        for (const auto& q : ct.pts) {
+            lo2 = std::min(lo2, (q - mean).head<2>().dot(axis));
+            hi2 = std::max(hi2, (q - mean).head<2>().dot(axis));
+        }
+        width = hi2 - lo2 + vox;
+        height = zhi - zlo + vox;
+        centre = mean;
+    };
+    out.times.growth = since(t0);
+
+    // ---- rooms, doors, point labels -------------------------------------------------------------------------
+    out.rooms.resize(std::size_t(next - 1));
+    std::vector<std::size_t> count(static_cast<std::size_t>(next), 0);
+    std::vector<std::vector<char>> column(static_cast<std::size_t>(next));
+    for (int l = 1; l < next; ++l) {
+        out.rooms[std::size_t(l - 1)].id = l;
+        out.rooms[std::size_t(l - 1)].z_min = 1e300;
+        out.rooms[std::size_t(l - 1)].z_max = -1e300;
+        column[std::size_t(l)].assign(std::size_t(V.nx) * std::size_t(V.ny), 0);
+    }
+    std::vector<std::map<int, std::size_t>> per_storey(static_cast<std::size_t>(next));
+    for (int z = 0; z < V.nz; ++z)
+        for (int y = 0; y < V.ny; ++y)
+            for (int x = 0; x < V.nx; ++x) {
+                const int l = V.label[V.index(x, y, z)];
+                if (l <= 0) continue;
+                RoomInfo& r = out.rooms[std::size_t(l - 1)];
+                const Eigen::Vector3d q = V.origin + Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5) * vox;
+                r.centroid += q;
+                r.z_min = std::min(r.z_min, q.z() - vox / 2);
+                r.z_max = std::max(r.z_max, q.z() + vox / 2);
+                ++count[std::size_t(l)];
+                column[std::size_t(l)][std::size_t(y) * std::size_t(V.nx) + std::size_t(x)] = 1;
+                ++per_storey[std::size_t(l)][storey_of(storeys, q.z())];
+            }
+    for (int l = 1; l < next; ++l) {
+        RoomInfo& r = out.rooms[std::size_t(l - 1)];
+        r.centroid /= double(std::max<std::size_t>(1, count[std::size_t(l)]));
+        r.volume_m3 = double(count[std::size_t(l)]) * vox * vox * vox;
+        r.floor_area_m2 = double(std::count(column[std::size_t(l)].begin(), column[std::size_t(l)].end(), 1)) * vox * vox;
+        for (const auto& [s, n] : per_storey[std::size_t(l)])
+            if (s >= 0 && double(n) >= 0.1 * double(count[std::size_t(l)])) r.storeys.push_back(s);
+    }
+    int door_id = 1;
+    for (const auto& [ab, ct] : contacts()) {
+        DoorInfo d;
+        d.id = door_id++;
+        d.room_a = ab.first;
+        d.room_b = ab.second;
+        extent(ct, d.width_m, d.height_m, d.centre);
+        d.centre += c.origin;
+        out.doors.push_back(d);
+        for (int s : {0, 1}) {
+            RoomInfo& r = out.rooms[std::size_t((s ? ab.second : ab.first) - 1)];
+            r.neighbours.push_back(s ? ab.first : ab.second);
+            r.doors.push_back(d.id);
+        }
+    }
+    out.point_room.assign(c.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, c.size(), 8192), [&](const auto& r) {
+        for (std::size_t i = r.begin(); i < r.end(); ++i) {
+            const auto sp = scans.sensor_position(i);
+            if (!sp) continue;
+            const Eigen::Vector3d e(c.x[i], c.y[i], c.z[i]);
+            const Eigen::Vector3d toward = (*sp - c.origin - e).normalized();
+            // The free voxel in front of the surface the point lies on.
+            for (double back : {1.0, 2.0}) {
+                int x, y, z;
+                if (!cell(e + toward * (back * vox), x, y, z)) continue;
+                const int l = V.label[V.index(x, y, z)];
+                if (l > 0) {
+                    out.point_room[i] = l;
+                    break;
+                }
+            }
+        }
+    });
+    return out;
+}
+
+}  // namespace indoormap

@@ -1,0 +1,117 @@
+#include "indoormap/core/error.hpp"
+#include "indoormap/io/scan_set_io.hpp"
+#include "indoormap/rooms/rooms.hpp"
+#include "indoormap/synth/scanner.hpp"
+
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+using namespace indoormap;
+
+namespace {
+
+Context& quiet() {
+    static Context ctx(ContextOptions{0, spdlog::level::warn, ProgressStyle::None});
+    return ctx;
+}
+
+ScanSet to_scan_set(const synth::Simulation& sim) {
+    ScanSet set;
+    for (std::size_t q = 0; q < sim.scans.size(); ++q) {
+        PointCloud pc = sim.scans[q].cloud;
+        pc.scan_id.assign(pc.size(), std::uint16_t(q));
+        Scan sc;
+        sc.viewpoint = sim.scans[q].viewpoint;
+        sc.begin = set.points.size();
+        set.points.append(pc);
+        sc.end = set.points.size();
+        set.scans.push_back(sc);
+    }
+    set.trajectory = sim.trajectory;
+    return set;
+}
+
+// Seed 001's rule: a truth room is matched when ≥ 85 % of its free voxels carry one label and ≥ 85 % of that
+// label's voxels lie in it (one-to-one). Returns the number of matched truth rooms.
+std::size_t matched_rooms(const synth::Building& b, const RoomSegmentation& seg) {
+    const RoomVolume& V = seg.volume;
+    std::map<int, std::map<int, std::size_t>> in_truth;  // truth -> label -> voxels
+    std::map<int, std::size_t> label_total;
+    for (int z = 0; z < V.nz; ++z)
+        for (int y = 0; y < V.ny; ++y)
+            for (int x = 0; x < V.nx; ++x) {
+                const int l = V.label[V.index(x, y, z)];
+                const Eigen::Vector3d q = V.origin + Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5) * V.voxel;
+                if (l > 0) ++label_total[l];
+                const int t = b.room_at(q);
+                if (t > 0 && V.state[V.index(x, y, z)] == 1) ++in_truth[t][l];
+            }
+    std::size_t matched = 0;
+    for (const auto& [t, hist] : in_truth) {
+        std::size_t total = 0, best = 0;
+        int best_l = 0;
+        for (const auto& [l, n] : hist) {
+            total += n;
+            if (l > 0 && n > best) {
+                best = n;
+                best_l = l;
+            }
+        }
+        if (best_l > 0 && double(best) >= 0.85 * double(total) && double(best) >= 0.85 * double(label_total[best_l])) ++matched;
+    }
+    return matched;
+}
+
+}  // namespace
+
+TEST(Rooms, ApartmentHasFiveRoomsForDoorWidthsFrom06To10) {
+    INDOORMAP_REQUIRE_SHARED(dir, "a1-apartment");
+    std::vector<std::filesystem::path> files;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        if (e.path().extension() == ".pcd") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    const ScanSet s = io::read_scan_set(files, {}, quiet());
+    const auto storeys = detect_storeys(s, {}, quiet());
+    for (double w : {0.6, 0.7, 0.8, 1.0}) {
+        RoomParams p;
+        p.door_width_m = w;
+        const auto seg = segment_rooms(s, storeys, p, quiet());
+        EXPECT_EQ(seg.rooms.size(), 5u) << "door width " << w;
+        EXPECT_GE(seg.doors.size(), 4u) << "door width " << w;  // five rooms are joined by four doors at least
+    }
+}
+
+TEST(Rooms, SyntheticRoomsAreMatchedOneToOne) {
+    for (const auto& [preset, seed] : std::vector<std::pair<std::string, std::uint64_t>>{{"apartment", 3}, {"apartment", 4}, {"hall", 3}}) {
+        const synth::Building b = synth::generate_building({preset, seed, -1});
+        synth::ScanParams sp;
+        sp.points = 300000;
+        sp.seed = seed;
+        const ScanSet s = to_scan_set(synth::simulate_scans(b, sp, quiet()));
+        const auto seg = segment_rooms(s, detect_storeys(s, {}, quiet()), {}, quiet());
+        EXPECT_EQ(seg.rooms.size(), b.rooms.size()) << preset << " " << seed;
+        EXPECT_EQ(matched_rooms(b, seg), b.rooms.size()) << preset << " " << seed;
+        // Points know their room: most wall points of a truth room carry one label.
+        std::size_t labelled = 0;
+        for (auto l : seg.point_room) labelled += l > 0;
+        EXPECT_GT(double(labelled), 0.9 * double(s.points.size())) << preset;
+    }
+}
+
+TEST(Rooms, BadInput) {
+    ScanSet s;
+    s.points.resize(10);
+    s.scans.resize(1);
+    s.scans[0].end = 10;
+    EXPECT_THROW(segment_rooms(s, {}, {}, quiet()), InputError);  // no viewpoint
+    s.scans[0].viewpoint = Viewpoint{};
+    RoomParams p;
+    p.voxel_m = 0;
+    EXPECT_THROW(segment_rooms(s, {}, p, quiet()), UsageError);
+    p = {};
+    p.door_width_m = -1;
+    EXPECT_THROW(segment_rooms(s, {}, p, quiet()), UsageError);
+}
