@@ -1,5 +1,6 @@
 add_executable(indoormap
   main.cpp
+  cmd_compare.cpp
   cmd_eval.cpp
   cmd_info.cpp
   cmd_preprocess.cpp

@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
     cli::add_walls(app, &run);
     cli::add_eval(app, &run);
     cli::add_rooms(app, &run);
+    cli::add_compare(app, &run);
 
     try {
         app.parse(argc, argv);

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstring>
 #include <memory>
 #include <cmath>
 
@@ -27,6 +28,36 @@ Colour palette(int id, double alpha) {
         default: r = c, b = x; break;
     }
     return {r + m, g + m, b + m, alpha};
+}
+
+Colour ramp(double t) {
+    t = std::clamp(t, 0.0, 1.0);
+    if (t < 0.5) return {0, 2 * t, 1 - 2 * t, 1};
+    return {2 * (t - 0.5), 1 - 2 * (t - 0.5), 0, 1};
+}
+
+void PlanCanvas::coloured_points(const PointCloud& cloud, const std::vector<float>& values, double v_min, double v_max) {
+    auto img = std::make_shared<std::vector<std::uint32_t>>(std::size_t(w_) * std::size_t(h_), 0);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        const Eigen::Vector2d q = to_px(cloud.world(i).head<2>());
+        const int x = int(q.x()), y = int(q.y());
+        if (x < 0 || y < 0 || x >= w_ || y >= h_) continue;
+        const Colour c = ramp((values[i] - v_min) / std::max(1e-12, v_max - v_min));
+        (*img)[std::size_t(y) * std::size_t(w_) + std::size_t(x)] =
+            0xFF000000u | (std::uint32_t(c.r * 255) << 16) | (std::uint32_t(c.g * 255) << 8) | std::uint32_t(c.b * 255);
+    }
+    const int w = w_, h = h_;
+    ops_.push_back([img, w, h](cairo_t* cr) {
+        cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
+        cairo_surface_flush(s);
+        unsigned char* data = cairo_image_surface_get_data(s);
+        const int stride = cairo_image_surface_get_stride(s);
+        for (int y = 0; y < h; ++y) std::memcpy(data + y * stride, img->data() + std::size_t(y) * std::size_t(w), std::size_t(w) * 4);
+        cairo_surface_mark_dirty(s);
+        cairo_set_source_surface(cr, s, 0, 0);
+        cairo_paint(cr);
+        cairo_surface_destroy(s);
+    });
 }
 
 PlanCanvas::PlanCanvas(Eigen::Vector2d min, Eigen::Vector2d max, double px_per_m, std::string title)
@@ -194,6 +225,55 @@ void PlanCanvas::write_svg(const std::filesystem::path& path) const {
     cairo_destroy(cr);
     cairo_surface_finish(s);
     cairo_surface_destroy(s);
+    io::write_text_file(path, bytes);
+}
+
+}  // namespace indoormap::report
+
+namespace indoormap::report {
+
+void write_histogram_png(const std::filesystem::path& path, const std::vector<std::size_t>& counts, double lo, double hi,
+                         const std::string& title, const std::string& unit) {
+    const int W = 800, H = 420, L = 70, R = 20, T = 40, B = 50;
+    cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, W, H);
+    cairo_t* cr = cairo_create(s);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    std::size_t top = 1;
+    for (auto c : counts) top = std::max(top, c);
+    const double bw = double(W - L - R) / double(std::max<std::size_t>(1, counts.size()));
+    for (std::size_t i = 0; i < counts.size(); ++i) {
+        const double hgt = double(counts[i]) / double(top) * (H - T - B);
+        const Colour c = ramp(double(i) / double(std::max<std::size_t>(1, counts.size() - 1)));
+        cairo_set_source_rgb(cr, c.r, c.g, c.b);
+        cairo_rectangle(cr, L + double(i) * bw, H - B - hgt, std::max(1.0, bw - 1), hgt);
+        cairo_fill(cr);
+    }
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, 1);
+    cairo_move_to(cr, L, T);
+    cairo_line_to(cr, L, H - B);
+    cairo_line_to(cr, W - R, H - B);
+    cairo_stroke(cr);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, 14);
+    cairo_move_to(cr, L, 24);
+    cairo_show_text(cr, title.c_str());
+    cairo_set_font_size(cr, 11);
+    for (int k = 0; k <= 5; ++k) {
+        const double v = lo + (hi - lo) * k / 5.0;
+        cairo_move_to(cr, L + (W - L - R) * k / 5.0 - 10, H - B + 16);
+        cairo_show_text(cr, fmt::format("{:.3g}", v).c_str());
+    }
+    cairo_move_to(cr, W / 2.0 - 20, H - 12);
+    cairo_show_text(cr, unit.c_str());
+    cairo_move_to(cr, 8, T + 10);
+    cairo_show_text(cr, fmt::format("{}", top).c_str());
+    cairo_destroy(cr);
+    std::string bytes;
+    const auto st = cairo_surface_write_to_png_stream(s, append, &bytes);
+    cairo_surface_destroy(s);
+    if (st != CAIRO_STATUS_SUCCESS) throw InputError(path.string(), "cannot encode PNG");
     io::write_text_file(path, bytes);
 }
 

@@ -86,3 +86,25 @@ TEST(Walls, BadParameters) {
     p.slice_to_m = 1.0;
     EXPECT_THROW(extract_walls(PointCloud{}, {}, p, quiet()), UsageError);
 }
+
+#include "indoormap/eval/cloud_compare.hpp"
+
+TEST(Compare, DistancesToAReferencePlane) {
+    PointCloud ref, moved;
+    for (int i = 0; i < 100; ++i)
+        for (int j = 0; j < 100; ++j) {
+            ref.x.push_back(i * 0.02f);
+            ref.y.push_back(j * 0.02f);
+            ref.z.push_back(0);
+            moved.x.push_back(i * 0.02f + 0.01f);  // between the reference points
+            moved.y.push_back(j * 0.02f + 0.01f);
+            moved.z.push_back(0.03f);
+        }
+    const auto nearest = cloud_to_cloud(ref, moved, {false, 6}, quiet());
+    const auto plane = cloud_to_cloud(ref, moved, {true, 6}, quiet());
+    const auto sn = summarise(nearest), sp = summarise(plane);
+    EXPECT_NEAR(sn.median, std::sqrt(0.03 * 0.03 + 2 * 0.01 * 0.01), 1e-4);  // point to point
+    EXPECT_NEAR(sp.median, 0.03, 1e-4);                                      // point to plane
+    EXPECT_DOUBLE_EQ(sp.within_5cm, 1.0);
+    EXPECT_THROW(cloud_to_cloud(PointCloud{}, moved, {}, quiet()), UsageError);
+}

@@ -23,6 +23,13 @@ struct Colour {
 /// A distinct colour for an id (rooms, walls), stable across runs.
 Colour palette(int id, double alpha = 1.0);
 
+/// Blue → green → red for t in [0, 1].
+Colour ramp(double t);
+
+/// A histogram as a PNG: `counts` per bin over [lo, hi], x axis labelled in `unit`.
+void write_histogram_png(const std::filesystem::path& path, const std::vector<std::size_t>& counts, double lo, double hi,
+                         const std::string& title, const std::string& unit);
+
 class PlanCanvas {
 public:
     /// Covers [min, max] (metres) at `px_per_m`, with a margin in pixels; `title` is printed top-left.
@@ -31,6 +38,8 @@ public:
     /// Points with world z in [z_min, z_max], as a grey density image (darker = more points), drawn in
     /// order with the other calls: call it after area fills and before lines to keep both readable.
     void points(const PointCloud& cloud, double z_min = -1e300, double z_max = 1e300);
+    /// Points coloured by a value (blue at v_min through green to red at v_max), drawn in order.
+    void coloured_points(const PointCloud& cloud, const std::vector<float>& values, double v_min, double v_max);
     void polygon(const std::vector<Eigen::Vector2d>& ring, Colour fill, Colour stroke, double width_px = 1.0);
     void polyline(const std::vector<Eigen::Vector2d>& line, Colour stroke, double width_px);
     void circle(const Eigen::Vector2d& c, double radius_px, Colour fill);
