@@ -30,18 +30,7 @@ int main(int argc, char** argv) {
                 sp.points = points;
                 sp.seed = std::uint64_t(s);
                 const synth::Simulation sim = synth::simulate_scans(b, sp, ctx);
-                ScanSet set;
-                for (std::size_t q = 0; q < sim.scans.size(); ++q) {
-                    PointCloud pc = sim.scans[q].cloud;
-                    pc.scan_id.assign(pc.size(), std::uint16_t(q));
-                    Scan sc;
-                    sc.viewpoint = sim.scans[q].viewpoint;
-                    sc.begin = set.points.size();
-                    set.points.append(pc);
-                    sc.end = set.points.size();
-                    set.scans.push_back(sc);
-                }
-                set.trajectory = sim.trajectory;
+                const ScanSet set = synth::to_scan_set(sim);
                 const auto t0 = std::chrono::steady_clock::now();
                 PreprocessParams pp;
                 pp.outliers = pp.mls = false;

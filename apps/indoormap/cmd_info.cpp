@@ -15,10 +15,8 @@ namespace indoormap::cli {
 namespace {
 
 struct InfoOptions {
-    std::vector<std::string> files;
-    std::string viewpoints, trajectory;
+    ScanInput in;
     bool json = false;
-    bool drop_invalid = false;
 };
 
 std::string join(const std::vector<std::string>& v) {
@@ -29,12 +27,7 @@ std::string join(const std::vector<std::string>& v) {
 
 int run_info(const InfoOptions& o, const GlobalOptions& g) {
     auto ctx = make_context(g);
-    io::ScanSetOptions so;
-    so.read.drop_invalid = o.drop_invalid;
-    so.viewpoints_file = o.viewpoints;
-    so.trajectory_file = o.trajectory;
-    std::vector<std::filesystem::path> paths(o.files.begin(), o.files.end());
-    const ScanSet set = read_scan_set(paths, so, *ctx);
+    const ScanSet set = o.in.read(*ctx);
     const PointCloud& pc = set.points;
     const Bounds b = pc.bounds();
     const auto peaks = height_peaks(pc);
@@ -102,11 +95,8 @@ int run_info(const InfoOptions& o, const GlobalOptions& g) {
 void add_info(CLI::App& app, Runner* run) {
     auto o = std::make_shared<InfoOptions>();
     auto* cmd = app.add_subcommand("info", "Points, fields, bounds, scans/viewpoints and a storey guess of scans");
-    cmd->add_option("files", o->files, "Point-cloud files (PLY, PCD, LAS, XYZ/TXT/CSV/PTS), one scan each")->required();
-    cmd->add_option("--viewpoints", o->viewpoints, "Viewpoints file: one 'x y z' line per scan, or JSON");
-    cmd->add_option("--trajectory", o->trajectory, "Trajectory file: 'time x y z [qx qy qz qw]' per line");
+    o->in.add_to(cmd);
     cmd->add_flag("--json", o->json, "Print JSON instead of a table");
-    cmd->add_flag("--drop-invalid", o->drop_invalid, "Skip points with NaN/Inf coordinates instead of failing");
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_info(*o, g); }; });
 }
 

@@ -16,28 +16,23 @@ namespace indoormap::cli {
 namespace {
 
 struct PreOptions {
-    std::vector<std::string> files;
-    std::string out, viewpoints, trajectory;
-    bool overwrite = false, drop_invalid = false, json = false;
+    ScanInput in;
+    std::string out;
+    bool overwrite = false, json = false;
     bool no_dynamic = false, no_sor = false, no_voxel = false, no_mls = false, remove_floor_ceiling = false;
     PreprocessParams p;
 };
 
 int run_preprocess(PreOptions& o, const GlobalOptions& g) {
     auto ctx = make_context(g);
-    std::vector<std::filesystem::path> inputs(o.files.begin(), o.files.end());
     const std::filesystem::path dir(o.out);
-    prepare_output_dir(dir, o.overwrite, inputs, {"cleaned.ply", "storeys.json"});
+    prepare_output_dir(dir, o.overwrite, o.in.paths(), {"cleaned.ply", "storeys.json"});
     o.p.dynamic_objects = !o.no_dynamic;
     o.p.outliers = !o.no_sor;
     o.p.voxel = !o.no_voxel;
     o.p.mls = !o.no_mls;
     o.p.floor_ceiling = o.remove_floor_ceiling;
-    io::ScanSetOptions so;
-    so.read.drop_invalid = o.drop_invalid;
-    so.viewpoints_file = o.viewpoints;
-    so.trajectory_file = o.trajectory;
-    const ScanSet scans = io::read_scan_set(inputs, so, *ctx);
+    const ScanSet scans = o.in.read(*ctx);
     const PreprocessResult r = preprocess(scans, o.p, *ctx);
     std::filesystem::create_directories(dir);
     io::write_cloud(dir / "cleaned.ply", r.cloud);
@@ -63,12 +58,9 @@ int run_preprocess(PreOptions& o, const GlobalOptions& g) {
 void add_preprocess(CLI::App& app, Runner* run) {
     auto o = std::make_shared<PreOptions>();
     auto* cmd = app.add_subcommand("preprocess", "Storeys, dynamic-object and outlier removal, voxel grid, MLS smoothing");
-    cmd->add_option("files", o->files, "Point-cloud files, one scan each")->required();
+    o->in.add_to(cmd);
     cmd->add_option("--out", o->out, "Output folder: cleaned.ply, storeys.json")->required();
-    cmd->add_option("--viewpoints", o->viewpoints, "Viewpoints file (one per input file)");
-    cmd->add_option("--trajectory", o->trajectory, "Trajectory file for timed points");
     cmd->add_flag("--overwrite", o->overwrite, "Write into a non-empty --out folder");
-    cmd->add_flag("--drop-invalid", o->drop_invalid, "Skip points with NaN/Inf coordinates");
     cmd->add_flag("--json", o->json, "Print the step table and storeys as JSON");
     cmd->add_option("--sor-k", o->p.outlier.k, "Outliers: neighbours per point")->capture_default_str();
     cmd->add_option("--sor-alpha", o->p.outlier.alpha, "Outliers: reject mean distances above mean + alpha * std")->capture_default_str();

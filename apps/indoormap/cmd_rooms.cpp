@@ -19,9 +19,9 @@ namespace indoormap::cli {
 namespace {
 
 struct RoomOptions {
-    std::vector<std::string> files;
-    std::string out, viewpoints, trajectory;
-    bool overwrite = false, drop_invalid = false;
+    ScanInput in;
+    std::string out;
+    bool overwrite = false;
     RoomParams p;
 };
 
@@ -132,14 +132,9 @@ void write_outputs(const std::filesystem::path& dir, const ScanSet& scans, const
 
 int run_rooms(const RoomOptions& o, const GlobalOptions& g) {
     auto ctx = make_context(g);
-    std::vector<std::filesystem::path> inputs(o.files.begin(), o.files.end());
     const std::filesystem::path dir(o.out);
-    prepare_output_dir(dir, o.overwrite, inputs, {"rooms.json", "rooms.geojson", "doors.geojson", "rooms.ply", "rooms.vdb"});
-    io::ScanSetOptions so;
-    so.read.drop_invalid = o.drop_invalid;
-    so.viewpoints_file = o.viewpoints;
-    so.trajectory_file = o.trajectory;
-    const ScanSet scans = io::read_scan_set(inputs, so, *ctx);
+    prepare_output_dir(dir, o.overwrite, o.in.paths(), {"rooms.json", "rooms.geojson", "doors.geojson", "rooms.ply", "rooms.vdb"});
+    const ScanSet scans = o.in.read(*ctx);
     const auto storeys = detect_storeys(scans, {}, *ctx);
     const RoomSegmentation seg = segment_rooms(scans, storeys, o.p, *ctx);
     std::filesystem::create_directories(dir);
@@ -157,12 +152,9 @@ int run_rooms(const RoomOptions& o, const GlobalOptions& g) {
 void add_rooms(CLI::App& app, Runner* run) {
     auto o = std::make_shared<RoomOptions>();
     auto* cmd = app.add_subcommand("rooms", "3D room segmentation: occupancy, distance transform, sphere packing, growth");
-    cmd->add_option("files", o->files, "Point-cloud files, one scan each (with viewpoints) or one mobile scan")->required();
+    o->in.add_to(cmd);
     cmd->add_option("--out", o->out, "Output folder")->required();
-    cmd->add_option("--viewpoints", o->viewpoints, "Viewpoints file (one per input file)");
-    cmd->add_option("--trajectory", o->trajectory, "Trajectory file for timed points");
     cmd->add_flag("--overwrite", o->overwrite, "Write into a non-empty --out folder");
-    cmd->add_flag("--drop-invalid", o->drop_invalid, "Skip points with NaN/Inf coordinates");
     cmd->add_option("--voxel", o->p.voxel_m, "Voxel size [m]")->capture_default_str();
     cmd->add_option("--door-width", o->p.door_width_m, "Door width: spheres start half of it from obstacles [m]")->capture_default_str();
     cmd->add_option("--max-door-width", o->p.max_door_width_m, "Rooms are also split at passages up to this width [m]")->capture_default_str();

@@ -17,9 +17,9 @@ namespace indoormap::cli {
 namespace {
 
 struct WallOptions {
-    std::vector<std::string> files;
-    std::string out, viewpoints, trajectory;
-    bool overwrite = false, drop_invalid = false, json = false, raw = false, sor = false;
+    ScanInput in;
+    std::string out;
+    bool overwrite = false, raw = false, sor = false;
     WallParams p;
 };
 
@@ -89,14 +89,9 @@ void write_outputs(const std::filesystem::path& dir, const std::vector<FloorPlan
 
 int run_walls(WallOptions& o, const GlobalOptions& g) {
     auto ctx = make_context(g);
-    std::vector<std::filesystem::path> inputs(o.files.begin(), o.files.end());
     const std::filesystem::path dir(o.out);
-    prepare_output_dir(dir, o.overwrite, inputs, {"walls.geojson", "rooms_from_walls.geojson", "openings.geojson", "floorplan.png", "floorplan.svg"});
-    io::ScanSetOptions so;
-    so.read.drop_invalid = o.drop_invalid;
-    so.viewpoints_file = o.viewpoints;
-    so.trajectory_file = o.trajectory;
-    const ScanSet scans = io::read_scan_set(inputs, so, *ctx);
+    prepare_output_dir(dir, o.overwrite, o.in.paths(), {"walls.geojson", "rooms_from_walls.geojson", "openings.geojson", "floorplan.png", "floorplan.svg"});
+    const ScanSet scans = o.in.read(*ctx);
     // Dynamic objects and the voxel grid by default; statistical outlier removal only on request, because on
     // static scans it takes the sparse far walls for outliers (RANSAC and clipping ignore isolated points
     // anyway); MLS would only cost time before a least-squares fit.
@@ -105,7 +100,7 @@ int run_walls(WallOptions& o, const GlobalOptions& g) {
     pp.mls = false;
     if (o.raw) pp.dynamic_objects = pp.outliers = pp.voxel = false;
     const PreprocessResult pre = preprocess(scans, pp, *ctx);
-    if (pre.storeys.empty()) throw InputError(o.files.front(), "no storey found (no floor in the points)");
+    if (pre.storeys.empty()) throw InputError(o.in.files.front(), "no storey found (no floor in the points)");
     const auto plans = extract_walls(pre.cloud, pre.storeys, o.p, *ctx);
     std::filesystem::create_directories(dir);
     write_outputs(dir, plans);
@@ -126,12 +121,9 @@ int run_walls(WallOptions& o, const GlobalOptions& g) {
 void add_walls(CLI::App& app, Runner* run) {
     auto o = std::make_shared<WallOptions>();
     auto* cmd = app.add_subcommand("walls", "Wall segments, room faces and openings per storey");
-    cmd->add_option("files", o->files, "Point-cloud files, one scan each")->required();
+    o->in.add_to(cmd);
     cmd->add_option("--out", o->out, "Output folder")->required();
-    cmd->add_option("--viewpoints", o->viewpoints, "Viewpoints file (one per input file)");
-    cmd->add_option("--trajectory", o->trajectory, "Trajectory file for timed points");
     cmd->add_flag("--overwrite", o->overwrite, "Write into a non-empty --out folder");
-    cmd->add_flag("--drop-invalid", o->drop_invalid, "Skip points with NaN/Inf coordinates");
     cmd->add_flag("--raw", o->raw, "Skip preprocessing (the input is already cleaned)");
     cmd->add_flag("--sor", o->sor, "Run statistical outlier removal first (seed 000's chain; noisy tablet data)");
     cmd->add_option("--slice-from", o->p.slice_from_m, "Slice bottom above the floor [m]")->capture_default_str();

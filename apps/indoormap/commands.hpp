@@ -3,6 +3,7 @@
 #pragma once
 
 #include "indoormap/core/context.hpp"
+#include "indoormap/core/scan_set.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -28,6 +29,16 @@ std::unique_ptr<Context> make_context(const GlobalOptions& g);
 /// and `overwrite` is off, or when one of the files to be written there is one of the inputs.
 void prepare_output_dir(const std::filesystem::path& dir, bool overwrite, const std::vector<std::filesystem::path>& inputs,
                         const std::vector<std::string>& outputs);
+
+/// The inputs of every command that reads scans: files, their viewpoints or trajectory.
+struct ScanInput {
+    std::vector<std::string> files;
+    std::string viewpoints, trajectory;
+    bool drop_invalid = false;
+    void add_to(CLI::App* cmd);
+    std::vector<std::filesystem::path> paths() const { return {files.begin(), files.end()}; }
+    ScanSet read(Context& ctx) const;
+};
 
 using Runner = std::function<int(const GlobalOptions&)>;
 

@@ -3,6 +3,7 @@
 #include "commands.hpp"
 
 #include "indoormap/core/error.hpp"
+#include "indoormap/io/scan_set_io.hpp"
 
 #include <cstdio>
 #include <exception>
@@ -17,6 +18,21 @@ std::unique_ptr<Context> make_context(const GlobalOptions& g) {
     else if (g.progress == "bar") o.progress = ProgressStyle::Bar;
     else if (g.progress == "lines") o.progress = ProgressStyle::Lines;
     return std::make_unique<Context>(o);
+}
+
+void ScanInput::add_to(CLI::App* cmd) {
+    cmd->add_option("files", files, "Point-cloud files (PLY, PCD, LAS, XYZ/TXT/CSV/PTS), one scan each")->required();
+    cmd->add_option("--viewpoints", viewpoints, "Viewpoints file: one 'x y z' line per scan, or JSON");
+    cmd->add_option("--trajectory", trajectory, "Trajectory file: 'time x y z [qx qy qz qw]' per line");
+    cmd->add_flag("--drop-invalid", drop_invalid, "Skip points with NaN/Inf coordinates instead of failing");
+}
+
+ScanSet ScanInput::read(Context& ctx) const {
+    io::ScanSetOptions so;
+    so.read.drop_invalid = drop_invalid;
+    so.viewpoints_file = viewpoints;
+    so.trajectory_file = trajectory;
+    return io::read_scan_set(paths(), so, ctx);
 }
 
 void prepare_output_dir(const std::filesystem::path& dir, bool overwrite, const std::vector<std::filesystem::path>& inputs,

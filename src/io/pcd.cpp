@@ -260,38 +260,8 @@ void write_pcd(const std::filesystem::path& path, const PointCloud& cloud, const
                           vp.orientation.y(), vp.orientation.z(), cloud.size(), ascii ? "ascii" : "binary");
     AtomicFile f(path);
     f.write(header);
-    if (ascii) {
-        std::string buf;
-        for (std::size_t i = 0; i < cloud.size(); ++i) {
-            for (std::size_t c = 0; c < pcd_cols.size(); ++c) {
-                if (c) buf += ' ';
-                if (pcd_cols[c].target == Target::RgbPacked) {
-                    const std::uint32_t u = std::uint32_t(get_value(cloud, pcd_cols[c], i));
-                    float fv;
-                    std::memcpy(&fv, &u, 4);
-                    char tmp[32];
-                    auto r = std::to_chars(tmp, tmp + sizeof tmp, fv);
-                    buf.append(tmp, r.ptr);
-                } else {
-                    append_number(buf, get_value(cloud, pcd_cols[c], i), pcd_cols[c]);
-                }
-            }
-            buf += '\n';
-            if (buf.size() > (1u << 20)) {
-                f.write(buf);
-                buf.clear();
-            }
-        }
-        f.write(buf);
-    } else {
-        constexpr std::size_t chunk = 1 << 16;
-        std::vector<std::byte> buf(chunk * record_size);
-        for (std::size_t first = 0; first < cloud.size(); first += chunk) {
-            const std::size_t n = std::min(chunk, cloud.size() - first);
-            encode_records(cloud, pcd_cols, record_size, first, n, buf.data());
-            f.write(buf.data(), n * record_size);
-        }
-    }
+    if (ascii) write_text_rows(f, cloud, pcd_cols);
+    else write_binary_records(f, cloud, pcd_cols, record_size);
     f.commit();
 }
 

@@ -310,29 +310,8 @@ void write_ply(const std::filesystem::path& path, const PointCloud& cloud, const
 
     AtomicFile f(path);
     f.write(header);
-    constexpr std::size_t chunk = 1 << 16;
-    if (ascii) {
-        std::string buf;
-        for (std::size_t i = 0; i < cloud.size(); ++i) {
-            for (std::size_t c = 0; c < cols.size(); ++c) {
-                if (c) buf += ' ';
-                append_number(buf, get_value(cloud, cols[c], i), cols[c]);
-            }
-            buf += '\n';
-            if (buf.size() > (1u << 20)) {
-                f.write(buf);
-                buf.clear();
-            }
-        }
-        f.write(buf);
-    } else {
-        std::vector<std::byte> buf(chunk * record_size);
-        for (std::size_t first = 0; first < cloud.size(); first += chunk) {
-            const std::size_t n = std::min(chunk, cloud.size() - first);
-            encode_records(cloud, cols, record_size, first, n, buf.data());
-            f.write(buf.data(), n * record_size);
-        }
-    }
+    if (ascii) write_text_rows(f, cloud, cols);
+    else write_binary_records(f, cloud, cols, record_size);
     f.commit();
 }
 

@@ -247,7 +247,12 @@ void encode_records(const PointCloud& cloud, const std::vector<Column>& columns,
 void append_number(std::string& out, double v, const Column& c) {
     char buf[64];
     std::to_chars_result r;
-    if (c.target == Target::X || c.target == Target::Y || c.target == Target::Z)
+    if (c.target == Target::RgbPacked && c.type == ScalarType::Float32) {
+        const std::uint32_t u = std::uint32_t(v);
+        float fv;
+        std::memcpy(&fv, &u, 4);
+        r = std::to_chars(buf, buf + sizeof buf, fv);
+    } else if (c.target == Target::X || c.target == Target::Y || c.target == Target::Z)
         r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, 4);
     else if (is_integer(c.type) || c.target == Target::Red || c.target == Target::Green || c.target == Target::Blue)
         r = std::to_chars(buf, buf + sizeof buf, static_cast<long long>(std::llround(v)));
@@ -256,6 +261,35 @@ void append_number(std::string& out, double v, const Column& c) {
     else
         r = std::to_chars(buf, buf + sizeof buf, v);
     out.append(buf, r.ptr);
+}
+
+}  // namespace indoormap::io::detail
+
+namespace indoormap::io::detail {
+
+void write_text_rows(AtomicFile& f, const PointCloud& cloud, const std::vector<Column>& columns, std::string buf) {
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        for (std::size_t c = 0; c < columns.size(); ++c) {
+            if (c) buf += ' ';
+            append_number(buf, get_value(cloud, columns[c], i), columns[c]);
+        }
+        buf += '\n';
+        if (buf.size() > (1u << 20)) {
+            f.write(buf);
+            buf.clear();
+        }
+    }
+    f.write(buf);
+}
+
+void write_binary_records(AtomicFile& f, const PointCloud& cloud, const std::vector<Column>& columns, std::size_t record_size) {
+    constexpr std::size_t chunk = 1 << 16;
+    std::vector<std::byte> buf(chunk * record_size);
+    for (std::size_t first = 0; first < cloud.size(); first += chunk) {
+        const std::size_t n = std::min(chunk, cloud.size() - first);
+        encode_records(cloud, columns, record_size, first, n, buf.data());
+        f.write(buf.data(), n * record_size);
+    }
 }
 
 }  // namespace indoormap::io::detail

@@ -54,7 +54,14 @@ double get_value(const PointCloud& cloud, const Column& c, std::size_t i);
 void encode_records(const PointCloud& cloud, const std::vector<Column>& columns, std::size_t record_size,
                     std::size_t first, std::size_t n, std::byte* out);
 
-/// Append the text form of v: integers plainly, coordinates with 0.1 mm resolution, others shortest.
+/// Append the text form of v: integers plainly, coordinates with 0.1 mm resolution, others shortest; a
+/// packed colour column of float type is written as the float with the colour's bits (PCL's convention).
 void append_number(std::string& out, double v, const Column& c);
+
+/// Write every point as one text line of the columns, space separated, after `prefix` (a header).
+void write_text_rows(AtomicFile& f, const PointCloud& cloud, const std::vector<Column>& columns, std::string prefix = {});
+
+/// Write every point as a binary record (host little endian) in chunks.
+void write_binary_records(AtomicFile& f, const PointCloud& cloud, const std::vector<Column>& columns, std::size_t record_size);
 
 }  // namespace indoormap::io::detail

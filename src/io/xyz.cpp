@@ -245,18 +245,7 @@ void write_xyz(const std::filesystem::path& path, const PointCloud& cloud, const
     for (std::size_t c = 0; c < cols.size(); ++c) buf += (c ? " " : "") + cols[c].name;
     buf += '\n';
     AtomicFile f(path);
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-        for (std::size_t c = 0; c < cols.size(); ++c) {
-            if (c) buf += ' ';
-            append_number(buf, get_value(cloud, cols[c], i), cols[c]);
-        }
-        buf += '\n';
-        if (buf.size() > (1u << 20)) {
-            f.write(buf);
-            buf.clear();
-        }
-    }
-    f.write(buf);
+    write_text_rows(f, cloud, cols, buf);
     f.commit();
 }
 

@@ -272,6 +272,23 @@ std::vector<Vec3> tablet_positions(const Building& b) {
 
 }  // namespace
 
+ScanSet to_scan_set(const Simulation& sim) {
+    ScanSet set;
+    for (std::size_t q = 0; q < sim.scans.size(); ++q) {
+        PointCloud pc = sim.scans[q].cloud;
+        pc.scan_id.assign(pc.size(), std::uint16_t(q));
+        Scan sc;
+        sc.source = sim.scans[q].name + ".ply";
+        sc.viewpoint = sim.scans[q].viewpoint;
+        sc.begin = set.points.size();
+        set.points.append(pc);
+        sc.end = set.points.size();
+        set.scans.push_back(std::move(sc));
+    }
+    set.trajectory = sim.trajectory;
+    return set;
+}
+
 Simulation simulate_scans(const Building& b, const ScanParams& params, Context& ctx) {
     const auto& names = sensor_names();
     if (std::find(names.begin(), names.end(), params.sensor) == names.end())

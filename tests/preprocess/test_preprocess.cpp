@@ -26,20 +26,7 @@ ScanSet synth_scans(const std::string& preset, const std::string& sensor, std::u
     sp.sensor = sensor;
     sp.points = points;
     sp.seed = seed;
-    const synth::Simulation sim = synth::simulate_scans(b, sp, ctx_n(2));
-    ScanSet s;
-    for (std::size_t k = 0; k < sim.scans.size(); ++k) {
-        PointCloud c = sim.scans[k].cloud;
-        c.scan_id.assign(c.size(), std::uint16_t(k));
-        Scan sc;
-        sc.source = sim.scans[k].name;
-        sc.viewpoint = sim.scans[k].viewpoint;
-        sc.begin = s.points.size();
-        s.points.append(c);
-        sc.end = s.points.size();
-        s.scans.push_back(sc);
-    }
-    s.trajectory = sim.trajectory;
+    ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, ctx_n(2)));
     if (out_building) *out_building = b;
     return s;
 }

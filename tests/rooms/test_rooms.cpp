@@ -18,21 +18,6 @@ Context& quiet() {
     return ctx;
 }
 
-ScanSet to_scan_set(const synth::Simulation& sim) {
-    ScanSet set;
-    for (std::size_t q = 0; q < sim.scans.size(); ++q) {
-        PointCloud pc = sim.scans[q].cloud;
-        pc.scan_id.assign(pc.size(), std::uint16_t(q));
-        Scan sc;
-        sc.viewpoint = sim.scans[q].viewpoint;
-        sc.begin = set.points.size();
-        set.points.append(pc);
-        sc.end = set.points.size();
-        set.scans.push_back(sc);
-    }
-    set.trajectory = sim.trajectory;
-    return set;
-}
 
 // Seed 001's rule: a truth room is matched when ≥ 85 % of its free voxels carry one label and ≥ 85 % of that
 // label's voxels lie in it (one-to-one). Returns the number of matched truth rooms.
@@ -90,7 +75,7 @@ TEST(Rooms, SyntheticRoomsAreMatchedOneToOne) {
         synth::ScanParams sp;
         sp.points = 300000;
         sp.seed = seed;
-        const ScanSet s = to_scan_set(synth::simulate_scans(b, sp, quiet()));
+        const ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
         const auto seg = segment_rooms(s, detect_storeys(s, {}, quiet()), {}, quiet());
         EXPECT_EQ(seg.rooms.size(), b.rooms.size()) << preset << " " << seed;
         EXPECT_EQ(matched_rooms(b, seg), b.rooms.size()) << preset << " " << seed;

@@ -28,18 +28,7 @@ WallRun run_walls(const std::string& preset, const std::string& sensor, std::uin
     sp.points = 200000;
     sp.seed = seed;
     const auto sim = synth::simulate_scans(r.building, sp, quiet());
-    ScanSet set;
-    for (std::size_t q = 0; q < sim.scans.size(); ++q) {
-        PointCloud pc = sim.scans[q].cloud;
-        pc.scan_id.assign(pc.size(), std::uint16_t(q));
-        Scan sc;
-        sc.viewpoint = sim.scans[q].viewpoint;
-        sc.begin = set.points.size();
-        set.points.append(pc);
-        sc.end = set.points.size();
-        set.scans.push_back(sc);
-    }
-    set.trajectory = sim.trajectory;
+    const ScanSet set = synth::to_scan_set(sim);
     PreprocessParams pp;
     pp.outliers = pp.mls = false;
     const auto pre = preprocess(set, pp, quiet());

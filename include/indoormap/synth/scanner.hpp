@@ -35,6 +35,10 @@ struct Simulation {
     Trajectory trajectory;  ///< mobile only
 };
 
+/// The simulated scans as one scan set (scan ids, viewpoints, trajectory), as reading the written files
+/// would give.
+ScanSet to_scan_set(const Simulation& sim);
+
 /// Cast the rays. Deterministic: the same building, parameters and seed give the same points, whatever
 /// the thread count.
 Simulation simulate_scans(const Building& building, const ScanParams& params, Context& ctx);
