@@ -66,6 +66,7 @@ endif()
 if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap_eval STATIC
     eval/cloud_compare.cpp
+    eval/rooms_eval.cpp
     eval/walls_eval.cpp)
   target_link_libraries(indoormap_eval PUBLIC indoormap_walls nlohmann_json::nlohmann_json)
   add_library(indoormap::eval ALIAS indoormap_eval)

@@ -60,5 +60,5 @@ endif()
 if(NOT INDOORMAP_IO_ONLY)
   indoormap_test(test_rooms
     SOURCES rooms/test_rooms.cpp
-    LIBS indoormap_rooms indoormap_synth indoormap_io)
+    LIBS indoormap_rooms indoormap_synth indoormap_io indoormap_eval)
 endif()

@@ -2,6 +2,7 @@
 #include "commands.hpp"
 
 #include "indoormap/core/error.hpp"
+#include "indoormap/eval/rooms_eval.hpp"
 #include "indoormap/eval/walls_eval.hpp"
 #include "indoormap/io/json_io.hpp"
 
@@ -16,7 +17,7 @@ namespace {
 struct EvalOptions {
     std::string truth, dir;
     bool json = false;
-    double buffer = 0.10, share = 0.80;
+    double buffer = 0.10, share = 0.80;  // rooms use share 0.85 (set below)
 };
 
 std::vector<WallSegment> walls_from_geojson(const std::filesystem::path& path) {
@@ -54,6 +55,26 @@ int run_eval_walls(const EvalOptions& o) {
     return 0;
 }
 
+int run_eval_rooms(const EvalOptions& o) {
+    const auto truth = truth_rooms_from_json(io::read_json(o.truth));
+    const auto path = std::filesystem::path(o.dir) / "rooms.geojson";
+    std::vector<Footprint> found;
+    try {
+        found = rooms_from_geojson(io::read_json(path));
+    } catch (const nlohmann::json::exception& e) {
+        throw InputError(path.string(), std::string("not a rooms GeoJSON: ") + e.what());
+    }
+    const RoomMetrics m = evaluate_rooms(found, truth, o.share);
+    if (o.json) {
+        std::printf("%s\n", nlohmann::json{{"truth_rooms", m.truth}, {"found_rooms", m.found}, {"matched", m.matched},
+                                           {"precision", m.precision}, {"recall", m.recall}, {"mean_iou", m.mean_iou}}.dump(2).c_str());
+        return 0;
+    }
+    std::printf("%-10s %6zu\n%-10s %6zu\n%-10s %6zu\n%-10s %5.1f%%\n%-10s %5.1f%%\n%-10s %6.3f\n", "truth", m.truth, "found", m.found,
+                "matched", m.matched, "precision", 100 * m.precision, "recall", 100 * m.recall, "mean IoU", m.mean_iou);
+    return 0;
+}
+
 }  // namespace
 
 void add_eval(CLI::App& app, Runner* run) {
@@ -67,6 +88,14 @@ void add_eval(CLI::App& app, Runner* run) {
     w->add_option("--share", o->share, "Share of the length inside the buffer")->capture_default_str();
     w->add_flag("--json", o->json, "Print JSON");
     w->callback([run, o] { *run = [o](const GlobalOptions&) { return run_eval_walls(*o); }; });
+    auto r = std::make_shared<EvalOptions>();
+    r->share = 0.85;
+    auto* rc = cmd->add_subcommand("rooms", "Precision, recall and mean IoU of rooms.geojson (> 85 % overlap, one-to-one)");
+    rc->add_option("--truth", r->truth, "truth.json written by indoormap synth")->required();
+    rc->add_option("dir", r->dir, "Output folder of indoormap rooms")->required();
+    rc->add_option("--share", r->share, "Overlap needed, of the truth room and of the found room")->capture_default_str();
+    rc->add_flag("--json", r->json, "Print JSON");
+    rc->callback([run, r] { *run = [r](const GlobalOptions&) { return run_eval_rooms(*r); }; });
 }
 
 }  // namespace indoormap::cli

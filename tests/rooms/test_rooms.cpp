@@ -100,3 +100,22 @@ TEST(Rooms, BadInput) {
     p.door_width_m = -1;
     EXPECT_THROW(segment_rooms(s, {}, p, quiet()), UsageError);
 }
+
+#include "indoormap/eval/rooms_eval.hpp"
+
+TEST(RoomsEval, OverlapRuleIsOneToOne) {
+    auto square = [](int id, double x0, double y0, double x1, double y1) {
+        Footprint f;
+        f.id = id;
+        f.polygons.push_back({{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}});
+        return f;
+    };
+    const std::vector<Footprint> truth{square(1, 0, 0, 4, 4), square(2, 4, 0, 8, 4)};
+    // Room 1 found almost exactly; room 2 found together with half of room 1's neighbour space (too big).
+    const std::vector<Footprint> found{square(10, 0.1, 0, 4, 4), square(11, 4, 0, 10, 4)};
+    const auto m = evaluate_rooms(found, truth);
+    EXPECT_EQ(m.matched, 1u);
+    EXPECT_DOUBLE_EQ(m.precision, 0.5);
+    EXPECT_DOUBLE_EQ(m.recall, 0.5);
+    EXPECT_NEAR(m.mean_iou, 3.9 / 4.0, 0.02);
+}

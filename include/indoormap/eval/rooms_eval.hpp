@@ -1,0 +1,31 @@
+// Room metrics (seed 001's rule, docs/DESIGN.md §5): a found room is a true positive when it overlaps a
+// truth room by more than 85 % — of the truth room's area and of its own — one-to-one; precision, recall
+// and the mean IoU of the matched pairs. Footprints are compared per storey on a 5 cm raster.
+#pragma once
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+
+#include <vector>
+
+namespace indoormap {
+
+struct Footprint {
+    int id = 0, storey = 0;
+    std::vector<std::vector<std::vector<Eigen::Vector2d>>> polygons;  ///< polygons, each rings (outer first)
+};
+
+/// Truth rooms of a truth.json (one footprint per room and storey, holes included).
+std::vector<Footprint> truth_rooms_from_json(const nlohmann::json& truth);
+/// Found rooms of a rooms.geojson (MultiPolygon per room and storey).
+std::vector<Footprint> rooms_from_geojson(const nlohmann::json& geojson);
+
+struct RoomMetrics {
+    std::size_t truth = 0, found = 0, matched = 0;
+    double precision = 0, recall = 0, mean_iou = 0;
+};
+
+RoomMetrics evaluate_rooms(const std::vector<Footprint>& found, const std::vector<Footprint>& truth, double share = 0.85,
+                           double cell_m = 0.05);
+
+}  // namespace indoormap

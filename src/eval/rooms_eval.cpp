@@ -1,0 +1,133 @@
+#include "indoormap/eval/rooms_eval.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+namespace indoormap {
+
+namespace {
+using V2 = Eigen::Vector2d;
+using Ring = std::vector<V2>;
+
+Ring ring_from(const nlohmann::json& r) {
+    Ring out;
+    for (const auto& p : r) out.emplace_back(p[0].get<double>(), p[1].get<double>());
+    return out;
+}
+
+bool inside(const Ring& r, const V2& q) {
+    bool in = false;
+    for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++)
+        if ((r[i].y() > q.y()) != (r[j].y() > q.y()) &&
+            q.x() < (r[j].x() - r[i].x()) * (q.y() - r[i].y()) / (r[j].y() - r[i].y()) + r[i].x())
+            in = !in;
+    return in;
+}
+
+// Raster cells covered by a footprint (cell centres inside an outer ring and outside its holes).
+std::set<std::pair<long, long>> cells_of(const Footprint& f, double cell) {
+    std::set<std::pair<long, long>> out;
+    for (const auto& poly : f.polygons) {
+        if (poly.empty() || poly[0].empty()) continue;
+        V2 lo = poly[0][0], hi = lo;
+        for (const auto& p : poly[0]) {
+            lo = lo.cwiseMin(p);
+            hi = hi.cwiseMax(p);
+        }
+        for (long x = long(std::floor(lo.x() / cell)); x <= long(std::ceil(hi.x() / cell)); ++x)
+            for (long y = long(std::floor(lo.y() / cell)); y <= long(std::ceil(hi.y() / cell)); ++y) {
+                const V2 q((double(x) + 0.5) * cell, (double(y) + 0.5) * cell);
+                if (!inside(poly[0], q)) continue;
+                bool hole = false;
+                for (std::size_t h = 1; h < poly.size() && !hole; ++h) hole = inside(poly[h], q);
+                if (!hole) out.insert({x, y});
+            }
+    }
+    return out;
+}
+}  // namespace
+
+std::vector<Footprint> truth_rooms_from_json(const nlohmann::json& t) {
+    std::vector<Footprint> out;
+    for (const auto& r : t.at("rooms")) {
+        std::vector<Ring> rings{ring_from(r.at("polygon"))};
+        for (const auto& h : r.at("holes")) rings.push_back(ring_from(h));
+        for (const auto& s : r.at("storeys")) {
+            Footprint f;
+            f.id = r.at("id").get<int>();
+            f.storey = s.get<int>();
+            f.polygons.push_back(rings);
+            out.push_back(f);
+        }
+    }
+    return out;
+}
+
+std::vector<Footprint> rooms_from_geojson(const nlohmann::json& g) {
+    std::map<std::pair<int, int>, Footprint> by;
+    for (const auto& feat : g.at("features")) {
+        const int id = feat.at("properties").at("id").get<int>(), storey = feat.at("properties").at("storey").get<int>();
+        Footprint& f = by[{id, storey}];
+        f.id = id;
+        f.storey = storey;
+        const auto& geom = feat.at("geometry");
+        const auto add = [&](const nlohmann::json& poly) {
+            std::vector<Ring> rings;
+            for (const auto& r : poly) rings.push_back(ring_from(r));
+            f.polygons.push_back(rings);
+        };
+        if (geom.at("type") == "Polygon") add(geom.at("coordinates"));
+        else
+            for (const auto& poly : geom.at("coordinates")) add(poly);
+    }
+    std::vector<Footprint> out;
+    for (auto& [k, f] : by) out.push_back(std::move(f));
+    return out;
+}
+
+RoomMetrics evaluate_rooms(const std::vector<Footprint>& found, const std::vector<Footprint>& truth, double share, double cell) {
+    RoomMetrics m;
+    std::set<int> truth_ids, found_ids;
+    for (const auto& t : truth) truth_ids.insert(t.id);
+    for (const auto& f : found) found_ids.insert(f.id);
+    m.truth = truth_ids.size();
+    m.found = found_ids.size();
+    // Areas (cells) per room over all its storeys, and intersections.
+    std::map<int, std::set<std::tuple<int, long, long>>> tc, fc;
+    for (const auto& t : truth)
+        for (const auto& [x, y] : cells_of(t, cell)) tc[t.id].insert({t.storey, x, y});
+    for (const auto& f : found)
+        for (const auto& [x, y] : cells_of(f, cell)) fc[f.id].insert({f.storey, x, y});
+    std::set<int> used;
+    double iou = 0;
+    for (const auto& [tid, tcells] : tc) {
+        int best = 0;
+        double best_inter = 0;
+        for (const auto& [fid, fcells] : fc) {
+            if (used.count(fid)) continue;
+            std::size_t inter = 0;
+            for (const auto& c : fcells) inter += tcells.count(c);
+            if (double(inter) > best_inter) {
+                best_inter = double(inter);
+                best = fid;
+            }
+        }
+        if (!best) continue;
+        const double ft = best_inter / double(tcells.size()), ff = best_inter / double(fc[best].size());
+        if (ft > share && ff > share) {
+            used.insert(best);
+            ++m.matched;
+            iou += best_inter / double(tcells.size() + fc[best].size() - std::size_t(best_inter));
+        }
+    }
+    m.precision = m.found ? double(m.matched) / double(m.found) : 0;
+    m.recall = m.truth ? double(m.matched) / double(m.truth) : 0;
+    m.mean_iou = m.matched ? iou / double(m.matched) : 0;
+    return m;
+}
+
+}  // namespace indoormap
