@@ -3,6 +3,7 @@
 
 add_library(indoormap_core STATIC
   core/context.cpp
+  core/distance_transform.cpp
   core/kdtree.cpp
   core/point_cloud.cpp
   core/scan_set.cpp)
@@ -77,4 +78,11 @@ if(NOT INDOORMAP_IO_ONLY)
     rooms/rooms.cpp)
   target_link_libraries(indoormap_rooms PUBLIC indoormap_preprocess PRIVATE Boost::graph)
   add_library(indoormap::rooms ALIAS indoormap_rooms)
+endif()
+
+if(NOT INDOORMAP_IO_ONLY)
+  add_library(indoormap_navigation STATIC
+    navigation/navgraph.cpp)
+  target_link_libraries(indoormap_navigation PUBLIC indoormap_preprocess PRIVATE Boost::graph)
+  add_library(indoormap::navigation ALIAS indoormap_navigation)
 endif()

@@ -62,3 +62,9 @@ if(NOT INDOORMAP_IO_ONLY)
     SOURCES rooms/test_rooms.cpp
     LIBS indoormap_rooms indoormap_synth indoormap_io indoormap_eval)
 endif()
+
+if(NOT INDOORMAP_IO_ONLY)
+  indoormap_test(test_navgraph
+    SOURCES navigation/test_navgraph.cpp
+    LIBS indoormap_navigation indoormap_synth indoormap_preprocess)
+endif()

@@ -3,9 +3,10 @@ add_executable(indoormap
   cmd_compare.cpp
   cmd_eval.cpp
   cmd_info.cpp
+  cmd_navgraph.cpp
   cmd_preprocess.cpp
   cmd_rooms.cpp
   cmd_synth.cpp
   cmd_walls.cpp)
-target_link_libraries(indoormap PRIVATE indoormap_io indoormap_preprocess indoormap_walls indoormap_rooms indoormap_eval indoormap_synth indoormap_report CLI11::CLI11 nlohmann_json::nlohmann_json OpenVDB::openvdb)
+target_link_libraries(indoormap PRIVATE indoormap_io indoormap_preprocess indoormap_walls indoormap_rooms indoormap_navigation indoormap_eval indoormap_synth indoormap_report CLI11::CLI11 nlohmann_json::nlohmann_json OpenVDB::openvdb)
 target_compile_definitions(indoormap PRIVATE INDOORMAP_VERSION="${PROJECT_VERSION}")

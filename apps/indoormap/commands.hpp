@@ -50,5 +50,6 @@ void add_walls(CLI::App& app, Runner* run);
 void add_eval(CLI::App& app, Runner* run);
 void add_rooms(CLI::App& app, Runner* run);
 void add_compare(CLI::App& app, Runner* run);
+void add_navgraph(CLI::App& app, Runner* run);
 
 }  // namespace indoormap::cli

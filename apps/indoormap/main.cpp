@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
     cli::add_eval(app, &run);
     cli::add_rooms(app, &run);
     cli::add_compare(app, &run);
+    cli::add_navgraph(app, &run);
 
     try {
         app.parse(argc, argv);

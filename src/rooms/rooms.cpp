@@ -1,5 +1,6 @@
 #include "indoormap/rooms/rooms.hpp"
 
+#include "indoormap/core/distance_transform.hpp"
 #include "indoormap/core/error.hpp"
 
 #include <Eigen/Dense>
@@ -24,38 +25,6 @@ namespace {
 
 double since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
-// Squared 1D distance transform of f (Felzenszwalb & Huttenlocher), in place; f holds 0 or "infinity".
-void edt_1d(float* f, std::size_t n, std::size_t stride, std::vector<float>& d, std::vector<int>& v, std::vector<float>& z) {
-    d.resize(n);
-    v.resize(n);
-    z.resize(n + 1);
-    int k = 0;
-    v[0] = 0;
-    z[0] = -1e30f;
-    z[1] = 1e30f;
-    auto F = [&](std::size_t i) { return f[i * stride]; };
-    for (std::size_t q = 1; q < n; ++q) {
-        float s;
-        while (true) {
-            const int p = v[std::size_t(k)];
-            s = ((F(q) + float(q * q)) - (F(std::size_t(p)) + float(p) * float(p))) / (2.0f * float(q) - 2.0f * float(p));
-            if (s <= z[std::size_t(k)] && k > 0) --k;
-            else break;
-        }
-        ++k;
-        v[std::size_t(k)] = int(q);
-        z[std::size_t(k)] = s;
-        z[std::size_t(k) + 1] = 1e30f;
-    }
-    k = 0;
-    for (std::size_t q = 0; q < n; ++q) {
-        while (z[std::size_t(k) + 1] < float(q)) ++k;
-        const float dq = float(q) - float(v[std::size_t(k)]);
-        d[q] = dq * dq + F(std::size_t(v[std::size_t(k)]));
-    }
-    for (std::size_t q = 0; q < n; ++q) f[q * stride] = d[q];
 }
 
 }  // namespace
@@ -149,10 +118,8 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     const std::size_t sx = 1, sy = std::size_t(V.nx), sz = std::size_t(V.nx) * std::size_t(V.ny);
     auto pass = [&](std::size_t lines_a, std::size_t lines_b, std::size_t stride_a, std::size_t stride_b, std::size_t n, std::size_t stride) {
         tbb::parallel_for(std::size_t(0), lines_b, [&](std::size_t j) {
-            std::vector<float> d;
-            std::vector<int> v;
-            std::vector<float> zz;
-            for (std::size_t i = 0; i < lines_a; ++i) edt_1d(dist.data() + i * stride_a + j * stride_b, n, stride, d, v, zz);
+            EdtScratch scratch;
+            for (std::size_t i = 0; i < lines_a; ++i) squared_edt_1d(dist.data() + i * stride_a + j * stride_b, n, stride, scratch);
         });
     };
     pass(std::size_t(V.ny), std::size_t(V.nz), sy, sz, std::size_t(V.nx), sx);

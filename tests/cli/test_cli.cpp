@@ -168,3 +168,27 @@ TEST(Cli, RoomsWritesItsOutputs) {
     EXPECT_FALSE(j["rooms"].empty());
     EXPECT_EQ(run("rooms " + (d / "in").string() + "/scan_*.ply --door-width -1 --overwrite --out " + (d / "r").string(), d).code, 2);
 }
+
+TEST(Cli, NavgraphThenRoute) {
+    test::TempDir d;
+    ASSERT_EQ(run("synth --preset apartment --seed 1 --points 150000 --no-render --out " + (d / "in").string(), d).code, 0);
+    auto r = run("navgraph " + (d / "in").string() + "/scan_*.ply --out " + (d / "n").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (const char* f : {"navgraph.geojson", "navgraph.json", "navgraph.graphml", "walkable_0.png"})
+        EXPECT_TRUE(std::filesystem::exists(d / "n" / f)) << f;
+    const auto g = nlohmann::json::parse(slurp(d / "n" / "navgraph.json"));
+    ASSERT_GE(g["nodes"].size(), 2u);
+    const auto& a = g["nodes"][0]["position"];
+    const auto& b = g["nodes"][g["nodes"].size() - 1]["position"];
+    const std::string from = std::to_string(a[0].get<double>()) + "," + std::to_string(a[1].get<double>()) + "," + std::to_string(a[2].get<double>());
+    const std::string to = std::to_string(b[0].get<double>()) + "," + std::to_string(b[1].get<double>()) + "," + std::to_string(b[2].get<double>());
+    r = run("route --graph " + (d / "n").string() + " --from " + from + " --to " + to, d);
+    if (r.code == 0) {
+        const auto route = nlohmann::json::parse(r.out);
+        EXPECT_EQ(route["type"], "FeatureCollection");
+        EXPECT_GT(route["features"][0]["properties"]["length_m"].get<double>(), 0.0);
+    } else {
+        EXPECT_EQ(r.code, 1);  // the two nodes may lie in parts the network does not join
+    }
+    EXPECT_EQ(run("route --graph " + (d / "n").string() + " --from 1,2 --to 3,4,5", d).code, 2);
+}

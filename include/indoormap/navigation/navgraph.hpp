@@ -1,0 +1,83 @@
+// Navigation network (seed 002), per storey:
+//  1. clip the storey −0.1 … 2.6 m above its floor and rasterise at 5 cm: highest point (DSM), lowest point
+//     and point count per cell;
+//  2. classify cells by the points in the body band (0.3 m above the floor to head height 1.9 m): none —
+//     floor (lintels, lamps and low ceilings above the head do not block); spanning at least 1.2 m — wall
+//     (count alone would call a dense table top a wall); otherwise an object;
+//  3. fill floor gaps and holes: unobserved cells within `floor_gap_m` of floor cells are floor (sparse
+//     returns far from the sensor); cells without points that cannot be reached from the raster border
+//     through other empty cells are occlusion shadows, i.e. floor;
+//  4. walkable: floor cells at least the agent radius from every wall, object and unobserved cell (exact 2D
+//     distance transform);
+//  5. thin the walkable area to a one-cell skeleton (Zhang–Suen), nodes at junctions and ends, links traced
+//     along the skeleton with their length and clearance, spurs shorter than `min_spur_m` pruned;
+//  6. route with Dijkstra (Boost.Graph).
+#pragma once
+
+#include "indoormap/core/context.hpp"
+#include "indoormap/core/point_cloud.hpp"
+#include "indoormap/preprocess/storeys.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+namespace indoormap {
+
+struct NavParams {
+    double cell_m = 0.05;           ///< raster cell [m]
+    double clip_from_m = -0.1;      ///< storey clip bottom above the floor [m]
+    double clip_to_m = 2.6;         ///< storey clip top above the floor [m]
+    double floor_max_m = 0.3;       ///< cells entirely below this height are floor [m]
+    double head_m = 1.9;            ///< pedestrian height: points above it do not block [m]
+    double wall_extent_m = 1.2;     ///< cells whose body-band points span this much height are wall [m]
+    double agent_radius_m = 0.3;    ///< pedestrian radius: walkable cells are this far from obstacles [m]
+    double floor_gap_m = 0.15;      ///< unobserved cells this close to floor cells are floor (sparse returns) [m]
+    double min_spur_m = 0.5;        ///< dead-end links shorter than this are pruned [m]
+};
+
+struct NavNode {
+    int id = 0, storey = 0;
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< world, on the floor
+    int degree = 0;  ///< 1 = end, ≥ 3 = junction
+    int room = 0;
+};
+
+struct NavLink {
+    int id = 0, a = 0, b = 0;
+    std::vector<Eigen::Vector3d> polyline;  ///< world, along the skeleton
+    double length_m = 0;
+    double clearance_m = 0;  ///< smallest distance to an obstacle along the link
+};
+
+struct NavRaster {
+    int storey = 0;
+    Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< world x, y of cell (0, 0)'s corner
+    double cell = 0.05;
+    int w = 0, h = 0;
+    std::vector<std::uint8_t> cls;       ///< 0 unobserved, 1 floor, 2 wall, 3 object
+    std::vector<float> dsm;              ///< highest point above the floor [m] (NaN when empty)
+    std::vector<float> clearance;        ///< distance to the nearest obstacle [m]
+    std::vector<std::uint8_t> walkable, skeleton;
+};
+
+struct NavGraph {
+    std::vector<NavNode> nodes;
+    std::vector<NavLink> links;
+    std::vector<NavRaster> rasters;
+};
+
+NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavParams& params, Context& ctx);
+
+struct Route {
+    std::vector<int> nodes;
+    std::vector<Eigen::Vector3d> polyline;
+    double length_m = 0;
+};
+
+/// Shortest route between the nodes nearest to two points (same storey); nullopt when not connected.
+std::optional<Route> shortest_route(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to);
+
+}  // namespace indoormap

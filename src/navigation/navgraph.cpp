@@ -1,0 +1,324 @@
+#include "indoormap/navigation/navgraph.hpp"
+
+#include "indoormap/core/distance_transform.hpp"
+#include "indoormap/core/error.hpp"
+
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/dijkstra_shortest_paths.hpp>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <map>
+
+namespace indoormap {
+
+namespace {
+
+// Zhang–Suen thinning of a binary image (1 = foreground), in place.
+void thin(std::vector<std::uint8_t>& img, int w, int h) {
+    auto at = [&](int x, int y) -> int { return x < 0 || y < 0 || x >= w || y >= h ? 0 : img[std::size_t(y) * std::size_t(w) + std::size_t(x)]; };
+    bool changed = true;
+    std::vector<std::size_t> del;
+    while (changed) {
+        changed = false;
+        for (int step = 0; step < 2; ++step) {
+            del.clear();
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x) {
+                    if (!at(x, y)) continue;
+                    const int p2 = at(x, y - 1), p3 = at(x + 1, y - 1), p4 = at(x + 1, y), p5 = at(x + 1, y + 1), p6 = at(x, y + 1),
+                              p7 = at(x - 1, y + 1), p8 = at(x - 1, y), p9 = at(x - 1, y - 1);
+                    const int b = p2 + p3 + p4 + p5 + p6 + p7 + p8 + p9;
+                    if (b < 2 || b > 6) continue;
+                    const int seq[9] = {p2, p3, p4, p5, p6, p7, p8, p9, p2};
+                    int a = 0;
+                    for (int k = 0; k < 8; ++k) a += seq[k] == 0 && seq[k + 1] == 1;
+                    if (a != 1) continue;
+                    if (step == 0 ? (p2 * p4 * p6 != 0 || p4 * p6 * p8 != 0) : (p2 * p4 * p8 != 0 || p2 * p6 * p8 != 0)) continue;
+                    del.push_back(std::size_t(y) * std::size_t(w) + std::size_t(x));
+                }
+            for (auto i : del) img[i] = 0;
+            changed = changed || !del.empty();
+        }
+    }
+}
+
+}  // namespace
+
+NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavParams& p, Context& ctx) {
+    if (!(p.cell_m > 0) || !(p.agent_radius_m >= 0)) throw UsageError("navigation: cell must be positive, radius not negative");
+    auto timer = ctx.timer("navigation");
+    NavGraph g;
+    const Bounds b = cloud.bounds();
+    if (b.empty()) return g;
+    const double c = p.cell_m;
+    for (const auto& st : storeys) {
+        NavRaster R;
+        R.storey = st.index;
+        R.cell = c;
+        R.origin = b.min.head<2>() - Eigen::Vector2d(c, c);
+        R.w = int((b.max.x() - b.min.x()) / c) + 3;
+        R.h = int((b.max.y() - b.min.y()) / c) + 3;
+        const std::size_t n = std::size_t(R.w) * std::size_t(R.h);
+        // Per cell: the highest point, and the lowest and highest point in the body band (above the floor
+        // band, below head height): only those block a pedestrian; lintels, lamps and low ceilings do not.
+        std::vector<float> hi(n, -1e30f), lo(n, 1e30f), bhi(n, -1e30f);
+        std::vector<std::uint32_t> count(n, 0), body(n, 0);
+        for (std::size_t i = 0; i < cloud.size(); ++i) {
+            const Eigen::Vector3d q = cloud.world(i);
+            const double rel = q.z() - st.floor_z;
+            if (rel < p.clip_from_m || rel > p.clip_to_m) continue;
+            const int x = int((q.x() - R.origin.x()) / c), y = int((q.y() - R.origin.y()) / c);
+            if (x < 0 || y < 0 || x >= R.w || y >= R.h) continue;
+            const std::size_t k = std::size_t(y) * std::size_t(R.w) + std::size_t(x);
+            hi[k] = std::max(hi[k], float(rel));
+            ++count[k];
+            if (rel >= p.floor_max_m && rel <= p.head_m) {
+                lo[k] = std::min(lo[k], float(rel));
+                bhi[k] = std::max(bhi[k], float(rel));
+                ++body[k];
+            }
+        }
+        R.cls.assign(n, 0);
+        R.dsm.assign(n, std::numeric_limits<float>::quiet_NaN());
+        for (std::size_t k = 0; k < n; ++k) {
+            if (!count[k]) continue;
+            R.dsm[k] = hi[k];
+            if (!body[k]) R.cls[k] = 1;
+            else if (bhi[k] - lo[k] >= p.wall_extent_m) R.cls[k] = 2;
+            else R.cls[k] = 3;
+        }
+        // Sparse floors: far from the sensor floor returns are centimetres to decimetres apart, so unobserved
+        // cells next to floor cells are floor (grown `floor_gap_m`, into unobserved cells only).
+        for (int it = 0; it < int(std::ceil(p.floor_gap_m / c)); ++it) {
+            std::vector<std::size_t> grow;
+            for (int y = 1; y + 1 < R.h; ++y)
+                for (int x = 1; x + 1 < R.w; ++x) {
+                    const std::size_t k = std::size_t(y) * std::size_t(R.w) + std::size_t(x);
+                    if (R.cls[k] != 0) continue;
+                    if (R.cls[k - 1] == 1 || R.cls[k + 1] == 1 || R.cls[k - std::size_t(R.w)] == 1 || R.cls[k + std::size_t(R.w)] == 1)
+                        grow.push_back(k);
+                }
+            for (auto k : grow) R.cls[k] = 1;
+        }
+        // Floor holes: empty cells not reachable from the border through empty cells.
+        {
+            std::vector<std::uint8_t> outside(n, 0);
+            std::deque<std::size_t> q;
+            for (int x = 0; x < R.w; ++x)
+                for (int y : {0, R.h - 1}) q.push_back(std::size_t(y) * std::size_t(R.w) + std::size_t(x));
+            for (int y = 0; y < R.h; ++y)
+                for (int x : {0, R.w - 1}) q.push_back(std::size_t(y) * std::size_t(R.w) + std::size_t(x));
+            for (auto k : q) outside[k] = R.cls[k] == 0;
+            while (!q.empty()) {
+                const std::size_t k = q.front();
+                q.pop_front();
+                if (!outside[k]) continue;
+                const int x = int(k % std::size_t(R.w)), y = int(k / std::size_t(R.w));
+                const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+                for (const auto& d : nb) {
+                    const int X = x + d[0], Y = y + d[1];
+                    if (X < 0 || Y < 0 || X >= R.w || Y >= R.h) continue;
+                    const std::size_t m = std::size_t(Y) * std::size_t(R.w) + std::size_t(X);
+                    if (R.cls[m] == 0 && !outside[m]) {
+                        outside[m] = 1;
+                        q.push_back(m);
+                    }
+                }
+            }
+            for (std::size_t k = 0; k < n; ++k)
+                if (R.cls[k] == 0 && !outside[k]) R.cls[k] = 1;
+        }
+        // Clearance: distance to the nearest non-floor cell.
+        std::vector<float> d(n);
+        for (std::size_t k = 0; k < n; ++k) d[k] = R.cls[k] == 1 ? 1e20f : 0.0f;
+        tbb::parallel_for(0, R.h, [&](int y) {
+            EdtScratch s;
+            squared_edt_1d(d.data() + std::size_t(y) * std::size_t(R.w), std::size_t(R.w), 1, s);
+        });
+        tbb::parallel_for(0, R.w, [&](int x) {
+            EdtScratch s;
+            squared_edt_1d(d.data() + std::size_t(x), std::size_t(R.h), std::size_t(R.w), s);
+        });
+        R.clearance.resize(n);
+        R.walkable.assign(n, 0);
+        for (std::size_t k = 0; k < n; ++k) {
+            R.clearance[k] = std::sqrt(d[k]) * float(c);
+            R.walkable[k] = R.cls[k] == 1 && R.clearance[k] >= p.agent_radius_m;
+        }
+        R.skeleton = R.walkable;
+        thin(R.skeleton, R.w, R.h);
+        // Graph from the skeleton: nodes where a pixel has one or more than two neighbours.
+        auto sk = [&](int x, int y) { return x >= 0 && y >= 0 && x < R.w && y < R.h && R.skeleton[std::size_t(y) * std::size_t(R.w) + std::size_t(x)]; };
+        auto nbrs = [&](int x, int y) {
+            std::vector<std::pair<int, int>> out;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx)
+                    if ((dx || dy) && sk(x + dx, y + dy)) out.push_back({x + dx, y + dy});
+            return out;
+        };
+        auto world = [&](int x, int y) {
+            return Eigen::Vector3d(R.origin.x() + (x + 0.5) * c, R.origin.y() + (y + 0.5) * c, st.floor_z);
+        };
+        std::map<std::size_t, int> node_at;
+        const int base = int(g.nodes.size());
+        for (int y = 0; y < R.h; ++y)
+            for (int x = 0; x < R.w; ++x) {
+                if (!sk(x, y)) continue;
+                const auto nb = nbrs(x, y);
+                // Crossing number: branches leaving the pixel; 2 means it lies inside a link.
+                const int ring[8][2] = {{0, -1}, {1, -1}, {1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}};
+                int cn = 0;
+                for (int q = 0; q < 8; ++q) cn += !sk(x + ring[q][0], y + ring[q][1]) && sk(x + ring[(q + 1) % 8][0], y + ring[(q + 1) % 8][1]);
+                if (cn == 2) continue;
+                NavNode nd;
+                nd.id = int(g.nodes.size()) + 1;
+                nd.storey = st.index;
+                nd.position = world(x, y);
+                nd.degree = int(nb.size());
+                node_at[std::size_t(y) * std::size_t(R.w) + std::size_t(x)] = int(g.nodes.size());
+                g.nodes.push_back(nd);
+            }
+        // Trace links from every node along the skeleton to the next node.
+        std::vector<std::uint8_t> used(n, 0);
+        for (const auto& [start, ni] : node_at) {
+            const int sx = int(start % std::size_t(R.w)), sy = int(start / std::size_t(R.w));
+            for (const auto& first : nbrs(sx, sy)) {
+                std::vector<std::pair<int, int>> path{{sx, sy}, first};
+                int px = sx, py = sy, cx = first.first, cy = first.second;
+                bool ok = true;
+                while (!node_at.count(std::size_t(cy) * std::size_t(R.w) + std::size_t(cx))) {
+                    const std::size_t k = std::size_t(cy) * std::size_t(R.w) + std::size_t(cx);
+                    if (used[k]) {
+                        ok = false;
+                        break;
+                    }
+                    used[k] = 1;
+                    // Next pixel: a node if one is adjacent (links end at junctions), else an unvisited pixel.
+                    int nx = -1, ny = -1;
+                    for (const auto& q : nbrs(cx, cy)) {
+                        if (q.first == px && q.second == py) continue;
+                        const std::size_t m = std::size_t(q.second) * std::size_t(R.w) + std::size_t(q.first);
+                        if (node_at.count(m) && !(q.first == sx && q.second == sy && path.size() < 3)) {
+                            nx = q.first;
+                            ny = q.second;
+                            break;
+                        }
+                        if (nx < 0 && !used[m]) {
+                            nx = q.first;
+                            ny = q.second;
+                        }
+                    }
+                    if (nx < 0) {
+                        ok = false;
+                        break;
+                    }
+                    px = cx;
+                    py = cy;
+                    cx = nx;
+                    cy = ny;
+                    path.push_back({cx, cy});
+                }
+                if (!ok) continue;
+                const int nj = node_at[std::size_t(cy) * std::size_t(R.w) + std::size_t(cx)];
+                if (nj == ni && path.size() < 4) continue;
+                // Each link once: from the node with the smaller index (or a loop).
+                if (nj < ni) continue;
+                NavLink l;
+                l.a = ni;
+                l.b = nj;
+                l.clearance_m = 1e30;
+                for (std::size_t k = 0; k < path.size(); ++k) {
+                    l.polyline.push_back(world(path[k].first, path[k].second));
+                    if (k) l.length_m += (l.polyline[k] - l.polyline[k - 1]).norm();
+                    l.clearance_m = std::min(l.clearance_m, double(R.clearance[std::size_t(path[k].second) * std::size_t(R.w) + std::size_t(path[k].first)]));
+                }
+                g.links.push_back(l);
+            }
+        }
+        (void)base;
+        g.rasters.push_back(std::move(R));
+    }
+    // Prune short spurs (links ending in a node of degree 1), once.
+    std::vector<int> degree(g.nodes.size(), 0);
+    for (const auto& l : g.links) {
+        ++degree[std::size_t(l.a)];
+        ++degree[std::size_t(l.b)];
+    }
+    std::vector<NavLink> kept;
+    for (const auto& l : g.links) {
+        const bool spur = (degree[std::size_t(l.a)] == 1) != (degree[std::size_t(l.b)] == 1);
+        if (spur && l.length_m < p.min_spur_m) continue;
+        kept.push_back(l);
+    }
+    // Renumber: keep nodes that have links.
+    std::vector<int> keep_id(g.nodes.size(), -1);
+    std::vector<NavNode> nodes;
+    for (const auto& l : kept)
+        for (int e : {l.a, l.b})
+            if (keep_id[std::size_t(e)] < 0) {
+                keep_id[std::size_t(e)] = int(nodes.size());
+                nodes.push_back(g.nodes[std::size_t(e)]);
+            }
+    std::sort(nodes.begin(), nodes.end(), [](const NavNode& a, const NavNode& b2) { return a.id < b2.id; });
+    std::map<int, int> by_old;
+    for (std::size_t i = 0; i < nodes.size(); ++i) by_old[nodes[i].id] = int(i);
+    for (auto& l : kept) {
+        l.a = by_old[g.nodes[std::size_t(l.a)].id];
+        l.b = by_old[g.nodes[std::size_t(l.b)].id];
+    }
+    for (std::size_t i = 0; i < nodes.size(); ++i) nodes[i].id = int(i) + 1;
+    std::fill(degree.begin(), degree.end(), 0);
+    degree.resize(nodes.size());
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+        kept[i].id = int(i) + 1;
+        ++degree[std::size_t(kept[i].a)];
+        ++degree[std::size_t(kept[i].b)];
+    }
+    for (std::size_t i = 0; i < nodes.size(); ++i) nodes[i].degree = degree[i];
+    g.nodes = std::move(nodes);
+    g.links = std::move(kept);
+    return g;
+}
+
+std::optional<Route> shortest_route(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+    if (g.nodes.empty()) return std::nullopt;
+    auto nearest = [&](const Eigen::Vector3d& q) {
+        std::size_t best = 0;
+        for (std::size_t i = 1; i < g.nodes.size(); ++i)
+            if ((g.nodes[i].position - q).norm() < (g.nodes[best].position - q).norm()) best = i;
+        return best;
+    };
+    const std::size_t s = nearest(from), t = nearest(to);
+    using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS, boost::no_property,
+                                        boost::property<boost::edge_weight_t, double, boost::property<boost::edge_index_t, int>>>;
+    Graph G(g.nodes.size());
+    for (const auto& l : g.links) boost::add_edge(std::size_t(l.a), std::size_t(l.b), boost::property<boost::edge_weight_t, double, boost::property<boost::edge_index_t, int>>(l.length_m, l.id - 1), G);
+    std::vector<std::size_t> pred(g.nodes.size());
+    std::vector<double> dist(g.nodes.size());
+    boost::dijkstra_shortest_paths(G, s, boost::predecessor_map(pred.data()).distance_map(dist.data()));
+    if (dist[t] >= std::numeric_limits<double>::max() / 2) return std::nullopt;
+    Route r;
+    r.length_m = dist[t];
+    for (std::size_t v = t;; v = pred[v]) {
+        r.nodes.insert(r.nodes.begin(), int(v) + 1);
+        if (v == s || pred[v] == v) break;
+    }
+    // The polyline: each hop along its link.
+    for (std::size_t k = 0; k + 1 < r.nodes.size(); ++k) {
+        const int a = r.nodes[k] - 1, b2 = r.nodes[k + 1] - 1;
+        const NavLink* best = nullptr;
+        for (const auto& l : g.links)
+            if (((l.a == a && l.b == b2) || (l.a == b2 && l.b == a)) && (!best || l.length_m < best->length_m)) best = &l;
+        if (!best) continue;
+        std::vector<Eigen::Vector3d> pl = best->polyline;
+        if (best->a != a) std::reverse(pl.begin(), pl.end());
+        r.polyline.insert(r.polyline.end(), pl.begin(), pl.end());
+    }
+    return r;
+}
+
+}  // namespace indoormap

@@ -1,0 +1,65 @@
+#include "indoormap/core/error.hpp"
+#include "indoormap/navigation/navgraph.hpp"
+#include "indoormap/preprocess/pipeline.hpp"
+#include "indoormap/synth/scanner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <map>
+#include <numeric>
+#include <set>
+
+using namespace indoormap;
+
+namespace {
+Context& quiet() {
+    static Context ctx(ContextOptions{0, spdlog::level::warn, ProgressStyle::None});
+    return ctx;
+}
+}  // namespace
+
+TEST(NavGraph, ApartmentRoomsJoinedThroughTheirOpenDoorsWithClearance) {
+    for (std::uint64_t seed : {1, 2, 3}) {
+        const auto b = synth::generate_building({"apartment", seed, -1});
+        synth::ScanParams sp;
+        sp.points = 300000;
+        sp.seed = seed;
+        const ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+        PreprocessParams pp;
+        pp.outliers = pp.mls = false;
+        const auto pre = preprocess(s, pp, quiet());
+        const NavParams np;
+        const NavGraph g = build_navgraph(pre.cloud, pre.storeys, np, quiet());
+        ASSERT_FALSE(g.links.empty());
+        std::vector<int> parent(g.nodes.size());
+        std::iota(parent.begin(), parent.end(), 0);
+        std::function<int(int)> find = [&](int x) { return parent[std::size_t(x)] == x ? x : parent[std::size_t(x)] = find(parent[std::size_t(x)]); };
+        for (const auto& l : g.links) {
+            parent[std::size_t(find(l.a))] = find(l.b);
+            // No link passes closer to an obstacle than the agent radius (one cell of rasterisation).
+            EXPECT_GE(l.clearance_m, np.agent_radius_m - 1e-6);
+        }
+        std::map<int, std::set<int>> comps;
+        for (std::size_t i = 0; i < g.nodes.size(); ++i)
+            if (const int r = b.room_at(g.nodes[i].position + Eigen::Vector3d(0, 0, 1.0))) comps[r].insert(find(int(i)));
+        EXPECT_EQ(comps.size(), b.rooms.size()) << "seed " << seed;
+        for (const auto& d : b.doors) {
+            if (!d.open || !d.room_a || !d.room_b) continue;
+            bool joined = false;
+            for (int c : comps[d.room_a]) joined = joined || comps[d.room_b].count(c);
+            EXPECT_TRUE(joined) << "seed " << seed << ": rooms " << d.room_a << " and " << d.room_b;
+        }
+        // A route between two rooms follows links and is at least as long as the straight line.
+        const auto r = shortest_route(g, g.nodes.front().position, g.nodes.back().position);
+        if (r) {
+            EXPECT_GE(r->length_m + 1e-9, (g.nodes.front().position - g.nodes.back().position).norm() - 0.1);
+        }
+    }
+}
+
+TEST(NavGraph, BadParameters) {
+    NavParams p;
+    p.cell_m = 0;
+    EXPECT_THROW(build_navgraph(PointCloud{}, {}, p, quiet()), UsageError);
+}
