@@ -24,6 +24,7 @@ add_library(indoormap_io STATIC
 target_link_libraries(indoormap_io PUBLIC indoormap_core PRIVATE nlohmann_json::nlohmann_json lzf)
 add_library(indoormap::io ALIAS indoormap_io)
 
+# The stages (not built in the sanitizer job, which covers core and io).
 if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap_preprocess STATIC
     preprocess/dynamic_objects.cpp
@@ -36,9 +37,7 @@ if(NOT INDOORMAP_IO_ONLY)
     preprocess/voxel_grid.cpp)
   target_link_libraries(indoormap_preprocess PUBLIC indoormap_core nlohmann_json::nlohmann_json)
   add_library(indoormap::preprocess ALIAS indoormap_preprocess)
-endif()
 
-if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap_synth STATIC
     synth/dataset.cpp
     synth/generator.cpp
@@ -46,41 +45,30 @@ if(NOT INDOORMAP_IO_ONLY)
     synth/scanner.cpp)
   target_link_libraries(indoormap_synth PUBLIC indoormap_io nlohmann_json::nlohmann_json PRIVATE embree)
   add_library(indoormap::synth ALIAS indoormap_synth)
-endif()
 
-if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap_report STATIC
     report/plan_canvas.cpp)
   target_link_libraries(indoormap_report PUBLIC indoormap_io PRIVATE PkgConfig::CAIRO fmt::fmt)
   add_library(indoormap::report ALIAS indoormap_report)
-endif()
 
-if(NOT INDOORMAP_IO_ONLY)
-  find_package(CGAL REQUIRED)
   add_library(indoormap_walls STATIC
     walls/faces.cpp
     walls/walls.cpp)
   target_link_libraries(indoormap_walls PUBLIC indoormap_preprocess PRIVATE CGAL::CGAL)
   add_library(indoormap::walls ALIAS indoormap_walls)
-endif()
 
-if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap_eval STATIC
     eval/cloud_compare.cpp
     eval/rooms_eval.cpp
     eval/walls_eval.cpp)
   target_link_libraries(indoormap_eval PUBLIC indoormap_walls nlohmann_json::nlohmann_json)
   add_library(indoormap::eval ALIAS indoormap_eval)
-endif()
 
-if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap_rooms STATIC
     rooms/rooms.cpp)
   target_link_libraries(indoormap_rooms PUBLIC indoormap_preprocess PRIVATE Boost::graph)
   add_library(indoormap::rooms ALIAS indoormap_rooms)
-endif()
 
-if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap_navigation STATIC
     navigation/navgraph.cpp)
   target_link_libraries(indoormap_navigation PUBLIC indoormap_preprocess PRIVATE Boost::graph)

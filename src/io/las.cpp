@@ -21,7 +21,7 @@ namespace {
 constexpr std::array<std::size_t, 11> kBaseSize = {20, 28, 26, 34, 57, 63, 30, 36, 38, 59, 67};
 
 struct LasLayout {
-    std::size_t intensity = 12, classification = 15, psid = 18;
+    std::size_t classification = 15, psid = 18;  // intensity is at 12 in every format
     int time = -1, rgb = -1;
     bool legacy = true;
 };

@@ -164,7 +164,6 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
             return Eigen::Vector3d(R.origin.x() + (x + 0.5) * c, R.origin.y() + (y + 0.5) * c, st.floor_z);
         };
         std::map<std::size_t, int> node_at;
-        const int base = int(g.nodes.size());
         for (int y = 0; y < R.h; ++y)
             for (int x = 0; x < R.w; ++x) {
                 if (!sk(x, y)) continue;
@@ -239,7 +238,6 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
                 g.links.push_back(l);
             }
         }
-        (void)base;
         g.rasters.push_back(std::move(R));
     }
     // Prune short spurs (links ending in a node of degree 1), once.

@@ -37,9 +37,9 @@ struct Surface {
     bool planar = false;
 };
 
-// Visit the voxels a segment from a to b crosses (Amanatides & Woo), stopping `stop_before` voxels short of b.
+// Visit the voxels a segment from a to b crosses (Amanatides & Woo), up to but not including b's voxel.
 template <class F>
-void traverse(const Grid& g, const Eigen::Vector3d& a, const Eigen::Vector3d& b, int stop_before, F&& visit) {
+void traverse(const Grid& g, const Eigen::Vector3d& a, const Eigen::Vector3d& b, F&& visit) {
     int x, y, z, ex, ey, ez;
     if (!g.cell(a, x, y, z)) return;  // sensors outside the grid: skipped
     g.cell(b, ex, ey, ez);
@@ -60,8 +60,7 @@ void traverse(const Grid& g, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
     int c[3] = {x, y, z};
     const int end[3] = {ex, ey, ez};
     for (int guard = 0; guard < 100000; ++guard) {
-        const int remaining = std::abs(end[0] - c[0]) + std::abs(end[1] - c[1]) + std::abs(end[2] - c[2]);
-        if (remaining <= stop_before) return;
+        if (c[0] == end[0] && c[1] == end[1] && c[2] == end[2]) return;
         visit(c[0], c[1], c[2]);
         const int k = tmax[0] < tmax[1] ? (tmax[0] < tmax[2] ? 0 : 2) : (tmax[1] < tmax[2] ? 1 : 2);
         if (tmax[k] > 1.0) return;
@@ -234,7 +233,7 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
             const double len = d.norm();
             if (len < 2 * p.end_margin_m) continue;
             const double t_end = 1.0 - p.end_margin_m / len;  // the ray's own surface: noise puts it there
-            traverse(g, a, e, 0, [&](int x, int y, int z) {
+            traverse(g, a, e, [&](int x, int y, int z) {
                 const std::int32_t sl = slot[g.index(x, y, z)];
                 if (sl < 0) return;
                 const Surface& f = surf[std::size_t(sl)];

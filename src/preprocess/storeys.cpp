@@ -23,8 +23,7 @@ struct Peak {
 };
 
 // Peaks of a histogram (area per bin), each the area-weighted mean height of its bin and neighbours.
-std::vector<Peak> histogram_peaks(const std::vector<double>& area, const std::vector<double>& zsum, double lo,
-                                  double bin, double min_area) {
+std::vector<Peak> histogram_peaks(const std::vector<double>& area, const std::vector<double>& zsum, double min_area) {
     std::vector<Peak> out;
     const std::size_t m = area.size();
     for (std::size_t i = 0; i < m; ++i) {
@@ -38,8 +37,6 @@ std::vector<Peak> histogram_peaks(const std::vector<double>& area, const std::ve
         if (a < min_area) continue;
         out.push_back({z / a, a, i});
     }
-    (void)lo;
-    (void)bin;
     return out;
 }
 
@@ -89,15 +86,17 @@ std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams&
     // Without sensor positions, orientation is inferred column by column (0.5 m): from the bottom, the lowest
     // horizontal surface is a floor, the first one at least min_ceiling_height above it a ceiling (what lies
     // between is furniture), a surface less than 1.2 m above a ceiling the next floor, and so on.
+    // Both the inference below and the table-top test work on 0.5 m columns.
+    auto col_key = [&](std::size_t i) {
+        return (std::uint64_t(std::int64_t(std::floor(c.x[i] / 0.5)) + (1 << 20)) << 22) ^
+               std::uint64_t(std::int64_t(std::floor(c.y[i] / 0.5)) + (1 << 20));
+    };
     bool any_oriented = false;
     for (std::size_t i = 0; i < n && !any_oriented; ++i) any_oriented = facing[i] == 1 || facing[i] == -1;
     if (!any_oriented) {
         std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cols;
         for (std::size_t i = 0; i < n; ++i)
-            if (facing[i] == 0)
-                cols[(std::uint64_t(std::int64_t(std::floor(c.x[i] / 0.5)) + (1 << 20)) << 22) ^
-                     std::uint64_t(std::int64_t(std::floor(c.y[i] / 0.5)) + (1 << 20))]
-                    .push_back(std::uint32_t(i));
+            if (facing[i] == 0) cols[col_key(i)].push_back(std::uint32_t(i));
         for (auto& [key, v] : cols) {
             std::sort(v.begin(), v.end(), [&](std::uint32_t a, std::uint32_t b) { return c.z[a] < c.z[b]; });
             enum { Floor, Between, Slab } state = Floor;
@@ -146,11 +145,7 @@ std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams&
         }
     }
     // Table tops: up-facing elements with another up-facing element 0.3-1.8 m below in their 0.5 m column.
-    const double col = 0.5;
     std::unordered_map<std::uint64_t, std::vector<float>> columns;
-    auto col_key = [&](std::size_t i) {
-        return (std::uint64_t(std::int64_t(std::floor(c.x[i] / col)) + (1 << 20)) << 22) ^ std::uint64_t(std::int64_t(std::floor(c.y[i] / col)) + (1 << 20));
-    };
     for (std::size_t i = 0; i < n; ++i)
         if (facing[i] == 1) columns[col_key(i)].push_back(c.z[i]);
     std::vector<double> raised(bins, 0);
@@ -161,7 +156,7 @@ std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams&
         if (above_other) raised[std::size_t((c.z[i] - zlo) / p.bin_m)] += cell_area;
     }
     std::vector<Peak> floor_peaks, ceiling_peaks;
-    for (const auto& pk : histogram_peaks(up, up_z, zlo, p.bin_m, p.min_floor_area_m2)) {
+    for (const auto& pk : histogram_peaks(up, up_z, p.min_floor_area_m2)) {
         double a = 0, rz = 0;
         for (std::size_t j = pk.bin ? pk.bin - 1 : 0; j <= std::min(bins - 1, pk.bin + 1); ++j) {
             a += up[j];
@@ -169,7 +164,7 @@ std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams&
         }
         if (rz < 0.3 * a) floor_peaks.push_back(pk);
     }
-    ceiling_peaks = histogram_peaks(down, down_z, zlo, p.bin_m, 1.0);
+    ceiling_peaks = histogram_peaks(down, down_z, 1.0);
     std::sort(floor_peaks.begin(), floor_peaks.end(), [](const Peak& a, const Peak& b) { return a.z < b.z; });
     // Merge split levels; drop floors that would be tiny compared with the largest.
     double largest = 0;

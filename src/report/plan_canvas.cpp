@@ -46,18 +46,7 @@ void PlanCanvas::coloured_points(const PointCloud& cloud, const std::vector<floa
         (*img)[std::size_t(y) * std::size_t(w_) + std::size_t(x)] =
             0xFF000000u | (std::uint32_t(c.r * 255) << 16) | (std::uint32_t(c.g * 255) << 8) | std::uint32_t(c.b * 255);
     }
-    const int w = w_, h = h_;
-    ops_.push_back([img, w, h](cairo_t* cr) {
-        cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
-        cairo_surface_flush(s);
-        unsigned char* data = cairo_image_surface_get_data(s);
-        const int stride = cairo_image_surface_get_stride(s);
-        for (int y = 0; y < h; ++y) std::memcpy(data + y * stride, img->data() + std::size_t(y) * std::size_t(w), std::size_t(w) * 4);
-        cairo_surface_mark_dirty(s);
-        cairo_set_source_surface(cr, s, 0, 0);
-        cairo_paint(cr);
-        cairo_surface_destroy(s);
-    });
+    image(std::move(img));
 }
 
 PlanCanvas::PlanCanvas(Eigen::Vector2d min, Eigen::Vector2d max, double px_per_m, std::string title)
@@ -89,25 +78,27 @@ void PlanCanvas::points(const PointCloud& cloud, double z_min, double z_max) {
     if (nz.empty()) return;
     std::nth_element(nz.begin(), nz.begin() + std::ptrdiff_t(nz.size() * 9 / 10), nz.end());
     const double top = std::max<std::uint32_t>(1, nz[nz.size() * 9 / 10]);
-    auto alpha = std::make_shared<std::vector<std::uint8_t>>(count.size(), 0);
-    for (std::size_t i = 0; i < count.size(); ++i)
-        if (count[i]) (*alpha)[i] = std::uint8_t(90 + 165 * std::min(1.0, count[i] / top));
+    auto img = std::make_shared<std::vector<std::uint32_t>>(count.size(), 0);
+    for (std::size_t i = 0; i < count.size(); ++i) {
+        if (!count[i]) continue;
+        const std::uint32_t al = std::uint32_t(90 + 165 * std::min(1.0, count[i] / top)), grey = 40 * al / 255;  // premultiplied
+        (*img)[i] = (al << 24) | (grey << 16) | (grey << 8) | grey;
+    }
+    image(std::move(img));
+}
+
+void PlanCanvas::image(std::shared_ptr<const std::vector<std::uint32_t>> argb) {
     const int w = w_, h = h_;
-    ops_.push_back([alpha, w, h](cairo_t* cr) {
-        cairo_surface_t* img = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
-        cairo_surface_flush(img);
-        unsigned char* data = cairo_image_surface_get_data(img);
-        const int stride = cairo_image_surface_get_stride(img);
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) {
-                const std::uint32_t a = (*alpha)[std::size_t(y) * std::size_t(w) + std::size_t(x)], grey = 40;
-                reinterpret_cast<std::uint32_t*>(data + y * stride)[x] =
-                    (a << 24) | ((grey * a / 255) << 16) | ((grey * a / 255) << 8) | (grey * a / 255);  // premultiplied
-            }
-        cairo_surface_mark_dirty(img);
-        cairo_set_source_surface(cr, img, 0, 0);
+    ops_.push_back([argb, w, h](cairo_t* cr) {
+        cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
+        cairo_surface_flush(s);
+        unsigned char* data = cairo_image_surface_get_data(s);
+        const int stride = cairo_image_surface_get_stride(s);
+        for (int y = 0; y < h; ++y) std::memcpy(data + y * stride, argb->data() + std::size_t(y) * std::size_t(w), std::size_t(w) * 4);
+        cairo_surface_mark_dirty(s);
+        cairo_set_source_surface(cr, s, 0, 0);
         cairo_paint(cr);
-        cairo_surface_destroy(img);
+        cairo_surface_destroy(s);
     });
 }
 

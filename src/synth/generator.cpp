@@ -165,6 +165,18 @@ Cell make_cell(const Polygon2& p, const std::string& kind, double ceiling) {
     return c;
 }
 
+// The cell of a room that spans storeys (stair well, double-height space) on storey k: the first storey
+// creates the room, later storeys reuse its id and have no floor slab there; `up`: it continues above.
+void span_storeys(Cell& c, int& room, int k, bool up) {
+    if (k == 0) room = c.room;
+    else {
+        --g_next_room;  // the id make_cell took is given back
+        c.room = room;
+        c.open_below = true;
+    }
+    c.open_above = up;
+}
+
 Plan single_storey(std::vector<Cell> cells) {
     Plan p;
     p.cells = std::move(cells);
@@ -287,26 +299,14 @@ Preset preset_house(Rng& rng) {
         plan.floor_z = k * kPitch;
         plan.next_floor_z = k < 2 ? (k + 1) * kPitch : -1;
         Cell st = stair_cell(0, 0, sw, sl, kPitch - kSlab);
-        if (k == 0) stair_room = st.room;
-        else {
-            --g_next_room;
-            st.room = stair_room;
-            st.open_below = true;
-        }
-        st.open_above = k < 2;
+        span_storeys(st, stair_room, k, k < 2);
         plan.cells.push_back(st);
         plan.cells.push_back(make_cell(rect(0, sl, sw, W), "room", rng.uniform(2.5, 2.9)));
         // The rest: x in [sw, L]. Storeys 0 and 1 share a double-height space at the far corner.
         Polygon2 rest = rect(sw, 0, L, W);
         if (k <= 1) {
             Cell dh = make_cell(rect(L - dh_w, W - dh_d, L, W), "room", k == 0 ? kPitch + 2.8 : 2.8);
-            if (k == 0) dh_room = dh.room;
-            else {
-                --g_next_room;
-                dh.room = dh_room;
-                dh.open_below = true;
-            }
-            dh.open_above = k == 0;
+            span_storeys(dh, dh_room, k, k == 0);
             plan.cells.push_back(dh);
             plan.cells.push_back(make_cell(rect(L - dh_w, 0, L, W - dh_d), "room", rng.uniform(2.5, 2.9)));
             rest = rect(sw, 0, L - dh_w, W);
@@ -337,13 +337,7 @@ Preset preset_large(Rng& rng) {
         st.stair_origin = Vec2(sx, sy0 + swd);
         st.stair_u = Vec2(0, -1);
         st.stair_v = Vec2(1, 0);
-        if (k == 0) stair_room = st.room;
-        else {
-            --g_next_room;
-            st.room = stair_room;
-            st.open_below = true;
-        }
-        st.open_above = k < 2;
+        span_storeys(st, stair_room, k, k < 2);
         cells.push_back(st);
         cells.push_back(make_cell(rect(sx, 0, L, sy0), "room", rng.uniform(2.6, 3.0)));
         cells.push_back(make_cell(rect(sx, sy0 + swd, L, W), "room", rng.uniform(2.6, 3.0)));
@@ -387,9 +381,7 @@ std::pair<Vec2, double> canonical(Vec2 d, const Vec2& p) {
     return {d, cross(d, p)};
 }
 
-StoreyWalls derive_walls(const Plan& plan, const std::vector<std::pair<int, int>>& nested, Rng& rng,
-                         double ext_thickness, int curve_first_line_hint) {
-    (void)curve_first_line_hint;
+StoreyWalls derive_walls(const Plan& plan, Rng& rng, double ext_thickness) {
     StoreyWalls sw;
     const auto& cells = plan.cells;
     // All cell vertices, to split edges at junctions.
@@ -472,7 +464,6 @@ StoreyWalls derive_walls(const Plan& plan, const std::vector<std::pair<int, int>
         }
         sw.pieces.push_back(pc);
     }
-    (void)nested;
     return sw;
 }
 
@@ -491,7 +482,7 @@ struct Builder {
 
     void run() {
         for (std::size_t k = 0; k < pr.storeys.size(); ++k) {
-            walls.push_back(derive_walls(pr.storeys[k], pr.nested, rng, rng.uniform(0.25, 0.30), -1));
+            walls.push_back(derive_walls(pr.storeys[k], rng, rng.uniform(0.25, 0.30)));
         }
         mark_tilt();
         make_rooms();
@@ -885,7 +876,7 @@ struct Builder {
                     const double rise_total = plan.next_floor_z - plan.floor_z;
                     const int steps = int(std::ceil(rise_total / 2 / 0.18));
                     const double rise = rise_total / 2 / steps, tread = run / steps;
-                    const Vec2 uu = c.stair_u, vv = c.stair_v;
+                    const Vec2 vv = c.stair_v;
                     const double yaw = std::atan2(vv.y(), vv.x());
                     for (int i = 0; i < steps; ++i) {
                         const double top = plan.floor_z + (i + 1) * rise;
@@ -907,7 +898,6 @@ struct Builder {
                     st.z0 = plan.floor_z;
                     st.z1 = plan.next_floor_z;
                     b.stairs.push_back(st);
-                    (void)uu;
                     continue;
                 }
                 if (!c.open_below) b.slabs.push_back({c.poly, plan.floor_z, true, c.room, Label::Floor});
@@ -976,7 +966,6 @@ struct Builder {
         std::map<std::pair<int, int>, std::vector<std::pair<std::pair<int, int>, std::vector<Vec3>>>> adj;
         for (const auto& d : b.doors) {
             if (!d.open || d.room_a == 0 || d.room_b == 0) continue;
-            const Room* ra = b.room(d.room_a);
             const Room* rb = b.room(d.room_b);
             const Vec2 into_b = side_normal(d, *rb);
             const double z = d.z0;
@@ -985,7 +974,6 @@ struct Builder {
             const Vec3 pb(d.centre.x() + into_b.x() * 0.7, d.centre.y() + into_b.y() * 0.7, z);
             adj[{d.room_a, d.storey}].push_back({{d.room_b, d.storey}, {pa, c3, pb}});
             adj[{d.room_b, d.storey}].push_back({{d.room_a, d.storey}, {pb, c3, pa}});
-            (void)ra;
         }
         for (const auto& st : b.stairs) {
             for (const auto& c : pr.storeys[std::size_t(st.storey_from)].cells) {
@@ -1053,7 +1041,7 @@ struct Builder {
 
     // Furniture, lamps, clutter and pedestrians, kept clear of doors, scanner positions and the walk.
     void make_objects() {
-        auto clear_of = [&](const Vec2& c, double radius, int storey_floor_idx, double z) {
+        auto clear_of = [&](const Vec2& c, double radius, double z) {
             for (const auto& d : b.doors)
                 if (std::abs(d.z0 - z) < 0.5 && (d.centre - c).norm() < radius + d.width / 2 + 0.9) return false;
             for (const auto& p : b.scan_positions)
@@ -1064,7 +1052,6 @@ struct Builder {
             for (const auto& o : b.objects)
                 if (std::abs(o.centre.z() - z) < 3.0 && o.label != Label::Lamp && (o.centre.head<2>() - c).norm() < radius + o.half.head<2>().norm() + 0.1)
                     return false;
-            (void)storey_floor_idx;
             return true;
         };
         auto inside = [&](const Room& r, const Vec2& c, double radius) {
@@ -1093,7 +1080,7 @@ struct Builder {
                 const Vec2 d = (c2 - a) / len, n = perp(d);
                 const Vec2 c = a + d * rng.uniform(0.2 + width / 2, len - 0.2 - width / 2) + n * (depth / 2 + 0.02);
                 const double radius = std::hypot(width, depth) / 2;
-                if (!inside(r, c, 0.0) || !clear_of(c, radius, 0, z)) continue;
+                if (!inside(r, c, 0.0) || !clear_of(c, radius, z)) continue;
                 bool window_behind = false;
                 for (const auto& w : b.walls)
                     for (const auto& op : w.openings)
@@ -1112,7 +1099,7 @@ struct Builder {
                     const Vec2 c = centroid(r.polygon) + Vec2(rng.uniform(-2.5, 2.5), rng.uniform(-2.5, 2.5));
                     const double tl = rng.uniform(1.2, 1.8), tw = rng.uniform(0.7, 0.9);
                     const double radius = std::hypot(tl, tw) / 2 + 0.55;
-                    if (!inside(r, c, radius) || !clear_of(c, radius, 0, z)) continue;
+                    if (!inside(r, c, radius) || !clear_of(c, radius, z)) continue;
                     const double yaw = rng.uniform(0, M_PI);
                     box(Vec3(c.x(), c.y(), z + 0.725), Vec3(tl / 2, tw / 2, 0.025), yaw, Label::Furniture, r.id, "table", b.objects);
                     for (double sx : {-1.0, 1.0}) {
@@ -1135,7 +1122,7 @@ struct Builder {
             for (int i = 0, tries = 0; i < 2 && tries < 40; ++tries) {
                 const Vec2 c = centroid(r.polygon) + Vec2(rng.uniform(-4, 4), rng.uniform(-4, 4));
                 const double s = rng.uniform(0.1, 0.25);
-                if (!inside(r, c, s + 0.1) || !clear_of(c, s, 0, z)) continue;
+                if (!inside(r, c, s + 0.1) || !clear_of(c, s, z)) continue;
                 box(Vec3(c.x(), c.y(), z + s), Vec3(s, s * 0.8, s), rng.uniform(0, M_PI), Label::Clutter, r.id, "box", b.objects);
                 ++i;
             }
@@ -1150,7 +1137,7 @@ struct Builder {
             if (r.kind != "stair" && rng.chance(0.5)) {
                 for (int tries = 0; tries < 30; ++tries) {
                     const Vec2 c = centroid(r.polygon) + Vec2(rng.uniform(-2, 2), rng.uniform(-2, 2));
-                    if (!inside(r, c, 0.4) || !clear_of(c, 0.3, 0, z)) continue;
+                    if (!inside(r, c, 0.4) || !clear_of(c, 0.3, z)) continue;
                     const double yaw = rng.uniform(0, M_PI);
                     const int g = group++;
                     box(Vec3(c.x(), c.y(), z + 0.45), Vec3(0.12, 0.18, 0.45), yaw, Label::Pedestrian, r.id, "pedestrian", b.objects, g);

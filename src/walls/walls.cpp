@@ -51,10 +51,6 @@ struct Piece {
     double rms = 0;
 };
 
-struct Runs {
-    std::vector<std::pair<double, double>> runs;  // occupied stretches (bridged)
-};
-
 // Occupied stretches of sorted 1D coordinates on a grid, bridging gaps below max_gap.
 std::vector<std::pair<double, double>> occupied_runs(std::vector<double> u, double cell, double max_gap) {
     std::vector<std::pair<double, double>> out;
@@ -229,8 +225,7 @@ struct Extractor {
             std::sort(offs.begin(), offs.end());
             std::vector<std::pair<double, std::size_t>> faces;  // mean offset, weight
             for (const auto& [o, w] : offs) {
-                if (!faces.empty() && o - faces.back().first / double(faces.back().second) < 0.07 * 1.0 &&
-                    std::abs(o - faces.back().first / double(faces.back().second)) < 0.07) {
+                if (!faces.empty() && std::abs(o - faces.back().first / double(faces.back().second)) < 0.07) {
                     faces.back().first += o * double(w);
                     faces.back().second += w;
                 } else {

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,8 @@ public:
 
 private:
     Eigen::Vector2d to_px(const Eigen::Vector2d& p) const;
+    /// A full-canvas layer of premultiplied ARGB32 pixels, drawn in order with the other calls.
+    void image(std::shared_ptr<const std::vector<std::uint32_t>> argb);
     void draw(cairo_t* cr) const;
 
     Eigen::Vector2d min_, max_;
