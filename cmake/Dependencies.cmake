@@ -19,6 +19,12 @@ if(NOT INDOORMAP_IO_ONLY)
   find_package(CGAL REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+  # report.html inlines three.js: the viewer in web/ is bundled by esbuild from the npm packages that
+  # scripts/install-deps.sh installs there (npm ci, from web/package-lock.json).
+  find_program(INDOORMAP_ESBUILD esbuild PATHS ${PROJECT_SOURCE_DIR}/web/node_modules/.bin NO_DEFAULT_PATH)
+  if(NOT INDOORMAP_ESBUILD)
+    message(FATAL_ERROR "web/node_modules is missing: run scripts/install-deps.sh (it runs 'npm ci' in web/)")
+  endif()
 endif()
 
 # PCL: the PCD compression codec (lzf) in io, and the reference implementations our tests and

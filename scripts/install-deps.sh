@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package indoormap needs to build, test and benchmark. Idempotent: when all
-# packages are present it does nothing; otherwise it runs apt-get update, then a non-interactive install.
+# Installs every Debian 12 package indoormap needs to build, test and benchmark, and the npm packages of the
+# report viewer (web/, from its package-lock.json). Idempotent: when everything is present it does nothing;
+# otherwise it runs apt-get update, then a non-interactive install, and `npm ci` in web/.
 set -euo pipefail
 
 PACKAGES=(
@@ -8,10 +9,14 @@ PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config git
   # libraries (see docs/DESIGN.md §3)
   libeigen3-dev libtbb-dev libfmt-dev libspdlog-dev nlohmann-json3-dev libcli11-dev libnanoflann-dev
-  libboost-graph-dev libpcl-dev libopenvdb-dev libembree-dev libcgal-dev libcairo2-dev liblzf-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libboost-graph-dev libpcl-dev libopenvdb-dev libembree-dev libcgal-dev libcairo2-dev liblzf-dev libyaml-cpp-dev
+  # tests and benchmarks (Chromium for the report page, GDAL and xmllint read our exports as QGIS would)
+  libgtest-dev libgmock-dev libbenchmark-dev chromium libxml2-utils gdal-bin
 )
+
+# report.html: three.js and its bundler come from npm. A machine's own Node.js (often not Debian's) is used
+# when there is one; Debian's otherwise.
+if ! command -v npm >/dev/null 2>&1; then PACKAGES+=(nodejs npm); fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -19,10 +24,19 @@ for p in "${PACKAGES[@]}"; do
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#PACKAGES[@]} packages present"
-  exit 0
+else
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  echo "install-deps: installing ${missing[*]}"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-echo "install-deps: installing ${missing[*]}"
-$SUDO apt-get update -q
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+
+# npm packages of web/: reinstalled when the lock file is newer than the installed tree.
+WEB="$(cd "$(dirname "$0")/.." && pwd)/web"
+if [ ! -f "$WEB/node_modules/.package-lock.json" ] || [ "$WEB/package-lock.json" -nt "$WEB/node_modules/.package-lock.json" ]; then
+  echo "install-deps: npm ci in web/"
+  (cd "$WEB" && npm ci --no-audit --no-fund --loglevel=error)
+else
+  echo "install-deps: web/node_modules up to date"
+fi

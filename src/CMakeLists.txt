@@ -70,7 +70,35 @@ if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap::rooms ALIAS indoormap_rooms)
 
   add_library(indoormap_navigation STATIC
-    navigation/navgraph.cpp)
-  target_link_libraries(indoormap_navigation PUBLIC indoormap_preprocess PRIVATE Boost::graph)
+    navigation/navgraph.cpp
+    navigation/rooms_link.cpp)
+  target_link_libraries(indoormap_navigation PUBLIC indoormap_rooms PRIVATE Boost::graph)
   add_library(indoormap::navigation ALIAS indoormap_navigation)
+
+  # The report viewer (web/report.js + three.js) bundled into one script, and the page template, compiled in.
+  set(REPORT_BUNDLE ${CMAKE_CURRENT_BINARY_DIR}/report.bundle.js)
+  add_custom_command(OUTPUT ${REPORT_BUNDLE}
+    COMMAND ${INDOORMAP_ESBUILD} report.js --bundle --format=iife --minify --target=es2020 --log-level=warning --outfile=${REPORT_BUNDLE}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web
+    DEPENDS ${PROJECT_SOURCE_DIR}/web/report.js ${PROJECT_SOURCE_DIR}/web/package-lock.json
+    COMMENT "Bundling the report viewer with three.js")
+  set(REPORT_ASSETS ${CMAKE_CURRENT_BINARY_DIR}/report_script.cpp ${CMAKE_CURRENT_BINARY_DIR}/report_template.cpp)
+  add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/report_script.cpp
+    COMMAND ${CMAKE_COMMAND} -DIN=${REPORT_BUNDLE} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/report_script.cpp -DNAME=kReportScript -P ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
+    DEPENDS ${REPORT_BUNDLE} ${PROJECT_SOURCE_DIR}/cmake/embed.cmake)
+  add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/report_template.cpp
+    COMMAND ${CMAKE_COMMAND} -DIN=${PROJECT_SOURCE_DIR}/web/report.html -DOUT=${CMAKE_CURRENT_BINARY_DIR}/report_template.cpp -DNAME=kReportTemplate -P ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
+    DEPENDS ${PROJECT_SOURCE_DIR}/web/report.html ${PROJECT_SOURCE_DIR}/cmake/embed.cmake)
+
+  add_library(indoormap_outputs STATIC
+    outputs/dxf.cpp
+    outputs/indoorgml.cpp
+    outputs/labels.cpp
+    outputs/outline.cpp
+    outputs/report_html.cpp
+    outputs/stage_outputs.cpp
+    ${REPORT_ASSETS})
+  target_link_libraries(indoormap_outputs PUBLIC indoormap_navigation indoormap_walls nlohmann_json::nlohmann_json
+                                          PRIVATE indoormap_report indoormap_io OpenVDB::openvdb fmt::fmt)
+  add_library(indoormap::outputs ALIAS indoormap_outputs)
 endif()

@@ -61,10 +61,21 @@ if(NOT INDOORMAP_IO_ONLY)
   indoormap_test(test_rooms
     SOURCES rooms/test_rooms.cpp
     LIBS indoormap_rooms indoormap_synth indoormap_io indoormap_eval)
+  indoormap_test(test_outputs
+    SOURCES outputs/test_outputs.cpp
+    LIBS indoormap_outputs indoormap_io)
 endif()
 
 if(NOT INDOORMAP_IO_ONLY)
   indoormap_test(test_navgraph
     SOURCES navigation/test_navgraph.cpp
     LIBS indoormap_navigation indoormap_synth indoormap_preprocess)
+endif()
+
+if(NOT INDOORMAP_IO_ONLY)
+  # report.html in Debian's headless Chromium (playwright-core from web/node_modules).
+  add_test(NAME ReportPage
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/run_report_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+            ${CMAKE_BINARY_DIR}/report-test ${INDOORMAP_SHARED_DATA})
+  set_tests_properties(ReportPage PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()

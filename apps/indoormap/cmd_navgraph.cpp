@@ -2,11 +2,11 @@
 #include "commands.hpp"
 
 #include "indoormap/core/error.hpp"
-#include "indoormap/io/file.hpp"
+#include "indoormap/io/cloud_io.hpp"
 #include "indoormap/io/json_io.hpp"
 #include "indoormap/navigation/navgraph.hpp"
 #include "indoormap/preprocess/pipeline.hpp"
-#include "indoormap/report/plan_canvas.hpp"
+#include "indoormap/outputs/outputs.hpp"
 
 #include <fmt/format.h>
 
@@ -27,80 +27,24 @@ nlohmann::json xyz(const Eigen::Vector3d& v) {
     return {std::round(v.x() * 1e3) / 1e3, std::round(v.y() * 1e3) / 1e3, std::round(v.z() * 1e3) / 1e3};
 }
 
-void write_outputs(const std::filesystem::path& dir, const NavGraph& g) {
-    nlohmann::json feats = nlohmann::json::array(), nodes = nlohmann::json::array(), links = nlohmann::json::array();
-    for (const auto& n : g.nodes) {
-        const std::string kind = n.degree == 1 ? "end" : n.degree >= 3 ? "junction" : "bend";
-        feats.push_back(io::geojson_feature({{"type", "Point"}, {"coordinates", xyz(n.position)}},
-                                            {{"id", n.id}, {"storey", n.storey}, {"kind", kind}, {"room", n.room}}));
-        nodes.push_back({{"id", n.id}, {"storey", n.storey}, {"kind", kind}, {"room", n.room}, {"position", xyz(n.position)}});
-    }
-    for (const auto& l : g.links) {
-        nlohmann::json line = nlohmann::json::array();
-        for (const auto& q : l.polyline) line.push_back(xyz(q));
-        feats.push_back(io::geojson_feature({{"type", "LineString"}, {"coordinates", line}},
-                                            {{"id", l.id}, {"from", l.a + 1}, {"to", l.b + 1}, {"length_m", l.length_m}, {"clearance_m", l.clearance_m}}));
-        links.push_back({{"id", l.id}, {"from", l.a + 1}, {"to", l.b + 1}, {"length_m", l.length_m}, {"clearance_m", l.clearance_m},
-                         {"polyline", line}});
-    }
-    io::write_json(dir / "navgraph.geojson", io::geojson_collection(feats, "navgraph"));
-    io::write_json(dir / "navgraph.json", {{"nodes", nodes}, {"links", links}});
-    std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<graphml xmlns=\"http://graphml.graphdrawing.org/xmlns\">\n"
-                    "  <key id=\"x\" for=\"node\" attr.name=\"x\" attr.type=\"double\"/>\n"
-                    "  <key id=\"y\" for=\"node\" attr.name=\"y\" attr.type=\"double\"/>\n"
-                    "  <key id=\"z\" for=\"node\" attr.name=\"z\" attr.type=\"double\"/>\n"
-                    "  <key id=\"storey\" for=\"node\" attr.name=\"storey\" attr.type=\"int\"/>\n"
-                    "  <key id=\"length\" for=\"edge\" attr.name=\"length_m\" attr.type=\"double\"/>\n"
-                    "  <key id=\"clearance\" for=\"edge\" attr.name=\"clearance_m\" attr.type=\"double\"/>\n"
-                    "  <graph id=\"navgraph\" edgedefault=\"undirected\">\n";
-    for (const auto& n : g.nodes)
-        x += fmt::format("    <node id=\"n{}\"><data key=\"x\">{:.3f}</data><data key=\"y\">{:.3f}</data><data key=\"z\">{:.3f}</data>"
-                         "<data key=\"storey\">{}</data></node>\n",
-                         n.id, n.position.x(), n.position.y(), n.position.z(), n.storey);
-    for (const auto& l : g.links)
-        x += fmt::format("    <edge id=\"e{}\" source=\"n{}\" target=\"n{}\"><data key=\"length\">{:.3f}</data>"
-                         "<data key=\"clearance\">{:.3f}</data></edge>\n",
-                         l.id, l.a + 1, l.b + 1, l.length_m, l.clearance_m);
-    x += "  </graph>\n</graphml>\n";
-    io::write_text_file(dir / "navgraph.graphml", x);
-    for (const auto& R : g.rasters) {
-        const Eigen::Vector2d lo = R.origin, hi = lo + Eigen::Vector2d(R.w, R.h) * R.cell;
-        report::PlanCanvas canvas(lo, hi, 40, fmt::format("storey {}: walkable (green), walls (black), objects (orange)", R.storey));
-        for (int y = 0; y < R.h; ++y)
-            for (int xx = 0; xx < R.w; ++xx) {
-                const std::size_t k = std::size_t(y) * std::size_t(R.w) + std::size_t(xx);
-                report::Colour col;
-                if (R.walkable[k]) col = {0.55, 0.85, 0.55, 1};
-                else if (R.cls[k] == 1) col = {0.85, 0.9, 0.85, 1};
-                else if (R.cls[k] == 2) col = {0.1, 0.1, 0.1, 1};
-                else if (R.cls[k] == 3) col = {0.95, 0.6, 0.2, 1};
-                else continue;
-                const Eigen::Vector2d a = R.origin + Eigen::Vector2d(xx, y) * R.cell;
-                canvas.polygon({a, a + Eigen::Vector2d(R.cell, 0), a + Eigen::Vector2d(R.cell, R.cell), a + Eigen::Vector2d(0, R.cell)}, col, {0, 0, 0, 0}, 0);
-            }
-        for (const auto& l : g.links) {
-            if (g.nodes[std::size_t(l.a)].storey != R.storey) continue;
-            std::vector<Eigen::Vector2d> pl;
-            for (const auto& q : l.polyline) pl.push_back(q.head<2>());
-            canvas.polyline(pl, {0.1, 0.2, 0.9, 1}, 2);
-        }
-        for (const auto& n : g.nodes)
-            if (n.storey == R.storey) canvas.circle(n.position.head<2>(), 3, n.degree >= 3 ? report::Colour{0.8, 0, 0, 1} : report::Colour{0.2, 0.2, 0.2, 1});
-        canvas.write_png(dir / fmt::format("walkable_{}.png", R.storey));
-    }
-}
-
 int run_navgraph(const NavOptions& o, const GlobalOptions& gl) {
     auto ctx = make_context(gl);
     const std::filesystem::path dir(o.out);
-    prepare_output_dir(dir, o.overwrite, o.in.paths(), {"navgraph.geojson", "navgraph.json", "navgraph.graphml"});
+    std::vector<std::string> files = outputs::kNavFiles;
+    files.push_back("classes.ply");
+    prepare_output_dir(dir, o.overwrite, o.in.paths(), files);
     const ScanSet scans = o.in.read(*ctx);
     PreprocessParams pp;
     pp.outliers = pp.mls = false;
     const auto pre = preprocess(scans, pp, *ctx);
     const NavGraph g = build_navgraph(pre.cloud, pre.storeys, o.p, *ctx);
     std::filesystem::create_directories(dir);
-    write_outputs(dir, g);
+    outputs::write_navgraph(dir, g);
+    // Labelled points (floor / wall / object by the rasters' rule), as CloudCompare scalar fields.
+    const auto labels = outputs::label_points(pre.cloud, pre.storeys, g, nullptr, o.p);
+    PointCloud pts = pre.cloud;
+    pts.classification.assign(labels.cls.begin(), labels.cls.end());
+    io::write_cloud(dir / "classes.ply", pts);
     std::printf("%zu storeys, %zu nodes, %zu links -> %s\n", g.rasters.size(), g.nodes.size(), g.links.size(), dir.string().c_str());
     return 0;
 }

@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
     cli::add_rooms(app, &run);
     cli::add_compare(app, &run);
     cli::add_navgraph(app, &run);
+    cli::add_run(app, &run);
 
     try {
         app.parse(argc, argv);

@@ -276,7 +276,10 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
         ++degree[std::size_t(kept[i].a)];
         ++degree[std::size_t(kept[i].b)];
     }
-    for (std::size_t i = 0; i < nodes.size(); ++i) nodes[i].degree = degree[i];
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+        nodes[i].degree = degree[i];
+        nodes[i].kind = degree[i] == 1 ? "end" : degree[i] >= 3 ? "junction" : "bend";
+    }
     g.nodes = std::move(nodes);
     g.links = std::move(kept);
     return g;

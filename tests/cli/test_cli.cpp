@@ -9,6 +9,8 @@
 #include <sys/wait.h>
 
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 
 using namespace indoormap;
@@ -191,4 +193,85 @@ TEST(Cli, NavgraphThenRoute) {
         EXPECT_EQ(r.code, 1);  // the two nodes may lie in parts the network does not join
     }
     EXPECT_EQ(run("route --graph " + (d / "n").string() + " --from 1,2 --to 3,4,5", d).code, 2);
+}
+
+TEST(Cli, RunWritesEveryStageAndExportAndRefusesToOverwrite) {
+    test::TempDir d;
+    ASSERT_EQ(run("synth --preset apartment --seed 2 --points 150000 --no-render --out " + (d / "in").string(), d).code, 0);
+    const std::string in = (d / "in").string() + "/scan_*.ply";
+    auto r = run("-q run " + in + " --out " + (d / "o").string() + " --json", d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (const char* f : {"walls.geojson", "rooms_from_walls.geojson", "openings.geojson", "floorplan.png", "floorplan.svg", "rooms.json",
+                          "rooms.geojson", "doors.geojson", "rooms.ply", "rooms.vdb", "navgraph.geojson", "navgraph.json", "navgraph.graphml",
+                          "storeys.json", "classes.ply", "classes.las", "building.dxf", "building.gml", "report.html", "summary.json"})
+        EXPECT_TRUE(std::filesystem::exists(d / "o" / f)) << f;
+    const auto summary = nlohmann::json::parse(r.out);
+    EXPECT_EQ(summary["storeys"], 1);
+    EXPECT_GE(summary["rooms"].get<int>(), 3);
+    EXPECT_EQ(summary["stages"].size(), 7u);
+    // The stages share ids: graph nodes stand in rooms, and every room with nodes reaches every other.
+    const auto g = nlohmann::json::parse(slurp(d / "o" / "navgraph.json"));
+    std::size_t in_room = 0;
+    for (const auto& n : g["nodes"]) in_room += n["room"].get<int>() > 0;
+    EXPECT_GT(in_room, g["nodes"].size() / 2);
+    std::vector<int> parent(g["nodes"].size());
+    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = int(i);
+    auto find = [&](int i) {
+        while (parent[std::size_t(i)] != i) i = parent[std::size_t(i)];
+        return i;
+    };
+    for (const auto& l : g["links"]) parent[std::size_t(find(l["from"].get<int>() - 1))] = find(l["to"].get<int>() - 1);
+    std::map<int, int> component_of_room;
+    for (std::size_t i = 0; i < parent.size(); ++i)
+        if (const int room = g["nodes"][i]["room"].get<int>(); room > 0) component_of_room[room] = find(int(i));
+    std::set<int> components;
+    for (const auto& [room, c] : component_of_room) components.insert(c);
+    EXPECT_EQ(components.size(), 1u) << "rooms in " << components.size() << " unconnected parts of the graph";
+    // Labelled LAS: classification codes from the documented set.
+    const auto las = io::read_cloud(d / "o" / "classes.las");
+    std::set<int> codes(las.cloud.classification.begin(), las.cloud.classification.end());
+    for (int c : codes) EXPECT_TRUE(c == 1 || (c >= 64 && c <= 69)) << c;
+    EXPECT_TRUE(codes.count(64) && codes.count(66));  // floor and walls
+    ASSERT_NE(las.cloud.find_field("room"), nullptr);
+    // A second run into the same folder is refused unless --overwrite.
+    r = run("-q run " + in + " --out " + (d / "o").string(), d);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("--overwrite"), std::string::npos);
+}
+
+TEST(Cli, ConfigDefaultsRoundTripAndBadConfigsAreOneLineErrors) {
+    test::TempDir d;
+    auto r = run("config --defaults", d);
+    ASSERT_EQ(r.code, 0);
+    const auto j = nlohmann::json::parse(r.out, nullptr, true, /*ignore_comments=*/true);
+    EXPECT_EQ(j["rooms"]["door_width_m"], 0.7);
+    EXPECT_EQ(j["walls"]["slice_from_m"], 1.7);
+    EXPECT_EQ(j["navigation"]["agent_radius_m"], 0.3);
+    EXPECT_NE(r.out.find("// "), std::string::npos);
+    {
+        std::ofstream(d / "defaults.json") << r.out;
+        std::ofstream(d / "bad.json") << "{\"rooms\": {\"door_widht_m\": 0.8}}";
+        std::ofstream(d / "bad.yaml") << "rooms:\n  door_width_m: wide\n";
+        std::ofstream(d / "ok.yaml") << "rooms:\n  door_width_m: 0.8\nnavigation:\n  agent_radius_m: 0.25\n";
+    }
+    ASSERT_EQ(run("synth --preset apartment --seed 2 --points 60000 --no-render --out " + (d / "in").string(), d).code, 0);
+    const std::string in = (d / "in").string() + "/scan_*.ply";
+    r = run("-q run " + in + " --config " + (d / "bad.json").string() + " --out " + (d / "o1").string(), d);
+    EXPECT_EQ(r.code, 1);
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("rooms.door_widht_m"), std::string::npos) << r.err;
+    r = run("-q run " + in + " --config " + (d / "bad.yaml").string() + " --out " + (d / "o2").string(), d);
+    EXPECT_NE(r.code, 0);
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    r = run("-q run " + in + " --set rooms.nothing=1 --out " + (d / "o3").string(), d);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_FALSE(std::filesystem::exists(d / "o1" / "report.html"));
+    r = run("-q run " + in + " --config " + (d / "ok.yaml").string() + " --set walls.seed=7 --out " + (d / "o4").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto s = nlohmann::json::parse(slurp(d / "o4" / "summary.json"));
+    EXPECT_EQ(s["config"]["rooms"]["door_width_m"], 0.8);
+    EXPECT_EQ(s["config"]["navigation"]["agent_radius_m"], 0.25);
+    EXPECT_EQ(s["config"]["walls"]["seed"], 7);
+    r = run("-q run " + in + " --config " + (d / "defaults.json").string() + " --out " + (d / "o5").string(), d);
+    EXPECT_EQ(r.code, 0) << r.err;
 }

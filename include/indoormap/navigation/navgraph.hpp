@@ -17,11 +17,13 @@
 #include "indoormap/core/context.hpp"
 #include "indoormap/core/point_cloud.hpp"
 #include "indoormap/preprocess/storeys.hpp"
+#include "indoormap/rooms/rooms.hpp"
 
 #include <Eigen/Core>
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace indoormap {
@@ -42,7 +44,9 @@ struct NavNode {
     int id = 0, storey = 0;
     Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< world, on the floor
     int degree = 0;  ///< 1 = end, ≥ 3 = junction
-    int room = 0;
+    int room = 0;    ///< room id from the rooms stage (attach_rooms), 0 when unknown
+    std::string kind = "bend";  ///< "end", "bend", "junction", or "door" (a portal node at a door of the rooms stage)
+    int door = 0;               ///< door id for "door" nodes
 };
 
 struct NavLink {
@@ -50,6 +54,9 @@ struct NavLink {
     std::vector<Eigen::Vector3d> polyline;  ///< world, along the skeleton
     double length_m = 0;
     double clearance_m = 0;  ///< smallest distance to an obstacle along the link
+    /// "" for links traced along the skeleton; "door" for a link added through a door of the rooms stage
+    /// that the walkable area does not pass (a closed door seen as wall, or a leaf narrower than the agent).
+    std::string via;
 };
 
 struct NavRaster {
@@ -70,6 +77,13 @@ struct NavGraph {
 };
 
 NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavParams& params, Context& ctx);
+
+/// Joins the rooms stage to the graph: every node gets the room of the free space it stands in; a link that
+/// passes a door is split there by a "door" node; where the graph does not connect a door's two rooms (a
+/// closed door seen as wall, or a leaf too narrow for the agent's clearance) a door node and two links marked
+/// via = "door" are added, along the cheapest path over non-wall cells to the nearest node of each room, so
+/// the graph connects what the rooms stage connects (and never through a wall cell).
+void attach_rooms(NavGraph& graph, const RoomSegmentation& rooms);
 
 struct Route {
     std::vector<int> nodes;

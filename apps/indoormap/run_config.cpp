@@ -1,0 +1,207 @@
+#include "run_config.hpp"
+
+#include "indoormap/core/error.hpp"
+#include "indoormap/io/file.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
+#include <fstream>
+#include <sstream>
+
+namespace indoormap::cli {
+
+RunConfig::RunConfig() {
+    // As the walls stage runs by default: dynamic objects and the voxel grid; statistical outlier removal
+    // and MLS are opt-in (see `indoormap walls --help`).
+    preprocess.outliers = false;
+    preprocess.mls = false;
+}
+
+std::vector<ConfigEntry> config_entries(RunConfig& c) {
+    auto& p = c.preprocess;
+    auto& w = c.walls;
+    auto& r = c.rooms;
+    auto& n = c.navigation;
+    return {
+        {"preprocess", "dynamic_objects", "remove points that other scans saw through (pedestrians, moved objects)", &p.dynamic_objects},
+        {"preprocess", "dynamic_voxel_m", "dynamic objects: traversal voxel [m]", &p.dynamic.voxel_m},
+        {"preprocess", "outliers", "statistical outlier removal (seed 000); off by default, it takes sparse far walls for outliers", &p.outliers},
+        {"preprocess", "sor_k", "outliers: neighbours per point", &p.outlier.k},
+        {"preprocess", "sor_alpha", "outliers: reject mean distances above mean + alpha * std", &p.outlier.alpha},
+        {"preprocess", "voxel", "voxel-grid downsampling", &p.voxel},
+        {"preprocess", "voxel_m", "voxel grid leaf [m]", &p.voxel_grid.leaf_m},
+        {"preprocess", "mls", "moving least squares smoothing", &p.mls},
+        {"preprocess", "mls_radius_m", "MLS neighbourhood radius [m]", &p.mls_params.radius_m},
+        {"preprocess", "mls_order", "MLS polynomial order (1 or 2)", &p.mls_params.order},
+        {"preprocess", "storey_min_floor_area_m2", "smallest floor that makes a storey [m2]", &p.storeys.min_floor_area_m2},
+        {"walls", "slice_from_m", "slice bottom above the storey floor [m]", &w.slice_from_m},
+        {"walls", "slice_to_m", "slice top above the storey floor [m]", &w.slice_to_m},
+        {"walls", "inlier_m", "RANSAC inlier distance [m]", &w.inlier_m},
+        {"walls", "ransac_iterations", "RANSAC hypotheses per line", &w.ransac_iterations},
+        {"walls", "min_inliers", "RANSAC stops below this many inliers", &w.min_inliers},
+        {"walls", "max_gap_m", "gaps bridged when clipping [m]", &w.max_gap_m},
+        {"walls", "min_length_m", "shorter segments are dropped [m]", &w.min_length_m},
+        {"walls", "cluster_angle_deg", "segments within this angle [deg] ...", &w.cluster_angle_deg},
+        {"walls", "cluster_distance_m", "... and this distance are one wall [m]", &w.cluster_distance_m},
+        {"walls", "snap_m", "ends are extended or trimmed to junctions within this distance [m]", &w.snap_m},
+        {"walls", "seed", "RANSAC seed", &w.seed},
+        {"rooms", "voxel_m", "occupancy voxel [m]", &r.voxel_m},
+        {"rooms", "door_width_m", "door width: spheres start half of it from obstacles [m]", &r.door_width_m},
+        {"rooms", "max_door_width_m", "rooms are also split at passages up to this width [m]", &r.max_door_width_m},
+        {"rooms", "overlap", "max overlap degree of two spheres", &r.overlap},
+        {"rooms", "min_volume_m3", "smaller seed rooms are dropped [m3]", &r.min_volume_m3},
+        {"rooms", "hit_log_odds", "occupancy evidence of a return", &r.hit_log_odds},
+        {"rooms", "miss_log_odds", "free evidence of a ray passing", &r.miss_log_odds},
+        {"rooms", "free_log_odds", "a voxel with returns is free only below this log-odds", &r.free_log_odds},
+        {"navigation", "cell_m", "raster cell [m]", &n.cell_m},
+        {"navigation", "clip_from_m", "storey clip bottom above the floor [m]", &n.clip_from_m},
+        {"navigation", "clip_to_m", "storey clip top above the floor [m]", &n.clip_to_m},
+        {"navigation", "floor_max_m", "cells entirely below this height are floor [m]", &n.floor_max_m},
+        {"navigation", "head_m", "pedestrian height: points above it do not block [m]", &n.head_m},
+        {"navigation", "wall_extent_m", "cells whose body-band points span this much height are wall [m]", &n.wall_extent_m},
+        {"navigation", "agent_radius_m", "pedestrian radius: walkable cells are this far from obstacles [m]", &n.agent_radius_m},
+        {"navigation", "floor_gap_m", "unobserved cells this close to floor cells are floor [m]", &n.floor_gap_m},
+        {"navigation", "min_spur_m", "dead-end links shorter than this are pruned [m]", &n.min_spur_m},
+        {"report", "max_points", "points shown in report.html at most (decimated)", &c.report_points},
+    };
+}
+
+namespace {
+
+nlohmann::json value_json(const ConfigEntry& e) {
+    return std::visit([](auto* p) { return nlohmann::json(*p); }, e.value);
+}
+
+void set_value(const ConfigEntry& e, const nlohmann::json& v, const std::string& where) {
+    const std::string name = e.section + "." + e.key;
+    auto bad = [&](const char* want) { throw UsageError(fmt::format("{}: {} must be {} (got {})", where, name, want, v.dump())); };
+    std::visit(
+        [&](auto* p) {
+            using T = std::remove_pointer_t<decltype(p)>;
+            if constexpr (std::is_same_v<T, bool>) {
+                if (!v.is_boolean()) bad("true or false");
+                *p = v.get<bool>();
+            } else if constexpr (std::is_same_v<T, double>) {
+                if (!v.is_number()) bad("a number");
+                *p = v.get<double>();
+            } else {
+                if (!v.is_number_integer() || (std::is_unsigned_v<T> && v.get<long long>() < 0)) bad(std::is_unsigned_v<T> ? "a non-negative integer" : "an integer");
+                *p = v.get<T>();
+            }
+        },
+        e.value);
+}
+
+void apply_json(RunConfig& c, const nlohmann::json& j, const std::string& where) {
+    if (!j.is_object()) throw InputError(where, "a config file holds one object of sections");
+    auto entries = config_entries(c);
+    for (const auto& [section, keys] : j.items()) {
+        if (!keys.is_object()) throw InputError(where, fmt::format("section '{}' must be an object", section));
+        for (const auto& [key, v] : keys.items()) {
+            auto it = std::find_if(entries.begin(), entries.end(), [&](const ConfigEntry& e) { return e.section == section && e.key == key; });
+            if (it == entries.end()) throw InputError(where, fmt::format("unknown parameter {}.{} (see indoormap config --defaults)", section, key));
+            set_value(*it, v, where);
+        }
+    }
+}
+
+nlohmann::json yaml_to_json(const YAML::Node& n) {
+    switch (n.Type()) {
+        case YAML::NodeType::Map: {
+            nlohmann::json j = nlohmann::json::object();
+            for (const auto& kv : n) j[kv.first.as<std::string>()] = yaml_to_json(kv.second);
+            return j;
+        }
+        case YAML::NodeType::Sequence: {
+            nlohmann::json j = nlohmann::json::array();
+            for (const auto& e : n) j.push_back(yaml_to_json(e));
+            return j;
+        }
+        case YAML::NodeType::Scalar: {
+            const std::string s = n.Scalar();
+            if (s == "true" || s == "false") return s == "true";
+            long long i = 0;
+            if (auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), i); ec == std::errc() && p == s.data() + s.size()) return i;
+            double d = 0;
+            if (auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), d); ec == std::errc() && p == s.data() + s.size()) return d;
+            return s;
+        }
+        default: return nullptr;
+    }
+}
+
+}  // namespace
+
+std::string default_config_text() {
+    RunConfig c;
+    auto entries = config_entries(c);
+    std::string s = "// indoormap run --config FILE: every parameter of every stage, with its default.\n"
+                    "// JSON with // comments (or the same keys as YAML). Leave out what you do not change;\n"
+                    "// --set section.key=value on the command line overrides the file.\n{\n";
+    std::string section;
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+        const auto& e = entries[i];
+        if (e.section != section) {
+            if (!section.empty()) s += "  },\n";
+            section = e.section;
+            s += fmt::format("  \"{}\": {{\n", section);
+        }
+        const bool last = i + 1 == entries.size() || entries[i + 1].section != section;
+        s += fmt::format("    // {}\n    \"{}\": {}{}\n", e.help, e.key, value_json(e).dump(), last ? "" : ",");
+    }
+    s += "  }\n}\n";
+    return s;
+}
+
+void apply_config_file(RunConfig& c, const std::filesystem::path& path) {
+    std::ifstream f(path);
+    if (!f) throw InputError(path.string(), "cannot open the config file");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    const std::string ext = io::lower_extension(path);
+    nlohmann::json j;
+    if (ext == "yaml" || ext == "yml") {
+        try {
+            j = yaml_to_json(YAML::Load(ss.str()));
+        } catch (const YAML::Exception& e) {
+            throw InputError(path.string(), std::string("not valid YAML: ") + e.what());
+        }
+    } else {
+        try {
+            j = nlohmann::json::parse(ss.str(), nullptr, true, /*ignore_comments=*/true);
+        } catch (const nlohmann::json::exception& e) {
+            throw InputError(path.string(), std::string("not valid JSON: ") + e.what());
+        }
+    }
+    apply_json(c, j, path.string());
+}
+
+void apply_overrides(RunConfig& c, const std::vector<std::string>& sets) {
+    for (const auto& s : sets) {
+        const auto eq = s.find('='), dot = s.find('.');
+        if (eq == std::string::npos || dot == std::string::npos || dot > eq) throw UsageError("--set wants section.key=value (got '" + s + "')");
+        nlohmann::json v;
+        const std::string text = s.substr(eq + 1);
+        try {
+            v = nlohmann::json::parse(text);
+        } catch (const nlohmann::json::exception&) {
+            throw UsageError("--set " + s + ": the value must be a number, true or false");
+        }
+        const nlohmann::json j = {{s.substr(0, dot), {{s.substr(dot + 1, eq - dot - 1), v}}}};
+        try {
+            apply_json(c, j, "--set");
+        } catch (const InputError& e) {
+            throw UsageError(e.what());
+        }
+    }
+}
+
+nlohmann::json config_to_json(RunConfig& c) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& e : config_entries(c)) j[e.section][e.key] = value_json(e);
+    return j;
+}
+
+}  // namespace indoormap::cli

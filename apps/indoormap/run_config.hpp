@@ -1,0 +1,48 @@
+// The parameters of every stage of `indoormap run` in one table: the config file (JSON with // comments, or
+// YAML), `indoormap config --defaults` and `--set key=value` all read and write them through it, so a
+// parameter is declared once, with its help text.
+#pragma once
+
+#include "indoormap/navigation/navgraph.hpp"
+#include "indoormap/preprocess/pipeline.hpp"
+#include "indoormap/rooms/rooms.hpp"
+#include "indoormap/walls/walls.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace indoormap::cli {
+
+struct RunConfig {
+    PreprocessParams preprocess;
+    WallParams walls;
+    RoomParams rooms;
+    NavParams navigation;
+    std::size_t report_points = 400000;  ///< points shown in report.html at most
+    RunConfig();                          ///< the defaults `run` uses (preprocessing as the walls stage wants it)
+};
+
+struct ConfigEntry {
+    std::string section, key, help;
+    std::variant<double*, int*, bool*, std::size_t*> value;  // std::uint64_t is std::size_t here
+    static_assert(std::is_same_v<std::uint64_t, std::size_t>);
+};
+
+std::vector<ConfigEntry> config_entries(RunConfig& c);
+
+/// The defaults as a commented JSON file (what `indoormap config --defaults` prints).
+std::string default_config_text();
+
+/// Apply a config file (.json, or .yaml/.yml); unknown sections or keys and wrong types are errors naming the file.
+void apply_config_file(RunConfig& c, const std::filesystem::path& path);
+/// Apply "section.key=value" overrides (`--set`).
+void apply_overrides(RunConfig& c, const std::vector<std::string>& sets);
+
+nlohmann::json config_to_json(RunConfig& c);
+
+}  // namespace indoormap::cli

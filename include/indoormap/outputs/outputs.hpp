@@ -1,0 +1,83 @@
+// What each stage writes into an output folder, shared by the stage commands and `indoormap run`, and the
+// exports for other tools: labelled points (PLY/LAS), DXF, IndoorGML, and the self-contained report.html.
+// Every file is written atomically (temporary file, then rename).
+#pragma once
+
+#include "indoormap/navigation/navgraph.hpp"
+#include "indoormap/outputs/outline.hpp"
+#include "indoormap/preprocess/storeys.hpp"
+#include "indoormap/rooms/rooms.hpp"
+#include "indoormap/walls/walls.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace indoormap::outputs {
+
+namespace fs = std::filesystem;
+
+/// Fixed file names of each writer (per-storey pictures come on top), for the output-folder checks.
+extern const std::vector<std::string> kWallFiles, kRoomFiles, kNavFiles, kExportFiles;
+
+/// walls.geojson, rooms_from_walls.geojson, openings.geojson, floorplan.svg/png, floorplan_<storey>.png
+void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans);
+
+/// rooms.json, rooms.geojson, doors.geojson, rooms.ply (`points` with a room field), rooms.vdb, rooms_<storey>.png
+void write_rooms(const fs::path& dir, const PointCloud& points, const std::vector<StoreyInfo>& storeys, const RoomSegmentation& seg);
+
+/// navgraph.geojson, navgraph.json, navgraph.graphml, walkable_<storey>.png
+void write_navgraph(const fs::path& dir, const NavGraph& graph);
+
+/// Room footprints of one storey: each column of the label volume between z0 and z1 goes to the room
+/// holding most of its voxels there; outlines per room.
+std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, double z1);
+/// The band a storey's footprints are taken in: 0.2 m above its floor to 2 m (below ceilings and lintels).
+std::pair<double, double> footprint_band(const StoreyInfo& s);
+
+/// Point classes, as LAS classification codes in the user-definable range (docs/outputs.md).
+enum class PointClass : std::uint8_t { Unclassified = 1, Floor = 64, Ceiling = 65, Wall = 66, Door = 67, Object = 68, Stair = 69 };
+const char* to_string(PointClass c);
+
+/// Class of every point from the navigation rasters (floor / wall / object cells, by the body-band rule),
+/// the storey's ceiling band and the doors of the rooms stage; room id from the rooms stage (0 = none).
+struct PointLabels {
+    std::vector<std::uint8_t> cls;
+    std::vector<std::int32_t> room;
+};
+PointLabels label_points(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavGraph& graph,
+                         const RoomSegmentation* rooms, const NavParams& nav);
+
+/// classes.ply (class, room as scalar fields) and classes.las (classification codes, room as an extra-bytes
+/// field, scan as point source id).
+void write_labelled_points(const fs::path& dir, const PointCloud& cloud, const PointLabels& labels);
+
+/// building.dxf: AutoCAD R12 ASCII; per storey layers S<n>_WALLS (lines extruded to the wall height),
+/// S<n>_ROOMS (closed polylines at the floor elevation), S<n>_DOORS, S<n>_NAVGRAPH, S<n>_LABELS.
+void write_dxf(const fs::path& path, const std::vector<StoreyInfo>& storeys, const std::vector<FloorPlan>& plans,
+               const RoomSegmentation* rooms, const NavGraph* graph);
+
+/// building.gml: IndoorGML 1.0 core — one CellSpace per room (its floor outline), one State per graph node
+/// (dual to its room's CellSpace), one Transition per link.
+void write_indoorgml(const fs::path& path, const std::vector<StoreyInfo>& storeys, const RoomSegmentation& rooms,
+                     const NavGraph& graph);
+
+/// report.html: one self-contained page (three.js inlined) with the points coloured by room and class, walls,
+/// room footprints with names and areas, doors, the navigation graph, storey toggles and click-to-route.
+struct ReportInput {
+    std::string title;
+    const PointCloud* points = nullptr;  ///< decimated for display to at most `max_points`
+    const PointLabels* labels = nullptr;
+    const std::vector<StoreyInfo>* storeys = nullptr;
+    const std::vector<FloorPlan>* plans = nullptr;
+    const RoomSegmentation* rooms = nullptr;
+    const NavGraph* graph = nullptr;
+    std::size_t max_points = 400000;
+    nlohmann::json summary;  ///< shown as a table
+};
+void write_report_html(const fs::path& path, const ReportInput& in);
+
+}  // namespace indoormap::outputs

@@ -1,0 +1,281 @@
+// The navigation graph joined to the rooms stage: room ids on nodes, door nodes, links through doors.
+#include "indoormap/navigation/navgraph.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+namespace indoormap {
+
+namespace {
+
+// Room of the free space at standing height (1 m) above a floor position: the label of that voxel, or the
+// nearest labelled voxel within 0.3 m (a node can sit on a room's rim, next to a wall or door leaf).
+int room_at(const RoomVolume& V, const Eigen::Vector3d& p) {
+    if (V.label.empty()) return 0;
+    const int x0 = int(std::floor((p.x() - V.origin.x()) / V.voxel)), y0 = int(std::floor((p.y() - V.origin.y()) / V.voxel));
+    const int z = int(std::floor((p.z() + 1.0 - V.origin.z()) / V.voxel));
+    if (z < 0 || z >= V.nz) return 0;
+    const int r = std::max(1, int(std::ceil(0.3 / V.voxel)));
+    int best = 0, best_d = std::numeric_limits<int>::max();
+    for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+            const int x = x0 + dx, y = y0 + dy, d = dx * dx + dy * dy;
+            if (x < 0 || y < 0 || x >= V.nx || y >= V.ny || d > r * r || d >= best_d) continue;
+            if (const int l = V.label[V.index(x, y, z)]; l > 0) {
+                best = l;
+                best_d = d;
+            }
+        }
+    return best;
+}
+
+double polyline_length(const std::vector<Eigen::Vector3d>& pl) {
+    double s = 0;
+    for (std::size_t k = 1; k < pl.size(); ++k) s += (pl[k] - pl[k - 1]).norm();
+    return s;
+}
+
+
+// Union-find over the links: are two nodes connected?
+struct Components {
+    std::vector<int> parent;
+    explicit Components(const NavGraph& g) : parent(g.nodes.size()) {
+        for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = int(i);
+        for (const auto& l : g.links) parent[std::size_t(find(l.a))] = find(l.b);
+    }
+    int find(int i) {
+        while (parent[std::size_t(i)] != i) i = parent[std::size_t(i)] = parent[std::size_t(parent[std::size_t(i)])];
+        return i;
+    }
+};
+
+const NavRaster* raster_of(const NavGraph& g, int storey) {
+    for (const auto& r : g.rasters)
+        if (r.storey == storey) return &r;
+    return nullptr;
+}
+
+std::int64_t cell_of(const NavRaster& R, const Eigen::Vector3d& p) {
+    const int x = int(std::floor((p.x() - R.origin.x()) / R.cell)), y = int(std::floor((p.y() - R.origin.y()) / R.cell));
+    return x < 0 || y < 0 || x >= R.w || y >= R.h ? -1 : std::int64_t(y) * R.w + x;
+}
+
+// Cheapest path over non-wall cells from any source cell to any target cell, within `reach_m` of the first
+// source: floor costs 1 per cell, objects and unobserved cells 5 (a squeeze past clutter, not a wall).
+// Returns the cells from the source to the target reached, empty when none is.
+std::vector<std::int64_t> raster_path(const NavRaster& R, const std::vector<std::int64_t>& sources, const std::vector<std::int64_t>& targets,
+                                      double reach_m) {
+    if (sources.empty() || targets.empty()) return {};
+    const std::size_t n = std::size_t(R.w) * std::size_t(R.h);
+    std::vector<float> dist(n, std::numeric_limits<float>::infinity());
+    std::vector<std::int64_t> prev(n, -1);
+    std::vector<std::uint8_t> is_target(n, 0);
+    for (auto t : targets) is_target[std::size_t(t)] = 1;
+    using Item = std::pair<float, std::int64_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+    for (auto s : sources) {
+        dist[std::size_t(s)] = 0;
+        q.push({0.0f, s});
+    }
+    const int cx = int(sources.front() % R.w), cy = int(sources.front() / R.w);
+    const double limit = reach_m / R.cell;
+    while (!q.empty()) {
+        const auto [du, u] = q.top();
+        q.pop();
+        if (du > dist[std::size_t(u)]) continue;
+        if (is_target[std::size_t(u)]) {
+            std::vector<std::int64_t> path;
+            for (std::int64_t c = u; c >= 0; c = prev[std::size_t(c)]) path.push_back(c);
+            std::reverse(path.begin(), path.end());
+            return path;
+        }
+        const int ux = int(u % R.w), uy = int(u / R.w);
+        for (int ny = uy - 1; ny <= uy + 1; ++ny)
+            for (int nx = ux - 1; nx <= ux + 1; ++nx) {
+                if (nx < 0 || ny < 0 || nx >= R.w || ny >= R.h || (nx == ux && ny == uy)) continue;
+                const std::int64_t v = std::int64_t(ny) * R.w + nx;
+                if (R.cls[std::size_t(v)] == 2 || std::hypot(nx - cx, ny - cy) > limit) continue;
+                const float step = (nx != ux && ny != uy ? 1.41421356f : 1.0f) * (R.cls[std::size_t(v)] == 1 ? 1.0f : 5.0f);
+                if (du + step < dist[std::size_t(v)]) {
+                    dist[std::size_t(v)] = du + step;
+                    prev[std::size_t(v)] = u;
+                    q.push({du + step, v});
+                }
+            }
+    }
+    return {};
+}
+
+// A link along raster cells between two nodes (the path's ends are replaced by the nodes' positions).
+void add_raster_link(NavGraph& g, const NavRaster& R, int a, int b, const std::vector<std::int64_t>& cells, const char* via) {
+    NavLink l;
+    l.a = a;
+    l.b = b;
+    l.via = via;
+    l.clearance_m = std::numeric_limits<double>::max();
+    const double z = g.nodes[std::size_t(a)].position.z();
+    for (auto c : cells) {
+        l.polyline.emplace_back(R.origin.x() + (double(c % R.w) + 0.5) * R.cell, R.origin.y() + (double(c / R.w) + 0.5) * R.cell, z);
+        l.clearance_m = std::min(l.clearance_m, double(R.clearance[std::size_t(c)]));
+    }
+    l.polyline.front() = g.nodes[std::size_t(a)].position;
+    l.polyline.back() = g.nodes[std::size_t(b)].position;
+    l.length_m = polyline_length(l.polyline);
+    g.links.push_back(std::move(l));
+}
+
+bool on_door_storey(const NavNode& n, const DoorInfo& d) {
+    return d.centre.z() - n.position.z() >= 0 && d.centre.z() - n.position.z() <= 2.5;
+}
+
+// The nodes of one room, split into graph components: where clutter or a squeeze interrupts the walkable
+// area inside a room, each smaller component is joined to the rest by the cheapest non-wall path
+// (links marked via = "narrow").
+void join_within_rooms(NavGraph& g) {
+    std::map<std::pair<int, int>, std::vector<int>> by_room;  // (storey, room) -> nodes
+    for (std::size_t i = 0; i < g.nodes.size(); ++i)
+        if (g.nodes[i].room > 0) by_room[{g.nodes[i].storey, g.nodes[i].room}].push_back(int(i));
+    for (const auto& [key, nodes] : by_room) {
+        const NavRaster* R = raster_of(g, key.first);
+        if (!R) continue;
+        for (;;) {
+            Components cc(g);
+            std::map<int, std::vector<int>> comps;
+            for (int i : nodes) comps[cc.find(i)].push_back(i);
+            if (comps.size() < 2) break;
+            // Join the component of the room's first node to the nearest other one.
+            const int main = cc.find(nodes.front());
+            std::vector<std::int64_t> src, dst;
+            for (int i : comps[main])
+                if (auto c = cell_of(*R, g.nodes[std::size_t(i)].position); c >= 0) src.push_back(c);
+            std::map<std::int64_t, int> node_at;
+            for (const auto& [root, members] : comps)
+                if (root != main)
+                    for (int i : members)
+                        if (auto c = cell_of(*R, g.nodes[std::size_t(i)].position); c >= 0) dst.push_back(c), node_at[c] = i;
+            const auto path = raster_path(*R, src, dst, 30.0);
+            if (path.empty()) break;
+            int from = -1;
+            for (int i : comps[main])
+                if (cell_of(*R, g.nodes[std::size_t(i)].position) == path.front()) from = i;
+            if (from < 0) break;
+            add_raster_link(g, *R, from, node_at[path.back()], path, "narrow");
+        }
+    }
+}
+
+// A door whose two rooms the graph does not connect: a door node and links along the cheapest non-wall
+// paths to the nearest node of each room (marked via = "door").
+void join_through_door(NavGraph& g, const DoorInfo& d) {
+    Components cc(g);
+    std::vector<int> in_a, in_b;
+    for (std::size_t i = 0; i < g.nodes.size(); ++i) {
+        const auto& n = g.nodes[i];
+        if (!on_door_storey(n, d)) continue;
+        if (n.room == d.room_a) in_a.push_back(int(i));
+        if (n.room == d.room_b) in_b.push_back(int(i));
+    }
+    if (in_a.empty() || in_b.empty()) return;
+    for (int a : in_a)
+        for (int b : in_b)
+            if (cc.find(a) == cc.find(b)) return;
+    const int storey = g.nodes[std::size_t(in_a.front())].storey;
+    const NavRaster* R = raster_of(g, storey);
+    if (!R) return;
+    const std::int64_t start = cell_of(*R, d.centre);
+    if (start < 0) return;
+    NavNode door;
+    door.id = int(g.nodes.size()) + 1;
+    door.storey = storey;
+    door.position = {R->origin.x() + (double(start % R->w) + 0.5) * R->cell, R->origin.y() + (double(start / R->w) + 0.5) * R->cell,
+                     g.nodes[std::size_t(in_a.front())].position.z()};
+    door.kind = "door";
+    door.door = d.id;
+    std::vector<std::vector<std::int64_t>> paths;
+    std::vector<int> ends;
+    for (const auto* side : {&in_a, &in_b}) {
+        std::vector<std::int64_t> dst;
+        std::map<std::int64_t, int> node_at;
+        for (int i : *side)
+            if (auto c = cell_of(*R, g.nodes[std::size_t(i)].position); c >= 0) dst.push_back(c), node_at[c] = i;
+        auto path = raster_path(*R, {start}, dst, 6.0);
+        if (path.empty()) return;
+        ends.push_back(node_at[path.back()]);
+        paths.push_back(std::move(path));
+    }
+    g.nodes.push_back(door);
+    const int m = int(g.nodes.size()) - 1;
+    for (std::size_t k = 0; k < 2; ++k) add_raster_link(g, *R, m, ends[k], paths[k], "door");
+}
+
+}  // namespace
+
+void attach_rooms(NavGraph& g, const RoomSegmentation& seg) {
+    for (auto& n : g.nodes) n.room = room_at(seg.volume, n.position);
+    auto add_node = [&](const Eigen::Vector3d& p, int storey, const DoorInfo& d) {
+        NavNode n;
+        n.id = int(g.nodes.size()) + 1;
+        n.storey = storey;
+        n.position = p;
+        n.kind = "door";
+        n.door = d.id;
+        g.nodes.push_back(n);
+        return int(g.nodes.size()) - 1;
+    };
+    for (const auto& d : seg.doors) {
+        // Links on the door's storey: their nodes stand on a floor 0–2.5 m below the door's centre.
+        auto on_storey = [&](const NavNode& n) { return on_door_storey(n, d); };
+        const double reach = std::max(0.4, d.width_m / 2 + 0.2);
+        std::size_t best_link = g.links.size(), best_k = 0;
+        double best = reach;
+        for (std::size_t li = 0; li < g.links.size(); ++li) {
+            const auto& l = g.links[li];
+            if (!on_storey(g.nodes[std::size_t(l.a)])) continue;
+            for (std::size_t k = 0; k < l.polyline.size(); ++k) {
+                const double dist = (l.polyline[k].head<2>() - d.centre.head<2>()).norm();
+                if (dist < best) {
+                    best = dist;
+                    best_link = li;
+                    best_k = k;
+                }
+            }
+        }
+        if (best_link < g.links.size()) {
+            NavLink& l = g.links[best_link];
+            if (best_k == 0 || best_k + 1 == l.polyline.size()) {
+                // The door is at a node: that node is the portal unless it is a junction.
+                NavNode& n = g.nodes[std::size_t(best_k == 0 ? l.a : l.b)];
+                if (n.kind != "junction" && n.kind != "door") {
+                    n.kind = "door";
+                    n.door = d.id;
+                }
+                continue;
+            }
+            const int m = add_node(l.polyline[best_k], g.nodes[std::size_t(l.a)].storey, d);
+            NavLink tail = l;
+            tail.a = m;
+            tail.polyline.assign(l.polyline.begin() + std::ptrdiff_t(best_k), l.polyline.end());
+            tail.length_m = polyline_length(tail.polyline);
+            l.b = m;
+            l.polyline.resize(best_k + 1);
+            l.length_m = polyline_length(l.polyline);
+            g.links.push_back(std::move(tail));
+        }
+    }
+    // Doors whose two rooms the graph does not connect (closed, or too narrow for the agent's clearance):
+    // a path over the raster's non-wall cells from the door to the nearest node of each room, as links
+    // marked via = "door".
+    join_within_rooms(g);
+    for (const auto& d : seg.doors) join_through_door(g, d);
+    std::vector<int> degree(g.nodes.size(), 0);
+    for (std::size_t i = 0; i < g.links.size(); ++i) {
+        g.links[i].id = int(i) + 1;
+        ++degree[std::size_t(g.links[i].a)];
+        ++degree[std::size_t(g.links[i].b)];
+    }
+    for (std::size_t i = 0; i < g.nodes.size(); ++i) g.nodes[i].degree = degree[i];
+}
+
+}  // namespace indoormap

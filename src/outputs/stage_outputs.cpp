@@ -1,0 +1,284 @@
+// The files of the walls, rooms and navigation stages.
+#include "indoormap/outputs/outputs.hpp"
+
+#include "indoormap/io/cloud_io.hpp"
+#include "indoormap/io/file.hpp"
+#include "indoormap/io/json_io.hpp"
+#include "indoormap/report/plan_canvas.hpp"
+
+#include <fmt/format.h>
+#include <openvdb/openvdb.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace indoormap::outputs {
+
+const std::vector<std::string> kWallFiles{"walls.geojson", "rooms_from_walls.geojson", "openings.geojson", "floorplan.png", "floorplan.svg"};
+const std::vector<std::string> kRoomFiles{"rooms.json", "rooms.geojson", "doors.geojson", "rooms.ply", "rooms.vdb"};
+const std::vector<std::string> kNavFiles{"navgraph.geojson", "navgraph.json", "navgraph.graphml"};
+const std::vector<std::string> kExportFiles{"classes.ply", "classes.las", "building.dxf", "building.gml", "report.html", "summary.json"};
+
+namespace {
+
+double r4(double v) { return std::round(v * 1e4) / 1e4; }
+nlohmann::json xy(const Eigen::Vector2d& v) { return {r4(v.x()), r4(v.y())}; }
+nlohmann::json xyz(const Eigen::Vector3d& v) {
+    return {std::round(v.x() * 1e3) / 1e3, std::round(v.y() * 1e3) / 1e3, std::round(v.z() * 1e3) / 1e3};
+}
+
+nlohmann::json ring_json(const Ring& r) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& p : r) j.push_back(xy(p));
+    if (!r.empty()) j.push_back(xy(r.front()));
+    return j;
+}
+
+nlohmann::json multipolygon_json(const MultiPolygon& mp) {
+    nlohmann::json polys = nlohmann::json::array();
+    for (const auto& p : mp) {
+        nlohmann::json rings = nlohmann::json::array({ring_json(p.outer)});
+        for (const auto& h : p.holes) rings.push_back(ring_json(h));
+        polys.push_back(rings);
+    }
+    return {{"type", "MultiPolygon"}, {"coordinates", polys}};
+}
+
+}  // namespace
+
+void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans) {
+    nlohmann::json walls = nlohmann::json::array(), faces = nlohmann::json::array(), ops = nlohmann::json::array();
+    for (const auto& fp : plans) {
+        for (const auto& w : fp.walls) {
+            nlohmann::json props{{"id", w.id},           {"storey", w.storey},     {"length_m", w.length()},
+                                 {"faces", w.faces},     {"z_min", w.z_min},       {"z_max", w.z_max},
+                                 {"inliers", w.inliers}, {"rms_m", w.rms_m},       {"coverage", w.coverage}};
+            props["thickness_m"] = w.faces == 2 ? nlohmann::json(w.thickness_m) : nlohmann::json(nullptr);
+            walls.push_back(io::geojson_feature({{"type", "LineString"}, {"coordinates", {xy(w.a), xy(w.b)}}}, props));
+        }
+        int fid = 1;
+        for (const auto& f : fp.faces)
+            faces.push_back(io::geojson_feature({{"type", "Polygon"}, {"coordinates", {ring_json(f)}}},
+                                                {{"id", fid++}, {"storey", fp.storey}, {"area_m2", std::abs(signed_area(f))}}));
+        for (const auto& o : fp.openings) {
+            const auto& w = fp.walls[std::size_t(o.wall - 1)];
+            const Eigen::Vector2d d = (w.b - w.a).normalized();
+            ops.push_back(io::geojson_feature({{"type", "LineString"}, {"coordinates", {xy(w.a + d * o.s0), xy(w.a + d * o.s1)}}},
+                                              {{"wall", o.wall}, {"storey", fp.storey}, {"kind", o.door ? "door" : "window"},
+                                               {"width_m", o.s1 - o.s0}}));
+        }
+        // Picture: slice points in grey, walls in colour with ids, openings, a scale bar.
+        const Bounds b = fp.slice.bounds();
+        if (b.empty()) continue;
+        const Eigen::Vector2d lo = b.min.head<2>() - Eigen::Vector2d(0.5, 0.5), hi = b.max.head<2>() + Eigen::Vector2d(0.5, 0.5);
+        report::PlanCanvas canvas(lo, hi, 50, fmt::format("storey {} - floor {:.2f} m - {} walls, {} room faces - slice {:.1f}-{:.1f} m",
+                                                           fp.storey, fp.floor_z, fp.walls.size(), fp.faces.size(),
+                                                           fp.walls.empty() ? 0.0 : fp.walls[0].z_min - fp.floor_z,
+                                                           fp.walls.empty() ? 0.0 : fp.walls[0].z_max - fp.floor_z));
+        for (std::size_t i = 0; i < fp.faces.size(); ++i) canvas.polygon(fp.faces[i], report::palette(int(i) + 1, 0.15), {0, 0, 0, 0}, 0);
+        canvas.points(fp.slice);
+        for (const auto& w : fp.walls) {
+            canvas.polyline({w.a, w.b}, report::palette(w.id), 3);
+            canvas.text((w.a + w.b) / 2, std::to_string(w.id), 11, {0, 0, 0, 1});
+        }
+        for (const auto& o : fp.openings) {
+            const auto& w = fp.walls[std::size_t(o.wall - 1)];
+            const Eigen::Vector2d d = (w.b - w.a).normalized();
+            canvas.polyline({w.a + d * o.s0, w.a + d * o.s1}, o.door ? report::Colour{0, 0.7, 0, 1} : report::Colour{0, 0.6, 1, 1}, 6);
+        }
+        canvas.write_png(dir / fmt::format("floorplan_{}.png", fp.storey));
+        if (fp.storey == plans.front().storey) {
+            canvas.write_png(dir / "floorplan.png");
+            canvas.write_svg(dir / "floorplan.svg");
+        }
+    }
+    io::write_json(dir / "walls.geojson", io::geojson_collection(walls, "walls"));
+    io::write_json(dir / "rooms_from_walls.geojson", io::geojson_collection(faces, "rooms_from_walls"));
+    io::write_json(dir / "openings.geojson", io::geojson_collection(ops, "openings"));
+}
+
+std::pair<double, double> footprint_band(const StoreyInfo& s) { return {s.floor_z + 0.2, std::min(s.z_max, s.floor_z + 2.0)}; }
+
+std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, double z1) {
+    const int k0 = std::max(0, int((z0 - V.origin.z()) / V.voxel)), k1 = std::min(V.nz - 1, int((z1 - V.origin.z()) / V.voxel));
+    std::vector<std::int32_t> col(std::size_t(V.nx) * std::size_t(V.ny), 0);
+    std::vector<std::pair<int, int>> counts;
+    for (int y = 0; y < V.ny; ++y)
+        for (int x = 0; x < V.nx; ++x) {
+            counts.clear();
+            for (int z = k0; z <= k1; ++z) {
+                const int l = V.label[V.index(x, y, z)];
+                if (l <= 0) continue;
+                auto it = std::find_if(counts.begin(), counts.end(), [&](const auto& c) { return c.first == l; });
+                if (it == counts.end()) counts.push_back({l, 1});
+                else ++it->second;
+            }
+            // Most voxels wins; ties to the smaller id (deterministic).
+            int best = 0, best_n = 0;
+            for (const auto& [l, n] : counts)
+                if (n > best_n || (n == best_n && l < best)) best = l, best_n = n;
+            col[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)] = best;
+        }
+    return label_outlines(col, V.nx, V.ny, V.origin.head<2>(), V.voxel);
+}
+
+void write_rooms(const fs::path& dir, const PointCloud& points, const std::vector<StoreyInfo>& storeys, const RoomSegmentation& seg) {
+    const RoomVolume& V = seg.volume;
+    std::vector<std::map<int, MultiPolygon>> prints;
+    for (const auto& st : storeys) {
+        const auto [z0, z1] = footprint_band(st);
+        prints.push_back(room_footprints(V, z0, z1));
+    }
+    nlohmann::json rooms = nlohmann::json::array(), feats = nlohmann::json::array(), doors = nlohmann::json::array();
+    for (const auto& r : seg.rooms) {
+        nlohmann::json j{{"id", r.id},
+                         {"storeys", r.storeys},
+                         {"volume_m3", r.volume_m3},
+                         {"floor_area_m2", r.floor_area_m2},
+                         {"z_min", r.z_min},
+                         {"z_max", r.z_max},
+                         {"centroid", {r.centroid.x(), r.centroid.y(), r.centroid.z()}},
+                         {"neighbours", r.neighbours},
+                         {"doors", r.doors}};
+        rooms.push_back(j);
+        for (int s : r.storeys) {
+            const auto it = prints[std::size_t(s)].find(r.id);
+            if (it == prints[std::size_t(s)].end()) continue;
+            nlohmann::json props = j;
+            props["storey"] = s;
+            props.erase("centroid");
+            // GIS attribute tables hold scalars: lists as text.
+            props["storeys"] = j["storeys"].dump();
+            props["neighbours"] = j["neighbours"].dump();
+            props["doors"] = j["doors"].dump();
+            feats.push_back(io::geojson_feature(multipolygon_json(it->second), props));
+        }
+    }
+    nlohmann::json dj = nlohmann::json::array();
+    for (const auto& d : seg.doors) {
+        doors.push_back(io::geojson_feature({{"type", "Point"}, {"coordinates", xyz(d.centre)}},
+                                            {{"id", d.id}, {"rooms", nlohmann::json{d.room_a, d.room_b}.dump()}, {"room_a", d.room_a},
+                                             {"room_b", d.room_b}, {"width_m", d.width_m}, {"height_m", d.height_m}}));
+        dj.push_back({{"id", d.id}, {"rooms", {d.room_a, d.room_b}}, {"centre", xyz(d.centre)}, {"width_m", d.width_m}, {"height_m", d.height_m}});
+    }
+    io::write_json(dir / "rooms.json", {{"voxel_m", V.voxel}, {"rooms", rooms}, {"doors", dj}});
+    io::write_json(dir / "rooms.geojson", io::geojson_collection(feats, "rooms"));
+    io::write_json(dir / "doors.geojson", io::geojson_collection(doors, "doors"));
+    // Points with their room, for CloudCompare.
+    PointCloud pts = points;
+    auto& room = pts.add_field("room", ScalarType::Int32);
+    for (std::size_t i = 0; i < pts.size(); ++i) room.values[i] = float(seg.point_room[i]);
+    io::write_cloud(dir / "rooms.ply", pts);
+    // The label grid as an OpenVDB Int32 grid (index space = the dense volume, transform = voxel size).
+    openvdb::initialize();
+    auto grid = openvdb::Int32Grid::create(0);
+    grid->setName("rooms");
+    grid->setTransform(openvdb::math::Transform::createLinearTransform(V.voxel));
+    grid->transform().postTranslate(openvdb::Vec3d(V.origin.x(), V.origin.y(), V.origin.z()));
+    auto acc = grid->getAccessor();
+    for (int z = 0; z < V.nz; ++z)
+        for (int y = 0; y < V.ny; ++y)
+            for (int x = 0; x < V.nx; ++x)
+                if (const int l = V.label[V.index(x, y, z)]; l > 0) acc.setValue(openvdb::Coord(x, y, z), l);
+    const auto tmp = dir / "rooms.vdb.tmp";
+    {
+        openvdb::io::File f(tmp.string());
+        f.write({grid});
+        f.close();
+    }
+    fs::rename(tmp, dir / "rooms.vdb");
+    // Top views: the label at 1 m above each storey's floor, points of that storey over it.
+    for (const auto& st : storeys) {
+        const Eigen::Vector2d lo = V.origin.head<2>(), hi = lo + Eigen::Vector2d(V.nx, V.ny) * V.voxel;
+        report::PlanCanvas canvas(lo, hi, 40, fmt::format("storey {}: {} rooms, {} doors (voxel {} m)", st.index, seg.rooms.size(),
+                                                          seg.doors.size(), V.voxel));
+        const int kz = std::clamp(int((st.floor_z + 1.0 - V.origin.z()) / V.voxel), 0, V.nz - 1);
+        for (int y = 0; y < V.ny; ++y)
+            for (int x = 0; x < V.nx; ++x) {
+                const int l = V.label[V.index(x, y, kz)];
+                if (l <= 0) continue;
+                const Eigen::Vector2d a = V.origin.head<2>() + Eigen::Vector2d(x, y) * V.voxel;
+                canvas.polygon({a, a + Eigen::Vector2d(V.voxel, 0), a + Eigen::Vector2d(V.voxel, V.voxel), a + Eigen::Vector2d(0, V.voxel)},
+                               report::palette(l, 0.55), {0, 0, 0, 0}, 0);
+            }
+        canvas.points(points, st.floor_z + 0.3, std::min(st.z_max, st.floor_z + 2.0));
+        for (const auto& r : seg.rooms)
+            if (std::find(r.storeys.begin(), r.storeys.end(), st.index) != r.storeys.end())
+                canvas.text(r.centroid.head<2>(), fmt::format("{} ({:.0f} m²)", r.id, r.floor_area_m2), 14, {0, 0, 0, 1});
+        for (const auto& d : seg.doors) canvas.circle(d.centre.head<2>(), 5, {0.8, 0, 0, 1});
+        canvas.write_png(dir / fmt::format("rooms_{}.png", st.index));
+    }
+}
+
+void write_navgraph(const fs::path& dir, const NavGraph& g) {
+    nlohmann::json feats = nlohmann::json::array(), nodes = nlohmann::json::array(), links = nlohmann::json::array();
+    for (const auto& n : g.nodes) {
+        nlohmann::json props{{"id", n.id}, {"storey", n.storey}, {"kind", n.kind}, {"room", n.room}, {"door", n.door}};
+        feats.push_back(io::geojson_feature({{"type", "Point"}, {"coordinates", xyz(n.position)}}, props));
+        props["position"] = xyz(n.position);
+        nodes.push_back(props);
+    }
+    for (const auto& l : g.links) {
+        nlohmann::json line = nlohmann::json::array();
+        for (const auto& q : l.polyline) line.push_back(xyz(q));
+        nlohmann::json props{{"id", l.id}, {"from", l.a + 1}, {"to", l.b + 1}, {"length_m", l.length_m}, {"clearance_m", l.clearance_m},
+                             {"via", l.via}};
+        feats.push_back(io::geojson_feature({{"type", "LineString"}, {"coordinates", line}}, props));
+        props["polyline"] = line;
+        links.push_back(props);
+    }
+    io::write_json(dir / "navgraph.geojson", io::geojson_collection(feats, "navgraph"));
+    io::write_json(dir / "navgraph.json", {{"nodes", nodes}, {"links", links}});
+    std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<graphml xmlns=\"http://graphml.graphdrawing.org/xmlns\">\n"
+                    "  <key id=\"x\" for=\"node\" attr.name=\"x\" attr.type=\"double\"/>\n"
+                    "  <key id=\"y\" for=\"node\" attr.name=\"y\" attr.type=\"double\"/>\n"
+                    "  <key id=\"z\" for=\"node\" attr.name=\"z\" attr.type=\"double\"/>\n"
+                    "  <key id=\"storey\" for=\"node\" attr.name=\"storey\" attr.type=\"int\"/>\n"
+                    "  <key id=\"kind\" for=\"node\" attr.name=\"kind\" attr.type=\"string\"/>\n"
+                    "  <key id=\"room\" for=\"node\" attr.name=\"room\" attr.type=\"int\"/>\n"
+                    "  <key id=\"length\" for=\"edge\" attr.name=\"length_m\" attr.type=\"double\"/>\n"
+                    "  <key id=\"clearance\" for=\"edge\" attr.name=\"clearance_m\" attr.type=\"double\"/>\n"
+                    "  <key id=\"via\" for=\"edge\" attr.name=\"via\" attr.type=\"string\"/>\n"
+                    "  <graph id=\"navgraph\" edgedefault=\"undirected\">\n";
+    for (const auto& n : g.nodes)
+        x += fmt::format("    <node id=\"n{}\"><data key=\"x\">{:.3f}</data><data key=\"y\">{:.3f}</data><data key=\"z\">{:.3f}</data>"
+                         "<data key=\"storey\">{}</data><data key=\"kind\">{}</data><data key=\"room\">{}</data></node>\n",
+                         n.id, n.position.x(), n.position.y(), n.position.z(), n.storey, n.kind, n.room);
+    for (const auto& l : g.links)
+        x += fmt::format("    <edge id=\"e{}\" source=\"n{}\" target=\"n{}\"><data key=\"length\">{:.3f}</data>"
+                         "<data key=\"clearance\">{:.3f}</data><data key=\"via\">{}</data></edge>\n",
+                         l.id, l.a + 1, l.b + 1, l.length_m, l.clearance_m, l.via);
+    x += "  </graph>\n</graphml>\n";
+    io::write_text_file(dir / "navgraph.graphml", x);
+    for (const auto& R : g.rasters) {
+        const Eigen::Vector2d lo = R.origin, hi = lo + Eigen::Vector2d(R.w, R.h) * R.cell;
+        report::PlanCanvas canvas(lo, hi, 40, fmt::format("storey {}: walkable (green), walls (black), objects (orange)", R.storey));
+        for (int y = 0; y < R.h; ++y)
+            for (int xx = 0; xx < R.w; ++xx) {
+                const std::size_t k = std::size_t(y) * std::size_t(R.w) + std::size_t(xx);
+                report::Colour col;
+                if (R.walkable[k]) col = {0.55, 0.85, 0.55, 1};
+                else if (R.cls[k] == 1) col = {0.85, 0.9, 0.85, 1};
+                else if (R.cls[k] == 2) col = {0.1, 0.1, 0.1, 1};
+                else if (R.cls[k] == 3) col = {0.95, 0.6, 0.2, 1};
+                else continue;
+                const Eigen::Vector2d a = R.origin + Eigen::Vector2d(xx, y) * R.cell;
+                canvas.polygon({a, a + Eigen::Vector2d(R.cell, 0), a + Eigen::Vector2d(R.cell, R.cell), a + Eigen::Vector2d(0, R.cell)}, col, {0, 0, 0, 0}, 0);
+            }
+        for (const auto& l : g.links) {
+            if (g.nodes[std::size_t(l.a)].storey != R.storey) continue;
+            std::vector<Eigen::Vector2d> pl;
+            for (const auto& q : l.polyline) pl.push_back(q.head<2>());
+            canvas.polyline(pl, l.via.empty() ? report::Colour{0.1, 0.2, 0.9, 1} : report::Colour{0.8, 0, 0.8, 1}, 2);
+        }
+        for (const auto& n : g.nodes)
+            if (n.storey == R.storey)
+                canvas.circle(n.position.head<2>(), n.kind == "door" ? 5 : 3,
+                              n.kind == "door" ? report::Colour{0.8, 0, 0.8, 1}
+                              : n.degree >= 3  ? report::Colour{0.8, 0, 0, 1}
+                                               : report::Colour{0.2, 0.2, 0.2, 1});
+        canvas.write_png(dir / fmt::format("walkable_{}.png", R.storey));
+    }
+}
+
+}  // namespace indoormap::outputs

@@ -1,0 +1,194 @@
+// Outlines, and the exports read back by the tools users open them with (GDAL/OGR as in QGIS, xmllint).
+#include "indoormap/outputs/outline.hpp"
+#include "indoormap/outputs/outputs.hpp"
+
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+using namespace indoormap;
+using namespace indoormap::outputs;
+
+namespace {
+
+std::string capture(const std::string& cmd) {
+    std::string out;
+    if (FILE* p = popen(cmd.c_str(), "r")) {
+        char buf[4096];
+        while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+        pclose(p);
+    }
+    return out;
+}
+
+bool have(const char* tool) { return std::system((std::string("command -v ") + tool + " >/dev/null 2>&1").c_str()) == 0; }
+
+// A small building by hand: two rooms (one with a pillar hole), a door between them, a graph through it.
+struct Scene {
+    std::vector<StoreyInfo> storeys;
+    std::vector<FloorPlan> plans;
+    RoomSegmentation rooms;
+    NavGraph graph;
+    Scene() {
+        StoreyInfo s;
+        s.floor_z = 0;
+        s.ceiling_z = 2.6;
+        s.z_min = -0.3;
+        s.z_max = 3;
+        storeys.push_back(s);
+        FloorPlan fp;
+        for (auto [a, b] : {std::pair{Eigen::Vector2d(0, 0), Eigen::Vector2d(8, 0)}, {Eigen::Vector2d(8, 0), Eigen::Vector2d(8, 4)},
+                            {Eigen::Vector2d(8, 4), Eigen::Vector2d(0, 4)}, {Eigen::Vector2d(0, 4), Eigen::Vector2d(0, 0)},
+                            {Eigen::Vector2d(4, 0), Eigen::Vector2d(4, 4)}}) {
+            WallSegment w;
+            w.id = int(fp.walls.size()) + 1;
+            w.a = a;
+            w.b = b;
+            fp.walls.push_back(w);
+        }
+        plans.push_back(fp);
+        RoomVolume& V = rooms.volume;
+        V.voxel = 0.1;
+        V.nx = 80;
+        V.ny = 40;
+        V.nz = 26;
+        V.label.assign(std::size_t(V.nx) * std::size_t(V.ny) * std::size_t(V.nz), 0);
+        for (int z = 1; z < 25; ++z)
+            for (int y = 1; y < 39; ++y)
+                for (int x = 1; x < 79; ++x) {
+                    if (x == 40) continue;                              // the wall between the rooms
+                    if (x >= 15 && x < 20 && y >= 15 && y < 20) continue;  // a pillar in room 1
+                    V.label[V.index(x, y, z)] = x < 40 ? 1 : 2;
+                }
+        for (int id : {1, 2}) {
+            RoomInfo r;
+            r.id = id;
+            r.storeys = {0};
+            r.floor_area_m2 = 14;
+            r.centroid = {id == 1 ? 2.0 : 6.0, 2.0, 1.2};
+            rooms.rooms.push_back(r);
+        }
+        DoorInfo d;
+        d.id = 1;
+        d.room_a = 1;
+        d.room_b = 2;
+        d.centre = {4, 2, 1};
+        d.width_m = 0.9;
+        d.height_m = 2;
+        rooms.doors.push_back(d);
+        for (double x : {2.0, 4.0, 6.0}) {
+            NavNode n;
+            n.id = int(graph.nodes.size()) + 1;
+            n.position = {x, 2, 0};
+            n.room = x < 4 ? 1 : x > 4 ? 2 : 0;
+            n.kind = x == 4 ? "door" : "end";
+            graph.nodes.push_back(n);
+        }
+        for (int i = 0; i < 2; ++i) {
+            NavLink l;
+            l.id = i + 1;
+            l.a = i;
+            l.b = i + 1;
+            l.polyline = {graph.nodes[std::size_t(i)].position, graph.nodes[std::size_t(i + 1)].position};
+            l.length_m = 2;
+            graph.links.push_back(l);
+        }
+    }
+};
+
+}  // namespace
+
+TEST(Outline, SquareWithHoleIsOnePolygonWithOneHole) {
+    // 6 × 6 block with a 2 × 2 hole; cell 0.5 m.
+    std::vector<std::int32_t> L(36, 1);
+    for (int y = 2; y < 4; ++y)
+        for (int x = 2; x < 4; ++x) L[std::size_t(y * 6 + x)] = 0;
+    const auto out = label_outlines(L, 6, 6, {10, 20}, 0.5);
+    ASSERT_EQ(out.size(), 1u);
+    const auto& mp = out.at(1);
+    ASSERT_EQ(mp.size(), 1u);
+    ASSERT_EQ(mp[0].holes.size(), 1u);
+    EXPECT_EQ(mp[0].outer.size(), 4u);  // collinear vertices dropped
+    EXPECT_NEAR(signed_area(mp[0].outer), 9.0, 1e-9);
+    EXPECT_NEAR(signed_area(mp[0].holes[0]), -1.0, 1e-9);
+    EXPECT_NEAR(mp[0].outer[0].x(), 10.0, 1e-9);
+}
+
+TEST(Outline, CornerTouchingCellsGiveSeparateSimpleRings) {
+    // Two cells touching at one corner, and an L of another label.
+    std::vector<std::int32_t> L{1, 0, 2,
+                                0, 1, 2,
+                                2, 2, 2};
+    const auto out = label_outlines(L, 3, 3, {0, 0}, 1);
+    ASSERT_EQ(out.at(1).size(), 2u);
+    for (const auto& p : out.at(1)) EXPECT_NEAR(signed_area(p.outer), 1.0, 1e-9);
+    ASSERT_EQ(out.at(2).size(), 1u);
+    EXPECT_EQ(out.at(2)[0].outer.size(), 6u);
+    EXPECT_NEAR(signed_area(out.at(2)[0].outer), 5.0, 1e-9);
+}
+
+TEST(Outputs, RoomFootprintsFollowTheLabelVolume) {
+    Scene s;
+    const auto fp = room_footprints(s.rooms.volume, 0.2, 2.0);
+    ASSERT_EQ(fp.size(), 2u);
+    ASSERT_EQ(fp.at(1).size(), 1u);
+    EXPECT_EQ(fp.at(1)[0].holes.size(), 1u);  // the pillar
+    EXPECT_NEAR(signed_area(fp.at(1)[0].outer) + signed_area(fp.at(1)[0].holes[0]), 3.9 * 3.8 - 0.25, 1e-6);
+    EXPECT_NEAR(signed_area(fp.at(2)[0].outer), 3.8 * 3.8, 1e-6);
+}
+
+TEST(Outputs, DxfOpensInGdalWithLayersPerStorey) {
+    if (!have("ogrinfo")) GTEST_SKIP() << "ogrinfo (gdal-bin) not installed";
+    test::TempDir d;
+    Scene s;
+    write_dxf(d / "b.dxf", s.storeys, s.plans, &s.rooms, &s.graph);
+    const std::string info = capture("ogrinfo -ro -al -q " + (d / "b.dxf").string() + " 2>&1");
+    auto count = [&](const std::string& what) {
+        std::size_t n = 0;
+        for (std::size_t at = 0; (at = info.find(what, at)) != std::string::npos; at += what.size()) ++n;
+        return n;
+    };
+    EXPECT_EQ(count("Layer (String) = S0_WALLS"), 5u) << info.substr(0, 2000);
+    EXPECT_EQ(count("Layer (String) = S0_ROOMS"), 3u);  // two outlines and the pillar's hole
+    EXPECT_EQ(count("Layer (String) = S0_NAVGRAPH"), 2u);
+    EXPECT_EQ(count("Layer (String) = S0_DOORS"), 1u);
+    EXPECT_EQ(info.find("ERROR"), std::string::npos) << info.substr(0, 2000);
+}
+
+TEST(Outputs, IndoorGmlIsWellFormedWithCellsStatesAndTransitions) {
+    if (!have("xmllint")) GTEST_SKIP() << "xmllint (libxml2-utils) not installed";
+    test::TempDir d;
+    Scene s;
+    write_indoorgml(d / "b.gml", s.storeys, s.rooms, s.graph);
+    const std::string f = (d / "b.gml").string();
+    ASSERT_EQ(std::system(("xmllint --noout " + f).c_str()), 0);
+    auto xpath = [&](const std::string& q) {
+        std::string s = capture("xmllint --xpath \"" + q + "\" " + f + " 2>/dev/null");
+        while (!s.empty() && s.back() == '\n') s.pop_back();
+        return s;
+    };
+    EXPECT_EQ(xpath("count(//*[local-name()='CellSpace'])"), "2");
+    EXPECT_EQ(xpath("count(//*[local-name()='State'])"), "3");
+    EXPECT_EQ(xpath("count(//*[local-name()='Transition'])"), "2");
+    EXPECT_EQ(xpath("count(//*[local-name()='Transition']/*[local-name()='connects'])"), "4");
+    // Duality both ways: a room's cell names a state that names the cell back.
+    EXPECT_EQ(xpath("string(//*[local-name()='CellSpace'][@*[local-name()='id']='C1']/*[local-name()='duality']/@*[local-name()='href'])"), "#S1");
+    EXPECT_EQ(xpath("string(//*[local-name()='State'][@*[local-name()='id']='S1']/*[local-name()='duality']/@*[local-name()='href'])"), "#C1");
+    EXPECT_EQ(xpath("count(//*[local-name()='CellSpace'][1]//*[local-name()='interior'])"), "1");  // the pillar
+}
+
+TEST(Outputs, RoomsGeojsonOpensInGdal) {
+    if (!have("ogrinfo")) GTEST_SKIP() << "ogrinfo (gdal-bin) not installed";
+    test::TempDir d;
+    Scene s;
+    PointCloud pts;
+    s.rooms.point_room.clear();
+    write_rooms(d.path(), pts, s.storeys, s.rooms);
+    const std::string info = capture("ogrinfo -ro -al -so " + (d / "rooms.geojson").string() + " 2>&1");
+    EXPECT_NE(info.find("Feature Count: 2"), std::string::npos) << info;
+    EXPECT_NE(info.find("Multi Polygon"), std::string::npos) << info;
+}
