@@ -8,3 +8,9 @@ target_compile_definitions(bench_preprocess PRIVATE INDOORMAP_SHARED_DATA="${PRO
 
 add_executable(bench_walls bench_walls.cpp)
 target_link_libraries(bench_walls PRIVATE indoormap_eval indoormap_synth indoormap_preprocess)
+
+# The project's benchmark table (drives the indoormap binary; see the header of bench_pipeline.cpp).
+add_executable(bench_pipeline bench_pipeline.cpp)
+target_link_libraries(bench_pipeline PRIVATE nlohmann_json::nlohmann_json fmt::fmt PkgConfig::CAIRO)
+target_compile_definitions(bench_pipeline PRIVATE INDOORMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+add_dependencies(bench_pipeline indoormap bench_preprocess)

@@ -59,9 +59,10 @@ if(NOT INDOORMAP_IO_ONLY)
 
   add_library(indoormap_eval STATIC
     eval/cloud_compare.cpp
+    eval/nav_eval.cpp
     eval/rooms_eval.cpp
     eval/walls_eval.cpp)
-  target_link_libraries(indoormap_eval PUBLIC indoormap_walls nlohmann_json::nlohmann_json)
+  target_link_libraries(indoormap_eval PUBLIC indoormap_walls indoormap_navigation nlohmann_json::nlohmann_json)
   add_library(indoormap::eval ALIAS indoormap_eval)
 
   add_library(indoormap_rooms STATIC
@@ -71,8 +72,9 @@ if(NOT INDOORMAP_IO_ONLY)
 
   add_library(indoormap_navigation STATIC
     navigation/navgraph.cpp
+    navigation/navgraph_json.cpp
     navigation/rooms_link.cpp)
-  target_link_libraries(indoormap_navigation PUBLIC indoormap_rooms PRIVATE Boost::graph)
+  target_link_libraries(indoormap_navigation PUBLIC indoormap_rooms nlohmann_json::nlohmann_json PRIVATE Boost::graph)
   add_library(indoormap::navigation ALIAS indoormap_navigation)
 
   # The report viewer (web/report.js + three.js) bundled into one script, and the page template, compiled in.

@@ -69,7 +69,7 @@ endif()
 if(NOT INDOORMAP_IO_ONLY)
   indoormap_test(test_navgraph
     SOURCES navigation/test_navgraph.cpp
-    LIBS indoormap_navigation indoormap_synth indoormap_preprocess)
+    LIBS indoormap_navigation indoormap_eval indoormap_synth indoormap_preprocess)
 endif()
 
 if(NOT INDOORMAP_IO_ONLY)

@@ -2,6 +2,7 @@
 #include "commands.hpp"
 
 #include "indoormap/core/error.hpp"
+#include "indoormap/eval/nav_eval.hpp"
 #include "indoormap/eval/rooms_eval.hpp"
 #include "indoormap/eval/walls_eval.hpp"
 #include "indoormap/io/json_io.hpp"
@@ -75,6 +76,48 @@ int run_eval_rooms(const EvalOptions& o) {
     return 0;
 }
 
+int run_eval_navgraph(const EvalOptions& o) {
+    const auto truth = io::read_json(o.truth);
+    const auto path = std::filesystem::path(o.dir) / "navgraph.json";
+    NavGraph g;
+    try {
+        g = navgraph_from_json(io::read_json(path));
+    } catch (const std::exception& e) {
+        throw InputError(path.string(), std::string("not a navgraph.json: ") + e.what());
+    }
+    NavMetrics m;
+    try {
+        m = evaluate_navgraph(g, truth, o.buffer);
+    } catch (const nlohmann::json::exception& e) {
+        throw InputError(o.truth, std::string("not a truth.json: ") + e.what());
+    }
+    const nlohmann::json j{{"nodes", m.nodes},
+                           {"links", m.links},
+                           {"marked_links", m.marked_links},
+                           {"truth_pairs", m.truth_pairs},
+                           {"found_pairs", m.found_pairs},
+                           {"matched_pairs", m.matched_pairs},
+                           {"precision", m.precision},
+                           {"recall", m.recall},
+                           {"closed_pairs", m.closed_pairs},
+                           {"closed_joined", m.closed_joined},
+                           {"min_clearance_m", m.min_clearance_m},
+                           {"links_below_radius", m.links_below_radius},
+                           {"coverage", m.coverage}};
+    if (o.json) {
+        std::printf("%s\n", j.dump(2).c_str());
+        return 0;
+    }
+    std::printf("%-20s %zu nodes, %zu links (%zu through doors or past clutter)\n", "graph", m.nodes, m.links, m.marked_links);
+    std::printf("%-20s %zu truth (open doors), %zu found, %zu matched\n", "room pairs", m.truth_pairs, m.found_pairs, m.matched_pairs);
+    std::printf("%-20s %5.1f%%\n%-20s %5.1f%%\n", "precision", 100 * m.precision, "recall", 100 * m.recall);
+    std::printf("%-20s %zu of %zu joined\n", "closed-door pairs", m.closed_joined, m.closed_pairs);
+    std::printf("%-20s %.3f m (%zu skeleton links below the %.2f m agent radius)\n", "min clearance", m.min_clearance_m,
+                m.links_below_radius, o.buffer);
+    std::printf("%-20s %5.1f%% of the truth floor within 1 m of the graph\n", "coverage", 100 * m.coverage);
+    return 0;
+}
+
 }  // namespace
 
 void add_eval(CLI::App& app, Runner* run) {
@@ -96,6 +139,14 @@ void add_eval(CLI::App& app, Runner* run) {
     rc->add_option("--share", r->share, "Overlap needed, of the truth room and of the found room")->capture_default_str();
     rc->add_flag("--json", r->json, "Print JSON");
     rc->callback([run, r] { *run = [r](const GlobalOptions&) { return run_eval_rooms(*r); }; });
+    auto n = std::make_shared<EvalOptions>();
+    n->buffer = 0.3;
+    auto* nc = cmd->add_subcommand("navgraph", "Room connectivity, clearance and coverage of navgraph.json");
+    nc->add_option("--truth", n->truth, "truth.json written by indoormap synth")->required();
+    nc->add_option("dir", n->dir, "Output folder of indoormap navgraph or run")->required();
+    nc->add_option("--agent-radius", n->buffer, "Agent radius the clearance is checked against [m]")->capture_default_str();
+    nc->add_flag("--json", n->json, "Print JSON");
+    nc->callback([run, n] { *run = [n](const GlobalOptions&) { return run_eval_navgraph(*n); }; });
 }
 
 }  // namespace indoormap::cli

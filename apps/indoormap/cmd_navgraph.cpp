@@ -64,23 +64,8 @@ int run_route(const RouteOptions& o) {
     const auto j = io::read_json(path);
     NavGraph g;
     try {
-        for (const auto& n : j.at("nodes")) {
-            NavNode nd;
-            nd.id = n.at("id").get<int>();
-            nd.storey = n.at("storey").get<int>();
-            nd.position = {n.at("position")[0].get<double>(), n.at("position")[1].get<double>(), n.at("position")[2].get<double>()};
-            g.nodes.push_back(nd);
-        }
-        for (const auto& l : j.at("links")) {
-            NavLink lk;
-            lk.id = l.at("id").get<int>();
-            lk.a = l.at("from").get<int>() - 1;
-            lk.b = l.at("to").get<int>() - 1;
-            lk.length_m = l.at("length_m").get<double>();
-            for (const auto& q : l.at("polyline")) lk.polyline.emplace_back(q[0].get<double>(), q[1].get<double>(), q[2].get<double>());
-            g.links.push_back(lk);
-        }
-    } catch (const nlohmann::json::exception& e) {
+        g = navgraph_from_json(j);
+    } catch (const std::exception& e) {
         throw InputError(path.string(), std::string("not a navgraph.json: ") + e.what());
     }
     const auto r = shortest_route(g, parse_point(o.from, "--from"), parse_point(o.to, "--to"));

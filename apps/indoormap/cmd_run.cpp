@@ -51,6 +51,20 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     Progress bar(*ctx, "run", 7);
     const ScanSet scans = o.in.read(*ctx);
     lap("read");
+    if (o.memory_limit_gb > 0) {
+        // Peak memory of a run, measured (docs/benchmarks.md): about 90 bytes per point (the scans, the
+        // cleaned cloud, labels and the export copies) plus the dense room volume (16 bytes per voxel) and a
+        // fixed 300 MB. Refuse up front rather than be killed half-way.
+        const Bounds b = scans.points.bounds();
+        const Eigen::Vector3d ext = b.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(b.max - b.min);
+        const double voxels = (ext.x() / cfg.rooms.voxel_m + 3) * (ext.y() / cfg.rooms.voxel_m + 3) * (ext.z() / cfg.rooms.voxel_m + 3);
+        const double need_gb = (90.0 * double(scans.points.size()) + 16.0 * voxels + 300e6) / double(1ull << 30);
+        if (need_gb > o.memory_limit_gb)
+            throw UsageError(fmt::format("--memory-limit {:.1f} GB: this run needs about {:.1f} GB ({} points, a {:.0f} x {:.0f} x {:.0f} m volume at "
+                                         "{} m); raise the limit, or coarsen rooms.voxel_m",
+                                         o.memory_limit_gb, need_gb, scans.points.size(), ext.x(), ext.y(), ext.z(), cfg.rooms.voxel_m));
+        ctx->log().info("memory estimate {:.1f} GB of the {:.1f} GB limit", need_gb, o.memory_limit_gb);
+    }
     bar.advance();
     check_params(cfg.preprocess, scans.points.bounds());
     const PreprocessResult pre = preprocess(scans, cfg.preprocess, *ctx);
@@ -155,6 +169,8 @@ void add_run(CLI::App& app, Runner* run) {
     cmd->add_option("--title", o->title, "Title of report.html (default: the input folder's name)");
     cmd->add_flag("--overwrite", o->overwrite, "Write into a non-empty --out folder");
     cmd->add_flag("--json", o->json, "Print the summary as JSON");
+    cmd->add_option("--memory-limit", o->memory_limit_gb, "Refuse (before the heavy stages) when the run would need more memory [GB]")
+        ->check(CLI::NonNegativeNumber);
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_run(*o, g); }; });
 
     auto* cc = app.add_subcommand("config", "Print the configuration file of indoormap run");

@@ -233,6 +233,12 @@ TEST(Cli, RunWritesEveryStageAndExportAndRefusesToOverwrite) {
     for (int c : codes) EXPECT_TRUE(c == 1 || (c >= 64 && c <= 69)) << c;
     EXPECT_TRUE(codes.count(64) && codes.count(66));  // floor and walls
     ASSERT_NE(las.cloud.find_field("room"), nullptr);
+    // A memory limit the run cannot keep is refused before the work, with one line and no output.
+    r = run("-q run " + in + " --memory-limit 0.05 --out " + (d / "m").string(), d);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("--memory-limit"), std::string::npos);
+    EXPECT_FALSE(std::filesystem::exists(d / "m" / "summary.json"));
     // A second run into the same folder is refused unless --overwrite.
     r = run("-q run " + in + " --out " + (d / "o").string(), d);
     EXPECT_EQ(r.code, 2);

@@ -1,10 +1,13 @@
 #include "indoormap/core/error.hpp"
+#include "indoormap/eval/nav_eval.hpp"
 #include "indoormap/navigation/navgraph.hpp"
 #include "indoormap/preprocess/pipeline.hpp"
+#include "indoormap/synth/dataset.hpp"
 #include "indoormap/synth/scanner.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <map>
 #include <numeric>
@@ -62,4 +65,54 @@ TEST(NavGraph, BadParameters) {
     NavParams p;
     p.cell_m = 0;
     EXPECT_THROW(build_navgraph(PointCloud{}, {}, p, quiet()), UsageError);
+}
+
+TEST(NavGraph, JoinedToTheRoomsStageEveryDoorIsCrossedAndNoMarkedLinkCrossesAWall) {
+    for (const char* preset : {"apartment", "office"}) {
+        const auto b = synth::generate_building({preset, 1, -1});
+        synth::ScanParams sp;
+        sp.points = 300000;
+        sp.seed = 1;
+        const auto sim = synth::simulate_scans(b, sp, quiet());
+        const ScanSet s = synth::to_scan_set(sim);
+        PreprocessParams pp;
+        pp.outliers = pp.mls = false;
+        const auto pre = preprocess(s, pp, quiet());
+        const RoomSegmentation seg = segment_rooms(s, pre.storeys, RoomParams{}, quiet());
+        NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet());
+        attach_rooms(g, seg);
+        std::size_t with_room = 0, standing = 0;  // door nodes stand between two rooms
+        for (const auto& n : g.nodes)
+            if (n.kind != "door") with_room += n.room > 0, ++standing;
+        EXPECT_GT(with_room, standing * 3 / 4) << preset;
+        std::vector<int> parent(g.nodes.size());
+        std::iota(parent.begin(), parent.end(), 0);
+        std::function<int(int)> find = [&](int x) { return parent[std::size_t(x)] == x ? x : parent[std::size_t(x)] = find(parent[std::size_t(x)]); };
+        for (const auto& l : g.links) {
+            parent[std::size_t(find(l.a))] = find(l.b);
+            if (l.via.empty()) continue;
+            const NavRaster& R = g.rasters.front();
+            for (const auto& q : l.polyline) {
+                const int x = int(std::floor((q.x() - R.origin.x()) / R.cell)), y = int(std::floor((q.y() - R.origin.y()) / R.cell));
+                EXPECT_NE(R.cls[std::size_t(y) * std::size_t(R.w) + std::size_t(x)], 2) << preset << ": a " << l.via << " link crosses a wall";
+            }
+        }
+        // Every door of the rooms stage joins its two rooms in the graph.
+        for (const auto& d : seg.doors) {
+            std::set<int> ca, cb;
+            for (std::size_t i = 0; i < g.nodes.size(); ++i) {
+                if (g.nodes[i].room == d.room_a) ca.insert(find(int(i)));
+                if (g.nodes[i].room == d.room_b) cb.insert(find(int(i)));
+            }
+            if (ca.empty() || cb.empty()) continue;
+            bool joined = false;
+            for (int c : ca) joined = joined || cb.count(c);
+            EXPECT_TRUE(joined) << preset << ": door " << d.id << " between rooms " << d.room_a << " and " << d.room_b;
+        }
+        // Against the truth: every pair of rooms joined by an open door is joined by the graph.
+        const NavMetrics m = evaluate_navgraph(g, synth::truth_json(b, sp, sim), 0.3);
+        EXPECT_GE(m.recall, 0.9) << preset;
+        EXPECT_GE(m.precision, 0.8) << preset;
+        EXPECT_EQ(m.links_below_radius, 0u) << preset;
+    }
 }

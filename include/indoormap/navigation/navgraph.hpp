@@ -20,6 +20,7 @@
 #include "indoormap/rooms/rooms.hpp"
 
 #include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
 
 #include <cstdint>
 #include <optional>
@@ -90,6 +91,10 @@ struct Route {
     std::vector<Eigen::Vector3d> polyline;
     double length_m = 0;
 };
+
+/// A graph as written to navgraph.json (rasters are not stored). Throws nlohmann::json exceptions or
+/// std::out_of_range on a malformed file; callers name the file.
+NavGraph navgraph_from_json(const nlohmann::json& j);
 
 /// Shortest route between the nodes nearest to two points (same storey); nullopt when not connected.
 std::optional<Route> shortest_route(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to);
