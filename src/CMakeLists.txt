@@ -73,7 +73,8 @@ if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap_navigation STATIC
     navigation/navgraph.cpp
     navigation/navgraph_json.cpp
-    navigation/rooms_link.cpp)
+    navigation/rooms_link.cpp
+    navigation/routing.cpp)
   target_link_libraries(indoormap_navigation PUBLIC indoormap_rooms nlohmann_json::nlohmann_json PRIVATE Boost::graph)
   add_library(indoormap::navigation ALIAS indoormap_navigation)
 

@@ -250,11 +250,13 @@ function main() {
     graph.adj[l.a].push(i);
     graph.adj[l.b].push(i);
   });
-  const linkMat = new THREE.LineBasicMaterial({ color: 0x1133dd }), doorLinkMat = new THREE.LineBasicMaterial({ color: 0xcc22cc });
+  const linkMat = new THREE.LineBasicMaterial({ color: 0x1133dd }), doorLinkMat = new THREE.LineBasicMaterial({ color: 0xcc22cc }),
+    stairLinkMat = new THREE.LineBasicMaterial({ color: 0x119944 });
   for (const l of data.links) {
     const g = groups[data.nodes[l.a].storey];
     if (!g) continue;
-    const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(l.pl.map((p) => P([p[0], p[1], p[2] + 0.05]))), l.via ? doorLinkMat : linkMat);
+    const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(l.pl.map((p) => P([p[0], p[1], p[2] + 0.05]))),
+      l.via === 'stair' ? stairLinkMat : l.via ? doorLinkMat : linkMat);
     g.graph.add(line);
   }
   const nodeGeo = new THREE.SphereGeometry(0.06, 8, 6);

@@ -103,7 +103,9 @@ int run_eval_navgraph(const EvalOptions& o) {
                            {"closed_joined", m.closed_joined},
                            {"min_clearance_m", m.min_clearance_m},
                            {"links_below_radius", m.links_below_radius},
-                           {"coverage", m.coverage}};
+                           {"coverage", m.coverage},
+                           {"stairs", m.stairs},
+                           {"stairs_joined", m.stairs_joined}};
     if (o.json) {
         std::printf("%s\n", j.dump(2).c_str());
         return 0;
@@ -115,6 +117,7 @@ int run_eval_navgraph(const EvalOptions& o) {
     std::printf("%-20s %.3f m (%zu skeleton links below the %.2f m agent radius)\n", "min clearance", m.min_clearance_m,
                 m.links_below_radius, o.buffer);
     std::printf("%-20s %5.1f%% of the truth floor within 1 m of the graph\n", "coverage", 100 * m.coverage);
+    std::printf("%-20s %zu of %zu climbed\n", "stairs", m.stairs_joined, m.stairs);
     return 0;
 }
 

@@ -51,6 +51,8 @@ int run_navgraph(const NavOptions& o, const GlobalOptions& gl) {
 
 struct RouteOptions {
     std::string graph, from, to;
+    std::size_t alternatives = 1;
+    AgentProfile agent;
 };
 
 Eigen::Vector3d parse_point(const std::string& s, const char* what) {
@@ -68,19 +70,21 @@ int run_route(const RouteOptions& o) {
     } catch (const std::exception& e) {
         throw InputError(path.string(), std::string("not a navgraph.json: ") + e.what());
     }
-    const auto r = shortest_route(g, parse_point(o.from, "--from"), parse_point(o.to, "--to"));
-    if (!r) {
-        std::fprintf(stderr, "error: no route between the two points\n");
+    const auto routes = k_shortest_routes(g, parse_point(o.from, "--from"), parse_point(o.to, "--to"), o.alternatives, o.agent);
+    if (routes.empty()) {
+        std::fprintf(stderr, "error: no route between the two points for this agent\n");
         return 1;
     }
-    nlohmann::json line = nlohmann::json::array();
-    for (const auto& q : r->polyline) line.push_back(xyz(q));
-    std::printf("%s\n", io::geojson_collection({io::geojson_feature({{"type", "LineString"}, {"coordinates", line}},
-                                                                    {{"length_m", r->length_m}, {"nodes", r->nodes}})},
-                                               "route")
-                            .dump()
-                            .c_str());
-    std::fprintf(stderr, "route length %.2f m over %zu nodes\n", r->length_m, r->nodes.size());
+    nlohmann::json feats = nlohmann::json::array();
+    for (std::size_t k = 0; k < routes.size(); ++k) {
+        const Route& r = routes[k];
+        nlohmann::json line = nlohmann::json::array();
+        for (const auto& q : r.polyline) line.push_back(xyz(q));
+        feats.push_back(io::geojson_feature({{"type", "LineString"}, {"coordinates", line}},
+                                            {{"rank", k + 1}, {"length_m", r.length_m}, {"nodes", r.nodes}, {"links", r.links}}));
+        std::fprintf(stderr, "route %zu: %.2f m over %zu nodes\n", k + 1, r.length_m, r.nodes.size());
+    }
+    std::printf("%s\n", io::geojson_collection(feats, "route").dump().c_str());
     return 0;
 }
 
@@ -101,6 +105,11 @@ void add_navgraph(CLI::App& app, Runner* run) {
     rc->add_option("--graph", r->graph, "Output folder of indoormap navgraph")->required();
     rc->add_option("--from", r->from, "Start X,Y,Z")->required();
     rc->add_option("--to", r->to, "Goal X,Y,Z")->required();
+    rc->add_option("--alternatives", r->alternatives, "Routes to find: the shortest and K-1 alternatives (Yen)")
+        ->capture_default_str()
+        ->check(CLI::Range(std::size_t(1), std::size_t(100)));
+    rc->add_option("--agent-radius", r->agent.radius_m, "Agent radius: links with less clearance are not used [m]")->capture_default_str();
+    rc->add_option("--max-step", r->agent.max_step_m, "Highest step the agent takes: steeper links (stairs) are not used [m]");
     rc->callback([run, r] { *run = [r](const GlobalOptions&) { return run_route(*r); }; });
 }
 

@@ -64,6 +64,7 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"navigation", "agent_radius_m", "pedestrian radius: walkable cells are this far from obstacles [m]", &n.agent_radius_m},
         {"navigation", "floor_gap_m", "unobserved cells this close to floor cells are floor [m]", &n.floor_gap_m},
         {"navigation", "min_spur_m", "dead-end links shorter than this are pruned [m]", &n.min_spur_m},
+        {"navigation", "max_hole_m2", "enclosed empty regions up to this area are floor (shadows), larger ones voids [m2]", &n.max_hole_m2},
         {"report", "max_points", "points shown in report.html at most (decimated)", &c.report_points},
     };
 }

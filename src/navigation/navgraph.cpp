@@ -3,8 +3,6 @@
 #include "indoormap/core/distance_transform.hpp"
 #include "indoormap/core/error.hpp"
 
-#include <boost/graph/adjacency_list.hpp>
-#include <boost/graph/dijkstra_shortest_paths.hpp>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -129,8 +127,31 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
                     }
                 }
             }
-            for (std::size_t k = 0; k < n; ++k)
-                if (R.cls[k] == 0 && !outside[k]) R.cls[k] = 1;
+            // Each enclosed empty region: floor when small (a shadow), left unobserved when large (a void).
+            const std::size_t max_cells = std::size_t(p.max_hole_m2 / (c * c));
+            std::vector<std::uint8_t> seen(n, 0);
+            std::vector<std::size_t> region;
+            for (std::size_t k0 = 0; k0 < n; ++k0) {
+                if (R.cls[k0] != 0 || outside[k0] || seen[k0]) continue;
+                region.assign(1, k0);
+                seen[k0] = 1;
+                for (std::size_t at = 0; at < region.size(); ++at) {
+                    const std::size_t k = region[at];
+                    const int x = int(k % std::size_t(R.w)), y = int(k / std::size_t(R.w));
+                    const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+                    for (const auto& d : nb) {
+                        const int X = x + d[0], Y = y + d[1];
+                        if (X < 0 || Y < 0 || X >= R.w || Y >= R.h) continue;
+                        const std::size_t m = std::size_t(Y) * std::size_t(R.w) + std::size_t(X);
+                        if (R.cls[m] == 0 && !outside[m] && !seen[m]) {
+                            seen[m] = 1;
+                            region.push_back(m);
+                        }
+                    }
+                }
+                if (region.size() <= max_cells)
+                    for (auto k : region) R.cls[k] = 1;
+            }
         }
         // Clearance: distance to the nearest non-floor cell.
         std::vector<float> d(n);
@@ -283,43 +304,6 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
     g.nodes = std::move(nodes);
     g.links = std::move(kept);
     return g;
-}
-
-std::optional<Route> shortest_route(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
-    if (g.nodes.empty()) return std::nullopt;
-    auto nearest = [&](const Eigen::Vector3d& q) {
-        std::size_t best = 0;
-        for (std::size_t i = 1; i < g.nodes.size(); ++i)
-            if ((g.nodes[i].position - q).norm() < (g.nodes[best].position - q).norm()) best = i;
-        return best;
-    };
-    const std::size_t s = nearest(from), t = nearest(to);
-    using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS, boost::no_property,
-                                        boost::property<boost::edge_weight_t, double, boost::property<boost::edge_index_t, int>>>;
-    Graph G(g.nodes.size());
-    for (const auto& l : g.links) boost::add_edge(std::size_t(l.a), std::size_t(l.b), boost::property<boost::edge_weight_t, double, boost::property<boost::edge_index_t, int>>(l.length_m, l.id - 1), G);
-    std::vector<std::size_t> pred(g.nodes.size());
-    std::vector<double> dist(g.nodes.size());
-    boost::dijkstra_shortest_paths(G, s, boost::predecessor_map(pred.data()).distance_map(dist.data()));
-    if (dist[t] >= std::numeric_limits<double>::max() / 2) return std::nullopt;
-    Route r;
-    r.length_m = dist[t];
-    for (std::size_t v = t;; v = pred[v]) {
-        r.nodes.insert(r.nodes.begin(), int(v) + 1);
-        if (v == s || pred[v] == v) break;
-    }
-    // The polyline: each hop along its link.
-    for (std::size_t k = 0; k + 1 < r.nodes.size(); ++k) {
-        const int a = r.nodes[k] - 1, b2 = r.nodes[k + 1] - 1;
-        const NavLink* best = nullptr;
-        for (const auto& l : g.links)
-            if (((l.a == a && l.b == b2) || (l.a == b2 && l.b == a)) && (!best || l.length_m < best->length_m)) best = &l;
-        if (!best) continue;
-        std::vector<Eigen::Vector3d> pl = best->polyline;
-        if (best->a != a) std::reverse(pl.begin(), pl.end());
-        r.polyline.insert(r.polyline.end(), pl.begin(), pl.end());
-    }
-    return r;
 }
 
 }  // namespace indoormap

@@ -28,6 +28,7 @@ NavGraph navgraph_from_json(const nlohmann::json& j) {
         lk.length_m = l.at("length_m").get<double>();
         lk.clearance_m = l.value("clearance_m", 0.0);
         lk.via = l.value("via", std::string());
+        lk.step_m = l.value("step_m", 0.0);
         for (const auto& q : l.at("polyline")) lk.polyline.push_back(p3(q));
         g.links.push_back(lk);
     }

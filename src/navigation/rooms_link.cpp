@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <queue>
+#include <set>
 
 namespace indoormap {
 
@@ -210,6 +212,58 @@ void join_through_door(NavGraph& g, const DoorInfo& d) {
     for (std::size_t k = 0; k < 2; ++k) add_raster_link(g, *R, m, ends[k], paths[k], "door");
 }
 
+// Stair links (see attach_rooms): between a room's nodes on two consecutive storeys, and through a door of
+// the rooms stage that lies at the upper storey's floor level (a horizontal contact: the stair opening in
+// the slab) between a room below and a room above.
+void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
+    std::map<int, double> floor_of;  // storey -> floor height (nodes stand on it)
+    for (const auto& n : g.nodes) floor_of.emplace(n.storey, n.position.z());
+    struct Candidate {
+        int room_lo, room_hi, storey_lo;
+    };
+    std::vector<Candidate> cand;
+    for (const auto& r : seg.rooms)
+        for (std::size_t k = 0; k + 1 < r.storeys.size(); ++k)
+            if (r.storeys[k + 1] == r.storeys[k] + 1) cand.push_back({r.id, r.id, r.storeys[k]});
+    for (const auto& d : seg.doors)
+        for (const auto& [s, f] : floor_of) {
+            if (!floor_of.count(s - 1) || std::abs(d.centre.z() - f) > 0.5) continue;
+            const auto& ra = seg.rooms[std::size_t(d.room_a - 1)];
+            const auto& rb = seg.rooms[std::size_t(d.room_b - 1)];
+            auto on = [](const RoomInfo& r, int st) { return std::find(r.storeys.begin(), r.storeys.end(), st) != r.storeys.end(); };
+            if (on(ra, s - 1) && on(rb, s)) cand.push_back({ra.id, rb.id, s - 1});
+            if (on(rb, s - 1) && on(ra, s)) cand.push_back({rb.id, ra.id, s - 1});
+        }
+    std::set<std::pair<int, int>> linked;  // (node below, node above)
+    for (const auto& c : cand) {
+        int best_a = -1, best_b = -1;
+        double best = std::numeric_limits<double>::max();
+        for (std::size_t i = 0; i < g.nodes.size(); ++i) {
+            if (g.nodes[i].room != c.room_lo || g.nodes[i].storey != c.storey_lo) continue;
+            for (std::size_t j = 0; j < g.nodes.size(); ++j) {
+                if (g.nodes[j].room != c.room_hi || g.nodes[j].storey != c.storey_lo + 1) continue;
+                const double d = (g.nodes[i].position.head<2>() - g.nodes[j].position.head<2>()).norm();
+                if (d < best) best = d, best_a = int(i), best_b = int(j);
+            }
+        }
+        if (best_a < 0 || !linked.insert({best_a, best_b}).second) continue;
+        NavLink l;
+        l.a = best_a;
+        l.b = best_b;
+        l.via = "stair";
+        l.polyline = {g.nodes[std::size_t(best_a)].position, g.nodes[std::size_t(best_b)].position};
+        const double rise = std::abs(l.polyline[1].z() - l.polyline[0].z());
+        l.length_m = best + 2 * rise;
+        l.step_m = rise / std::max(1.0, std::round(rise / 0.175));  // risers of about 17.5 cm
+        l.clearance_m = std::numeric_limits<double>::max();
+        if (const NavRaster* R = raster_of(g, c.storey_lo))
+            if (auto cell = cell_of(*R, l.polyline[0]); cell >= 0) l.clearance_m = R->clearance[std::size_t(cell)];
+        for (int e : {best_a, best_b})
+            if (g.nodes[std::size_t(e)].kind != "junction" && g.nodes[std::size_t(e)].kind != "door") g.nodes[std::size_t(e)].kind = "stair";
+        g.links.push_back(std::move(l));
+    }
+}
+
 }  // namespace
 
 void attach_rooms(NavGraph& g, const RoomSegmentation& seg) {
@@ -269,6 +323,7 @@ void attach_rooms(NavGraph& g, const RoomSegmentation& seg) {
     // marked via = "door".
     join_within_rooms(g);
     for (const auto& d : seg.doors) join_through_door(g, d);
+    join_storeys(g, seg);
     std::vector<int> degree(g.nodes.size(), 0);
     for (std::size_t i = 0; i < g.links.size(); ++i) {
         g.links[i].id = int(i) + 1;

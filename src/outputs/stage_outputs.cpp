@@ -221,8 +221,8 @@ void write_navgraph(const fs::path& dir, const NavGraph& g) {
     for (const auto& l : g.links) {
         nlohmann::json line = nlohmann::json::array();
         for (const auto& q : l.polyline) line.push_back(xyz(q));
-        nlohmann::json props{{"id", l.id}, {"from", l.a + 1}, {"to", l.b + 1}, {"length_m", l.length_m}, {"clearance_m", l.clearance_m},
-                             {"via", l.via}};
+        nlohmann::json props{{"id", l.id},          {"from", l.a + 1},          {"to", l.b + 1}, {"length_m", l.length_m},
+                             {"clearance_m", l.clearance_m}, {"step_m", l.step_m}, {"via", l.via}};
         feats.push_back(io::geojson_feature({{"type", "LineString"}, {"coordinates", line}}, props));
         props["polyline"] = line;
         links.push_back(props);

@@ -27,6 +27,74 @@ double since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
+
+// Occupancy without sensor positions: voxels holding points are occupied; free are the voxels between a
+// storey's floor and ceiling above its footprint — the columns where floor or ceiling points were seen,
+// closed over gaps up to 0.3 m and with enclosed holes (furniture shadows, pillars' lees) filled — and
+// everything else unknown. Rooms then come out as with ray casting, except that space seen through windows
+// and open doors to the outside is not free.
+template <class Cell>
+void interior_occupancy(const PointCloud& c, const std::vector<StoreyInfo>& storeys, const Eigen::Vector3d& lo, RoomVolume& V, Cell&& cell) {
+    const double vox = V.voxel;
+    const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
+    for (std::size_t i = 0; i < c.size(); ++i) {
+        int x, y, z;
+        if (cell(Eigen::Vector3d(c.x[i], c.y[i], c.z[i]), x, y, z)) V.state[V.index(x, y, z)] = 2;
+    }
+    for (const auto& st : storeys) {
+        const double f = st.floor_z - c.origin.z(), top = (st.ceiling_z > st.floor_z + 1.0 ? st.ceiling_z : st.floor_z + 2.5) - c.origin.z();
+        std::vector<std::uint8_t> mask(plane, 0);
+        for (std::size_t i = 0; i < c.size(); ++i) {
+            const double z = c.z[i];
+            if (!((z > f - 0.1 && z < f + 0.1) || (z > top - 0.15 && z < top + 0.1))) continue;
+            int x, y, zz;
+            if (cell(Eigen::Vector3d(c.x[i], c.y[i], z), x, y, zz)) mask[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)] = 1;
+        }
+        // Closing (dilate, then erode) by r voxels, with a square element.
+        const int r = std::max(1, int(std::ceil(0.3 / vox / 2)));
+        auto morph = [&](bool dilate) {
+            std::vector<std::uint8_t> out(plane, 0);
+            for (int y = 0; y < V.ny; ++y)
+                for (int x = 0; x < V.nx; ++x) {
+                    bool any = false, all = true;
+                    for (int dy = -r; dy <= r; ++dy)
+                        for (int dx = -r; dx <= r; ++dx) {
+                            const int X = x + dx, Y = y + dy;
+                            const bool v = X >= 0 && Y >= 0 && X < V.nx && Y < V.ny && mask[std::size_t(Y) * std::size_t(V.nx) + std::size_t(X)];
+                            any = any || v;
+                            all = all && v;
+                        }
+                    out[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)] = dilate ? any : all;
+                }
+            mask.swap(out);
+        };
+        morph(true);
+        morph(false);
+        // Holes: cells not reachable from the border outside the mask.
+        std::vector<std::uint8_t> outside(plane, 0);
+        std::deque<std::size_t> q;
+        for (int x = 0; x < V.nx; ++x)
+            for (int y : {0, V.ny - 1}) q.push_back(std::size_t(y) * std::size_t(V.nx) + std::size_t(x));
+        for (int y = 0; y < V.ny; ++y)
+            for (int x : {0, V.nx - 1}) q.push_back(std::size_t(y) * std::size_t(V.nx) + std::size_t(x));
+        while (!q.empty()) {
+            const std::size_t k = q.front();
+            q.pop_front();
+            if (mask[k] || outside[k]) continue;
+            outside[k] = 1;
+            const int x = int(k % std::size_t(V.nx)), y = int(k / std::size_t(V.nx));
+            if (x > 0) q.push_back(k - 1);
+            if (x + 1 < V.nx) q.push_back(k + 1);
+            if (y > 0) q.push_back(k - std::size_t(V.nx));
+            if (y + 1 < V.ny) q.push_back(k + std::size_t(V.nx));
+        }
+        const int z0 = std::max(0, int(std::floor((f - lo.z()) / vox)) + 1), z1 = std::min(V.nz - 1, int(std::floor((top - lo.z()) / vox)) - 1);
+        for (int z = z0; z <= z1; ++z)
+            for (std::size_t k = 0; k < plane; ++k)
+                if (!outside[k] && V.state[std::size_t(z) * plane + k] == 0) V.state[std::size_t(z) * plane + k] = 1;
+    }
+}
+
 }  // namespace
 
 RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInfo>& storeys, const RoomParams& p, Context& ctx) {
@@ -34,9 +102,10 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     if (!(p.door_width_m > 0)) throw UsageError("rooms: door width must be positive");
     if (!(p.overlap >= 0)) throw UsageError("rooms: overlap must not be negative");
     const PointCloud& c = scans.points;
-    if (!scans.has_sensor_positions())
-        throw InputError(scans.scans.empty() ? "" : scans.scans.front().source,
-                         "room segmentation needs scan viewpoints or a trajectory (free space is found by ray casting)");
+    const bool rays = scans.has_sensor_positions();
+    if (!rays)
+        ctx.log().warn("rooms: no viewpoints or trajectory: free space is taken as each storey's interior between its floor and "
+                       "ceiling (docs/rooms.md); give --viewpoints or --trajectory for ray casting");
     auto timer = ctx.timer("rooms");
     RoomSegmentation out;
     RoomVolume& V = out.volume;
@@ -55,60 +124,65 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     V.nz = int((b.max.z() - b.min.z()) / vox) + 5;
     const std::size_t N = std::size_t(V.nx) * std::size_t(V.ny) * std::size_t(V.nz);
     if (N > 1'500'000'000ull) throw UsageError(fmt::format("rooms: {} voxels at {} m; use a larger --voxel", N, vox));
-    std::vector<std::atomic<std::uint32_t>> hits(N), misses(N);
     auto cell = [&](const Eigen::Vector3d& q, int& x, int& y, int& z) {
         x = int(std::floor((q.x() - lo.x()) / vox));
         y = int(std::floor((q.y() - lo.y()) / vox));
         z = int(std::floor((q.z() - lo.z()) / vox));
         return x >= 0 && y >= 0 && z >= 0 && x < V.nx && y < V.ny && z < V.nz;
     };
-    {
-        Progress progress(ctx, "rooms: ray casting", c.size());
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, c.size(), 4096), [&](const auto& r) {
-            for (std::size_t i = r.begin(); i < r.end(); ++i) {
-                const auto sp = scans.sensor_position(i);
-                if (!sp) continue;
-                const Eigen::Vector3d a = *sp - c.origin, e(c.x[i], c.y[i], c.z[i]);
-                int x, y, z, ex, ey, ez;
-                if (!cell(e, ex, ey, ez)) continue;
-                hits[V.index(ex, ey, ez)].fetch_add(1, std::memory_order_relaxed);
-                if (!cell(a, x, y, z)) continue;
-                // Amanatides & Woo traversal from the sensor to the voxel before the hit.
-                const Eigen::Vector3d d = e - a;
-                int step[3];
-                double tmax[3], tdelta[3];
-                const int cur[3] = {x, y, z};
-                for (int k = 0; k < 3; ++k) {
-                    step[k] = d[k] > 0 ? 1 : (d[k] < 0 ? -1 : 0);
-                    if (!step[k]) {
-                        tmax[k] = tdelta[k] = 1e300;
-                        continue;
+    if (rays) {
+        std::vector<std::atomic<std::uint32_t>> hits(N), misses(N);
+        {
+            Progress progress(ctx, "rooms: ray casting", c.size());
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, c.size(), 4096), [&](const auto& r) {
+                for (std::size_t i = r.begin(); i < r.end(); ++i) {
+                    const auto sp = scans.sensor_position(i);
+                    if (!sp) continue;
+                    const Eigen::Vector3d a = *sp - c.origin, e(c.x[i], c.y[i], c.z[i]);
+                    int x, y, z, ex, ey, ez;
+                    if (!cell(e, ex, ey, ez)) continue;
+                    hits[V.index(ex, ey, ez)].fetch_add(1, std::memory_order_relaxed);
+                    if (!cell(a, x, y, z)) continue;
+                    // Amanatides & Woo traversal from the sensor to the voxel before the hit.
+                    const Eigen::Vector3d d = e - a;
+                    int step[3];
+                    double tmax[3], tdelta[3];
+                    const int cur[3] = {x, y, z};
+                    for (int k = 0; k < 3; ++k) {
+                        step[k] = d[k] > 0 ? 1 : (d[k] < 0 ? -1 : 0);
+                        if (!step[k]) {
+                            tmax[k] = tdelta[k] = 1e300;
+                            continue;
+                        }
+                        tmax[k] = (lo[k] + (cur[k] + (step[k] > 0)) * vox - a[k]) / d[k];
+                        tdelta[k] = vox / std::abs(d[k]);
                     }
-                    tmax[k] = (lo[k] + (cur[k] + (step[k] > 0)) * vox - a[k]) / d[k];
-                    tdelta[k] = vox / std::abs(d[k]);
+                    int q[3] = {x, y, z};
+                    for (int guard = 0; guard < 1 << 20; ++guard) {
+                        if (q[0] == ex && q[1] == ey && q[2] == ez) break;
+                        misses[V.index(q[0], q[1], q[2])].fetch_add(1, std::memory_order_relaxed);
+                        const int k = tmax[0] < tmax[1] ? (tmax[0] < tmax[2] ? 0 : 2) : (tmax[1] < tmax[2] ? 1 : 2);
+                        if (tmax[k] > 1.0) break;
+                        q[k] += step[k];
+                        tmax[k] += tdelta[k];
+                    }
                 }
-                int q[3] = {x, y, z};
-                for (int guard = 0; guard < 1 << 20; ++guard) {
-                    if (q[0] == ex && q[1] == ey && q[2] == ez) break;
-                    misses[V.index(q[0], q[1], q[2])].fetch_add(1, std::memory_order_relaxed);
-                    const int k = tmax[0] < tmax[1] ? (tmax[0] < tmax[2] ? 0 : 2) : (tmax[1] < tmax[2] ? 1 : 2);
-                    if (tmax[k] > 1.0) break;
-                    q[k] += step[k];
-                    tmax[k] += tdelta[k];
-                }
-            }
-            progress.advance(r.size());
-            ctx.check_cancelled();
+                progress.advance(r.size());
+                ctx.check_cancelled();
+            });
+        }
+        V.state.assign(N, 0);
+        tbb::parallel_for(std::size_t(0), N, [&](std::size_t i) {
+            const double h = hits[i].load(), m = misses[i].load();
+            // A voxel with returns stays occupied unless rays crossed it many times more (log-odds below
+            // `free_log_odds`): rays grazing a surface cross the voxels it lies in without carving it.
+            const double L = h * p.hit_log_odds + m * p.miss_log_odds;
+            V.state[i] = h > 0 && L > p.free_log_odds ? 2 : (m > 0 ? 1 : 0);
         });
+    } else {
+        V.state.assign(N, 0);
+        interior_occupancy(c, storeys, lo, V, cell);
     }
-    V.state.assign(N, 0);
-    tbb::parallel_for(std::size_t(0), N, [&](std::size_t i) {
-        const double h = hits[i].load(), m = misses[i].load();
-        // A voxel with returns stays occupied unless rays crossed it many times more (log-odds below
-        // `free_log_odds`): rays grazing a surface cross the voxels it lies in without carving it.
-        const double L = h * p.hit_log_odds + m * p.miss_log_odds;
-        V.state[i] = h > 0 && L > p.free_log_odds ? 2 : (m > 0 ? 1 : 0);
-    });
     out.times.occupancy = since(t0);
 
     // ---- 2. distance transform: distance of free voxels to the nearest non-free voxel --------------------
@@ -388,8 +462,19 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, c.size(), 8192), [&](const auto& r) {
         for (std::size_t i = r.begin(); i < r.end(); ++i) {
             const auto sp = scans.sensor_position(i);
-            if (!sp) continue;
             const Eigen::Vector3d e(c.x[i], c.y[i], c.z[i]);
+            if (!sp) {
+                // No sensor: the first labelled voxel among the point's 26 neighbours, in a fixed order.
+                int x, y, z;
+                if (!cell(e, x, y, z)) continue;
+                for (int dz = -1; dz <= 1 && !out.point_room[i]; ++dz)
+                    for (int dy = -1; dy <= 1 && !out.point_room[i]; ++dy)
+                        for (int dx = -1; dx <= 1 && !out.point_room[i]; ++dx) {
+                            const int X = x + dx, Y = y + dy, Z = z + dz;
+                            if (X >= 0 && Y >= 0 && Z >= 0 && X < V.nx && Y < V.ny && Z < V.nz) out.point_room[i] = std::max(0, V.label[V.index(X, Y, Z)]);
+                        }
+                continue;
+            }
             const Eigen::Vector3d toward = (*sp - c.origin - e).normalized();
             // The free voxel in front of the surface the point lies on.
             for (double back : {1.0, 2.0}) {

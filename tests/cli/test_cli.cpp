@@ -8,6 +8,7 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <set>
@@ -233,6 +234,28 @@ TEST(Cli, RunWritesEveryStageAndExportAndRefusesToOverwrite) {
     for (int c : codes) EXPECT_TRUE(c == 1 || (c >= 64 && c <= 69)) << c;
     EXPECT_TRUE(codes.count(64) && codes.count(66));  // floor and walls
     ASSERT_NE(las.cloud.find_field("room"), nullptr);
+    // Routes with alternatives between the two nodes farthest apart: shortest first, each at least as long.
+    std::size_t fa = 0, fb = 0;
+    double far = -1;
+    for (std::size_t i = 0; i < g["nodes"].size(); ++i)
+        for (std::size_t j = 0; j < g["nodes"].size(); ++j) {
+            const auto &p = g["nodes"][i]["position"], &q = g["nodes"][j]["position"];
+            const double dd = std::hypot(p[0].get<double>() - q[0].get<double>(), p[1].get<double>() - q[1].get<double>());
+            if (dd > far) far = dd, fa = i, fb = j;
+        }
+    auto point = [&](std::size_t i) {
+        const auto& p = g["nodes"][i]["position"];
+        return std::to_string(p[0].get<double>()) + "," + std::to_string(p[1].get<double>()) + "," + std::to_string(p[2].get<double>());
+    };
+    r = run("route --graph " + (d / "o").string() + " --from " + point(fa) + " --to " + point(fb) + " --alternatives 3", d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto routes = nlohmann::json::parse(r.out)["features"];
+    ASSERT_GE(routes.size(), 1u);
+    for (std::size_t k = 0; k < routes.size(); ++k) {
+        EXPECT_EQ(routes[k]["properties"]["rank"], k + 1);
+        EXPECT_GE(routes[k]["properties"]["length_m"].get<double>() + 1e-9, far - 0.1);
+        if (k) EXPECT_GE(routes[k]["properties"]["length_m"].get<double>() + 1e-9, routes[k - 1]["properties"]["length_m"].get<double>());
+    }
     // A memory limit the run cannot keep is refused before the work, with one line and no output.
     r = run("-q run " + in + " --memory-limit 0.05 --out " + (d / "m").string(), d);
     EXPECT_EQ(r.code, 2);

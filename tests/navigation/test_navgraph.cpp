@@ -116,3 +116,97 @@ TEST(NavGraph, JoinedToTheRoomsStageEveryDoorIsCrossedAndNoMarkedLinkCrossesAWal
         EXPECT_EQ(m.links_below_radius, 0u) << preset;
     }
 }
+
+namespace {
+// A hand-made graph: a square 0-1-2-3 with a diagonal 0-2 that is narrow, and a stair 2-4.
+NavGraph square() {
+    NavGraph g;
+    const Eigen::Vector3d p[5] = {{0, 0, 0}, {4, 0, 0}, {4, 4, 0}, {0, 4, 0}, {4, 4, 3}};
+    for (int i = 0; i < 5; ++i) {
+        NavNode n;
+        n.id = i + 1;
+        n.position = p[i];
+        n.storey = i == 4;
+        g.nodes.push_back(n);
+    }
+    auto link = [&](int a, int b, double clearance, double step) {
+        NavLink l;
+        l.id = int(g.links.size()) + 1;
+        l.a = a;
+        l.b = b;
+        l.polyline = {p[a], p[b]};
+        l.length_m = (p[a] - p[b]).norm();
+        l.clearance_m = clearance;
+        l.step_m = step;
+        g.links.push_back(l);
+    };
+    link(0, 1, 0.5, 0);
+    link(1, 2, 0.5, 0);
+    link(2, 3, 0.5, 0);
+    link(3, 0, 0.5, 0);
+    link(0, 2, 0.2, 0);  // narrow diagonal
+    link(2, 4, 0.5, 0.18);
+    return g;
+}
+}  // namespace
+
+TEST(Routing, YenGivesDistinctLoopFreeRoutesShortestFirst) {
+    const NavGraph g = square();
+    const auto r = k_shortest_routes(g, {0, 0, 0}, {4, 4, 0}, 5);
+    ASSERT_EQ(r.size(), 3u);  // the diagonal, and the two ways round the square
+    EXPECT_NEAR(r[0].length_m, std::sqrt(32.0), 1e-9);
+    EXPECT_NEAR(r[1].length_m, 8.0, 1e-9);
+    EXPECT_NEAR(r[2].length_m, 8.0, 1e-9);
+    EXPECT_NE(r[1].links, r[2].links);
+    for (const auto& route : r) {
+        std::set<int> nodes(route.nodes.begin(), route.nodes.end());
+        EXPECT_EQ(nodes.size(), route.nodes.size());  // loop-free
+        EXPECT_EQ(route.nodes.front(), 1);
+        EXPECT_EQ(route.nodes.back(), 3);
+        EXPECT_NEAR((route.polyline.back() - Eigen::Vector3d(4, 4, 0)).norm(), 0.0, 1e-9);
+    }
+    // Deterministic: the same call gives the same routes.
+    const auto again = k_shortest_routes(g, {0, 0, 0}, {4, 4, 0}, 5);
+    for (std::size_t k = 0; k < r.size(); ++k) EXPECT_EQ(again[k].links, r[k].links);
+}
+
+TEST(Routing, AgentProfileExcludesNarrowAndSteepLinks) {
+    const NavGraph g = square();
+    AgentProfile wide;
+    wide.radius_m = 0.3;
+    const auto r = shortest_route(g, {0, 0, 0}, {4, 4, 0}, wide);
+    ASSERT_TRUE(r);
+    EXPECT_NEAR(r->length_m, 8.0, 1e-9);  // not through the narrow diagonal
+    EXPECT_TRUE(shortest_route(g, {0, 0, 0}, {4, 4, 3}));
+    AgentProfile wheelchair;
+    wheelchair.max_step_m = 0.02;
+    const auto w = shortest_route(g, {0, 0, 0}, {4, 4, 3}, wheelchair);
+    ASSERT_TRUE(w);
+    EXPECT_EQ(w->nodes.back(), 3);  // the upper storey is out of reach: the route ends at the stair's foot
+}
+
+TEST(NavGraph, HouseStoreysAreJoinedByStairLinks) {
+    for (std::uint64_t seed : {1, 2}) {
+        const auto b = synth::generate_building({"house", seed, -1});
+        synth::ScanParams sp;
+        sp.points = 300000;
+        sp.seed = seed;
+        const auto sim = synth::simulate_scans(b, sp, quiet());
+        const ScanSet s = synth::to_scan_set(sim);
+        PreprocessParams pp;
+        pp.outliers = pp.mls = false;
+        const auto pre = preprocess(s, pp, quiet());
+        ASSERT_EQ(pre.storeys.size(), 3u);
+        NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet());
+        attach_rooms(g, segment_rooms(s, pre.storeys, RoomParams{}, quiet()));
+        const NavMetrics m = evaluate_navgraph(g, synth::truth_json(b, sp, sim), 0.3);
+        EXPECT_EQ(m.stairs, 2u);
+        EXPECT_EQ(m.stairs_joined, 2u) << "seed " << seed;
+        for (const auto& l : g.links)
+            if (l.via == "stair") {
+                EXPECT_EQ(std::abs(g.nodes[std::size_t(l.a)].storey - g.nodes[std::size_t(l.b)].storey), 1);
+                EXPECT_GT(l.step_m, 0.1);
+                EXPECT_LT(l.step_m, 0.25);
+            }
+    }
+}

@@ -86,12 +86,29 @@ TEST(Rooms, SyntheticRoomsAreMatchedOneToOne) {
     }
 }
 
+TEST(Rooms, WithoutViewpointsTheStoreysInteriorIsFreeSpace) {
+    // The same scans with their viewpoints dropped (a merged cloud, as many users have): the documented
+    // fallback still finds the apartment's rooms.
+    for (std::uint64_t seed : {1, 3}) {
+        const synth::Building b = synth::generate_building({"apartment", seed, -1});
+        synth::ScanParams sp;
+        sp.points = 300000;
+        sp.seed = seed;
+        ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+        const auto storeys = detect_storeys(s, {}, quiet());
+        for (auto& scan : s.scans) scan.viewpoint.reset();
+        ASSERT_FALSE(s.has_sensor_positions());
+        const auto seg = segment_rooms(s, storeys, {}, quiet());
+        EXPECT_EQ(seg.rooms.size(), b.rooms.size()) << "seed " << seed;
+        EXPECT_EQ(matched_rooms(b, seg), b.rooms.size()) << "seed " << seed;
+    }
+}
+
 TEST(Rooms, BadInput) {
     ScanSet s;
     s.points.resize(10);
     s.scans.resize(1);
     s.scans[0].end = 10;
-    EXPECT_THROW(segment_rooms(s, {}, {}, quiet()), InputError);  // no viewpoint
     s.scans[0].viewpoint = Viewpoint{};
     RoomParams p;
     p.voxel_m = 0;

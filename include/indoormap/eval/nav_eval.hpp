@@ -5,7 +5,9 @@
 //    stage;
 //  - clearance: the smallest clearance of a skeleton link, and how many links fall below the agent radius
 //    (links added through doors or past clutter are marked and reported apart);
-//  - coverage: the share of the truth rooms' floor within 1 m of the graph.
+//  - coverage: the share of the truth rooms' floor within 1 m of the graph;
+//  - storeys: of the truth's stairs, how many the graph climbs (a path from a node on one storey to one on
+//    the next).
 #pragma once
 
 #include "indoormap/navigation/navgraph.hpp"
@@ -22,6 +24,7 @@ struct NavMetrics {
     double min_clearance_m = 0;                       ///< over skeleton links
     std::size_t links_below_radius = 0;
     double coverage = 0;  ///< share of the truth floor within 1 m of the graph
+    std::size_t stairs = 0, stairs_joined = 0;
 };
 
 NavMetrics evaluate_navgraph(const NavGraph& graph, const nlohmann::json& truth, double agent_radius_m);

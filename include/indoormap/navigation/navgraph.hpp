@@ -6,12 +6,13 @@
 //     (count alone would call a dense table top a wall); otherwise an object;
 //  3. fill floor gaps and holes: unobserved cells within `floor_gap_m` of floor cells are floor (sparse
 //     returns far from the sensor); cells without points that cannot be reached from the raster border
-//     through other empty cells are occlusion shadows, i.e. floor;
+//     through other empty cells are occlusion shadows, i.e. floor — up to `max_hole_m2`: a larger enclosed
+//     void is the opening of a double-height space or a stair well, not floor;
 //  4. walkable: floor cells at least the agent radius from every wall, object and unobserved cell (exact 2D
 //     distance transform);
 //  5. thin the walkable area to a one-cell skeleton (Zhang–Suen), nodes at junctions and ends, links traced
 //     along the skeleton with their length and clearance, spurs shorter than `min_spur_m` pruned;
-//  6. route with Dijkstra (Boost.Graph).
+//  6. route with Dijkstra (Boost.Graph), k alternatives by Yen's algorithm, for an agent profile.
 #pragma once
 
 #include "indoormap/core/context.hpp"
@@ -23,6 +24,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,6 +41,8 @@ struct NavParams {
     double agent_radius_m = 0.3;    ///< pedestrian radius: walkable cells are this far from obstacles [m]
     double floor_gap_m = 0.15;      ///< unobserved cells this close to floor cells are floor (sparse returns) [m]
     double min_spur_m = 0.5;        ///< dead-end links shorter than this are pruned [m]
+    double max_hole_m2 = 4.0;       ///< enclosed empty regions up to this area are occlusion shadows (floor); larger
+                                    ///< ones are voids (a double-height space, a stair opening) [m²]
 };
 
 struct NavNode {
@@ -55,6 +59,7 @@ struct NavLink {
     std::vector<Eigen::Vector3d> polyline;  ///< world, along the skeleton
     double length_m = 0;
     double clearance_m = 0;  ///< smallest distance to an obstacle along the link
+    double step_m = 0;       ///< highest step along the link (a stair's riser; 0 on a level floor)
     /// "" for links traced along the skeleton; "door" for a link added through a door of the rooms stage
     /// that the walkable area does not pass (a closed door seen as wall, or a leaf narrower than the agent).
     std::string via;
@@ -83,20 +88,38 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
 /// passes a door is split there by a "door" node; where the graph does not connect a door's two rooms (a
 /// closed door seen as wall, or a leaf too narrow for the agent's clearance) a door node and two links marked
 /// via = "door" are added, along the cheapest path over non-wall cells to the nearest node of each room, so
-/// the graph connects what the rooms stage connects (and never through a wall cell).
+/// the graph connects what the rooms stage connects (and never through a wall cell). A room that spans two
+/// storeys and holds walkable floor on both (a stair well: a double-height space has no floor above), or two
+/// rooms whose door lies at the upper storey's floor level (the stair opening in the slab), join the storeys
+/// by a link marked via = "stair" between their nearest nodes, with the rise's riser as step_m and the
+/// horizontal distance plus twice the rise as its walking length (a straight polyline: the flights are not
+/// traced).
 void attach_rooms(NavGraph& graph, const RoomSegmentation& rooms);
-
-struct Route {
-    std::vector<int> nodes;
-    std::vector<Eigen::Vector3d> polyline;
-    double length_m = 0;
-};
 
 /// A graph as written to navgraph.json (rasters are not stored). Throws nlohmann::json exceptions or
 /// std::out_of_range on a malformed file; callers name the file.
 NavGraph navgraph_from_json(const nlohmann::json& j);
 
-/// Shortest route between the nodes nearest to two points (same storey); nullopt when not connected.
-std::optional<Route> shortest_route(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to);
+struct Route {
+    std::vector<int> nodes;  ///< node ids, start to goal
+    std::vector<int> links;  ///< link ids along the route
+    std::vector<Eigen::Vector3d> polyline;
+    double length_m = 0;
+};
+
+/// Who walks: links narrower than the radius (clearance) or with a higher step than max_step_m (stairs)
+/// are not used. The default profile uses every link.
+struct AgentProfile {
+    double radius_m = 0;
+    double max_step_m = std::numeric_limits<double>::infinity();
+};
+
+/// Up to k shortest loop-free routes between the usable nodes nearest to two points, shortest first (Yen's
+/// algorithm over Boost.Graph's Dijkstra; deterministic). Empty when the points are not connected.
+std::vector<Route> k_shortest_routes(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::size_t k,
+                                     const AgentProfile& agent = {});
+
+/// The shortest of them; nullopt when not connected.
+std::optional<Route> shortest_route(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, const AgentProfile& agent = {});
 
 }  // namespace indoormap

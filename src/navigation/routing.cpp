@@ -1,0 +1,153 @@
+// Routes on the navigation graph: Dijkstra (Boost.Graph) and Yen's k shortest loop-free paths, for an agent
+// profile that rules out links too narrow or too steep for it.
+#include "indoormap/navigation/navgraph.hpp"
+
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/dijkstra_shortest_paths.hpp>
+
+#include <algorithm>
+#include <set>
+
+namespace indoormap {
+
+namespace {
+
+constexpr double kBlocked = 1e30;
+
+using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS, boost::no_property,
+                                    boost::property<boost::edge_index_t, std::size_t>>;
+using Edge = boost::graph_traits<Graph>::edge_descriptor;
+
+struct Path {
+    std::vector<int> nodes, links;  // indices; nodes.size() == links.size() + 1
+    double cost = 0;
+};
+
+class Router {
+public:
+    Router(const NavGraph& g, const AgentProfile& agent) : g_(g), G_(g.nodes.size()), base_(g.links.size()) {
+        for (std::size_t i = 0; i < g.links.size(); ++i) {
+            const auto& l = g.links[i];
+            boost::add_edge(std::size_t(l.a), std::size_t(l.b), i, G_);
+            const bool usable = l.clearance_m + 1e-9 >= agent.radius_m && l.step_m <= agent.max_step_m;
+            base_[i] = usable ? l.length_m : kBlocked;
+        }
+    }
+    const std::vector<double>& base() const { return base_; }
+    bool usable_node(std::size_t i) const {
+        for (auto [e, end] = boost::out_edges(i, G_); e != end; ++e)
+            if (base_[boost::get(boost::edge_index, G_, *e)] < kBlocked) return true;
+        return false;
+    }
+    std::optional<Path> shortest(int s, int t, const std::vector<double>& w) const {
+        const std::size_t n = g_.nodes.size();
+        std::vector<double> dist(n);
+        std::vector<Edge> pred(n);
+        std::vector<std::uint8_t> reached(n, 0);
+        auto index = boost::get(boost::edge_index, G_);
+        boost::dijkstra_shortest_paths(
+            G_, std::size_t(s),
+            boost::weight_map(boost::make_iterator_property_map(w.begin(), index))
+                .distance_map(dist.data())
+                .visitor(boost::make_dijkstra_visitor(
+                    boost::record_edge_predecessors(boost::make_iterator_property_map(pred.begin(), boost::get(boost::vertex_index, G_)),
+                                                    boost::on_edge_relaxed()))));
+        if (dist[std::size_t(t)] >= kBlocked / 2) return std::nullopt;
+        Path p;
+        p.cost = dist[std::size_t(t)];
+        for (std::size_t v = std::size_t(t); v != std::size_t(s);) {
+            const Edge e = pred[v];
+            p.links.push_back(int(index[e]));
+            p.nodes.push_back(int(v));
+            v = boost::source(e, G_) == v ? boost::target(e, G_) : boost::source(e, G_);
+        }
+        p.nodes.push_back(s);
+        std::reverse(p.nodes.begin(), p.nodes.end());
+        std::reverse(p.links.begin(), p.links.end());
+        return p;
+    }
+    void block_node(std::vector<double>& w, int v) const {
+        for (auto [e, end] = boost::out_edges(std::size_t(v), G_); e != end; ++e) w[boost::get(boost::edge_index, G_, *e)] = kBlocked;
+    }
+
+private:
+    const NavGraph& g_;
+    Graph G_;
+    std::vector<double> base_;
+};
+
+Route to_route(const NavGraph& g, const Path& p) {
+    Route r;
+    r.length_m = p.cost;
+    for (int v : p.nodes) r.nodes.push_back(g.nodes[std::size_t(v)].id);
+    for (std::size_t k = 0; k < p.links.size(); ++k) {
+        const NavLink& l = g.links[std::size_t(p.links[k])];
+        r.links.push_back(l.id);
+        std::vector<Eigen::Vector3d> pl = l.polyline;
+        if (l.a != p.nodes[k]) std::reverse(pl.begin(), pl.end());
+        r.polyline.insert(r.polyline.end(), pl.begin() + (r.polyline.empty() ? 0 : 1), pl.end());
+    }
+    if (r.polyline.empty() && !p.nodes.empty()) r.polyline.push_back(g.nodes[std::size_t(p.nodes.front())].position);
+    return r;
+}
+
+}  // namespace
+
+std::vector<Route> k_shortest_routes(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::size_t k,
+                                     const AgentProfile& agent) {
+    if (g.nodes.empty() || k == 0) return {};
+    const Router router(g, agent);
+    auto nearest = [&](const Eigen::Vector3d& q) {
+        int best = -1;
+        double bd = std::numeric_limits<double>::max();
+        for (std::size_t i = 0; i < g.nodes.size(); ++i) {
+            const double d = (g.nodes[i].position - q).squaredNorm();
+            if (d < bd && router.usable_node(i)) bd = d, best = int(i);
+        }
+        return best;
+    };
+    const int s = nearest(from), t = nearest(to);
+    if (s < 0 || t < 0) return {};
+    if (s == t) return {to_route(g, Path{{s}, {}, 0})};
+    std::vector<Path> A;
+    if (auto p = router.shortest(s, t, router.base())) A.push_back(*p);
+    else return {};
+    // Candidates ordered by cost, then by link sequence (deterministic ties).
+    auto less = [](const Path& a, const Path& b) { return a.cost != b.cost ? a.cost < b.cost : a.links < b.links; };
+    std::set<Path, decltype(less)> B(less);
+    std::set<std::vector<int>> seen{A.front().links};
+    while (A.size() < k) {
+        const Path prev = A.back();
+        for (std::size_t i = 0; i < prev.links.size(); ++i) {
+            const int spur = prev.nodes[i];
+            const std::vector<int> root(prev.links.begin(), prev.links.begin() + std::ptrdiff_t(i));
+            std::vector<double> w = router.base();
+            for (const auto& p : A)
+                if (p.links.size() > i && std::equal(root.begin(), root.end(), p.links.begin())) w[std::size_t(p.links[i])] = kBlocked;
+            for (std::size_t j = 0; j < i; ++j) router.block_node(w, prev.nodes[j]);
+            auto sp = router.shortest(spur, t, w);
+            if (!sp) continue;
+            Path total;
+            total.nodes.assign(prev.nodes.begin(), prev.nodes.begin() + std::ptrdiff_t(i));
+            total.nodes.insert(total.nodes.end(), sp->nodes.begin(), sp->nodes.end());
+            total.links = root;
+            total.links.insert(total.links.end(), sp->links.begin(), sp->links.end());
+            for (int l : total.links) total.cost += router.base()[std::size_t(l)];
+            if (seen.insert(total.links).second) B.insert(std::move(total));
+        }
+        if (B.empty()) break;
+        A.push_back(*B.begin());
+        B.erase(B.begin());
+    }
+    std::vector<Route> out;
+    for (const auto& p : A) out.push_back(to_route(g, p));
+    return out;
+}
+
+std::optional<Route> shortest_route(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, const AgentProfile& agent) {
+    auto r = k_shortest_routes(g, from, to, 1, agent);
+    if (r.empty()) return std::nullopt;
+    return r.front();
+}
+
+}  // namespace indoormap
