@@ -82,7 +82,8 @@ struct Extractor {
     const WallParams& p;
     std::vector<V2> pts;  // slice, thinned, local coordinates
     std::vector<V2> low;  // the low band (openings)
-    std::vector<V2> top;  // the slice's top 10 cm: walls reach it, cupboards and shelves do not
+    std::vector<V2> top;     // the slice's top 10 cm: walls reach it, cupboards and shelves do not
+    std::vector<V2> bottom;  // the slice's bottom 10 cm: what the top is compared with
     std::vector<V2> mid;  // 1.0-1.6 m: doors and windows leave gaps here (the slice runs over their lintels)
     std::mt19937_64 rng;
 
@@ -289,13 +290,24 @@ struct Extractor {
                 op.door = covered(ul, g0 + 0.05, g1 - 0.05, p.grid_m) < 0.3;
                 openings.push_back(op);
             }
-            // Tall furniture fills the slice but ends below its top; a wall runs on up.
-            std::vector<double> ut;
+            // Tall furniture fills the slice but ends below its top; a wall runs on up. The top 10 cm band is
+            // compared with the bottom 10 cm band of the slice, so the test does not depend on the density
+            // (sparse mobile or far returns leave most 5 cm cells of a thin band empty on a wall too): on
+            // cells coarse enough for the bottom band to be mostly covered, the top must be half as covered.
+            std::vector<double> ut, ub;
             for (const auto& q : top)
                 if (L.dist(q) > lo - 0.05 && L.dist(q) < hi + 0.05) ut.push_back(dir.dot(q));
+            for (const auto& q : bottom)
+                if (L.dist(q) > lo - 0.05 && L.dist(q) < hi + 0.05) ub.push_back(dir.dot(q));
             std::sort(ut.begin(), ut.end());
-            const double top_cover = covered(ut, u.front(), u.back() + p.grid_m, p.grid_m);
-            if (top_cover < 0.5 * w.coverage) {
+            std::sort(ub.begin(), ub.end());
+            double cmp_cell = p.grid_m, bottom_cover = covered(ub, u.front(), u.back() + cmp_cell, cmp_cell);
+            for (int k = 0; k < 3 && bottom_cover < 0.6; ++k) {
+                cmp_cell *= 2;
+                bottom_cover = covered(ub, u.front(), u.back() + cmp_cell, cmp_cell);
+            }
+            const double top_cover = covered(ut, u.front(), u.back() + cmp_cell, cmp_cell);
+            if (top_cover < 0.5 * bottom_cover) {
                 while (!openings.empty() && openings.back().wall == int(walls.size())) openings.pop_back();
                 continue;
             }
@@ -348,7 +360,7 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
         FloorPlan fp;
         fp.storey = st.index;
         fp.floor_z = st.floor_z;
-        Extractor ex{p, {}, {}, {}, {}, std::mt19937_64(p.seed * 7919 + std::uint64_t(st.index))};
+        Extractor ex{p, {}, {}, {}, {}, {}, std::mt19937_64(p.seed * 7919 + std::uint64_t(st.index))};
         // Slice, thinned to one point per 2 cm cell so that dense patches near a scanner do not dominate.
         std::unordered_map<std::uint64_t, std::pair<V2, int>> thin;
         std::vector<std::uint64_t> order;
@@ -361,6 +373,7 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
             if (h >= p.slice_from_m && h <= p.slice_to_m) {
                 keep[i] = true;
                 if (h >= p.slice_to_m - 0.1) ex.top.push_back(q);
+                if (h <= p.slice_from_m + 0.1) ex.bottom.push_back(q);
                 const std::uint64_t k = (std::uint64_t(std::int64_t(std::floor(q.x() / 0.02)) + (1 << 26)) << 32) |
                                         std::uint64_t(std::int64_t(std::floor(q.y() / 0.02)) + (1 << 26));
                 auto [it, fresh] = thin.try_emplace(k, V2::Zero(), 0);

@@ -304,3 +304,13 @@ TEST(Cli, ConfigDefaultsRoundTripAndBadConfigsAreOneLineErrors) {
     r = run("-q run " + in + " --config " + (d / "defaults.json").string() + " --out " + (d / "o5").string(), d);
     EXPECT_EQ(r.code, 0) << r.err;
 }
+
+TEST(Cli, RunGivesTheSameFilesForAnyThreadCount) {
+    test::TempDir d;
+    ASSERT_EQ(run("synth --preset apartment --sensor mobile --seed 4 --points 80000 --no-render --out " + (d / "in").string(), d).code, 0);
+    const std::string in = (d / "in").string() + "/scan.ply --trajectory " + (d / "in").string() + "/trajectory.txt";
+    for (int t : {1, 2}) ASSERT_EQ(run("-q --threads " + std::to_string(t) + " run " + in + " --out " + (d / ("t" + std::to_string(t))).string(), d).code, 0);
+    for (const char* f : {"walls.geojson", "rooms.json", "rooms.geojson", "doors.geojson", "navgraph.json", "building.gml", "building.dxf",
+                          "classes.las", "storeys.json"})
+        EXPECT_EQ(slurp(d / "t1" / f), slurp(d / "t2" / f)) << f;
+}
