@@ -71,11 +71,12 @@ if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap::rooms ALIAS indoormap_rooms)
 
   add_library(indoormap_navigation STATIC
+    navigation/barriers.cpp
     navigation/navgraph.cpp
     navigation/navgraph_json.cpp
     navigation/rooms_link.cpp
     navigation/routing.cpp)
-  target_link_libraries(indoormap_navigation PUBLIC indoormap_rooms nlohmann_json::nlohmann_json PRIVATE Boost::graph)
+  target_link_libraries(indoormap_navigation PUBLIC indoormap_rooms indoormap_walls nlohmann_json::nlohmann_json PRIVATE Boost::graph)
   add_library(indoormap::navigation ALIAS indoormap_navigation)
 
   # The report viewer (web/report.js + three.js) bundled into one script, and the page template, compiled in.

@@ -105,7 +105,9 @@ int run_eval_navgraph(const EvalOptions& o) {
                            {"links_below_radius", m.links_below_radius},
                            {"coverage", m.coverage},
                            {"stairs", m.stairs},
-                           {"stairs_joined", m.stairs_joined}};
+                           {"stairs_joined", m.stairs_joined},
+                           {"false_pairs", m.false_pairs},
+                           {"missed_pairs", m.missed_pairs}};
     if (o.json) {
         std::printf("%s\n", j.dump(2).c_str());
         return 0;
@@ -113,6 +115,12 @@ int run_eval_navgraph(const EvalOptions& o) {
     std::printf("%-20s %zu nodes, %zu links (%zu through doors or past clutter)\n", "graph", m.nodes, m.links, m.marked_links);
     std::printf("%-20s %zu truth (open doors), %zu found, %zu matched\n", "room pairs", m.truth_pairs, m.found_pairs, m.matched_pairs);
     std::printf("%-20s %5.1f%%\n%-20s %5.1f%%\n", "precision", 100 * m.precision, "recall", 100 * m.recall);
+    auto pairs = [](const std::vector<std::pair<int, int>>& v) {
+        std::string s;
+        for (const auto& [a, b] : v) s += fmt::format("{}{}-{}", s.empty() ? "" : ", ", a, b);
+        return s.empty() ? std::string("none") : s;
+    };
+    std::printf("%-20s %s\n%-20s %s\n", "false pairs", pairs(m.false_pairs).c_str(), "missed pairs", pairs(m.missed_pairs).c_str());
     std::printf("%-20s %zu of %zu joined\n", "closed-door pairs", m.closed_joined, m.closed_pairs);
     std::printf("%-20s %.3f m (%zu skeleton links below the %.2f m agent radius)\n", "min clearance", m.min_clearance_m,
                 m.links_below_radius, o.buffer);

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -77,7 +78,7 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     const RoomSegmentation seg = segment_rooms(scans, pre.storeys, cfg.rooms, *ctx);
     lap("rooms");
     bar.advance();
-    NavGraph graph = build_navgraph(pre.cloud, pre.storeys, cfg.navigation, *ctx);
+    NavGraph graph = build_navgraph(pre.cloud, pre.storeys, cfg.navigation, *ctx, barriers_from_walls(plans, seg));
     attach_rooms(graph, seg);
     lap("navigation");
     bar.advance();

@@ -103,8 +103,13 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
     for (const auto& p : found) {
         if (open.count(p)) ++m.matched_pairs;
         else if (closed.count(p)) ++m.closed_joined;
-        else ++m.found_pairs;  // counted below as a false pair
+        else {
+            ++m.found_pairs;  // counted below as a false pair
+            m.false_pairs.push_back(p);
+        }
     }
+    for (const auto& p : open)
+        if (!found.count(p)) m.missed_pairs.push_back(p);
     const std::size_t false_pairs = m.found_pairs;
     m.found_pairs = found.size();
     m.precision = m.found_pairs ? double(m.found_pairs - false_pairs) / double(m.found_pairs) : 0.0;

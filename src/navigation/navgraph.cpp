@@ -46,7 +46,8 @@ void thin(std::vector<std::uint8_t>& img, int w, int h) {
 
 }  // namespace
 
-NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavParams& p, Context& ctx) {
+NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavParams& p, Context& ctx,
+                        const std::vector<Barrier>& barriers) {
     if (!(p.cell_m > 0) || !(p.agent_radius_m >= 0)) throw UsageError("navigation: cell must be positive, radius not negative");
     auto timer = ctx.timer("navigation");
     NavGraph g;
@@ -88,6 +89,21 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
             if (!body[k]) R.cls[k] = 1;
             else if (bhi[k] - lo[k] >= p.wall_extent_m) R.cls[k] = 2;
             else R.cls[k] = 3;
+        }
+        // Barriers (wall segments of the walls stage, door openings left out) are wall cells: they seal the
+        // stretches where a wall's points are too sparse or too low for the body-band rule.
+        for (const auto& bar : barriers) {
+            if (bar.storey != st.index) continue;
+            const double len = (bar.b - bar.a).norm();
+            const int steps = std::max(1, int(std::ceil(len / (c / 2))));
+            for (int k = 0; k <= steps; ++k) {
+                const Eigen::Vector2d q = bar.a + (bar.b - bar.a) * (double(k) / steps);
+                const int x = int(std::floor((q.x() - R.origin.x()) / c)), y = int(std::floor((q.y() - R.origin.y()) / c));
+                // The cell and its 4-neighbours: a 4-connected band that no 8-connected path slips through.
+                for (const auto& [dx, dy] : {std::pair{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}})
+                    if (x + dx >= 0 && y + dy >= 0 && x + dx < R.w && y + dy < R.h)
+                        R.cls[std::size_t(y + dy) * std::size_t(R.w) + std::size_t(x + dx)] = 2;
+            }
         }
         // Sparse floors: far from the sensor floor returns are centimetres to decimetres apart, so unobserved
         // cells next to floor cells are floor (grown `floor_gap_m`, into unobserved cells only).

@@ -99,6 +99,10 @@ std::vector<std::int64_t> raster_path(const NavRaster& R, const std::vector<std:
                 if (nx < 0 || ny < 0 || nx >= R.w || ny >= R.h || (nx == ux && ny == uy)) continue;
                 const std::int64_t v = std::int64_t(ny) * R.w + nx;
                 if (R.cls[std::size_t(v)] == 2 || std::hypot(nx - cx, ny - cy) > limit) continue;
+                // No corner cutting between two wall cells.
+                if (nx != ux && ny != uy &&
+                    (R.cls[std::size_t(uy) * std::size_t(R.w) + std::size_t(nx)] == 2 || R.cls[std::size_t(ny) * std::size_t(R.w) + std::size_t(ux)] == 2))
+                    continue;
                 const float step = (nx != ux && ny != uy ? 1.41421356f : 1.0f) * (R.cls[std::size_t(v)] == 1 ? 1.0f : 5.0f);
                 if (du + step < dist[std::size_t(v)]) {
                     dist[std::size_t(v)] = du + step;
@@ -220,6 +224,7 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
     for (const auto& n : g.nodes) floor_of.emplace(n.storey, n.position.z());
     struct Candidate {
         int room_lo, room_hi, storey_lo;
+        const DoorInfo* opening = nullptr;  // the slab opening, when the link goes through a door
     };
     std::vector<Candidate> cand;
     for (const auto& r : seg.rooms)
@@ -231,8 +236,8 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
             const auto& ra = seg.rooms[std::size_t(d.room_a - 1)];
             const auto& rb = seg.rooms[std::size_t(d.room_b - 1)];
             auto on = [](const RoomInfo& r, int st) { return std::find(r.storeys.begin(), r.storeys.end(), st) != r.storeys.end(); };
-            if (on(ra, s - 1) && on(rb, s)) cand.push_back({ra.id, rb.id, s - 1});
-            if (on(rb, s - 1) && on(ra, s)) cand.push_back({rb.id, ra.id, s - 1});
+            if (on(ra, s - 1) && on(rb, s)) cand.push_back({ra.id, rb.id, s - 1, &d});
+            if (on(rb, s - 1) && on(ra, s)) cand.push_back({rb.id, ra.id, s - 1, &d});
         }
     std::set<std::pair<int, int>> linked;  // (node below, node above)
     for (const auto& c : cand) {
@@ -242,11 +247,15 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
             if (g.nodes[i].room != c.room_lo || g.nodes[i].storey != c.storey_lo) continue;
             for (std::size_t j = 0; j < g.nodes.size(); ++j) {
                 if (g.nodes[j].room != c.room_hi || g.nodes[j].storey != c.storey_lo + 1) continue;
-                const double d = (g.nodes[i].position.head<2>() - g.nodes[j].position.head<2>()).norm();
+                // Through a slab opening: the nodes nearest to it on both storeys (the stair's landings), else
+                // the room's nodes nearest to each other.
+                const Eigen::Vector2d pi = g.nodes[i].position.head<2>(), pj = g.nodes[j].position.head<2>();
+                const double d = c.opening ? (pi - c.opening->centre.head<2>()).norm() + (pj - c.opening->centre.head<2>()).norm() : (pi - pj).norm();
                 if (d < best) best = d, best_a = int(i), best_b = int(j);
             }
         }
         if (best_a < 0 || !linked.insert({best_a, best_b}).second) continue;
+        best = (g.nodes[std::size_t(best_a)].position.head<2>() - g.nodes[std::size_t(best_b)].position.head<2>()).norm();
         NavLink l;
         l.a = best_a;
         l.b = best_b;

@@ -234,11 +234,13 @@ TEST(Cli, RunWritesEveryStageAndExportAndRefusesToOverwrite) {
     for (int c : codes) EXPECT_TRUE(c == 1 || (c >= 64 && c <= 69)) << c;
     EXPECT_TRUE(codes.count(64) && codes.count(66));  // floor and walls
     ASSERT_NE(las.cloud.find_field("room"), nullptr);
-    // Routes with alternatives between the two nodes farthest apart: shortest first, each at least as long.
+    // Routes with alternatives between the two nodes in rooms farthest apart: shortest first, each at least
+    // as long.
     std::size_t fa = 0, fb = 0;
     double far = -1;
     for (std::size_t i = 0; i < g["nodes"].size(); ++i)
         for (std::size_t j = 0; j < g["nodes"].size(); ++j) {
+            if (g["nodes"][i]["room"].get<int>() <= 0 || g["nodes"][j]["room"].get<int>() <= 0) continue;
             const auto &p = g["nodes"][i]["position"], &q = g["nodes"][j]["position"];
             const double dd = std::hypot(p[0].get<double>() - q[0].get<double>(), p[1].get<double>() - q[1].get<double>());
             if (dd > far) far = dd, fa = i, fb = j;
@@ -254,7 +256,9 @@ TEST(Cli, RunWritesEveryStageAndExportAndRefusesToOverwrite) {
     for (std::size_t k = 0; k < routes.size(); ++k) {
         EXPECT_EQ(routes[k]["properties"]["rank"], k + 1);
         EXPECT_GE(routes[k]["properties"]["length_m"].get<double>() + 1e-9, far - 0.1);
-        if (k) EXPECT_GE(routes[k]["properties"]["length_m"].get<double>() + 1e-9, routes[k - 1]["properties"]["length_m"].get<double>());
+        if (k) {
+            EXPECT_GE(routes[k]["properties"]["length_m"].get<double>() + 1e-9, routes[k - 1]["properties"]["length_m"].get<double>());
+        }
     }
     // A memory limit the run cannot keep is refused before the work, with one line and no output.
     r = run("-q run " + in + " --memory-limit 0.05 --out " + (d / "m").string(), d);

@@ -4,6 +4,7 @@
 #include "indoormap/preprocess/pipeline.hpp"
 #include "indoormap/synth/dataset.hpp"
 #include "indoormap/synth/scanner.hpp"
+#include "indoormap/walls/walls.hpp"
 
 #include <gtest/gtest.h>
 
@@ -209,4 +210,30 @@ TEST(NavGraph, HouseStoreysAreJoinedByStairLinks) {
                 EXPECT_LT(l.step_m, 0.25);
             }
     }
+}
+
+TEST(NavGraph, WallsOfTheWallsStageKeepTheGraphOutOfNeighbouringRooms) {
+    // Office partitions are thin and, seen past desks and shelves, too sparse for the body-band rule alone:
+    // the walls stage's walls seal them, so the graph joins only rooms that share an open door.
+    const auto b = synth::generate_building({"office", 1, -1});
+    synth::ScanParams sp;
+    sp.points = 300000;
+    sp.seed = 1;
+    const auto sim = synth::simulate_scans(b, sp, quiet());
+    const ScanSet s = synth::to_scan_set(sim);
+    PreprocessParams pp;
+    pp.outliers = pp.mls = false;
+    const auto pre = preprocess(s, pp, quiet());
+    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
+    const RoomSegmentation seg = segment_rooms(s, pre.storeys, RoomParams{}, quiet());
+    const auto truth = synth::truth_json(b, sp, sim);
+    NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet(), barriers_from_walls(plans, seg));
+    attach_rooms(g, seg);
+    const NavMetrics m = evaluate_navgraph(g, truth, 0.3);
+    EXPECT_EQ(m.precision, 1.0) << "false pairs: " << m.false_pairs.size();
+    EXPECT_GE(m.recall, 0.9);
+    // Without the walls the graph crosses partitions (what the barriers are for).
+    NavGraph bare = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet());
+    attach_rooms(bare, seg);
+    EXPECT_LT(evaluate_navgraph(bare, truth, 0.3).precision, 1.0);
 }

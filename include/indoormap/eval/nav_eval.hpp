@@ -14,6 +14,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <utility>
+#include <vector>
+
 namespace indoormap {
 
 struct NavMetrics {
@@ -25,6 +28,7 @@ struct NavMetrics {
     std::size_t links_below_radius = 0;
     double coverage = 0;  ///< share of the truth floor within 1 m of the graph
     std::size_t stairs = 0, stairs_joined = 0;
+    std::vector<std::pair<int, int>> false_pairs, missed_pairs;  ///< truth room ids
 };
 
 NavMetrics evaluate_navgraph(const NavGraph& graph, const nlohmann::json& truth, double agent_radius_m);

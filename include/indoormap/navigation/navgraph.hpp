@@ -19,6 +19,7 @@
 #include "indoormap/core/point_cloud.hpp"
 #include "indoormap/preprocess/storeys.hpp"
 #include "indoormap/rooms/rooms.hpp"
+#include "indoormap/walls/walls.hpp"
 
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
@@ -82,7 +83,20 @@ struct NavGraph {
     std::vector<NavRaster> rasters;
 };
 
-NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavParams& params, Context& ctx);
+/// A segment the walkable area must not cross (a wall of the walls stage, without its door openings).
+struct Barrier {
+    int storey = 0;
+    Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();
+};
+
+NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavParams& params, Context& ctx,
+                        const std::vector<Barrier>& barriers = {});
+
+/// The walls of the walls stage as barriers: every wall but its door openings (the stretches where the walls
+/// stage saw the wall open down to the floor). A door of the rooms stage widens an opening it overlaps (the
+/// two stages place a door a few decimetres apart) but opens no barrier alone: a contact between two rooms'
+/// voxels can leak through a wall one voxel thick. Barriers are drawn 4-connected, so no path slips through.
+std::vector<Barrier> barriers_from_walls(const std::vector<FloorPlan>& plans, const RoomSegmentation& rooms);
 
 /// Joins the rooms stage to the graph: every node gets the room of the free space it stands in; a link that
 /// passes a door is split there by a "door" node; where the graph does not connect a door's two rooms (a
