@@ -299,7 +299,7 @@ int main(int argc, char** argv) {
         }
     }
     if (!doc.empty()) {
-        std::string md = "# Benchmarks\n\nRegenerate with `build/bin/bench_pipeline --doc docs/benchmarks.md` (about 15 minutes; "
+        std::string md = "# Benchmarks\n\nRegenerate with `build/bin/bench_pipeline --doc docs/benchmarks.md` (about 20 minutes on the 2-core machine; "
                          "`--quick` skips the 20 M and 50 M point scenes). The scaling plot is copied from `build/bench-pipeline/scaling.png` "
                          "to `docs/benchmarks-scaling.png`.\n\n";
         md += fmt::format("Machine: {}. Each scene: `indoormap run` (defaults) in its own process, median of {} runs; peak RSS is the "

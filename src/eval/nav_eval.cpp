@@ -1,5 +1,6 @@
 #include "indoormap/eval/nav_eval.hpp"
 
+#include "indoormap/core/geometry2d.hpp"
 #include "indoormap/eval/rooms_eval.hpp"
 
 #include <nlohmann/json.hpp>
@@ -17,20 +18,11 @@ namespace {
 
 using Ring = std::vector<Eigen::Vector2d>;
 
-bool in_ring(const Ring& r, const Eigen::Vector2d& p) {
-    bool in = false;
-    for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) {
-        const auto &a = r[i], &b = r[j];
-        if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
-    }
-    return in;
-}
-
 bool in_footprint(const Footprint& f, const Eigen::Vector2d& p) {
     for (const auto& poly : f.polygons) {
-        if (poly.empty() || !in_ring(poly[0], p)) continue;
+        if (poly.empty() || !point_in_ring(poly[0], p)) continue;
         bool hole = false;
-        for (std::size_t h = 1; h < poly.size() && !hole; ++h) hole = in_ring(poly[h], p);
+        for (std::size_t h = 1; h < poly.size() && !hole; ++h) hole = point_in_ring(poly[h], p);
         if (!hole) return true;
     }
     return false;

@@ -1,5 +1,7 @@
 #include "indoormap/eval/rooms_eval.hpp"
 
+#include "indoormap/core/geometry2d.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -19,15 +21,6 @@ Ring ring_from(const nlohmann::json& r) {
     return out;
 }
 
-bool inside(const Ring& r, const V2& q) {
-    bool in = false;
-    for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++)
-        if ((r[i].y() > q.y()) != (r[j].y() > q.y()) &&
-            q.x() < (r[j].x() - r[i].x()) * (q.y() - r[i].y()) / (r[j].y() - r[i].y()) + r[i].x())
-            in = !in;
-    return in;
-}
-
 // Raster cells covered by a footprint (cell centres inside an outer ring and outside its holes).
 std::set<std::pair<long, long>> cells_of(const Footprint& f, double cell) {
     std::set<std::pair<long, long>> out;
@@ -41,9 +34,9 @@ std::set<std::pair<long, long>> cells_of(const Footprint& f, double cell) {
         for (long x = long(std::floor(lo.x() / cell)); x <= long(std::ceil(hi.x() / cell)); ++x)
             for (long y = long(std::floor(lo.y() / cell)); y <= long(std::ceil(hi.y() / cell)); ++y) {
                 const V2 q((double(x) + 0.5) * cell, (double(y) + 0.5) * cell);
-                if (!inside(poly[0], q)) continue;
+                if (!point_in_ring(poly[0], q)) continue;
                 bool hole = false;
-                for (std::size_t h = 1; h < poly.size() && !hole; ++h) hole = inside(poly[h], q);
+                for (std::size_t h = 1; h < poly.size() && !hole; ++h) hole = point_in_ring(poly[h], q);
                 if (!hole) out.insert({x, y});
             }
     }

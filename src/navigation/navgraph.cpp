@@ -15,6 +15,33 @@ namespace indoormap {
 
 namespace {
 
+// 4-connected flood fill over a w × h grid from `seeds` through the cells `take` accepts; visited cells are
+// marked in `mark` and returned.
+template <class Take>
+std::vector<std::size_t> flood4(int w, int h, const std::vector<std::size_t>& seeds, std::vector<std::uint8_t>& mark, Take&& take) {
+    std::vector<std::size_t> out;
+    for (auto s : seeds)
+        if (!mark[s] && take(s)) {
+            mark[s] = 1;
+            out.push_back(s);
+        }
+    for (std::size_t at = 0; at < out.size(); ++at) {
+        const std::size_t k = out[at];
+        const int x = int(k % std::size_t(w)), y = int(k / std::size_t(w));
+        const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+        for (const auto& d : nb) {
+            const int X = x + d[0], Y = y + d[1];
+            if (X < 0 || Y < 0 || X >= w || Y >= h) continue;
+            const std::size_t m = std::size_t(Y) * std::size_t(w) + std::size_t(X);
+            if (!mark[m] && take(m)) {
+                mark[m] = 1;
+                out.push_back(m);
+            }
+        }
+    }
+    return out;
+}
+
 // Zhang–Suen thinning of a binary image (1 = foreground), in place.
 void thin(std::vector<std::uint8_t>& img, int w, int h) {
     auto at = [&](int x, int y) -> int { return x < 0 || y < 0 || x >= w || y >= h ? 0 : img[std::size_t(y) * std::size_t(w) + std::size_t(x)]; };
@@ -120,51 +147,18 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
         }
         // Floor holes: empty cells not reachable from the border through empty cells.
         {
-            std::vector<std::uint8_t> outside(n, 0);
-            std::deque<std::size_t> q;
+            std::vector<std::uint8_t> outside(n, 0), seen(n, 0);
+            std::vector<std::size_t> border;
             for (int x = 0; x < R.w; ++x)
-                for (int y : {0, R.h - 1}) q.push_back(std::size_t(y) * std::size_t(R.w) + std::size_t(x));
+                for (int y : {0, R.h - 1}) border.push_back(std::size_t(y) * std::size_t(R.w) + std::size_t(x));
             for (int y = 0; y < R.h; ++y)
-                for (int x : {0, R.w - 1}) q.push_back(std::size_t(y) * std::size_t(R.w) + std::size_t(x));
-            for (auto k : q) outside[k] = R.cls[k] == 0;
-            while (!q.empty()) {
-                const std::size_t k = q.front();
-                q.pop_front();
-                if (!outside[k]) continue;
-                const int x = int(k % std::size_t(R.w)), y = int(k / std::size_t(R.w));
-                const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-                for (const auto& d : nb) {
-                    const int X = x + d[0], Y = y + d[1];
-                    if (X < 0 || Y < 0 || X >= R.w || Y >= R.h) continue;
-                    const std::size_t m = std::size_t(Y) * std::size_t(R.w) + std::size_t(X);
-                    if (R.cls[m] == 0 && !outside[m]) {
-                        outside[m] = 1;
-                        q.push_back(m);
-                    }
-                }
-            }
+                for (int x : {0, R.w - 1}) border.push_back(std::size_t(y) * std::size_t(R.w) + std::size_t(x));
+            flood4(R.w, R.h, border, outside, [&](std::size_t m) { return R.cls[m] == 0; });
             // Each enclosed empty region: floor when small (a shadow), left unobserved when large (a void).
             const std::size_t max_cells = std::size_t(p.max_hole_m2 / (c * c));
-            std::vector<std::uint8_t> seen(n, 0);
-            std::vector<std::size_t> region;
             for (std::size_t k0 = 0; k0 < n; ++k0) {
                 if (R.cls[k0] != 0 || outside[k0] || seen[k0]) continue;
-                region.assign(1, k0);
-                seen[k0] = 1;
-                for (std::size_t at = 0; at < region.size(); ++at) {
-                    const std::size_t k = region[at];
-                    const int x = int(k % std::size_t(R.w)), y = int(k / std::size_t(R.w));
-                    const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-                    for (const auto& d : nb) {
-                        const int X = x + d[0], Y = y + d[1];
-                        if (X < 0 || Y < 0 || X >= R.w || Y >= R.h) continue;
-                        const std::size_t m = std::size_t(Y) * std::size_t(R.w) + std::size_t(X);
-                        if (R.cls[m] == 0 && !outside[m] && !seen[m]) {
-                            seen[m] = 1;
-                            region.push_back(m);
-                        }
-                    }
-                }
+                const auto region = flood4(R.w, R.h, {k0}, seen, [&](std::size_t m) { return R.cls[m] == 0 && !outside[m]; });
                 if (region.size() <= max_cells)
                     for (auto k : region) R.cls[k] = 1;
             }

@@ -1,5 +1,7 @@
 #include "indoormap/outputs/outline.hpp"
 
+#include "indoormap/core/geometry2d.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -16,18 +18,6 @@ double signed_area(const Ring& r) {
     return a / 2;
 }
 
-namespace {
-
-bool inside(const Ring& r, const Eigen::Vector2d& p) {
-    bool in = false;
-    for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) {
-        const auto &a = r[i], &b = r[j];
-        if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
-    }
-    return in;
-}
-
-}  // namespace
 
 std::map<int, MultiPolygon> label_outlines(const std::vector<std::int32_t>& L, int w, int h, const Eigen::Vector2d& origin,
                                           double cell) {
@@ -92,7 +82,7 @@ std::map<int, MultiPolygon> label_outlines(const std::vector<std::int32_t>& L, i
             const Eigen::Vector2d probe = (a + b) / 2 + Eigen::Vector2d(-d.y(), d.x()) * cell * 0.25;
             Polygon* best = nullptr;
             for (auto& p : mp)
-                if (inside(p.outer, probe) && (!best || std::abs(signed_area(p.outer)) < std::abs(signed_area(best->outer)))) best = &p;
+                if (point_in_ring(p.outer, probe) && (!best || std::abs(signed_area(p.outer)) < std::abs(signed_area(best->outer)))) best = &p;
             if (best) best->holes.push_back(std::move(hr));
         }
         std::sort(mp.begin(), mp.end(), [](const Polygon& a, const Polygon& b) { return signed_area(a.outer) > signed_area(b.outer); });

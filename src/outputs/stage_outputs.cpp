@@ -21,18 +21,12 @@ const std::vector<std::string> kExportFiles{"classes.ply", "classes.las", "build
 
 namespace {
 
-double r4(double v) { return std::round(v * 1e4) / 1e4; }
-nlohmann::json xy(const Eigen::Vector2d& v) { return {r4(v.x()), r4(v.y())}; }
+nlohmann::json xy(const Eigen::Vector2d& v) { return io::geojson_xy(v); }
 nlohmann::json xyz(const Eigen::Vector3d& v) {
     return {std::round(v.x() * 1e3) / 1e3, std::round(v.y() * 1e3) / 1e3, std::round(v.z() * 1e3) / 1e3};
 }
 
-nlohmann::json ring_json(const Ring& r) {
-    nlohmann::json j = nlohmann::json::array();
-    for (const auto& p : r) j.push_back(xy(p));
-    if (!r.empty()) j.push_back(xy(r.front()));
-    return j;
-}
+nlohmann::json ring_json(const Ring& r) { return io::geojson_ring(r); }
 
 nlohmann::json multipolygon_json(const MultiPolygon& mp) {
     nlohmann::json polys = nlohmann::json::array();

@@ -13,14 +13,8 @@ namespace indoormap::synth {
 
 namespace {
 
-nlohmann::json xy(const Vec2& p) { return {std::round(p.x() * 1e4) / 1e4, std::round(p.y() * 1e4) / 1e4}; }
-
-nlohmann::json ring(const Polygon2& poly) {
-    nlohmann::json r = nlohmann::json::array();
-    for (const auto& p : poly) r.push_back(xy(p));
-    if (!poly.empty()) r.push_back(xy(poly.front()));
-    return r;
-}
+nlohmann::json xy(const Vec2& p) { return io::geojson_xy(p); }
+nlohmann::json ring(const Polygon2& poly) { return io::geojson_ring(poly); }
 
 nlohmann::json wall_json(const Wall& w) {
     nlohmann::json ops = nlohmann::json::array();

@@ -3,6 +3,7 @@
 // sides each face one room; rooms are the cells shrunk by half the thickness of their walls.
 #include "geometry2d.hpp"
 #include "indoormap/core/error.hpp"
+#include "indoormap/core/geometry2d.hpp"
 #include "indoormap/synth/building.hpp"
 
 #include <fmt/format.h>
@@ -56,9 +57,9 @@ int Building::room_at(const Vec3& p) const {
     int best = 0;
     for (const auto& r : rooms) {
         if (p.z() < r.z0 - 0.05 || p.z() > r.z1 + 0.05) continue;
-        if (!point_in_polygon(r.polygon, p.head<2>())) continue;
+        if (!point_in_ring(r.polygon, p.head<2>())) continue;
         bool in_hole = false;
-        for (const auto& h : r.holes) in_hole = in_hole || point_in_polygon(h, p.head<2>());
+        for (const auto& h : r.holes) in_hole = in_hole || point_in_ring(h, p.head<2>());
         if (in_hole) continue;
         if (best == 0 || r.parent == best) best = r.id;
     }
@@ -454,7 +455,7 @@ StoreyWalls derive_walls(const Plan& plan, Rng& rng, double ext_thickness) {
             const bool pos_side = pc.cell_pos == ci;
             const Vec2 probe = mid + n * (pos_side ? -0.3 : 0.3);
             for (int cj = 0; cj < int(cells.size()); ++cj)
-                if (cj != ci && point_in_polygon(cells[std::size_t(cj)].poly, probe)) (pos_side ? pc.cell_neg : pc.cell_pos) = cj;
+                if (cj != ci && point_in_ring(cells[std::size_t(cj)].poly, probe)) (pos_side ? pc.cell_neg : pc.cell_pos) = cj;
         }
         pc.room_pos = pc.cell_pos >= 0 ? cells[std::size_t(pc.cell_pos)].room : 0;
         pc.room_neg = pc.cell_neg >= 0 ? cells[std::size_t(pc.cell_neg)].room : 0;
@@ -927,7 +928,7 @@ struct Builder {
             // A nested room's parent: its centroid may fall inside the nested room; move beside it.
             if (!r.holes.empty())
                 for (const auto& h : r.holes)
-                    if (point_in_polygon(h, cc)) {
+                    if (point_in_ring(h, cc)) {
                         double lo = 1e300, hi = -1e300;
                         for (const auto& q : h) {
                             lo = std::min(lo, q.x());
@@ -956,8 +957,8 @@ struct Builder {
                 }
                 for (double f : {0.5 * lo, 0.5 * hi}) {
                     const Vec2 p = c + axis * f;
-                    bool ok = point_in_polygon(r.polygon, p);
-                    for (const auto& h : r.holes) ok = ok && !point_in_polygon(h, p) && distance_to_segment(p, h[0], h[1]) > 1.0;
+                    bool ok = point_in_ring(r.polygon, p);
+                    for (const auto& h : r.holes) ok = ok && !point_in_ring(h, p) && distance_to_segment(p, h[0], h[1]) > 1.0;
                     if (ok) b.scan_positions.push_back(Vec3(p.x(), p.y(), z));
                 }
             }
@@ -1017,7 +1018,7 @@ struct Builder {
         for (const auto& w : b.walls)
             if (w.id == d.wall_id) {
                 Vec2 n = perp((w.b - w.a).normalized());
-                if (!point_in_polygon(into.polygon, d.centre + n * 0.5)) n = -n;
+                if (!point_in_ring(into.polygon, d.centre + n * 0.5)) n = -n;
                 return n;
             }
         return {1, 0};
@@ -1055,11 +1056,11 @@ struct Builder {
             return true;
         };
         auto inside = [&](const Room& r, const Vec2& c, double radius) {
-            if (!point_in_polygon(r.polygon, c)) return false;
+            if (!point_in_ring(r.polygon, c)) return false;
             for (std::size_t i = 0; i < r.polygon.size(); ++i)
                 if (distance_to_segment(c, r.polygon[i], r.polygon[(i + 1) % r.polygon.size()]) < radius + 0.02) return false;
             for (const auto& h : r.holes) {
-                if (point_in_polygon(h, c)) return false;
+                if (point_in_ring(h, c)) return false;
                 for (std::size_t i = 0; i < h.size(); ++i)
                     if (distance_to_segment(c, h[i], h[(i + 1) % h.size()]) < radius + 0.05) return false;
             }

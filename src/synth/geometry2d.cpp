@@ -12,16 +12,6 @@ double polygon_area(const Polygon2& p) {
     return 0.5 * a;
 }
 
-bool point_in_polygon(const Polygon2& p, const Vec2& q) {
-    bool in = false;
-    for (std::size_t i = 0, j = p.size() - 1; i < p.size(); j = i++) {
-        if ((p[i].y() > q.y()) != (p[j].y() > q.y()) &&
-            q.x() < (p[j].x() - p[i].x()) * (q.y() - p[i].y()) / (p[j].y() - p[i].y()) + p[i].x())
-            in = !in;
-    }
-    return in;
-}
-
 namespace detail {
 
 std::pair<Polygon2, Polygon2> split_convex(const Polygon2& poly, const Vec2& p, const Vec2& n) {

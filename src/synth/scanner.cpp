@@ -2,6 +2,7 @@
 
 #include "geometry2d.hpp"
 #include "indoormap/core/error.hpp"
+#include "indoormap/core/geometry2d.hpp"
 
 #include <embree3/rtcore.h>
 #include <fmt/format.h>
@@ -256,11 +257,11 @@ std::vector<Vec3> tablet_positions(const Building& b) {
         for (double x = lo_x + 1.0; x < hi_x - 0.5; x += 2.5)
             for (double y = lo_y + 1.0; y < hi_y - 0.5; y += 2.5) {
                 const Vec2 p(x, y);
-                if (!point_in_polygon(r.polygon, p)) continue;
+                if (!point_in_ring(r.polygon, p)) continue;
                 bool ok = true;
                 for (std::size_t i = 0; i < r.polygon.size(); ++i)
                     ok = ok && detail::distance_to_segment(p, r.polygon[i], r.polygon[(i + 1) % r.polygon.size()]) > 0.6;
-                for (const auto& h : r.holes) ok = ok && !point_in_polygon(h, p) && detail::distance_to_segment(p, h[0], h[2]) > 0.0;
+                for (const auto& h : r.holes) ok = ok && !point_in_ring(h, p) && detail::distance_to_segment(p, h[0], h[2]) > 0.0;
                 for (const auto& o : b.objects)
                     ok = ok && !(std::abs(o.centre.z() - r.z0) < 2.5 && (o.centre.head<2>() - p).norm() < o.half.head<2>().norm() + 0.4);
                 for (const auto& q : out) ok = ok && (q.head<2>() - p).norm() > 1.2;

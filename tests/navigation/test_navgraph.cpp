@@ -21,18 +21,36 @@ Context& quiet() {
     static Context ctx(ContextOptions{0, spdlog::level::warn, ProgressStyle::None});
     return ctx;
 }
+
+// A synth building scanned by static scanners, preprocessed as the navigation stage is (dynamic objects and
+// the voxel grid), with its truth.
+struct Scanned {
+    synth::Building b;
+    synth::ScanParams sp;
+    ScanSet s;
+    PreprocessResult pre;
+    nlohmann::json truth;
+};
+Scanned scan(const std::string& preset, std::uint64_t seed) {
+    Scanned r;
+    r.b = synth::generate_building({preset, seed, -1});
+    r.sp.points = 300000;
+    r.sp.seed = seed;
+    const auto sim = synth::simulate_scans(r.b, r.sp, quiet());
+    r.s = synth::to_scan_set(sim);
+    PreprocessParams pp;
+    pp.outliers = pp.mls = false;
+    r.pre = preprocess(r.s, pp, quiet());
+    r.truth = synth::truth_json(r.b, r.sp, sim);
+    return r;
+}
 }  // namespace
 
 TEST(NavGraph, ApartmentRoomsJoinedThroughTheirOpenDoorsWithClearance) {
     for (std::uint64_t seed : {1, 2, 3}) {
-        const auto b = synth::generate_building({"apartment", seed, -1});
-        synth::ScanParams sp;
-        sp.points = 300000;
-        sp.seed = seed;
-        const ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
-        PreprocessParams pp;
-        pp.outliers = pp.mls = false;
-        const auto pre = preprocess(s, pp, quiet());
+        const Scanned sc = scan("apartment", seed);
+        const auto& b = sc.b;
+        const auto& pre = sc.pre;
         const NavParams np;
         const NavGraph g = build_navgraph(pre.cloud, pre.storeys, np, quiet());
         ASSERT_FALSE(g.links.empty());
@@ -70,15 +88,9 @@ TEST(NavGraph, BadParameters) {
 
 TEST(NavGraph, JoinedToTheRoomsStageEveryDoorIsCrossedAndNoMarkedLinkCrossesAWall) {
     for (const char* preset : {"apartment", "office"}) {
-        const auto b = synth::generate_building({preset, 1, -1});
-        synth::ScanParams sp;
-        sp.points = 300000;
-        sp.seed = 1;
-        const auto sim = synth::simulate_scans(b, sp, quiet());
-        const ScanSet s = synth::to_scan_set(sim);
-        PreprocessParams pp;
-        pp.outliers = pp.mls = false;
-        const auto pre = preprocess(s, pp, quiet());
+        const Scanned sc = scan(preset, 1);
+        const ScanSet& s = sc.s;
+        const auto& pre = sc.pre;
         const RoomSegmentation seg = segment_rooms(s, pre.storeys, RoomParams{}, quiet());
         NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet());
         attach_rooms(g, seg);
@@ -111,7 +123,7 @@ TEST(NavGraph, JoinedToTheRoomsStageEveryDoorIsCrossedAndNoMarkedLinkCrossesAWal
             EXPECT_TRUE(joined) << preset << ": door " << d.id << " between rooms " << d.room_a << " and " << d.room_b;
         }
         // Against the truth: every pair of rooms joined by an open door is joined by the graph.
-        const NavMetrics m = evaluate_navgraph(g, synth::truth_json(b, sp, sim), 0.3);
+        const NavMetrics m = evaluate_navgraph(g, sc.truth, 0.3);
         EXPECT_GE(m.recall, 0.9) << preset;
         EXPECT_GE(m.precision, 0.8) << preset;
         EXPECT_EQ(m.links_below_radius, 0u) << preset;
@@ -188,19 +200,13 @@ TEST(Routing, AgentProfileExcludesNarrowAndSteepLinks) {
 
 TEST(NavGraph, HouseStoreysAreJoinedByStairLinks) {
     for (std::uint64_t seed : {1, 2}) {
-        const auto b = synth::generate_building({"house", seed, -1});
-        synth::ScanParams sp;
-        sp.points = 300000;
-        sp.seed = seed;
-        const auto sim = synth::simulate_scans(b, sp, quiet());
-        const ScanSet s = synth::to_scan_set(sim);
-        PreprocessParams pp;
-        pp.outliers = pp.mls = false;
-        const auto pre = preprocess(s, pp, quiet());
+        const Scanned sc = scan("house", seed);
+        const ScanSet& s = sc.s;
+        const auto& pre = sc.pre;
         ASSERT_EQ(pre.storeys.size(), 3u);
         NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet());
         attach_rooms(g, segment_rooms(s, pre.storeys, RoomParams{}, quiet()));
-        const NavMetrics m = evaluate_navgraph(g, synth::truth_json(b, sp, sim), 0.3);
+        const NavMetrics m = evaluate_navgraph(g, sc.truth, 0.3);
         EXPECT_EQ(m.stairs, 2u);
         EXPECT_EQ(m.stairs_joined, 2u) << "seed " << seed;
         for (const auto& l : g.links)
@@ -215,18 +221,12 @@ TEST(NavGraph, HouseStoreysAreJoinedByStairLinks) {
 TEST(NavGraph, WallsOfTheWallsStageKeepTheGraphOutOfNeighbouringRooms) {
     // Office partitions are thin and, seen past desks and shelves, too sparse for the body-band rule alone:
     // the walls stage's walls seal them, so the graph joins only rooms that share an open door.
-    const auto b = synth::generate_building({"office", 1, -1});
-    synth::ScanParams sp;
-    sp.points = 300000;
-    sp.seed = 1;
-    const auto sim = synth::simulate_scans(b, sp, quiet());
-    const ScanSet s = synth::to_scan_set(sim);
-    PreprocessParams pp;
-    pp.outliers = pp.mls = false;
-    const auto pre = preprocess(s, pp, quiet());
+    const Scanned sc = scan("office", 1);
+    const ScanSet& s = sc.s;
+    const auto& pre = sc.pre;
     const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
     const RoomSegmentation seg = segment_rooms(s, pre.storeys, RoomParams{}, quiet());
-    const auto truth = synth::truth_json(b, sp, sim);
+    const auto& truth = sc.truth;
     NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet(), barriers_from_walls(plans, seg));
     attach_rooms(g, seg);
     const NavMetrics m = evaluate_navgraph(g, truth, 0.3);

@@ -1,9 +1,11 @@
 // JSON and GeoJSON output helpers (nlohmann::json), written atomically.
 #pragma once
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <vector>
 
 namespace indoormap::io {
 
@@ -17,5 +19,8 @@ nlohmann::json read_json(const std::filesystem::path& path);
 /// opens as a local (non-georeferenced) layer.
 nlohmann::json geojson_feature(nlohmann::json geometry, nlohmann::json properties);
 nlohmann::json geojson_collection(nlohmann::json features, const std::string& name);
+/// A position rounded to 0.1 mm, and a closed linear ring of them (the first position repeated at the end).
+nlohmann::json geojson_xy(const Eigen::Vector2d& p);
+nlohmann::json geojson_ring(const std::vector<Eigen::Vector2d>& ring);
 
 }  // namespace indoormap::io

@@ -157,6 +157,5 @@ Building generate_building(const GeneratorParams& params);
 
 // Plan geometry helpers (exposed for tests).
 double polygon_area(const Polygon2& p);
-bool point_in_polygon(const Polygon2& p, const Vec2& q);
 
 }  // namespace indoormap::synth
