@@ -5,6 +5,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace indoormap::outputs {
@@ -40,23 +41,48 @@ PointLabels label_points(const PointCloud& cloud, const std::vector<StoreyInfo>&
             if (same_points) out.room[i] = rooms->point_room[i];
             PointClass c = PointClass::Unclassified;
             const NavRaster* R = raster[std::size_t(s)];
-            if (st.ceiling_z > st.floor_z && q.z() > st.ceiling_z - 0.15) c = PointClass::Ceiling;
-            else if (std::abs(rel) < 0.1) c = PointClass::Floor;
-            else if (R) {
+            // The raster cell under the point (wall, floor, object) decides, but near a ceiling level only a
+            // wall cell keeps its class: walls run up to the ceiling, everything else there is ceiling.
+            int cell_cls = -1;
+            if (R) {
                 const int x = int(std::floor((q.x() - R->origin.x()) / R->cell)), y = int(std::floor((q.y() - R->origin.y()) / R->cell));
-                if (x >= 0 && y >= 0 && x < R->w && y < R->h) {
-                    const std::uint8_t k = R->cls[std::size_t(y) * std::size_t(R->w) + std::size_t(x)];
-                    c = k == 2 ? PointClass::Wall : rel < nav.floor_max_m && k == 1 ? PointClass::Floor : PointClass::Object;
-                }
+                if (x >= 0 && y >= 0 && x < R->w && y < R->h) cell_cls = R->cls[std::size_t(y) * std::size_t(R->w) + std::size_t(x)];
             }
+            bool ceiling = st.ceiling_z > st.floor_z && q.z() > st.ceiling_z - 0.15;
+            for (double cz : st.ceilings) ceiling = ceiling || (cz > st.floor_z + 1.0 && std::abs(q.z() - cz) < 0.1);
+            if (cell_cls == 2 && rel >= 0.1) c = PointClass::Wall;
+            else if (ceiling) c = PointClass::Ceiling;
+            else if (std::abs(rel) < 0.1) c = PointClass::Floor;
+            else if (cell_cls >= 0) c = rel < nav.floor_max_m && cell_cls == 1 ? PointClass::Floor : PointClass::Object;
+            // Door leaves and frames: around the door-sized contacts of the rooms stage (wider contacts are
+            // open passages between rooms, not doors).
             if (rooms && (c == PointClass::Wall || c == PointClass::Object))
                 for (const auto& d : rooms->doors)
-                    if ((q.head<2>() - d.centre.head<2>()).norm() < d.width_m / 2 + 0.1 && q.z() < d.centre.z() + d.height_m / 2 + 0.1 &&
-                        q.z() > st.floor_z)
+                    if (d.width_m <= 1.6 && d.height_m <= 2.6 && (q.head<2>() - d.centre.head<2>()).norm() < d.width_m / 2 + 0.1 &&
+                        std::abs(q.z() - d.centre.z()) < d.height_m / 2 + 0.05)
                         c = PointClass::Door;
             out.cls[i] = std::uint8_t(c);
         }
     });
+    // Stairs: around each stair link of the graph (within 2 m of it in plan), what lies between its lower and
+    // upper floor and is not wall or ceiling is the stair's treads, landings and strings.
+    for (const auto& l : graph.links) {
+        if (l.via != "stair" || l.polyline.size() < 2) continue;
+        Eigen::Vector3d a = l.polyline.front(), b = l.polyline.back();
+        if (a.z() > b.z()) std::swap(a, b);
+        const Eigen::Vector2d a2 = a.head<2>(), ab = b.head<2>() - a2;
+        const double len2 = std::max(1e-12, ab.squaredNorm());
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.size(), 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                const auto c = PointClass(out.cls[i]);
+                if (c != PointClass::Object && c != PointClass::Floor && c != PointClass::Unclassified) continue;
+                const Eigen::Vector3d q = cloud.world(i);
+                if (q.z() < a.z() + 0.05 || q.z() > b.z() + 0.05) continue;
+                const double t = std::clamp((q.head<2>() - a2).dot(ab) / len2, 0.0, 1.0);
+                if ((q.head<2>() - (a2 + ab * t)).norm() <= 2.0) out.cls[i] = std::uint8_t(PointClass::Stair);
+            }
+        });
+    }
     return out;
 }
 

@@ -8,6 +8,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -317,4 +318,36 @@ TEST(Cli, RunGivesTheSameFilesForAnyThreadCount) {
     for (const char* f : {"walls.geojson", "rooms.json", "rooms.geojson", "doors.geojson", "navgraph.json", "building.gml", "building.dxf",
                           "classes.las", "storeys.json"})
         EXPECT_EQ(slurp(d / "t1" / f), slurp(d / "t2" / f)) << f;
+}
+
+TEST(Cli, RunClassesAgreeWithTheSynthTruth) {
+    // classes.las against the generator's per-point classes (docs/synth-truth.md): the share of each truth
+    // class that gets our code (floor 64, ceiling 65, wall 66, stair 69).
+    test::TempDir d;
+    ASSERT_EQ(run("synth --preset house --sensor tls --seed 1 --no-render --out " + (d / "in").string(), d).code, 0);
+    ASSERT_EQ(run("-q run " + (d / "in").string() + "/scan_*.ply --out " + (d / "o").string(), d).code, 0);
+    std::vector<std::filesystem::path> scans;
+    for (const auto& e : std::filesystem::directory_iterator(d / "in"))
+        if (e.path().extension() == ".ply") scans.push_back(e.path());
+    std::sort(scans.begin(), scans.end());
+    std::vector<std::uint8_t> truth;
+    for (const auto& f : scans) {
+        const auto c = io::read_cloud(f).cloud;
+        truth.insert(truth.end(), c.classification.begin(), c.classification.end());
+    }
+    const auto ours = io::read_cloud(d / "o" / "classes.las").cloud.classification;
+    ASSERT_EQ(ours.size(), truth.size());
+    std::map<int, std::pair<std::size_t, std::size_t>> agree;  // truth class -> (ours matches, total)
+    const std::map<int, int> expect{{1, 64}, {2, 65}, {3, 66}, {9, 69}};
+    for (std::size_t i = 0; i < truth.size(); ++i)
+        if (auto it = expect.find(truth[i]); it != expect.end()) {
+            agree[truth[i]].second++;
+            agree[truth[i]].first += ours[i] == it->second;
+        }
+    auto share = [&](int t) { return double(agree[t].first) / double(std::max<std::size_t>(1, agree[t].second)); };
+    EXPECT_GE(share(1), 0.9) << "floor";
+    EXPECT_GE(share(2), 0.95) << "ceiling";
+    EXPECT_GE(share(3), 0.85) << "wall";
+    EXPECT_GE(share(9), 0.6) << "stair";
+    std::printf("truth -> ours: floor %.3f, ceiling %.3f, wall %.3f, stair %.3f\n", share(1), share(2), share(3), share(9));
 }
