@@ -67,7 +67,7 @@ if(NOT INDOORMAP_IO_ONLY)
 
   add_library(indoormap_rooms STATIC
     rooms/rooms.cpp)
-  target_link_libraries(indoormap_rooms PUBLIC indoormap_preprocess PRIVATE Boost::graph)
+  target_link_libraries(indoormap_rooms PUBLIC indoormap_preprocess indoormap_walls PRIVATE Boost::graph)
   add_library(indoormap::rooms ALIAS indoormap_rooms)
 
   add_library(indoormap_navigation STATIC

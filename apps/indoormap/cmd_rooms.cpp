@@ -4,6 +4,7 @@
 #include "indoormap/core/error.hpp"
 #include "indoormap/io/scan_set_io.hpp"
 #include "indoormap/outputs/outputs.hpp"
+#include "indoormap/preprocess/pipeline.hpp"
 #include "indoormap/preprocess/storeys.hpp"
 #include "indoormap/rooms/rooms.hpp"
 
@@ -18,7 +19,7 @@ namespace {
 struct RoomOptions {
     ScanInput in;
     std::string out;
-    bool overwrite = false;
+    bool overwrite = false, use_walls = false;
     RoomParams p;
 };
 
@@ -28,7 +29,14 @@ int run_rooms(const RoomOptions& o, const GlobalOptions& g) {
     prepare_output_dir(dir, o.overwrite, o.in.paths(), outputs::kRoomFiles);
     const ScanSet scans = o.in.read(*ctx);
     const auto storeys = detect_storeys(scans, {}, *ctx);
-    const RoomSegmentation seg = segment_rooms(scans, storeys, o.p, *ctx);
+    std::vector<FloorPlan> plans;
+    if (o.use_walls) {
+        // As indoormap run does: walls on the cleaned cloud (dynamic objects, voxel grid).
+        PreprocessParams pp;
+        pp.outliers = pp.mls = false;
+        plans = extract_walls(preprocess(scans, pp, *ctx).cloud, storeys, WallParams{}, *ctx);
+    }
+    const RoomSegmentation seg = segment_rooms(scans, storeys, o.p, *ctx, o.use_walls ? &plans : nullptr);
     std::filesystem::create_directories(dir);
     outputs::write_rooms(dir, scans.points, storeys, seg);
     std::printf("%zu rooms, %zu doors (%zu spheres, %zu seeds); occupancy %.2f s, EDT %.2f s, packing %.2f s, growth %.2f s\n",
@@ -52,6 +60,7 @@ void add_rooms(CLI::App& app, Runner* run) {
     cmd->add_option("--max-door-width", o->p.max_door_width_m, "Rooms are also split at passages up to this width [m]")->capture_default_str();
     cmd->add_option("--overlap", o->p.overlap, "Max overlap degree of two spheres")->capture_default_str();
     cmd->add_option("--min-volume", o->p.min_volume_m3, "Smaller seed rooms are dropped [m³]")->capture_default_str();
+    cmd->add_flag("--use-walls", o->use_walls, "Refine the rooms by the walls stage's room faces, as indoormap run does");
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_rooms(*o, g); }; });
 }
 

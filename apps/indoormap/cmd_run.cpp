@@ -75,7 +75,7 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     const auto plans = extract_walls(pre.cloud, pre.storeys, cfg.walls, *ctx);
     lap("walls");
     bar.advance();
-    const RoomSegmentation seg = segment_rooms(scans, pre.storeys, cfg.rooms, *ctx);
+    const RoomSegmentation seg = segment_rooms(scans, pre.storeys, cfg.rooms, *ctx, &plans);
     lap("rooms");
     bar.advance();
     NavGraph graph = build_navgraph(pre.cloud, pre.storeys, cfg.navigation, *ctx, barriers_from_walls(plans, seg));

@@ -2,6 +2,7 @@
 
 #include "indoormap/core/distance_transform.hpp"
 #include "indoormap/core/error.hpp"
+#include "indoormap/core/geometry2d.hpp"
 
 #include <Eigen/Dense>
 #include <boost/graph/adjacency_list.hpp>
@@ -17,6 +18,8 @@
 #include <deque>
 #include <map>
 #include <numeric>
+#include <set>
+#include <tuple>
 #include <unordered_map>
 
 namespace indoormap {
@@ -97,7 +100,8 @@ void interior_occupancy(const PointCloud& c, const std::vector<StoreyInfo>& stor
 
 }  // namespace
 
-RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInfo>& storeys, const RoomParams& p, Context& ctx) {
+RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInfo>& storeys, const RoomParams& p, Context& ctx,
+                               const std::vector<FloorPlan>* plans) {
     if (!(p.voxel_m > 0)) throw UsageError("rooms: voxel must be positive");
     if (!(p.door_width_m > 0)) throw UsageError("rooms: door width must be positive");
     if (!(p.overlap >= 0)) throw UsageError("rooms: overlap must not be negative");
@@ -408,6 +412,110 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         height = zhi - zlo + vox;
         centre = mean;
     };
+    // ---- 7. the walls stage's room faces (see rooms.hpp) ------------------------------------------------------
+    if (plans && !plans->empty() && next > 1) {
+        const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
+        // Storeys of each room: those holding at least 10 % of its voxels.
+        std::vector<std::map<int, std::size_t>> by_storey(static_cast<std::size_t>(next));
+        for (std::size_t k = 0; k < N; ++k)
+            if (V.label[k] > 0) ++by_storey[std::size_t(V.label[k])][storey_of(storeys, V.origin.z() + (double(k / plane) + 0.5) * vox)];
+        std::vector<char> multi(static_cast<std::size_t>(next), 0);
+        for (int l = 1; l < next; ++l) {
+            std::size_t total = 0, big = 0;
+            for (const auto& [st, n] : by_storey[std::size_t(l)]) total += n;
+            for (const auto& [st, n] : by_storey[std::size_t(l)]) big += double(n) >= 0.1 * double(total);
+            multi[std::size_t(l)] = big > 1;
+        }
+        // Parts: (room, storey, face) -> new label; the face of a column from the storey's plan.
+        std::map<std::tuple<int, int, int>, int> part_id;
+        std::vector<std::tuple<int, int, int>> part_key{{0, 0, 0}};
+        std::vector<std::int32_t> relabel(N, 0);
+        for (const auto& fp : *plans) {
+            if (fp.faces.empty()) continue;
+            const StoreyInfo& st = storeys[std::size_t(fp.storey)];
+            std::vector<std::int32_t> face(plane, 0);
+            for (std::size_t f = 0; f < fp.faces.size(); ++f) {
+                Eigen::Vector2d fmin = fp.faces[f][0], fmax = fmin;
+                for (const auto& q : fp.faces[f]) fmin = fmin.cwiseMin(q), fmax = fmax.cwiseMax(q);
+                const int x0 = std::max(0, int((fmin.x() - V.origin.x()) / vox)), x1 = std::min(V.nx - 1, int((fmax.x() - V.origin.x()) / vox));
+                const int y0 = std::max(0, int((fmin.y() - V.origin.y()) / vox)), y1 = std::min(V.ny - 1, int((fmax.y() - V.origin.y()) / vox));
+                for (int y = y0; y <= y1; ++y)
+                    for (int x = x0; x <= x1; ++x) {
+                        const Eigen::Vector2d q = V.origin.head<2>() + Eigen::Vector2d(x + 0.5, y + 0.5) * vox;
+                        auto& cellf = face[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)];
+                        if (!cellf && point_in_ring(fp.faces[f], q)) cellf = int(f) + 1;
+                    }
+            }
+            const int z0 = std::max(0, int((st.z_min - V.origin.z()) / vox)), z1 = std::min(V.nz - 1, int((st.z_max - V.origin.z()) / vox));
+            // The faces must cover the storey's rooms: most of their voxels lie inside a face.
+            std::size_t in = 0, all = 0;
+            for (int z = z0; z <= z1; ++z)
+                for (std::size_t c2 = 0; c2 < plane; ++c2) {
+                    const int l = V.label[std::size_t(z) * plane + c2];
+                    if (l <= 0 || multi[std::size_t(l)]) continue;
+                    ++all;
+                    in += face[c2] > 0;
+                }
+            if (all == 0 || double(in) < 0.7 * double(all)) continue;
+            for (int z = z0; z <= z1; ++z)
+                for (std::size_t c2 = 0; c2 < plane; ++c2) {
+                    const std::size_t k = std::size_t(z) * plane + c2;
+                    const int l = V.label[k];
+                    if (l <= 0 || multi[std::size_t(l)] || face[c2] == 0) continue;
+                    auto [it, fresh] = part_id.try_emplace({l, fp.storey, face[c2]}, int(part_key.size()));
+                    if (fresh) part_key.push_back({l, fp.storey, face[c2]});
+                    relabel[k] = it->second;
+                }
+        }
+        if (part_key.size() > 1) {
+            // Parts smaller than a room (under 1 m² of floor), and a room's voxels outside every face, go to
+            // the room's largest part.
+            std::vector<std::size_t> part_voxels(part_key.size(), 0);
+            std::vector<std::set<std::size_t>> part_columns(part_key.size());
+            for (std::size_t k = 0; k < N; ++k)
+                if (relabel[k] > 0) ++part_voxels[std::size_t(relabel[k])], part_columns[std::size_t(relabel[k])].insert(k % plane);
+            std::map<int, int> largest;  // room -> part
+            for (std::size_t q = 1; q < part_key.size(); ++q) {
+                const int l = std::get<0>(part_key[q]);
+                if (!largest.count(l) || part_voxels[q] > part_voxels[std::size_t(largest[l])]) largest[l] = int(q);
+            }
+            std::vector<int> target(part_key.size());
+            for (std::size_t q = 1; q < part_key.size(); ++q)
+                target[q] = double(part_columns[q].size()) * vox * vox < 1.0 ? largest[std::get<0>(part_key[q])] : int(q);
+            const int base = int(part_key.size());  // rooms without parts keep their label, moved past the parts
+            for (std::size_t k = 0; k < N; ++k) {
+                const int l = V.label[k];
+                if (l <= 0) continue;
+                if (relabel[k] > 0) V.label[k] = target[std::size_t(relabel[k])];
+                else V.label[k] = largest.count(l) ? largest[l] : base + l;
+            }
+            // Rooms of one face touching over more than a door's width are one room.
+            std::map<int, int> parent;
+            auto find = [&](int a) {
+                while (parent.count(a) && parent[a] != a) a = parent[a];
+                return a;
+            };
+            for (const auto& [ab, ct] : contacts()) {
+                const int a = ab.first, b2 = ab.second;
+                if (a >= base || b2 >= base) continue;
+                const auto &ka = part_key[std::size_t(a)], &kb = part_key[std::size_t(b2)];
+                if (std::get<1>(ka) != std::get<1>(kb) || std::get<2>(ka) != std::get<2>(kb)) continue;
+                double width = 0, height = 0;
+                Eigen::Vector3d centre;
+                extent(ct, width, height, centre);
+                if (width <= p.max_door_width_m) continue;
+                const int ra = find(a), rb = find(b2);
+                if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+            }
+            std::map<int, int> order;
+            for (auto& l : V.label)
+                if (l > 0) {
+                    auto [it, fresh] = order.try_emplace(find(l), int(order.size()) + 1);
+                    l = it->second;
+                }
+            next = int(order.size()) + 1;
+        }
+    }
     out.times.growth = since(t0);
 
     // ---- rooms, doors, point labels -------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "indoormap/core/error.hpp"
 #include "indoormap/io/scan_set_io.hpp"
+#include "indoormap/preprocess/pipeline.hpp"
 #include "indoormap/rooms/rooms.hpp"
 #include "indoormap/synth/scanner.hpp"
 
@@ -84,6 +85,27 @@ TEST(Rooms, SyntheticRoomsAreMatchedOneToOne) {
         for (auto l : seg.point_room) labelled += l > 0;
         EXPECT_GT(double(labelled), 0.9 * double(s.points.size())) << preset;
     }
+}
+
+TEST(Rooms, TheWallsStagesFacesJoinACorridorCutIntoPieces) {
+    // An office: a long corridor with a door every few metres, which sphere packing cuts into pieces and
+    // whose pieces the rooms' fronts then take through their doors. The walls stage closes the plan into
+    // one face per room; with it every room comes out whole.
+    const synth::Building b = synth::generate_building({"office", 1, -1});
+    synth::ScanParams sp;
+    sp.points = 300000;
+    sp.seed = 1;
+    const ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+    const auto storeys = detect_storeys(s, {}, quiet());
+    PreprocessParams pp;
+    pp.outliers = pp.mls = false;
+    const auto pre = preprocess(s, pp, quiet());
+    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
+    const auto alone = segment_rooms(s, pre.storeys, {}, quiet());
+    const auto with_walls = segment_rooms(s, pre.storeys, {}, quiet(), &plans);
+    EXPECT_LT(matched_rooms(b, alone), b.rooms.size());  // what the faces are for
+    EXPECT_EQ(with_walls.rooms.size(), b.rooms.size());
+    EXPECT_EQ(matched_rooms(b, with_walls), b.rooms.size());
 }
 
 TEST(Rooms, WithoutViewpointsTheStoreysInteriorIsFreeSpace) {

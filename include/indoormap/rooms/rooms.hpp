@@ -14,13 +14,16 @@
 //     through; the room is re-grown from those seeds. This keeps the result stable across door widths
 //     (the paper's method under-segments when the width is set below the real doors');
 //  7. doors: where two rooms' voxels touch (centre, width along the contact, height).
-// Known limit: a long corridor whose width exceeds the door threshold gets several seeds and is split into
-// pieces (seed 001 §5 names it); their fronts do not meet at doors, so contact size cannot tell them apart.
+//  7. with the walls stage's plans: refinement by their closed room faces (see segment_rooms).
+// Known limit without plans: a long corridor whose width exceeds the door threshold gets several seeds and is
+// split into pieces (seed 001 §5 names it); their fronts do not meet at doors, so contact size cannot tell
+// them apart. The faces can: the pieces lie in one face and touch over the corridor's width.
 #pragma once
 
 #include "indoormap/core/context.hpp"
 #include "indoormap/core/scan_set.hpp"
 #include "indoormap/preprocess/storeys.hpp"
+#include "indoormap/walls/walls.hpp"
 
 #include <Eigen/Core>
 
@@ -80,7 +83,12 @@ struct RoomSegmentation {
 };
 
 /// Throws UsageError for parameters out of range; InputError when the points have no sensor positions.
+/// With `plans` (the walls stage's floor plans), the closed room faces of the walls refine the rooms on
+/// storeys they cover: a room that spans two faces is split along the wall between them (walls are physical
+/// evidence the spheres can miss at an open door), and rooms of one face that touch over more than
+/// max_door_width_m are one room (a long corridor that packing cut into pieces). Rooms spanning storeys
+/// are left as they are.
 RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInfo>& storeys, const RoomParams& params,
-                               Context& ctx);
+                               Context& ctx, const std::vector<FloorPlan>* plans = nullptr);
 
 }  // namespace indoormap
