@@ -75,10 +75,11 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     const auto plans = extract_walls(pre.cloud, pre.storeys, cfg.walls, *ctx);
     lap("walls");
     bar.advance();
-    const RoomSegmentation seg = segment_rooms(scans, pre.storeys, cfg.rooms, *ctx, &plans);
+    const RoomSegmentation seg = segment_rooms(scans, pre.storeys, cfg.rooms, *ctx, cfg.rooms_use_walls ? &plans : nullptr);
     lap("rooms");
     bar.advance();
-    NavGraph graph = build_navgraph(pre.cloud, pre.storeys, cfg.navigation, *ctx, barriers_from_walls(plans, seg));
+    NavGraph graph = build_navgraph(pre.cloud, pre.storeys, cfg.navigation, *ctx,
+                                    cfg.navigation_wall_barriers ? barriers_from_walls(plans, seg) : std::vector<Barrier>{});
     attach_rooms(graph, seg);
     lap("navigation");
     bar.advance();

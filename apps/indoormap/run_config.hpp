@@ -24,6 +24,8 @@ struct RunConfig {
     RoomParams rooms;
     NavParams navigation;
     std::size_t report_points = 400000;  ///< points shown in report.html at most
+    bool rooms_use_walls = true;          ///< refine rooms by the walls stage's room faces
+    bool navigation_wall_barriers = true; ///< the walls stage's walls are barriers of the walkable raster
     RunConfig();                          ///< the defaults `run` uses (preprocessing as the walls stage wants it)
 };
 
