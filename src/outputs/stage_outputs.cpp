@@ -1,6 +1,7 @@
 // The files of the walls, rooms and navigation stages.
 #include "indoormap/outputs/outputs.hpp"
 
+#include "indoormap/core/error.hpp"
 #include "indoormap/io/cloud_io.hpp"
 #include "indoormap/io/file.hpp"
 #include "indoormap/io/json_io.hpp"
@@ -174,13 +175,18 @@ void write_rooms(const fs::path& dir, const PointCloud& points, const std::vecto
         for (int y = 0; y < V.ny; ++y)
             for (int x = 0; x < V.nx; ++x)
                 if (const int l = V.label[V.index(x, y, z)]; l > 0) acc.setValue(openvdb::Coord(x, y, z), l);
+    // OpenVDB writes the file itself: to a temporary name, renamed when complete, removed on failure.
     const auto tmp = dir / "rooms.vdb.tmp";
-    {
+    try {
         openvdb::io::File f(tmp.string());
         f.write({grid});
         f.close();
+        fs::rename(tmp, dir / "rooms.vdb");
+    } catch (const std::exception& e) {
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        throw InputError((dir / "rooms.vdb").string(), std::string("cannot write: ") + e.what());
     }
-    fs::rename(tmp, dir / "rooms.vdb");
     // Top views: the label at 1 m above each storey's floor, points of that storey over it.
     for (const auto& st : storeys) {
         const Eigen::Vector2d lo = V.origin.head<2>(), hi = lo + Eigen::Vector2d(V.nx, V.ny) * V.voxel;
