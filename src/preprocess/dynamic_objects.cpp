@@ -1,6 +1,7 @@
 #include "indoormap/preprocess/dynamic_objects.hpp"
 
 #include "indoormap/core/error.hpp"
+#include "indoormap/core/voxel_traversal.hpp"
 
 #include <Eigen/Dense>
 #include <tbb/parallel_for.h>
@@ -43,31 +44,7 @@ void traverse(const Grid& g, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
     int x, y, z, ex, ey, ez;
     if (!g.cell(a, x, y, z)) return;  // sensors outside the grid: skipped
     g.cell(b, ex, ey, ez);
-    const Eigen::Vector3d d = b - a;
-    int step[3];
-    double tmax[3], tdelta[3];
-    const int cur[3] = {x, y, z};
-    for (int k = 0; k < 3; ++k) {
-        step[k] = d[k] > 0 ? 1 : (d[k] < 0 ? -1 : 0);
-        if (step[k] == 0) {
-            tmax[k] = tdelta[k] = 1e300;
-            continue;
-        }
-        const double boundary = g.lo[k] + (cur[k] + (step[k] > 0 ? 1 : 0)) * g.voxel;
-        tmax[k] = (boundary - a[k]) / d[k];
-        tdelta[k] = g.voxel / std::abs(d[k]);
-    }
-    int c[3] = {x, y, z};
-    const int end[3] = {ex, ey, ez};
-    for (int guard = 0; guard < 100000; ++guard) {
-        if (c[0] == end[0] && c[1] == end[1] && c[2] == end[2]) return;
-        visit(c[0], c[1], c[2]);
-        const int k = tmax[0] < tmax[1] ? (tmax[0] < tmax[2] ? 0 : 2) : (tmax[1] < tmax[2] ? 1 : 2);
-        if (tmax[k] > 1.0) return;
-        c[k] += step[k];
-        tmax[k] += tdelta[k];
-        if (c[k] < 0 || (k == 0 && c[k] >= g.nx) || (k == 1 && c[k] >= g.ny) || (k == 2 && c[k] >= g.nz)) return;
-    }
+    traverse_voxels(a, b, g.lo, g.voxel, {g.nx, g.ny, g.nz}, {x, y, z}, {ex, ey, ez}, visit);
 }
 
 // Static scans: a spherical range image per scan, each cell holding the nearest return in it. A point of
