@@ -3,6 +3,7 @@
 #include "indoormap/core/distance_transform.hpp"
 #include "indoormap/core/error.hpp"
 #include "indoormap/core/geometry2d.hpp"
+#include "indoormap/core/voxel_traversal.hpp"
 
 #include <Eigen/Dense>
 #include <boost/graph/adjacency_list.hpp>
@@ -18,7 +19,6 @@
 #include <deque>
 #include <map>
 #include <numeric>
-#include <set>
 #include <tuple>
 #include <unordered_map>
 
@@ -147,29 +147,10 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                     if (!cell(e, ex, ey, ez)) continue;
                     hits[V.index(ex, ey, ez)].fetch_add(1, std::memory_order_relaxed);
                     if (!cell(a, x, y, z)) continue;
-                    // Amanatides & Woo traversal from the sensor to the voxel before the hit.
-                    const Eigen::Vector3d d = e - a;
-                    int step[3];
-                    double tmax[3], tdelta[3];
-                    const int cur[3] = {x, y, z};
-                    for (int k = 0; k < 3; ++k) {
-                        step[k] = d[k] > 0 ? 1 : (d[k] < 0 ? -1 : 0);
-                        if (!step[k]) {
-                            tmax[k] = tdelta[k] = 1e300;
-                            continue;
-                        }
-                        tmax[k] = (lo[k] + (cur[k] + (step[k] > 0)) * vox - a[k]) / d[k];
-                        tdelta[k] = vox / std::abs(d[k]);
-                    }
-                    int q[3] = {x, y, z};
-                    for (int guard = 0; guard < 1 << 20; ++guard) {
-                        if (q[0] == ex && q[1] == ey && q[2] == ez) break;
-                        misses[V.index(q[0], q[1], q[2])].fetch_add(1, std::memory_order_relaxed);
-                        const int k = tmax[0] < tmax[1] ? (tmax[0] < tmax[2] ? 0 : 2) : (tmax[1] < tmax[2] ? 1 : 2);
-                        if (tmax[k] > 1.0) break;
-                        q[k] += step[k];
-                        tmax[k] += tdelta[k];
-                    }
+                    // Free evidence along the ray, from the sensor to the voxel before the hit.
+                    traverse_voxels(a, e, lo, vox, {V.nx, V.ny, V.nz}, {x, y, z}, {ex, ey, ez}, [&](int qx, int qy, int qz) {
+                        misses[V.index(qx, qy, qz)].fetch_add(1, std::memory_order_relaxed);
+                    });
                 }
                 progress.advance(r.size());
                 ctx.check_cancelled();
@@ -417,8 +398,11 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
         // Storeys of each room: those holding at least 10 % of its voxels.
         std::vector<std::map<int, std::size_t>> by_storey(static_cast<std::size_t>(next));
-        for (std::size_t k = 0; k < N; ++k)
-            if (V.label[k] > 0) ++by_storey[std::size_t(V.label[k])][storey_of(storeys, V.origin.z() + (double(k / plane) + 0.5) * vox)];
+        for (int z = 0; z < V.nz; ++z) {
+            const int st = storey_of(storeys, V.origin.z() + (z + 0.5) * vox);
+            for (std::size_t k = std::size_t(z) * plane; k < std::size_t(z + 1) * plane; ++k)
+                if (V.label[k] > 0) ++by_storey[std::size_t(V.label[k])][st];
+        }
         std::vector<char> multi(static_cast<std::size_t>(next), 0);
         for (int l = 1; l < next; ++l) {
             std::size_t total = 0, big = 0;
@@ -470,10 +454,15 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         if (part_key.size() > 1) {
             // Parts smaller than a room (under 1 m² of floor), and a room's voxels outside every face, go to
             // the room's largest part.
-            std::vector<std::size_t> part_voxels(part_key.size(), 0);
-            std::vector<std::set<std::size_t>> part_columns(part_key.size());
-            for (std::size_t k = 0; k < N; ++k)
-                if (relabel[k] > 0) ++part_voxels[std::size_t(relabel[k])], part_columns[std::size_t(relabel[k])].insert(k % plane);
+            std::vector<std::size_t> part_voxels(part_key.size(), 0), part_columns(part_key.size(), 0);
+            std::vector<std::size_t> last_column(part_key.size(), plane);  // a part's columns counted once each
+            for (std::size_t col = 0; col < plane; ++col)
+                for (int z = 0; z < V.nz; ++z) {
+                    const int q = relabel[std::size_t(z) * plane + col];
+                    if (q <= 0) continue;
+                    ++part_voxels[std::size_t(q)];
+                    if (last_column[std::size_t(q)] != col) last_column[std::size_t(q)] = col, ++part_columns[std::size_t(q)];
+                }
             std::map<int, int> largest;  // room -> part
             for (std::size_t q = 1; q < part_key.size(); ++q) {
                 const int l = std::get<0>(part_key[q]);
@@ -481,7 +470,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             }
             std::vector<int> target(part_key.size());
             for (std::size_t q = 1; q < part_key.size(); ++q)
-                target[q] = double(part_columns[q].size()) * vox * vox < 1.0 ? largest[std::get<0>(part_key[q])] : int(q);
+                target[q] = double(part_columns[q]) * vox * vox < 1.0 ? largest[std::get<0>(part_key[q])] : int(q);
             const int base = int(part_key.size());  // rooms without parts keep their label, moved past the parts
             for (std::size_t k = 0; k < N; ++k) {
                 const int l = V.label[k];
