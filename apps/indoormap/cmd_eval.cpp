@@ -19,6 +19,7 @@ struct EvalOptions {
     std::string truth, dir;
     bool json = false;
     double buffer = 0.10, share = 0.80;  // rooms use share 0.85 (set below)
+    double agent_radius = 0.3;           // navgraph
 };
 
 std::vector<WallSegment> walls_from_geojson(const std::filesystem::path& path) {
@@ -87,7 +88,7 @@ int run_eval_navgraph(const EvalOptions& o) {
     }
     NavMetrics m;
     try {
-        m = evaluate_navgraph(g, truth, o.buffer);
+        m = evaluate_navgraph(g, truth, o.agent_radius);
     } catch (const nlohmann::json::exception& e) {
         throw InputError(o.truth, std::string("not a truth.json: ") + e.what());
     }
@@ -123,7 +124,7 @@ int run_eval_navgraph(const EvalOptions& o) {
     std::printf("%-20s %s\n%-20s %s\n", "false pairs", pairs(m.false_pairs).c_str(), "missed pairs", pairs(m.missed_pairs).c_str());
     std::printf("%-20s %zu of %zu joined\n", "closed-door pairs", m.closed_joined, m.closed_pairs);
     std::printf("%-20s %.3f m (%zu skeleton links below the %.2f m agent radius)\n", "min clearance", m.min_clearance_m,
-                m.links_below_radius, o.buffer);
+                m.links_below_radius, o.agent_radius);
     std::printf("%-20s %5.1f%% of the truth floor within 1 m of the graph\n", "coverage", 100 * m.coverage);
     std::printf("%-20s %zu of %zu climbed\n", "stairs", m.stairs_joined, m.stairs);
     return 0;
@@ -151,11 +152,10 @@ void add_eval(CLI::App& app, Runner* run) {
     rc->add_flag("--json", r->json, "Print JSON");
     rc->callback([run, r] { *run = [r](const GlobalOptions&) { return run_eval_rooms(*r); }; });
     auto n = std::make_shared<EvalOptions>();
-    n->buffer = 0.3;
     auto* nc = cmd->add_subcommand("navgraph", "Room connectivity, clearance and coverage of navgraph.json");
     nc->add_option("--truth", n->truth, "truth.json written by indoormap synth")->required();
     nc->add_option("dir", n->dir, "Output folder of indoormap navgraph or run")->required();
-    nc->add_option("--agent-radius", n->buffer, "Agent radius the clearance is checked against [m]")->capture_default_str();
+    nc->add_option("--agent-radius", n->agent_radius, "Agent radius the clearance is checked against [m]")->capture_default_str();
     nc->add_flag("--json", n->json, "Print JSON");
     nc->callback([run, n] { *run = [n](const GlobalOptions&) { return run_eval_navgraph(*n); }; });
 }
