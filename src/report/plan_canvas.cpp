@@ -194,6 +194,15 @@ cairo_status_t append(void* closure, const unsigned char* data, unsigned int len
     static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
     return CAIRO_STATUS_SUCCESS;
 }
+// Encode an image surface as PNG into `path` (atomically) and release the surface.
+void write_png_surface(cairo_surface_t* s, const std::filesystem::path& path) {
+    std::string bytes;
+    const auto st = cairo_surface_write_to_png_stream(s, append, &bytes);
+    cairo_surface_destroy(s);
+    if (st != CAIRO_STATUS_SUCCESS) throw InputError(path.string(), "cannot encode PNG");
+    io::write_text_file(path, bytes);
+}
+
 }  // namespace
 
 void PlanCanvas::write_png(const std::filesystem::path& path) const {
@@ -201,11 +210,7 @@ void PlanCanvas::write_png(const std::filesystem::path& path) const {
     cairo_t* cr = cairo_create(s);
     draw(cr);
     cairo_destroy(cr);
-    std::string bytes;
-    const auto st = cairo_surface_write_to_png_stream(s, append, &bytes);
-    cairo_surface_destroy(s);
-    if (st != CAIRO_STATUS_SUCCESS) throw InputError(path.string(), "cannot encode PNG");
-    io::write_text_file(path, bytes);
+    write_png_surface(s, path);
 }
 
 void PlanCanvas::write_svg(const std::filesystem::path& path) const {
@@ -261,11 +266,7 @@ void write_histogram_png(const std::filesystem::path& path, const std::vector<st
     cairo_move_to(cr, 8, T + 10);
     cairo_show_text(cr, fmt::format("{}", top).c_str());
     cairo_destroy(cr);
-    std::string bytes;
-    const auto st = cairo_surface_write_to_png_stream(s, append, &bytes);
-    cairo_surface_destroy(s);
-    if (st != CAIRO_STATUS_SUCCESS) throw InputError(path.string(), "cannot encode PNG");
-    io::write_text_file(path, bytes);
+    write_png_surface(s, path);
 }
 
 }  // namespace indoormap::report
