@@ -151,22 +151,16 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
     }
     m.coverage = samples ? double(covered) / double(samples) : 0.0;
     // Stairs: is there a path from the lower storey's nodes to the upper storey's?
-    std::vector<int> parent(g.nodes.size());
-    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = int(i);
-    auto find = [&](int i) {
-        while (parent[std::size_t(i)] != i) i = parent[std::size_t(i)] = parent[std::size_t(parent[std::size_t(i)])];
-        return i;
-    };
-    for (const auto& l : g.links) parent[std::size_t(find(l.a))] = find(l.b);
+    const auto component = node_components(g);
     if (truth.contains("stairs"))
         for (const auto& st : truth.at("stairs")) {
             const int lo = st.at("storeys")[0].get<int>(), hi = st.at("storeys")[1].get<int>();
             ++m.stairs;
             std::set<int> below;
             for (std::size_t i = 0; i < g.nodes.size(); ++i)
-                if (g.nodes[i].storey == lo) below.insert(find(int(i)));
+                if (g.nodes[i].storey == lo) below.insert(component[i]);
             bool joined = false;
-            for (std::size_t i = 0; i < g.nodes.size() && !joined; ++i) joined = g.nodes[i].storey == hi && below.count(find(int(i)));
+            for (std::size_t i = 0; i < g.nodes.size() && !joined; ++i) joined = g.nodes[i].storey == hi && below.count(component[i]);
             m.stairs_joined += joined;
         }
     return m;

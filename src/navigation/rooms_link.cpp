@@ -40,19 +40,6 @@ double polyline_length(const std::vector<Eigen::Vector3d>& pl) {
 }
 
 
-// Union-find over the links: are two nodes connected?
-struct Components {
-    std::vector<int> parent;
-    explicit Components(const NavGraph& g) : parent(g.nodes.size()) {
-        for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = int(i);
-        for (const auto& l : g.links) parent[std::size_t(find(l.a))] = find(l.b);
-    }
-    int find(int i) {
-        while (parent[std::size_t(i)] != i) i = parent[std::size_t(i)] = parent[std::size_t(parent[std::size_t(i)])];
-        return i;
-    }
-};
-
 const NavRaster* raster_of(const NavGraph& g, int storey) {
     for (const auto& r : g.rasters)
         if (r.storey == storey) return &r;
@@ -147,12 +134,12 @@ void join_within_rooms(NavGraph& g) {
         const NavRaster* R = raster_of(g, key.first);
         if (!R) continue;
         for (;;) {
-            Components cc(g);
+            const auto cc = node_components(g);
             std::map<int, std::vector<int>> comps;
-            for (int i : nodes) comps[cc.find(i)].push_back(i);
+            for (int i : nodes) comps[cc[std::size_t(i)]].push_back(i);
             if (comps.size() < 2) break;
             // Join the component of the room's first node to the nearest other one.
-            const int main = cc.find(nodes.front());
+            const int main = cc[std::size_t(nodes.front())];
             std::vector<std::int64_t> src, dst;
             for (int i : comps[main])
                 if (auto c = cell_of(*R, g.nodes[std::size_t(i)].position); c >= 0) src.push_back(c);
@@ -175,7 +162,7 @@ void join_within_rooms(NavGraph& g) {
 // A door whose two rooms the graph does not connect: a door node and links along the cheapest non-wall
 // paths to the nearest node of each room (marked via = "door").
 void join_through_door(NavGraph& g, const DoorInfo& d) {
-    Components cc(g);
+    const auto cc = node_components(g);
     std::vector<int> in_a, in_b;
     for (std::size_t i = 0; i < g.nodes.size(); ++i) {
         const auto& n = g.nodes[i];
@@ -186,7 +173,7 @@ void join_through_door(NavGraph& g, const DoorInfo& d) {
     if (in_a.empty() || in_b.empty()) return;
     for (int a : in_a)
         for (int b : in_b)
-            if (cc.find(a) == cc.find(b)) return;
+            if (cc[std::size_t(a)] == cc[std::size_t(b)]) return;
     const int storey = g.nodes[std::size_t(in_a.front())].storey;
     const NavRaster* R = raster_of(g, storey);
     if (!R) return;

@@ -93,6 +93,18 @@ Route to_route(const NavGraph& g, const Path& p) {
 
 }  // namespace
 
+std::vector<int> node_components(const NavGraph& g) {
+    std::vector<int> parent(g.nodes.size());
+    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = int(i);
+    auto find = [&](int i) {
+        while (parent[std::size_t(i)] != i) i = parent[std::size_t(i)] = parent[std::size_t(parent[std::size_t(i)])];
+        return i;
+    };
+    for (const auto& l : g.links) parent[std::size_t(find(l.a))] = find(l.b);
+    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = find(int(i));
+    return parent;
+}
+
 std::vector<Route> k_shortest_routes(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::size_t k,
                                      const AgentProfile& agent) {
     if (g.nodes.empty() || k == 0) return {};

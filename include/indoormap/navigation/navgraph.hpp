@@ -110,6 +110,9 @@ std::vector<Barrier> barriers_from_walls(const std::vector<FloorPlan>& plans, co
 /// traced).
 void attach_rooms(NavGraph& graph, const RoomSegmentation& rooms);
 
+/// The connected part of the graph every node is in: two nodes are joined by links when their values are equal.
+std::vector<int> node_components(const NavGraph& graph);
+
 /// A graph as written to navgraph.json (rasters are not stored). Throws nlohmann::json exceptions or
 /// std::out_of_range on a malformed file; callers name the file.
 NavGraph navgraph_from_json(const nlohmann::json& j);
