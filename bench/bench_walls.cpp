@@ -19,10 +19,11 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--points") && i + 1 < argc) points = std::stoul(argv[++i]);
     }
     Context ctx(ContextOptions{0, spdlog::level::warn, ProgressStyle::None});
-    std::printf("%-13s %-7s %6s %8s %8s %8s %8s %8s\n", "preset", "sensor", "walls", "found", "compl.", "corr.", "RMS [m]", "time [s]");
+    std::printf("%-13s %-7s %6s %8s %8s %8s %8s %15s %15s %8s\n", "preset", "sensor", "walls", "found", "compl.", "corr.", "RMS [m]",
+                "end P/R 10cm", "end P/R 20cm", "time [s]");
     for (const char* preset : {"apartment", "office", "nonmanhattan", "hall", "house"})
         for (const char* sensor : {"tls", "mobile", "tablet"}) {
-            double c = 0, k = 0, r = 0, t = 0, nt = 0, nf = 0;
+            double c = 0, k = 0, r = 0, t = 0, nt = 0, nf = 0, ep10 = 0, er10 = 0, ep20 = 0, er20 = 0;
             for (int s = 1; s <= seeds; ++s) {
                 const synth::Building b = synth::generate_building({preset, std::uint64_t(s), -1});
                 synth::ScanParams sp;
@@ -47,9 +48,12 @@ int main(int argc, char** argv) {
                 r += m.rms_m;
                 nt += double(m.truth);
                 nf += double(m.found);
+                ep10 += m.endpoints[1].precision, er10 += m.endpoints[1].recall;
+                ep20 += m.endpoints[2].precision, er20 += m.endpoints[2].recall;
             }
-            std::printf("%-13s %-7s %6.1f %8.1f %7.1f%% %7.1f%% %8.4f %8.3f\n", preset, sensor, nt / seeds, nf / seeds, 100 * c / seeds,
-                        100 * k / seeds, r / seeds, t / seeds);
+            std::printf("%-13s %-7s %6.1f %8.1f %7.1f%% %7.1f%% %8.4f %6.1f/%5.1f%% %6.1f/%5.1f%% %8.3f\n", preset, sensor, nt / seeds,
+                        nf / seeds, 100 * c / seeds, 100 * k / seeds, r / seeds, 100 * ep10 / seeds, 100 * er10 / seeds,
+                        100 * ep20 / seeds, 100 * er20 / seeds, t / seeds);
             std::fflush(stdout);
         }
     return 0;

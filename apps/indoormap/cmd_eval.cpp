@@ -46,14 +46,20 @@ int run_eval_walls(const EvalOptions& o) {
     const auto found = walls_from_geojson(std::filesystem::path(o.dir) / "walls.geojson");
     const WallMetrics m = evaluate_walls(found, truth, o.buffer, o.share);
     if (o.json) {
+        nlohmann::json ends = nlohmann::json::array();
+        for (const auto& e : m.endpoints)
+            ends.push_back({{"tolerance_m", e.tolerance_m}, {"matched", e.matched}, {"precision", e.precision}, {"recall", e.recall}});
         std::printf("%s\n", nlohmann::json{{"truth_walls", m.truth}, {"found_walls", m.found}, {"detected", m.detected},
                                            {"correct", m.correct}, {"completeness", m.completeness},
-                                           {"correctness", m.correctness}, {"rms_m", m.rms_m}}.dump(2).c_str());
+                                           {"correctness", m.correctness}, {"rms_m", m.rms_m}, {"endpoints", ends}}.dump(2).c_str());
         return 0;
     }
     std::printf("%-14s %8s\n%-14s %8zu\n%-14s %8zu\n%-14s %7.1f%%  (%zu detected)\n%-14s %7.1f%%  (%zu correct)\n%-14s %8.4f m\n",
                 "walls", "", "truth", m.truth, "found", m.found, "completeness", 100 * m.completeness, m.detected, "correctness",
                 100 * m.correctness, m.correct, "accuracy RMS", m.rms_m);
+    for (const auto& e : m.endpoints)
+        std::printf("endpoints %2.0f cm  precision %5.1f%%  recall %5.1f%%  (%zu matched)\n", 100 * e.tolerance_m, 100 * e.precision,
+                    100 * e.recall, e.matched);
     return 0;
 }
 

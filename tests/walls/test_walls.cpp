@@ -70,6 +70,25 @@ TEST(Walls, EvaluationCountsMissingAndWrongWalls) {
     EXPECT_LT(m.rms_m, 0.01);
 }
 
+TEST(Walls, EndpointsMatchOneToOneWithinTheTolerance) {
+    const std::vector<TruthWall> truth{{1, 0, {0, 0}, {4, 0}, 0.2}};
+    WallSegment a, b;
+    a.a = {0.02, 0.1};  // 2 cm from the end of the +y face
+    a.b = {4.17, 0.1};  // 7 cm beyond the face's end moved by half the thickness (an outer corner)
+    b.a = {0.03, 0.1};  // competes with a.a for the same truth end
+    b.b = {0.03, 2.0};
+    const auto m = evaluate_walls({a, b}, truth);
+    ASSERT_EQ(m.endpoints.size(), 3u);
+    EXPECT_EQ(m.endpoints[0].matched, 1u);  // 5 cm: one of a.a / b.a, not both
+    EXPECT_DOUBLE_EQ(m.endpoints[0].precision, 0.25);
+    EXPECT_DOUBLE_EQ(m.endpoints[0].recall, 0.5);
+    EXPECT_EQ(m.endpoints[1].matched, 2u);  // 10 cm: a.b too
+    EXPECT_DOUBLE_EQ(m.endpoints[1].recall, 1.0);
+    EXPECT_EQ(m.endpoints[2].matched, 2u);
+    const auto other_storey = evaluate_walls({a}, {{1, 1, {0, 0}, {4, 0}, 0.2}});
+    EXPECT_EQ(other_storey.endpoints[2].matched, 0u);
+}
+
 TEST(Walls, BadParameters) {
     WallParams p;
     p.slice_to_m = 1.0;

@@ -22,9 +22,23 @@ struct TruthWall {
 /// Walls of a truth.json (synth schema).
 std::vector<TruthWall> truth_walls_from_json(const nlohmann::json& truth);
 
+/// Endpoint precision/recall at one tolerance (CV4AEC Scan-to-BIM): found and truth wall ends matched one to
+/// one (a maximum-cardinality matching of the pairs closer than the tolerance, same storey); precision =
+/// matched / found ends, recall = matched / truth ends. A truth end is at its centre line, or — for a wall
+/// found at one face — at that face's end; either moved along the wall by half the thickness of a wall that
+/// meets it there (faces meet half a thickness before or beyond the centre lines' corner).
+/// Ends are those of straight runs: segments continuing each other (a shared end, within 2°) are one run,
+/// in the truth and in the plan alike, so a wall split at a T-junction is not counted as two walls' ends.
+struct EndpointMetrics {
+    double tolerance_m = 0;
+    std::size_t matched = 0;
+    double precision = 0, recall = 0;
+};
+
 struct WallMetrics {
     std::size_t truth = 0, found = 0, detected = 0, correct = 0;
     double completeness = 0, correctness = 0, rms_m = 0;
+    std::vector<EndpointMetrics> endpoints;  // at 5, 10 and 20 cm
 };
 
 WallMetrics evaluate_walls(const std::vector<WallSegment>& found, const std::vector<TruthWall>& truth,
