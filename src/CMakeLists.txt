@@ -75,7 +75,8 @@ if(NOT INDOORMAP_IO_ONLY)
     navigation/navgraph.cpp
     navigation/navgraph_json.cpp
     navigation/rooms_link.cpp
-    navigation/routing.cpp)
+    navigation/routing.cpp
+    navigation/shortcuts.cpp)
   target_link_libraries(indoormap_navigation PUBLIC indoormap_rooms indoormap_walls nlohmann_json::nlohmann_json PRIVATE Boost::graph)
   add_library(indoormap::navigation ALIAS indoormap_navigation)
 

@@ -20,6 +20,8 @@ struct EvalOptions {
     bool json = false;
     double buffer = 0.10, share = 0.80;  // rooms use share 0.85 (set below)
     double agent_radius = 0.3;           // navgraph
+    std::size_t route_pairs = 100;
+    std::uint64_t seed = 1;
 };
 
 std::vector<WallSegment> walls_from_geojson(const std::filesystem::path& path) {
@@ -94,7 +96,7 @@ int run_eval_navgraph(const EvalOptions& o) {
     }
     NavMetrics m;
     try {
-        m = evaluate_navgraph(g, truth, o.agent_radius);
+        m = evaluate_navgraph(g, truth, o.agent_radius, o.route_pairs, o.seed);
     } catch (const nlohmann::json::exception& e) {
         throw InputError(o.truth, std::string("not a truth.json: ") + e.what());
     }
@@ -111,6 +113,9 @@ int run_eval_navgraph(const EvalOptions& o) {
                            {"min_clearance_m", m.min_clearance_m},
                            {"links_below_radius", m.links_below_radius},
                            {"coverage", m.coverage},
+                           {"route_pairs", m.route_pairs},
+                           {"routed_pairs", m.routed_pairs},
+                           {"median_route_ratio", m.median_route_ratio},
                            {"stairs", m.stairs},
                            {"stairs_joined", m.stairs_joined},
                            {"false_pairs", m.false_pairs},
@@ -131,7 +136,9 @@ int run_eval_navgraph(const EvalOptions& o) {
     std::printf("%-20s %zu of %zu joined\n", "closed-door pairs", m.closed_joined, m.closed_pairs);
     std::printf("%-20s %.3f m (%zu skeleton links below the %.2f m agent radius)\n", "min clearance", m.min_clearance_m,
                 m.links_below_radius, o.agent_radius);
-    std::printf("%-20s %5.1f%% of the truth floor within 1 m of the graph\n", "coverage", 100 * m.coverage);
+    std::printf("%-20s %5.1f%% of the truth walkable area within 1 m of the graph\n", "coverage", 100 * m.coverage);
+    std::printf("%-20s median %.3f x the geodesic optimum over %zu random pairs (%zu routed)\n", "route length",
+                m.median_route_ratio, m.route_pairs, m.routed_pairs);
     std::printf("%-20s %zu of %zu climbed\n", "stairs", m.stairs_joined, m.stairs);
     return 0;
 }
@@ -158,10 +165,12 @@ void add_eval(CLI::App& app, Runner* run) {
     rc->add_flag("--json", r->json, "Print JSON");
     rc->callback([run, r] { *run = [r](const GlobalOptions&) { return run_eval_rooms(*r); }; });
     auto n = std::make_shared<EvalOptions>();
-    auto* nc = cmd->add_subcommand("navgraph", "Room connectivity, clearance and coverage of navgraph.json");
+    auto* nc = cmd->add_subcommand("navgraph", "Room connectivity, clearance, coverage and route length of navgraph.json");
     nc->add_option("--truth", n->truth, "truth.json written by indoormap synth")->required();
     nc->add_option("dir", n->dir, "Output folder of indoormap navgraph or run")->required();
-    nc->add_option("--agent-radius", n->agent_radius, "Agent radius the clearance is checked against [m]")->capture_default_str();
+    nc->add_option("--agent-radius", n->agent_radius, "Agent radius the clearance and the truth walkable area use [m]")->capture_default_str();
+    nc->add_option("--route-pairs", n->route_pairs, "Random start/goal pairs for the route length ratio")->capture_default_str();
+    nc->add_option("--seed", n->seed, "Seed of the random pairs")->capture_default_str();
     nc->add_flag("--json", n->json, "Print JSON");
     nc->callback([run, n] { *run = [n](const GlobalOptions&) { return run_eval_navgraph(*n); }; });
 }

@@ -99,6 +99,10 @@ void add_navgraph(CLI::App& app, Runner* run) {
     cmd->add_option("--cell", o->p.cell_m, "Raster cell [m]")->capture_default_str();
     cmd->add_option("--agent-radius", o->p.agent_radius_m, "Pedestrian radius [m]")->capture_default_str();
     cmd->add_option("--min-spur", o->p.min_spur_m, "Dead ends shorter than this are pruned [m]")->capture_default_str();
+    cmd->add_option("--shortcut-max", o->p.shortcut_max_m, "Straight links between nodes that see each other, up to this far [m] (0: none)")
+        ->capture_default_str();
+    cmd->add_option("--shortcut-saving", o->p.shortcut_min_saving, "... when they shorten the way between them by this share")
+        ->capture_default_str();
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_navgraph(*o, g); }; });
     auto r = std::make_shared<RouteOptions>();
     auto* rc = app.add_subcommand("route", "Shortest route on a navgraph, printed as GeoJSON");

@@ -84,6 +84,8 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"navigation", "floor_gap_m", "unobserved cells this close to floor cells are floor [m]", &n.floor_gap_m},
         {"navigation", "min_spur_m", "dead-end links shorter than this are pruned [m]", &n.min_spur_m},
         {"navigation", "max_hole_m2", "enclosed empty regions up to this area are floor (shadows), larger ones voids [m2]", &n.max_hole_m2},
+        {"navigation", "shortcut_max_m", "straight links between nodes up to this far apart that see each other (0: none) [m]", &n.shortcut_max_m},
+        {"navigation", "shortcut_min_saving", "... when they shorten the graph's way between them by this share", &n.shortcut_min_saving},
         {"report", "max_points", "points shown in report.html at most (decimated)", &c.report_points},
     };
 }

@@ -1,5 +1,6 @@
 #include "indoormap/eval/nav_eval.hpp"
 
+#include "indoormap/core/distance_transform.hpp"
 #include "indoormap/core/geometry2d.hpp"
 #include "indoormap/eval/rooms_eval.hpp"
 
@@ -7,8 +8,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <limits>
 #include <map>
+#include <queue>
+#include <random>
 #include <set>
 #include <unordered_map>
 
@@ -28,9 +32,153 @@ bool in_footprint(const Footprint& f, const Eigen::Vector2d& p) {
     return false;
 }
 
+// The truth's walkable area of one storey on a raster.
+struct WalkRaster {
+    int storey = 0;
+    double floor_z = 0, cell = 0.05;
+    Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+    int w = 0, h = 0;
+    std::vector<std::uint8_t> walk;
+    Eigen::Vector2d centre(int x, int y) const { return origin + cell * Eigen::Vector2d(x + 0.5, y + 0.5); }
+    bool at(int x, int y) const { return x >= 0 && y >= 0 && x < w && y < h && walk[std::size_t(y) * std::size_t(w) + std::size_t(x)]; }
+};
+
+std::vector<WalkRaster> truth_walkable(const nlohmann::json& truth, const std::vector<Footprint>& rooms, double radius, double cell) {
+    std::map<int, int> first_storey;  // room -> the storey whose floor it has
+    for (const auto& r : truth.at("rooms")) first_storey[r.at("id").get<int>()] = r.at("storeys").at(0).get<int>();
+    std::vector<WalkRaster> out;
+    for (const auto& st : truth.at("storeys")) {
+        WalkRaster R;
+        R.storey = st.at("index").get<int>();
+        R.floor_z = st.at("floor_z").get<double>();
+        R.cell = cell;
+        std::vector<const Footprint*> floors;
+        Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+        for (const auto& f : rooms)
+            if (f.storey == R.storey && first_storey[f.id] == R.storey) {
+                floors.push_back(&f);
+                for (const auto& poly : f.polygons)
+                    for (const auto& p : poly[0]) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+            }
+        if (floors.empty()) continue;
+        R.origin = lo - Eigen::Vector2d::Constant(2 * cell);
+        R.w = int((hi.x() - R.origin.x()) / cell) + 3;
+        R.h = int((hi.y() - R.origin.y()) / cell) + 3;
+        std::vector<std::uint8_t> free(std::size_t(R.w) * std::size_t(R.h), 0);
+        // Fill the cells whose centres lie in a ring set (outer ring, holes), or clear them.
+        auto paint = [&](const std::vector<std::vector<Eigen::Vector2d>>& rings, std::uint8_t v) {
+            Eigen::Vector2d a(1e300, 1e300), b(-1e300, -1e300);
+            for (const auto& p : rings[0]) a = a.cwiseMin(p), b = b.cwiseMax(p);
+            const int x0 = std::max(0, int((a.x() - R.origin.x()) / cell)), x1 = std::min(R.w - 1, int((b.x() - R.origin.x()) / cell));
+            const int y0 = std::max(0, int((a.y() - R.origin.y()) / cell)), y1 = std::min(R.h - 1, int((b.y() - R.origin.y()) / cell));
+            for (int y = y0; y <= y1; ++y)
+                for (int x = x0; x <= x1; ++x) {
+                    const Eigen::Vector2d c = R.centre(x, y);
+                    if (!point_in_ring(rings[0], c)) continue;
+                    bool hole = false;
+                    for (std::size_t k = 1; k < rings.size() && !hole; ++k) hole = point_in_ring(rings[k], c);
+                    if (!hole) free[std::size_t(y) * std::size_t(R.w) + std::size_t(x)] = v;
+                }
+        };
+        auto ring_of = [](const nlohmann::json& j) {
+            std::vector<Eigen::Vector2d> r;
+            for (const auto& p : j) r.emplace_back(p[0].get<double>(), p[1].get<double>());
+            return r;
+        };
+        for (const Footprint* f : floors)
+            for (const auto& poly : f->polygons) paint(poly, 1);
+        // Open doors: the passage through the wall, the door's width by the wall's thickness and a cell.
+        std::map<int, const nlohmann::json*> walls;
+        for (const auto& wl : truth.at("walls")) walls[wl.at("id").get<int>()] = &wl;
+        for (const auto& d : truth.at("doors")) {
+            if (!d.value("open", true) || d.at("storey").get<int>() != R.storey || !walls.count(d.at("wall").get<int>())) continue;
+            const auto& wl = *walls[d.at("wall").get<int>()];
+            const Eigen::Vector2d a = ring_of(std::vector<nlohmann::json>{wl.at("a")})[0], b = ring_of(std::vector<nlohmann::json>{wl.at("b")})[0];
+            const Eigen::Vector2d u = (b - a).normalized(), n(-u.y(), u.x());
+            const Eigen::Vector2d c(d.at("centre")[0].get<double>(), d.at("centre")[1].get<double>());
+            const double hw = d.at("width").get<double>() / 2, ht = wl.at("thickness_m").get<double>() / 2 + 2 * cell;
+            paint({{c - hw * u - ht * n, c + hw * u - ht * n, c + hw * u + ht * n, c - hw * u + ht * n}}, 1);
+        }
+        if (truth.contains("obstacles"))
+            for (const auto& o : truth.at("obstacles"))
+                if (o.at("storey").get<int>() == R.storey) paint({ring_of(o.at("polygon"))}, 0);
+        for (const auto& s : truth.at("stairs"))
+            if (s.at("storeys")[0].get<int>() == R.storey || s.at("storeys")[1].get<int>() == R.storey) paint({ring_of(s.at("footprint"))}, 0);
+        // Where the agent's circle fits: the exact distance to the nearest non-free cell.
+        std::vector<float> d2(free.size());
+        for (std::size_t i = 0; i < free.size(); ++i) d2[i] = free[i] ? 1e20f : 0.0f;
+        EdtScratch scratch;
+        for (int y = 0; y < R.h; ++y) squared_edt_1d(d2.data() + std::size_t(y) * std::size_t(R.w), std::size_t(R.w), 1, scratch);
+        for (int x = 0; x < R.w; ++x) squared_edt_1d(d2.data() + std::size_t(x), std::size_t(R.h), std::size_t(R.w), scratch);
+        R.walk.resize(free.size());
+        const double r_cells = radius / cell;
+        for (std::size_t i = 0; i < free.size(); ++i) R.walk[i] = free[i] && double(d2[i]) >= r_cells * r_cells;
+        out.push_back(std::move(R));
+    }
+    return out;
+}
+
+// Geodesic distance on the raster: A* over 32 moves (|dx|, |dy| <= 3, coprime), each allowed when every cell
+// its segment passes is walkable; the Euclidean heuristic keeps it exact for this move set. -1: not joined.
+double geodesic(const WalkRaster& R, int sx, int sy, int gx, int gy) {
+    struct Move {
+        int dx, dy;
+        double len;
+        std::vector<std::pair<int, int>> cells;
+    };
+    static const std::vector<Move> moves = [] {
+        std::vector<Move> m;
+        for (int dy = -3; dy <= 3; ++dy)
+            for (int dx = -3; dx <= 3; ++dx) {
+                if ((dx == 0 && dy == 0) || std::gcd(std::abs(dx), std::abs(dy)) != 1) continue;
+                Move mv{dx, dy, std::hypot(dx, dy), {}};
+                std::set<std::pair<int, int>> cs;
+                for (int k = 1; k < 64; ++k) {
+                    const double t = k / 64.0;
+                    cs.insert({int(std::floor(0.5 + t * dx)), int(std::floor(0.5 + t * dy))});
+                }
+                mv.cells.assign(cs.begin(), cs.end());
+                m.push_back(mv);
+            }
+        return m;
+    }();
+    const std::size_t n = std::size_t(R.w) * std::size_t(R.h);
+    std::vector<double> g(n, std::numeric_limits<double>::infinity());
+    std::vector<std::uint8_t> done(n, 0);
+    auto id = [&](int x, int y) { return std::size_t(y) * std::size_t(R.w) + std::size_t(x); };
+    auto hcost = [&](int x, int y) { return std::hypot(double(x - gx), double(y - gy)); };
+    using Item = std::pair<double, std::size_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+    g[id(sx, sy)] = 0;
+    open.push({hcost(sx, sy), id(sx, sy)});
+    const std::size_t goal = id(gx, gy);
+    while (!open.empty()) {
+        const std::size_t v = open.top().second;
+        open.pop();
+        if (done[v]) continue;
+        done[v] = 1;
+        if (v == goal) return g[v] * R.cell;
+        const int x = int(v % std::size_t(R.w)), y = int(v / std::size_t(R.w));
+        for (const Move& mv : moves) {
+            const int nx = x + mv.dx, ny = y + mv.dy;
+            if (!R.at(nx, ny) || done[id(nx, ny)]) continue;
+            bool clear = true;
+            for (const auto& [cx, cy] : mv.cells) clear = clear && R.at(x + cx, y + cy);
+            if (!clear) continue;
+            const double ng = g[v] + mv.len;
+            if (ng < g[id(nx, ny)]) {
+                g[id(nx, ny)] = ng;
+                open.push({ng + hcost(nx, ny), id(nx, ny)});
+            }
+        }
+    }
+    return -1;
+}
+
 }  // namespace
 
-NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, double agent_radius_m) {
+NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, double agent_radius_m, std::size_t route_pairs,
+                             std::uint64_t seed) {
     NavMetrics m;
     m.nodes = g.nodes.size();
     m.links = g.links.size();
@@ -53,7 +201,14 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
     for (const auto& l : g.links) {
         const int storey = g.nodes[std::size_t(l.a)].storey;
         std::vector<int> seq;
-        for (std::size_t k = 0; k < l.polyline.size(); k += 2) seq.push_back(room_of(l.polyline[k], storey));
+        // Every 0.1 m along the polyline (its vertices can be metres apart).
+        for (std::size_t k = 0; k < l.polyline.size(); ++k) {
+            seq.push_back(room_of(l.polyline[k], storey));
+            if (k + 1 == l.polyline.size()) break;
+            const Eigen::Vector3d a = l.polyline[k], b = l.polyline[k + 1];
+            const int steps = int((b - a).head<2>().norm() / 0.1);
+            for (int s = 1; s < steps; ++s) seq.push_back(room_of(a + (b - a) * (double(s) / steps), storey));
+        }
         seq.push_back(node_room[std::size_t(l.b)]);
         seq.insert(seq.begin(), node_room[std::size_t(l.a)]);
         int last = 0;
@@ -69,7 +224,7 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
         };
         first_room_at[std::size_t(l.a)].push_back(first_nonzero(seq.begin(), seq.end()));
         first_room_at[std::size_t(l.b)].push_back(first_nonzero(seq.rbegin(), seq.rend()));
-        if (l.via.empty()) {
+        if (l.via.empty() || l.via == "shortcut") {
             m.min_clearance_m = std::min(m.min_clearance_m, l.clearance_m);
             m.links_below_radius += l.clearance_m < agent_radius_m - 1e-6;
         } else {
@@ -106,7 +261,7 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
     m.found_pairs = found.size();
     m.precision = m.found_pairs ? double(m.found_pairs - false_pairs) / double(m.found_pairs) : 0.0;
     m.recall = m.truth_pairs ? double(m.matched_pairs) / double(m.truth_pairs) : 1.0;
-    // Coverage: truth floor sampled every 0.1 m; a sample is covered with a graph point within 1 m.
+    // Coverage: cells of the truth walkable raster with a graph point within 1 m.
     std::map<int, std::unordered_map<std::int64_t, std::vector<Eigen::Vector2d>>> grid;  // storey -> 1 m buckets
     auto key = [](double x, double y) { return (std::int64_t(std::floor(x)) << 32) ^ (std::int64_t(std::floor(y)) & 0xffffffff); };
     for (const auto& l : g.links) {
@@ -123,22 +278,20 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
             }
         }
     }
+    const auto walk = truth_walkable(truth, rooms, agent_radius_m, 0.05);
     std::size_t samples = 0, covered = 0;
-    for (const auto& f : rooms) {
-        double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-        for (const auto& poly : f.polygons)
-            for (const auto& p : poly[0]) x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y()), x1 = std::max(x1, p.x()), y1 = std::max(y1, p.y());
-        const auto git = grid.find(f.storey);
-        for (double y = std::floor(y0 * 10) / 10 + 0.05; y < y1; y += 0.1)
-            for (double x = std::floor(x0 * 10) / 10 + 0.05; x < x1; x += 0.1) {
-                const Eigen::Vector2d p(x, y);
-                if (!in_footprint(f, p)) continue;
+    for (const auto& R : walk) {
+        const auto git = grid.find(R.storey);
+        for (int y = 0; y < R.h; ++y)
+            for (int x = 0; x < R.w; ++x) {
+                if (!R.at(x, y)) continue;
                 ++samples;
                 if (git == grid.end()) continue;
+                const Eigen::Vector2d p = R.centre(x, y);
                 bool hit = false;
                 for (int dy = -1; dy <= 1 && !hit; ++dy)
                     for (int dx = -1; dx <= 1 && !hit; ++dx) {
-                        const auto it = git->second.find(key(x + dx, y + dy));
+                        const auto it = git->second.find(key(p.x() + dx, p.y() + dy));
                         if (it == git->second.end()) continue;
                         for (const auto& q : it->second)
                             if ((q - p).squaredNorm() <= 1.0) {
@@ -150,6 +303,36 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
             }
     }
     m.coverage = samples ? double(covered) / double(samples) : 0.0;
+    // Route length against the geodesic optimum, for random pairs of walkable cells.
+    std::mt19937_64 rng(seed);
+    std::vector<double> ratios;
+    std::vector<std::pair<const WalkRaster*, std::size_t>> cells;
+    for (const auto& R : walk)
+        for (std::size_t i = 0; i < R.walk.size(); ++i)
+            if (R.walk[i]) cells.push_back({&R, i});
+    for (std::size_t attempt = 0; attempt < 20 * route_pairs && ratios.size() < route_pairs && !cells.empty(); ++attempt) {
+        const auto [R, a] = cells[std::uniform_int_distribution<std::size_t>(0, cells.size() - 1)(rng)];
+        const auto [R2, b] = cells[std::uniform_int_distribution<std::size_t>(0, cells.size() - 1)(rng)];
+        if (R != R2) continue;
+        const int ax = int(a % std::size_t(R->w)), ay = int(a / std::size_t(R->w)), bx = int(b % std::size_t(R->w)), by = int(b / std::size_t(R->w));
+        const Eigen::Vector2d pa = R->centre(ax, ay), pb = R->centre(bx, by);
+        if ((pa - pb).norm() < 2.0) continue;
+        const double opt = geodesic(*R, ax, ay, bx, by);
+        if (opt <= 0) continue;  // not joined in the truth (a closed door)
+        const Eigen::Vector3d from(pa.x(), pa.y(), R->floor_z), to(pb.x(), pb.y(), R->floor_z);
+        const auto route = shortest_route(g, from, to);
+        double len = std::numeric_limits<double>::infinity();
+        if (route && !route->polyline.empty()) {
+            len = (route->polyline.front() - from).head<2>().norm() + route->length_m + (route->polyline.back() - to).head<2>().norm();
+            ++m.routed_pairs;
+        }
+        ratios.push_back(len / opt);
+    }
+    m.route_pairs = ratios.size();
+    if (!ratios.empty()) {
+        std::sort(ratios.begin(), ratios.end());
+        m.median_route_ratio = ratios[ratios.size() / 2];
+    }
     // Stairs: is there a path from the lower storey's nodes to the upper storey's?
     const auto component = node_components(g);
     if (truth.contains("stairs"))

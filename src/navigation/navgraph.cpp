@@ -313,7 +313,35 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
     }
     g.nodes = std::move(nodes);
     g.links = std::move(kept);
+    straighten_links(g);
+    add_shortcuts(g, p.shortcut_max_m, p.shortcut_min_saving);
     return g;
+}
+
+int split_link(NavGraph& g, std::size_t link, std::size_t seg, const Eigen::Vector3d& at, NavNode node) {
+    const int v = int(g.nodes.size());
+    node.position = at;
+    g.nodes.push_back(std::move(node));
+    NavLink& l = g.links[link];
+    NavLink tail = l;
+    tail.a = v;
+    tail.polyline.assign(1, at);
+    tail.polyline.insert(tail.polyline.end(), l.polyline.begin() + std::ptrdiff_t(seg) + 1, l.polyline.end());
+    const double total = l.length_m, full = polyline_length(l.polyline);
+    l.b = v;
+    l.polyline.resize(seg + 1);
+    l.polyline.push_back(at);
+    const double share = full > 0 ? polyline_length(l.polyline) / full : 0.5;
+    l.length_m = total * share;
+    tail.length_m = total * (1 - share);
+    g.links.push_back(std::move(tail));
+    return v;
+}
+
+double polyline_length(const std::vector<Eigen::Vector3d>& pl) {
+    double s = 0;
+    for (std::size_t k = 1; k < pl.size(); ++k) s += (pl[k] - pl[k - 1]).norm();
+    return s;
 }
 
 }  // namespace indoormap

@@ -32,6 +32,27 @@ NavGraph navgraph_from_json(const nlohmann::json& j) {
         for (const auto& q : l.at("polyline")) lk.polyline.push_back(p3(q));
         g.links.push_back(lk);
     }
+    if (j.contains("walkable"))
+        for (const auto& r : j.at("walkable")) {
+            NavRaster R;
+            R.storey = r.at("storey").get<int>();
+            R.origin = {r.at("origin").at(0).get<double>(), r.at("origin").at(1).get<double>()};
+            R.cell = r.at("cell_m").get<double>();
+            R.w = r.at("width").get<int>();
+            R.h = r.at("height").get<int>();
+            if (R.w < 0 || R.h < 0 || !(R.cell > 0)) throw std::out_of_range("walkable raster of storey " + std::to_string(R.storey) + ": bad size");
+            const std::size_t n = std::size_t(R.w) * std::size_t(R.h);
+            R.walkable.reserve(n);
+            std::uint8_t v = 0;
+            for (const auto& run : r.at("runs")) {
+                const std::size_t len = run.get<std::size_t>();
+                if (len > n - R.walkable.size()) throw std::out_of_range("walkable raster of storey " + std::to_string(R.storey) + ": runs overflow");
+                R.walkable.insert(R.walkable.end(), len, v);
+                v = !v;
+            }
+            if (R.walkable.size() != n) throw std::out_of_range("walkable raster of storey " + std::to_string(R.storey) + ": runs do not fill it");
+            g.rasters.push_back(std::move(R));
+        }
     return g;
 }
 

@@ -33,18 +33,7 @@ int room_at(const RoomVolume& V, const Eigen::Vector3d& p) {
     return best;
 }
 
-double polyline_length(const std::vector<Eigen::Vector3d>& pl) {
-    double s = 0;
-    for (std::size_t k = 1; k < pl.size(); ++k) s += (pl[k] - pl[k - 1]).norm();
-    return s;
-}
 
-
-const NavRaster* raster_of(const NavGraph& g, int storey) {
-    for (const auto& r : g.rasters)
-        if (r.storey == storey) return &r;
-    return nullptr;
-}
 
 std::int64_t cell_of(const NavRaster& R, const Eigen::Vector3d& p) {
     const int x = int(std::floor((p.x() - R.origin.x()) / R.cell)), y = int(std::floor((p.y() - R.origin.y()) / R.cell));
@@ -131,7 +120,7 @@ void join_within_rooms(NavGraph& g) {
     for (std::size_t i = 0; i < g.nodes.size(); ++i)
         if (g.nodes[i].room > 0) by_room[{g.nodes[i].storey, g.nodes[i].room}].push_back(int(i));
     for (const auto& [key, nodes] : by_room) {
-        const NavRaster* R = raster_of(g, key.first);
+        const NavRaster* R = g.raster(key.first);
         if (!R) continue;
         for (;;) {
             const auto cc = node_components(g);
@@ -175,7 +164,7 @@ void join_through_door(NavGraph& g, const DoorInfo& d) {
         for (int b : in_b)
             if (cc[std::size_t(a)] == cc[std::size_t(b)]) return;
     const int storey = g.nodes[std::size_t(in_a.front())].storey;
-    const NavRaster* R = raster_of(g, storey);
+    const NavRaster* R = g.raster(storey);
     if (!R) return;
     const std::int64_t start = cell_of(*R, d.centre);
     if (start < 0) return;
@@ -252,7 +241,7 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
         l.length_m = best + 2 * rise;
         l.step_m = rise / std::max(1.0, std::round(rise / 0.175));  // risers of about 17.5 cm
         l.clearance_m = std::numeric_limits<double>::max();
-        if (const NavRaster* R = raster_of(g, c.storey_lo))
+        if (const NavRaster* R = g.raster(c.storey_lo))
             if (auto cell = cell_of(*R, l.polyline[0]); cell >= 0) l.clearance_m = R->clearance[std::size_t(cell)];
         for (int e : {best_a, best_b})
             if (g.nodes[std::size_t(e)].kind != "junction" && g.nodes[std::size_t(e)].kind != "door") g.nodes[std::size_t(e)].kind = "stair";
@@ -264,54 +253,45 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
 
 void attach_rooms(NavGraph& g, const RoomSegmentation& seg) {
     for (auto& n : g.nodes) n.room = room_at(seg.volume, n.position);
-    auto add_node = [&](const Eigen::Vector3d& p, int storey, const DoorInfo& d) {
-        NavNode n;
-        n.id = int(g.nodes.size()) + 1;
-        n.storey = storey;
-        n.position = p;
-        n.kind = "door";
-        n.door = d.id;
-        g.nodes.push_back(n);
-        return int(g.nodes.size()) - 1;
-    };
     for (const auto& d : seg.doors) {
         // Links on the door's storey: their nodes stand on a floor 0–2.5 m below the door's centre.
         auto on_storey = [&](const NavNode& n) { return on_door_storey(n, d); };
         const double reach = std::max(0.4, d.width_m / 2 + 0.2);
+        // The nearest point of a link to the door's centre (links are straight between their vertices).
         std::size_t best_link = g.links.size(), best_k = 0;
-        double best = reach;
+        double best = reach, best_t = 0;
         for (std::size_t li = 0; li < g.links.size(); ++li) {
             const auto& l = g.links[li];
-            if (!on_storey(g.nodes[std::size_t(l.a)])) continue;
-            for (std::size_t k = 0; k < l.polyline.size(); ++k) {
-                const double dist = (l.polyline[k].head<2>() - d.centre.head<2>()).norm();
-                if (dist < best) {
-                    best = dist;
-                    best_link = li;
-                    best_k = k;
-                }
+            if (!on_storey(g.nodes[std::size_t(l.a)]) || l.via == "stair") continue;
+            for (std::size_t k = 0; k + 1 < l.polyline.size(); ++k) {
+                const Eigen::Vector2d a = l.polyline[k].head<2>(), b = l.polyline[k + 1].head<2>();
+                const double len2 = (b - a).squaredNorm();
+                const double t = len2 > 0 ? std::clamp((d.centre.head<2>() - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+                const double dist = (a + t * (b - a) - d.centre.head<2>()).norm();
+                if (dist < best) best = dist, best_link = li, best_k = k, best_t = t;
             }
         }
         if (best_link < g.links.size()) {
             NavLink& l = g.links[best_link];
-            if (best_k == 0 || best_k + 1 == l.polyline.size()) {
+            const double seg_len = (l.polyline[best_k + 1] - l.polyline[best_k]).head<2>().norm();
+            const bool at_a = best_k == 0 && best_t * seg_len < 0.05;
+            const bool at_b = best_k + 2 == l.polyline.size() && (1 - best_t) * seg_len < 0.05;
+            if (at_a || at_b) {
                 // The door is at a node: that node is the portal unless it is a junction.
-                NavNode& n = g.nodes[std::size_t(best_k == 0 ? l.a : l.b)];
+                NavNode& n = g.nodes[std::size_t(at_a ? l.a : l.b)];
                 if (n.kind != "junction" && n.kind != "door") {
                     n.kind = "door";
                     n.door = d.id;
                 }
                 continue;
             }
-            const int m = add_node(l.polyline[best_k], g.nodes[std::size_t(l.a)].storey, d);
-            NavLink tail = l;
-            tail.a = m;
-            tail.polyline.assign(l.polyline.begin() + std::ptrdiff_t(best_k), l.polyline.end());
-            tail.length_m = polyline_length(tail.polyline);
-            l.b = m;
-            l.polyline.resize(best_k + 1);
-            l.length_m = polyline_length(l.polyline);
-            g.links.push_back(std::move(tail));
+            const Eigen::Vector3d at = l.polyline[best_k] + best_t * (l.polyline[best_k + 1] - l.polyline[best_k]);
+            NavNode n;
+            n.id = int(g.nodes.size()) + 1;
+            n.storey = g.nodes[std::size_t(l.a)].storey;
+            n.kind = "door";
+            n.door = d.id;
+            split_link(g, best_link, best_k, at, n);
         }
     }
     // Doors whose two rooms the graph does not connect (closed, or too narrow for the agent's clearance):

@@ -6,6 +6,8 @@
 #include <boost/graph/dijkstra_shortest_paths.hpp>
 
 #include <algorithm>
+#include <limits>
+#include <map>
 #include <set>
 
 namespace indoormap {
@@ -23,14 +25,15 @@ struct Path {
     double cost = 0;
 };
 
+bool usable(const NavLink& l, const AgentProfile& agent) { return l.clearance_m + 1e-9 >= agent.radius_m && l.step_m <= agent.max_step_m; }
+
 class Router {
 public:
     Router(const NavGraph& g, const AgentProfile& agent) : g_(g), G_(g.nodes.size()), base_(g.links.size()) {
         for (std::size_t i = 0; i < g.links.size(); ++i) {
             const auto& l = g.links[i];
             boost::add_edge(std::size_t(l.a), std::size_t(l.b), i, G_);
-            const bool usable = l.clearance_m + 1e-9 >= agent.radius_m && l.step_m <= agent.max_step_m;
-            base_[i] = usable ? l.length_m : kBlocked;
+            base_[i] = usable(l, agent) ? l.length_m : kBlocked;
         }
     }
     const std::vector<double>& base() const { return base_; }
@@ -76,6 +79,62 @@ private:
     std::vector<double> base_;
 };
 
+// Where a point joins the graph: a point of a usable link, or its node when that is the link's end.
+struct Snap {
+    int link = -1, node = -1;
+    std::size_t seg = 0;  // polyline segment
+    double t = 0;         // along it
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    double cost = std::numeric_limits<double>::infinity();
+};
+
+// Per connected part of the graph (component id -> best), the usable link point nearest to q; a point out
+// of q's sight across the walkable area (when the storey's raster is known) costs 1 km more, so links in
+// sight win and a link behind a wall is taken only when nothing is in sight.
+std::map<int, Snap> snaps(const NavGraph& g, const std::vector<int>& component, const Eigen::Vector3d& q, const AgentProfile& agent) {
+    std::map<int, Snap> best;
+    for (std::size_t i = 0; i < g.links.size(); ++i) {
+        const NavLink& l = g.links[i];
+        if (!usable(l, agent) || l.polyline.empty()) continue;
+        Snap s;
+        for (std::size_t k = 0; k + 1 < std::max<std::size_t>(2, l.polyline.size()); ++k) {
+            const Eigen::Vector3d a = l.polyline[k], b = l.polyline[std::min(k + 1, l.polyline.size() - 1)];
+            const double len2 = (b - a).squaredNorm();
+            const double t = len2 > 0 ? std::clamp((q - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+            const Eigen::Vector3d p = a + t * (b - a);
+            const double d = (p - q).norm();
+            if (d < s.cost) s = {int(i), -1, k, t, p, d};
+        }
+        // In sight: the line from the link to q crosses walkable cells only, but for its last 0.6 m (q may
+        // stand closer to a wall or a table than the agent's radius, off the walkable area).
+        if (const NavRaster* R = g.raster(g.nodes[std::size_t(l.a)].storey); R && s.cost > 0) {
+            const Eigen::Vector3d near_q = q + (s.at - q) * (std::min(0.6, s.cost) / s.cost);
+            if (s.cost > 0.6 && !line_of_sight(*R, s.at, near_q)) s.cost += 1000;
+        }
+        Snap& b = best[component[std::size_t(l.a)]];
+        if (s.cost < b.cost) b = s;
+    }
+    for (auto& [c, s] : best) {
+        const NavLink& l = g.links[std::size_t(s.link)];
+        if (s.seg == 0 && s.t <= 1e-9) s.node = l.a;
+        else if (s.seg + 2 >= l.polyline.size() && s.t >= 1 - 1e-9) s.node = l.b;
+        if (s.node >= 0) s.at = g.nodes[std::size_t(s.node)].position;
+    }
+    return best;
+}
+
+// The join as a node of aug: its node, or a new node (id -1: not a node of the stored graph) splitting the
+// link.
+int split_at(NavGraph& g, const Snap& s) {
+    if (s.node >= 0) return s.node;
+    NavNode n;
+    n.id = -1;
+    n.storey = g.nodes[std::size_t(g.links[std::size_t(s.link)].a)].storey;
+    n.degree = 2;
+    n.room = g.nodes[std::size_t(g.links[std::size_t(s.link)].a)].room;
+    return split_link(g, std::size_t(s.link), s.seg, s.at, n);
+}
+
 Route to_route(const NavGraph& g, const Path& p) {
     Route r;
     r.length_m = p.cost;
@@ -108,19 +167,33 @@ std::vector<int> node_components(const NavGraph& g) {
 std::vector<Route> k_shortest_routes(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::size_t k,
                                      const AgentProfile& agent) {
     if (g.nodes.empty() || k == 0) return {};
-    const Router router(g, agent);
-    auto nearest = [&](const Eigen::Vector3d& q) {
-        int best = -1;
-        double bd = std::numeric_limits<double>::max();
-        for (std::size_t i = 0; i < g.nodes.size(); ++i) {
-            const double d = (g.nodes[i].position - q).squaredNorm();
-            if (d < bd && router.usable_node(i)) bd = d, best = int(i);
-        }
-        return best;
-    };
-    const int s = nearest(from), t = nearest(to);
-    if (s < 0 || t < 0) return {};
-    if (s == t) return {to_route(g, Path{{s}, {}, 0})};
+    // The two points join the graph where it passes nearest to them: the links there are split by a node.
+    NavGraph aug;
+    aug.nodes = g.nodes;
+    aug.links = g.links;
+    // Both points join the same connected part: the one where the two joins cost least together.
+    // (Found on g, which has the rasters: aug's nodes and links are g's until the splits below.)
+    const auto component = node_components(g);
+    const auto from_snaps = snaps(g, component, from, agent), to_snaps = snaps(g, component, to, agent);
+    const Snap *sf = nullptr, *st = nullptr;
+    for (const auto& [c, f] : from_snaps)
+        if (const auto it = to_snaps.find(c); it != to_snaps.end() && (!sf || f.cost + it->second.cost < sf->cost + st->cost))
+            sf = &f, st = &it->second;
+    if (!sf) return {};
+    // Two joins on one link: the later one along it first, so the earlier one still lies on the link's
+    // first part (split_at keeps the polyline up to the cut).
+    const bool same = sf->node < 0 && st->node < 0 && sf->link == st->link;
+    const bool from_later = sf->seg > st->seg || (sf->seg == st->seg && sf->t > st->t);
+    int s, t;
+    if (same && from_later) {
+        s = split_at(aug, *sf);
+        t = split_at(aug, *st);
+    } else {
+        t = split_at(aug, *st);
+        s = split_at(aug, *sf);
+    }
+    const Router router(aug, agent);
+    if (s == t) return {to_route(aug, Path{{s}, {}, 0})};
     std::vector<Path> A;
     if (auto p = router.shortest(s, t, router.base())) A.push_back(*p);
     else return {};
@@ -152,7 +225,7 @@ std::vector<Route> k_shortest_routes(const NavGraph& g, const Eigen::Vector3d& f
         B.erase(B.begin());
     }
     std::vector<Route> out;
-    for (const auto& p : A) out.push_back(to_route(g, p));
+    for (const auto& p : A) out.push_back(to_route(aug, p));
     return out;
 }
 

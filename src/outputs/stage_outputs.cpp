@@ -228,7 +228,26 @@ void write_navgraph(const fs::path& dir, const NavGraph& g) {
         links.push_back(props);
     }
     io::write_json(dir / "navgraph.geojson", io::geojson_collection(feats, "navgraph"));
-    io::write_json(dir / "navgraph.json", {{"nodes", nodes}, {"links", links}});
+    // The walkable area per storey, run-length coded row by row from cell (0, 0): `route` snaps points to
+    // links they see across it.
+    nlohmann::json walk = nlohmann::json::array();
+    for (const auto& R : g.rasters) {
+        nlohmann::json runs = nlohmann::json::array();
+        std::uint8_t cur = 0;
+        std::size_t len = 0;
+        for (std::uint8_t v : R.walkable) {
+            if ((v != 0) != (cur != 0)) {
+                runs.push_back(len);
+                cur = v != 0;
+                len = 0;
+            }
+            ++len;
+        }
+        runs.push_back(len);
+        walk.push_back({{"storey", R.storey}, {"origin", {R.origin.x(), R.origin.y()}}, {"cell_m", R.cell}, {"width", R.w}, {"height", R.h},
+                        {"runs", runs}});
+    }
+    io::write_json(dir / "navgraph.json", {{"nodes", nodes}, {"links", links}, {"walkable", walk}});
     std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<graphml xmlns=\"http://graphml.graphdrawing.org/xmlns\">\n"
                     "  <key id=\"x\" for=\"node\" attr.name=\"x\" attr.type=\"double\"/>\n"
                     "  <key id=\"y\" for=\"node\" attr.name=\"y\" attr.type=\"double\"/>\n"
@@ -269,7 +288,8 @@ void write_navgraph(const fs::path& dir, const NavGraph& g) {
             if (g.nodes[std::size_t(l.a)].storey != R.storey) continue;
             std::vector<Eigen::Vector2d> pl;
             for (const auto& q : l.polyline) pl.push_back(q.head<2>());
-            canvas.polyline(pl, l.via.empty() ? report::Colour{0.1, 0.2, 0.9, 1} : report::Colour{0.8, 0, 0.8, 1}, 2);
+            if (l.via == "shortcut") canvas.polyline(pl, report::Colour{0.45, 0.55, 1.0, 0.8}, 1);
+            else canvas.polyline(pl, l.via.empty() ? report::Colour{0.1, 0.2, 0.9, 1} : report::Colour{0.8, 0, 0.8, 1}, 2);
         }
         for (const auto& n : g.nodes)
             if (n.storey == R.storey)

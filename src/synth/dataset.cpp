@@ -77,17 +77,24 @@ nlohmann::json truth_json(const Building& b, const ScanParams& params, const Sim
     for (const auto& s : b.stairs)
         j["stairs"].push_back({{"id", s.id}, {"room", s.room}, {"storeys", {s.storey_from, s.storey_to}}, {"footprint", ring(s.footprint)},
                                {"z_min", s.z0}, {"z_max", s.z1}});
-    // Walkable floor per storey: room floors minus the footprints of what stands on them.
+    // Walkable floor per storey: room floors minus the footprints of what stands on them (the obstacles,
+    // listed too: a footprint polygon each; pedestrians and lamps are not obstacles of the building).
     j["walkable"] = nlohmann::json::array();
+    j["obstacles"] = nlohmann::json::array();
     for (const auto& s : b.storeys) {
         double floor = 0, blocked = 0;
         for (const auto& r : b.rooms)
             if (!r.storeys.empty() && r.storeys.front() == s.index) floor += r.area();
-        std::set<int> seen_groups;
         for (const auto& o : b.objects) {
             if (o.label == Label::Lamp || o.label == Label::Pedestrian) continue;
             if (std::abs(o.centre.z() - o.half.z() - s.floor_z) > 0.05) continue;
             blocked += 4 * o.half.x() * o.half.y();
+            const Vec2 u(std::cos(o.yaw), std::sin(o.yaw)), v(-u.y(), u.x()), c = o.centre.head<2>();
+            Polygon2 fp;
+            for (const auto& [su, sv] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}})
+                fp.push_back(c + double(su) * o.half.x() * u + double(sv) * o.half.y() * v);
+            j["obstacles"].push_back({{"storey", s.index}, {"kind", o.kind}, {"room", o.room}, {"polygon", ring(fp)},
+                                      {"z_min", o.centre.z() - o.half.z()}, {"z_max", o.centre.z() + o.half.z()}});
         }
         j["walkable"].push_back({{"storey", s.index}, {"floor_area_m2", floor}, {"walkable_area_m2", floor - blocked}});
     }

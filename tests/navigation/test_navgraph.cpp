@@ -127,6 +127,11 @@ TEST(NavGraph, JoinedToTheRoomsStageEveryDoorIsCrossedAndNoMarkedLinkCrossesAWal
         EXPECT_GE(m.recall, 0.9) << preset;
         EXPECT_GE(m.precision, 0.8) << preset;
         EXPECT_EQ(m.links_below_radius, 0u) << preset;
+        // Two points of the truth's walkable floor that the truth joins are joined by a route, and it is no
+        // gross detour (taut links and shortcuts; the skeleton alone gave 1.7 on the apartment).
+        EXPECT_EQ(m.routed_pairs, m.route_pairs) << preset;
+        EXPECT_LT(m.median_route_ratio, 1.5) << preset;
+        std::printf("%s: coverage %.3f, median route ratio %.3f over %zu pairs\n", preset, m.coverage, m.median_route_ratio, m.route_pairs);
     }
 }
 
@@ -183,6 +188,26 @@ TEST(Routing, YenGivesDistinctLoopFreeRoutesShortestFirst) {
     for (std::size_t k = 0; k < r.size(); ++k) EXPECT_EQ(again[k].links, r[k].links);
 }
 
+TEST(Routing, PointsJoinTheGraphMidLink) {
+    const NavGraph g = square();
+    AgentProfile wide;
+    wide.radius_m = 0.3;  // the diagonal is too narrow
+    // From beside side 0-1 to beside side 2-3: round either corner, 8 m.
+    const auto r = shortest_route(g, {1.5, -0.4, 0}, {2.5, 4.4, 0}, wide);
+    ASSERT_TRUE(r);
+    EXPECT_NEAR(r->length_m, 8.0, 1e-9);
+    EXPECT_NEAR((r->polyline.front() - Eigen::Vector3d(1.5, 0, 0)).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((r->polyline.back() - Eigen::Vector3d(2.5, 4, 0)).norm(), 0.0, 1e-9);
+    EXPECT_EQ(r->nodes.front(), -1);
+    EXPECT_EQ(r->nodes.back(), -1);
+    EXPECT_EQ(r->links.front(), 1);  // the link ids of the graph, split or not
+    EXPECT_EQ(r->links.back(), 3);
+    // Both points on one link: along it, not round the square.
+    const auto same = shortest_route(g, {1, 0.2, 0}, {3, -0.2, 0}, wide);
+    ASSERT_TRUE(same);
+    EXPECT_NEAR(same->length_m, 2.0, 1e-9);
+}
+
 TEST(Routing, AgentProfileExcludesNarrowAndSteepLinks) {
     const NavGraph g = square();
     AgentProfile wide;
@@ -232,8 +257,12 @@ TEST(NavGraph, WallsOfTheWallsStageKeepTheGraphOutOfNeighbouringRooms) {
     const NavMetrics m = evaluate_navgraph(g, truth, 0.3);
     EXPECT_EQ(m.precision, 1.0) << "false pairs: " << m.false_pairs.size();
     EXPECT_GE(m.recall, 0.9);
-    // Without the walls the graph crosses partitions (what the barriers are for).
-    NavGraph bare = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet());
+    // Without the walls, the links added through doors cross partitions (what the barriers are for; no
+    // shortcuts, which would join those rooms before the doors are looked at).
+    NavParams no_shortcuts;
+    no_shortcuts.shortcut_max_m = 0;
+    NavGraph bare = build_navgraph(pre.cloud, pre.storeys, no_shortcuts, quiet());
     attach_rooms(bare, seg);
-    EXPECT_LT(evaluate_navgraph(bare, truth, 0.3).precision, 1.0);
+    const auto mb = evaluate_navgraph(bare, truth, 0.3);
+    EXPECT_LT(mb.precision, 1.0);
 }

@@ -44,6 +44,8 @@ struct NavParams {
     double min_spur_m = 0.5;        ///< dead-end links shorter than this are pruned [m]
     double max_hole_m2 = 4.0;       ///< enclosed empty regions up to this area are occlusion shadows (floor); larger
                                     ///< ones are voids (a double-height space, a stair opening) [m²]
+    double shortcut_max_m = 15.0;   ///< sight-line shortcuts between nodes up to this far apart (0: none) [m]
+    double shortcut_min_saving = 0.1;  ///< ... when they shorten the graph's way between them by this share
 };
 
 struct NavNode {
@@ -61,8 +63,10 @@ struct NavLink {
     double length_m = 0;
     double clearance_m = 0;  ///< smallest distance to an obstacle along the link
     double step_m = 0;       ///< highest step along the link (a stair's riser; 0 on a level floor)
-    /// "" for links traced along the skeleton; "door" for a link added through a door of the rooms stage
-    /// that the walkable area does not pass (a closed door seen as wall, or a leaf narrower than the agent).
+    /// "" for links traced along the skeleton (pulled taut inside the walkable area); "shortcut" for a straight
+    /// link between two nodes that see each other across the walkable area; "door" for a link added through a
+    /// door of the rooms stage that the walkable area does not pass (a closed door seen as wall, or a leaf
+    /// narrower than the agent); "narrow" and "stair" (see attach_rooms).
     std::string via;
 };
 
@@ -81,7 +85,34 @@ struct NavGraph {
     std::vector<NavNode> nodes;
     std::vector<NavLink> links;
     std::vector<NavRaster> rasters;
+    /// The raster of a storey, nullptr when it has none.
+    const NavRaster* raster(int storey) const {
+        for (const auto& r : rasters)
+            if (r.storey == storey) return &r;
+        return nullptr;
+    }
 };
+
+/// Each skeleton link's polyline pulled taut: vertices dropped while the straight line between the kept ones
+/// stays on walkable cells; length and clearance recomputed. build_navgraph does this.
+void straighten_links(NavGraph& graph);
+/// Straight links (via = "shortcut") between nodes of a storey up to max_m apart that see each other across
+/// walkable cells, where the graph's way between them is longer than the line by more than min_saving (a
+/// share); nearest pairs first, each only when the links added before do not already shorten it enough.
+/// Node degrees and kinds stay those of the skeleton. build_navgraph does this.
+void add_shortcuts(NavGraph& graph, double max_m, double min_saving);
+
+/// Whether the straight segment a-b (x, y) stays on walkable cells of R (sampled every third of a cell); the
+/// smallest clearance along it into *clearance when given and R has clearances.
+bool line_of_sight(const NavRaster& R, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double* clearance = nullptr);
+
+/// Splits link `link` at `at`, a point of its polyline's segment `seg`, by the node `node` (appended): the
+/// link keeps its start and properties up to the node, a new link (appended, same id and properties) runs
+/// on from it; the length is shared in proportion to the polyline's. Returns the node's index.
+int split_link(NavGraph& graph, std::size_t link, std::size_t seg, const Eigen::Vector3d& at, NavNode node);
+
+/// Length of a polyline [m].
+double polyline_length(const std::vector<Eigen::Vector3d>& polyline);
 
 /// A segment the walkable area must not cross (a wall of the walls stage, without its door openings).
 struct Barrier {
@@ -113,12 +144,12 @@ void attach_rooms(NavGraph& graph, const RoomSegmentation& rooms);
 /// The connected part of the graph every node is in: two nodes are joined by links when their values are equal.
 std::vector<int> node_components(const NavGraph& graph);
 
-/// A graph as written to navgraph.json (rasters are not stored). Throws nlohmann::json exceptions or
+/// A graph as written to navgraph.json (of the rasters, the walkable masks only). Throws nlohmann::json exceptions or
 /// std::out_of_range on a malformed file; callers name the file.
 NavGraph navgraph_from_json(const nlohmann::json& j);
 
 struct Route {
-    std::vector<int> nodes;  ///< node ids, start to goal
+    std::vector<int> nodes;  ///< node ids, start to goal (-1: where a point joins a link mid-way)
     std::vector<int> links;  ///< link ids along the route
     std::vector<Eigen::Vector3d> polyline;
     double length_m = 0;
@@ -131,8 +162,12 @@ struct AgentProfile {
     double max_step_m = std::numeric_limits<double>::infinity();
 };
 
-/// Up to k shortest loop-free routes between the usable nodes nearest to two points, shortest first (Yen's
-/// algorithm over Boost.Graph's Dijkstra; deterministic). Empty when the points are not connected.
+/// Up to k shortest loop-free routes between two points, shortest first (Yen's algorithm over Boost.Graph's
+/// Dijkstra; deterministic). Each point joins the graph at the nearest point of a link the agent may use
+/// (3D distance), preferring links it sees across the walkable area (when the graph has its rasters) and a
+/// connected part of the graph that both points reach: a route starts and ends there, on a node of the
+/// graph or, mid-link, on a node with id -1 (the link's two parts keep its id). Empty when the graph has no
+/// link the agent may use.
 std::vector<Route> k_shortest_routes(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::size_t k,
                                      const AgentProfile& agent = {});
 
