@@ -8,9 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <queue>
 #include <random>
 #include <set>
@@ -22,13 +22,17 @@ namespace {
 
 using Ring = std::vector<Eigen::Vector2d>;
 
+// Inside a polygon given as rings (the outer one first, then holes).
+bool in_polygon(const std::vector<Ring>& rings, const Eigen::Vector2d& p) {
+    if (rings.empty() || !point_in_ring(rings[0], p)) return false;
+    for (std::size_t h = 1; h < rings.size(); ++h)
+        if (point_in_ring(rings[h], p)) return false;
+    return true;
+}
+
 bool in_footprint(const Footprint& f, const Eigen::Vector2d& p) {
-    for (const auto& poly : f.polygons) {
-        if (poly.empty() || !point_in_ring(poly[0], p)) continue;
-        bool hole = false;
-        for (std::size_t h = 1; h < poly.size() && !hole; ++h) hole = point_in_ring(poly[h], p);
-        if (!hole) return true;
-    }
+    for (const auto& poly : f.polygons)
+        if (in_polygon(poly, p)) return true;
     return false;
 }
 
@@ -65,25 +69,15 @@ std::vector<WalkRaster> truth_walkable(const nlohmann::json& truth, const std::v
         R.w = int((hi.x() - R.origin.x()) / cell) + 3;
         R.h = int((hi.y() - R.origin.y()) / cell) + 3;
         std::vector<std::uint8_t> free(std::size_t(R.w) * std::size_t(R.h), 0);
-        // Fill the cells whose centres lie in a ring set (outer ring, holes), or clear them.
-        auto paint = [&](const std::vector<std::vector<Eigen::Vector2d>>& rings, std::uint8_t v) {
+        // Fill the cells whose centres lie in a polygon (outer ring, holes), or clear them.
+        auto paint = [&](const std::vector<Ring>& rings, std::uint8_t v) {
             Eigen::Vector2d a(1e300, 1e300), b(-1e300, -1e300);
             for (const auto& p : rings[0]) a = a.cwiseMin(p), b = b.cwiseMax(p);
             const int x0 = std::max(0, int((a.x() - R.origin.x()) / cell)), x1 = std::min(R.w - 1, int((b.x() - R.origin.x()) / cell));
             const int y0 = std::max(0, int((a.y() - R.origin.y()) / cell)), y1 = std::min(R.h - 1, int((b.y() - R.origin.y()) / cell));
             for (int y = y0; y <= y1; ++y)
-                for (int x = x0; x <= x1; ++x) {
-                    const Eigen::Vector2d c = R.centre(x, y);
-                    if (!point_in_ring(rings[0], c)) continue;
-                    bool hole = false;
-                    for (std::size_t k = 1; k < rings.size() && !hole; ++k) hole = point_in_ring(rings[k], c);
-                    if (!hole) free[std::size_t(y) * std::size_t(R.w) + std::size_t(x)] = v;
-                }
-        };
-        auto ring_of = [](const nlohmann::json& j) {
-            std::vector<Eigen::Vector2d> r;
-            for (const auto& p : j) r.emplace_back(p[0].get<double>(), p[1].get<double>());
-            return r;
+                for (int x = x0; x <= x1; ++x)
+                    if (in_polygon(rings, R.centre(x, y))) free[std::size_t(y) * std::size_t(R.w) + std::size_t(x)] = v;
         };
         for (const Footprint* f : floors)
             for (const auto& poly : f->polygons) paint(poly, 1);
@@ -93,7 +87,8 @@ std::vector<WalkRaster> truth_walkable(const nlohmann::json& truth, const std::v
         for (const auto& d : truth.at("doors")) {
             if (!d.value("open", true) || d.at("storey").get<int>() != R.storey || !walls.count(d.at("wall").get<int>())) continue;
             const auto& wl = *walls[d.at("wall").get<int>()];
-            const Eigen::Vector2d a = ring_of(std::vector<nlohmann::json>{wl.at("a")})[0], b = ring_of(std::vector<nlohmann::json>{wl.at("b")})[0];
+            const Eigen::Vector2d a(wl.at("a")[0].get<double>(), wl.at("a")[1].get<double>());
+            const Eigen::Vector2d b(wl.at("b")[0].get<double>(), wl.at("b")[1].get<double>());
             const Eigen::Vector2d u = (b - a).normalized(), n(-u.y(), u.x());
             const Eigen::Vector2d c(d.at("centre")[0].get<double>(), d.at("centre")[1].get<double>());
             const double hw = d.at("width").get<double>() / 2, ht = wl.at("thickness_m").get<double>() / 2 + 2 * cell;
@@ -101,9 +96,9 @@ std::vector<WalkRaster> truth_walkable(const nlohmann::json& truth, const std::v
         }
         if (truth.contains("obstacles"))
             for (const auto& o : truth.at("obstacles"))
-                if (o.at("storey").get<int>() == R.storey) paint({ring_of(o.at("polygon"))}, 0);
+                if (o.at("storey").get<int>() == R.storey) paint({ring_from_json(o.at("polygon"))}, 0);
         for (const auto& s : truth.at("stairs"))
-            if (s.at("storeys")[0].get<int>() == R.storey || s.at("storeys")[1].get<int>() == R.storey) paint({ring_of(s.at("footprint"))}, 0);
+            if (s.at("storeys")[0].get<int>() == R.storey || s.at("storeys")[1].get<int>() == R.storey) paint({ring_from_json(s.at("footprint"))}, 0);
         // Where the agent's circle fits: the exact distance to the nearest non-free cell.
         std::vector<float> d2(free.size());
         for (std::size_t i = 0; i < free.size(); ++i) d2[i] = free[i] ? 1e20f : 0.0f;

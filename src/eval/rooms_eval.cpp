@@ -15,12 +15,6 @@ namespace {
 using V2 = Eigen::Vector2d;
 using Ring = std::vector<V2>;
 
-Ring ring_from(const nlohmann::json& r) {
-    Ring out;
-    for (const auto& p : r) out.emplace_back(p[0].get<double>(), p[1].get<double>());
-    return out;
-}
-
 // Raster cells covered by a footprint (cell centres inside an outer ring and outside its holes).
 std::set<std::pair<long, long>> cells_of(const Footprint& f, double cell) {
     std::set<std::pair<long, long>> out;
@@ -44,11 +38,17 @@ std::set<std::pair<long, long>> cells_of(const Footprint& f, double cell) {
 }
 }  // namespace
 
+std::vector<Eigen::Vector2d> ring_from_json(const nlohmann::json& r) {
+    std::vector<Eigen::Vector2d> out;
+    for (const auto& p : r) out.emplace_back(p[0].get<double>(), p[1].get<double>());
+    return out;
+}
+
 std::vector<Footprint> truth_rooms_from_json(const nlohmann::json& t) {
     std::vector<Footprint> out;
     for (const auto& r : t.at("rooms")) {
-        std::vector<Ring> rings{ring_from(r.at("polygon"))};
-        for (const auto& h : r.at("holes")) rings.push_back(ring_from(h));
+        std::vector<Ring> rings{ring_from_json(r.at("polygon"))};
+        for (const auto& h : r.at("holes")) rings.push_back(ring_from_json(h));
         for (const auto& s : r.at("storeys")) {
             Footprint f;
             f.id = r.at("id").get<int>();
@@ -70,7 +70,7 @@ std::vector<Footprint> rooms_from_geojson(const nlohmann::json& g) {
         const auto& geom = feat.at("geometry");
         const auto add = [&](const nlohmann::json& poly) {
             std::vector<Ring> rings;
-            for (const auto& r : poly) rings.push_back(ring_from(r));
+            for (const auto& r : poly) rings.push_back(ring_from_json(r));
             f.polygons.push_back(rings);
         };
         if (geom.at("type") == "Polygon") add(geom.at("coordinates"));

@@ -338,6 +338,22 @@ int split_link(NavGraph& g, std::size_t link, std::size_t seg, const Eigen::Vect
     return v;
 }
 
+PolylinePoint nearest_on_polyline(const std::vector<Eigen::Vector3d>& pl, const Eigen::Vector3d& q, bool planar) {
+    PolylinePoint best;
+    best.distance = std::numeric_limits<double>::infinity();
+    const Eigen::Vector3d mask(1, 1, planar ? 0 : 1);
+    for (std::size_t k = 0; k + 1 < std::max<std::size_t>(2, pl.size()); ++k) {
+        const Eigen::Vector3d a = pl[k], b = pl[std::min(k + 1, pl.size() - 1)];
+        const Eigen::Vector3d ab = (b - a).cwiseProduct(mask);
+        const double len2 = ab.squaredNorm();
+        const double t = len2 > 0 ? std::clamp((q - a).cwiseProduct(mask).dot(ab) / len2, 0.0, 1.0) : 0.0;
+        const Eigen::Vector3d p = a + t * (b - a);
+        const double d = (p - q).cwiseProduct(mask).norm();
+        if (d < best.distance) best = {k, t, p, d};
+    }
+    return best;
+}
+
 double polyline_length(const std::vector<Eigen::Vector3d>& pl) {
     double s = 0;
     for (std::size_t k = 1; k < pl.size(); ++k) s += (pl[k] - pl[k - 1]).norm();

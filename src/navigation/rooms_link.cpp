@@ -262,14 +262,9 @@ void attach_rooms(NavGraph& g, const RoomSegmentation& seg) {
         double best = reach, best_t = 0;
         for (std::size_t li = 0; li < g.links.size(); ++li) {
             const auto& l = g.links[li];
-            if (!on_storey(g.nodes[std::size_t(l.a)]) || l.via == "stair") continue;
-            for (std::size_t k = 0; k + 1 < l.polyline.size(); ++k) {
-                const Eigen::Vector2d a = l.polyline[k].head<2>(), b = l.polyline[k + 1].head<2>();
-                const double len2 = (b - a).squaredNorm();
-                const double t = len2 > 0 ? std::clamp((d.centre.head<2>() - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
-                const double dist = (a + t * (b - a) - d.centre.head<2>()).norm();
-                if (dist < best) best = dist, best_link = li, best_k = k, best_t = t;
-            }
+            if (!on_storey(g.nodes[std::size_t(l.a)]) || l.via == "stair" || l.polyline.size() < 2) continue;
+            const PolylinePoint p = nearest_on_polyline(l.polyline, d.centre, true);
+            if (p.distance < best) best = p.distance, best_link = li, best_k = p.seg, best_t = p.t;
         }
         if (best_link < g.links.size()) {
             NavLink& l = g.links[best_link];

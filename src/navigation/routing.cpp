@@ -37,11 +37,6 @@ public:
         }
     }
     const std::vector<double>& base() const { return base_; }
-    bool usable_node(std::size_t i) const {
-        for (auto [e, end] = boost::out_edges(i, G_); e != end; ++e)
-            if (base_[boost::get(boost::edge_index, G_, *e)] < kBlocked) return true;
-        return false;
-    }
     std::optional<Path> shortest(int s, int t, const std::vector<double>& w) const {
         const std::size_t n = g_.nodes.size();
         std::vector<double> dist(n);
@@ -96,22 +91,16 @@ std::map<int, Snap> snaps(const NavGraph& g, const std::vector<int>& component, 
     for (std::size_t i = 0; i < g.links.size(); ++i) {
         const NavLink& l = g.links[i];
         if (!usable(l, agent) || l.polyline.empty()) continue;
-        Snap s;
-        for (std::size_t k = 0; k + 1 < std::max<std::size_t>(2, l.polyline.size()); ++k) {
-            const Eigen::Vector3d a = l.polyline[k], b = l.polyline[std::min(k + 1, l.polyline.size() - 1)];
-            const double len2 = (b - a).squaredNorm();
-            const double t = len2 > 0 ? std::clamp((q - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
-            const Eigen::Vector3d p = a + t * (b - a);
-            const double d = (p - q).norm();
-            if (d < s.cost) s = {int(i), -1, k, t, p, d};
-        }
+        const PolylinePoint p = nearest_on_polyline(l.polyline, q, false);
+        Snap s{int(i), -1, p.seg, p.t, p.at, p.distance};
+        Snap& b = best[component[std::size_t(l.a)]];
+        if (s.cost >= b.cost) continue;  // the sight penalty only adds
         // In sight: the line from the link to q crosses walkable cells only, but for its last 0.6 m (q may
         // stand closer to a wall or a table than the agent's radius, off the walkable area).
-        if (const NavRaster* R = g.raster(g.nodes[std::size_t(l.a)].storey); R && s.cost > 0) {
-            const Eigen::Vector3d near_q = q + (s.at - q) * (std::min(0.6, s.cost) / s.cost);
-            if (s.cost > 0.6 && !line_of_sight(*R, s.at, near_q)) s.cost += 1000;
+        if (const NavRaster* R = g.raster(g.nodes[std::size_t(l.a)].storey); R && s.cost > 0.6) {
+            const Eigen::Vector3d near_q = q + (s.at - q) * (0.6 / s.cost);
+            if (!line_of_sight(*R, s.at, near_q)) s.cost += 1000;
         }
-        Snap& b = best[component[std::size_t(l.a)]];
         if (s.cost < b.cost) b = s;
     }
     for (auto& [c, s] : best) {

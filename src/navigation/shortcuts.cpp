@@ -12,11 +12,6 @@
 
 namespace indoormap {
 
-namespace {
-
-
-}  // namespace
-
 bool line_of_sight(const NavRaster& R, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double* clearance) {
     const Eigen::Vector2d d = (b - a).head<2>();
     const int steps = std::max(1, int(std::ceil(3 * d.norm() / R.cell)));
@@ -100,7 +95,7 @@ void add_shortcuts(NavGraph& g, double max_m, double min_saving) {
             l.via = "shortcut";
             g.links.push_back(l);
             boost::add_edge(a, b, e, G);
-            // Distances from a change only through the new link: b and what lies beyond it.
+            // The distances from a with the new link, for the remaining candidates.
             boost::dijkstra_shortest_paths(G, a, boost::distance_map(dist.data()));
         }
     }

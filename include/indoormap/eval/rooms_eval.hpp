@@ -15,6 +15,9 @@ struct Footprint {
     std::vector<std::vector<std::vector<Eigen::Vector2d>>> polygons;  ///< polygons, each rings (outer first)
 };
 
+/// A ring of [x, y] positions (truth.json, GeoJSON).
+std::vector<Eigen::Vector2d> ring_from_json(const nlohmann::json& ring);
+
 /// Truth rooms of a truth.json (one footprint per room and storey, holes included).
 std::vector<Footprint> truth_rooms_from_json(const nlohmann::json& truth);
 /// Found rooms of a rooms.geojson (MultiPolygon per room and storey).

@@ -111,6 +111,16 @@ bool line_of_sight(const NavRaster& R, const Eigen::Vector3d& a, const Eigen::Ve
 /// on from it; the length is shared in proportion to the polyline's. Returns the node's index.
 int split_link(NavGraph& graph, std::size_t link, std::size_t seg, const Eigen::Vector3d& at, NavNode node);
 
+/// The point of a polyline nearest to q: segment index, parameter along it, the point and its distance; in
+/// x, y only when `planar`. A one-point polyline is its point (segment 0). Polyline not empty.
+struct PolylinePoint {
+    std::size_t seg = 0;
+    double t = 0;
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    double distance = 0;
+};
+PolylinePoint nearest_on_polyline(const std::vector<Eigen::Vector3d>& polyline, const Eigen::Vector3d& q, bool planar);
+
 /// Length of a polyline [m].
 double polyline_length(const std::vector<Eigen::Vector3d>& polyline);
 
