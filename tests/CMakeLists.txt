@@ -15,7 +15,7 @@ function(indoormap_test name)
 endfunction()
 
 indoormap_test(test_core
-  SOURCES core/test_point_cloud.cpp core/test_context.cpp core/test_trajectory.cpp
+  SOURCES core/test_point_cloud.cpp core/test_context.cpp core/test_trajectory.cpp core/test_kdtree.cpp
   LIBS indoormap_core)
 
 indoormap_test(test_io

@@ -3,11 +3,8 @@
 #include "indoormap/core/error.hpp"
 #include "indoormap/core/kdtree.hpp"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace indoormap {
 
@@ -21,34 +18,13 @@ std::vector<bool> statistical_outlier_mask(const PointCloud& cloud, const Outlie
     const PointIndex index(cloud);
     std::vector<double> mean(n);
     Progress progress(ctx, "outlier removal", n);
-    const auto& order = index.spatial_order();
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
-        std::vector<std::uint32_t> idx(std::size_t(p.k) + 1);
-        std::vector<float> d2(std::size_t(p.k) + 1);
-        float prev[3] = {0, 0, 0}, prev_kth = -1;
-        for (std::size_t o = r.begin(); o < r.end(); ++o) {
-            const std::size_t i = order[o];
-            const float q[3] = {cloud.x[i], cloud.y[i], cloud.z[i]};
-            // The previous query's k+1 neighbours lie within prev_kth + |q - prev| of q (triangle
-            // inequality): a bound that prunes this search (measured 5 % faster), widened against rounding.
-            float bound = std::numeric_limits<float>::max();
-            if (prev_kth >= 0) {
-                const float step = std::sqrt((q[0] - prev[0]) * (q[0] - prev[0]) + (q[1] - prev[1]) * (q[1] - prev[1]) +
-                                             (q[2] - prev[2]) * (q[2] - prev[2]));
-                const float b = (prev_kth + step) * 1.0001f + 1e-6f;
-                bound = b * b;
-            }
-            const std::size_t found = index.knn(q, std::size_t(p.k) + 1, idx.data(), d2.data(), bound);
-            std::copy(q, q + 3, prev);
-            prev_kth = found == std::size_t(p.k) + 1 ? std::sqrt(d2[found - 1]) : -1.0f;
-            // The point itself comes first (distance 0) and is not its own neighbour.
-            double s = 0;
-            for (std::size_t j = 1; j < found; ++j) s += std::sqrt(double(d2[j]));
-            mean[i] = found > 1 ? s / double(found - 1) : 0.0;
-        }
-        progress.advance(r.size());
+    index.all_knn(std::size_t(p.k) + 1, [&](std::size_t i, const std::uint32_t*, const float* d2, std::size_t found) {
+        // The point itself is among the k + 1 (distance 0) and is not its own neighbour.
+        double s = 0;
+        for (std::size_t j = 0; j < found; ++j) s += std::sqrt(double(d2[j]));
+        mean[i] = found > 1 ? s / double(found - 1) : 0.0;
         ctx.check_cancelled();
-    });
+    }, &progress);
     double sum = 0, sum2 = 0;
     for (double m : mean) {
         sum += m;

@@ -56,13 +56,8 @@ std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams&
     // facing: +1 up (seen from above), -1 down, 0 unknown orientation, 2 not horizontal.
     std::vector<int> facing(n, 2);
     const double cell_area = p.analysis_voxel_m * p.analysis_voxel_m;
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const auto& r) {
-        std::uint32_t idx[12];
-        float d2[12];
-        for (std::size_t i = r.begin(); i < r.end(); ++i) {
-            const float q[3] = {c.x[i], c.y[i], c.z[i]};
-            const std::size_t k = index.knn(q, 12, idx, d2);
-            if (k < 6) continue;
+    index.all_knn(12, [&](std::size_t i, const std::uint32_t* idx, const float*, std::size_t k) {
+            if (k < 6) return;
             Eigen::Vector3d mean = Eigen::Vector3d::Zero();
             for (std::size_t j = 0; j < k; ++j) mean += Eigen::Vector3d(c.x[idx[j]], c.y[idx[j]], c.z[idx[j]]);
             mean /= double(k);
@@ -73,7 +68,7 @@ std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams&
             }
             Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
             es.computeDirect(cov);
-            if (std::abs(es.eigenvectors().col(0).z()) < cos_h) continue;
+            if (std::abs(es.eigenvectors().col(0).z()) < cos_h) return;
             facing[i] = 0;
             std::optional<Eigen::Vector3d> s;
             if (c.has_scan_id() && c.scan_id[i] < scans.scans.size() && scans.scans[c.scan_id[i]].viewpoint)
@@ -81,7 +76,6 @@ std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams&
             else if (!scans.trajectory.empty() && c.has_time())
                 s = scans.trajectory.position_at(c.time[i]);
             if (s) facing[i] = s->z() > c.origin.z() + c.z[i] ? 1 : -1;
-        }
     });
     // Without sensor positions, orientation is inferred column by column (0.5 m): from the bottom, the lowest
     // horizontal surface is a floor, the first one at least min_ceiling_height above it a ceiling (what lies

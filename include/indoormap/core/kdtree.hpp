@@ -2,10 +2,11 @@
 // The index holds its own packed copy of the coordinates; results are indices into the cloud.
 #pragma once
 
+#include "indoormap/core/context.hpp"
 #include "indoormap/core/point_cloud.hpp"
 
 #include <cstdint>
-#include <limits>
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -20,14 +21,18 @@ public:
     PointIndex& operator=(const PointIndex&) = delete;
 
     /// The k nearest points to q (local coordinates), nearest first; the point itself is included when
-    /// q is a point of the cloud. Returns how many were found (≤ k). Only points closer than
-    /// sqrt(max_squared_distance) are considered: a known upper bound of the k-th distance (e.g. from a
-    /// neighbouring query, by the triangle inequality) prunes the search without changing its result.
-    /// Thread-safe.
-    std::size_t knn(const float q[3], std::size_t k, std::uint32_t* indices, float* squared_distances,
-                    float max_squared_distance = std::numeric_limits<float>::max()) const;
+    /// q is a point of the cloud. Returns how many were found (≤ k). Thread-safe.
+    std::size_t knn(const float q[3], std::size_t k, std::uint32_t* indices, float* squared_distances) const;
     /// All points within `radius` of q, as (index, squared distance), unsorted. Thread-safe.
     std::size_t radius(const float q[3], float radius, std::vector<std::pair<std::uint32_t, float>>& out) const;
+
+    /// For every point i of the cloud, its k nearest points (itself included) as knn() finds them, but in no
+    /// particular order: fn(i, indices, squared_distances, found). Computed a tree leaf at a time — one radius query gathers the
+    /// candidates of the leaf's points, which are then compared by brute force; a point whose neighbours might
+    /// lie outside the gathered ball gets a query of its own — in parallel; fn must be thread-safe.
+    using KnnVisitor = std::function<void(std::size_t i, const std::uint32_t* indices, const float* squared_distances,
+                                          std::size_t found)>;
+    void all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress = nullptr) const;
 
     /// The cloud's indices in a space-filling-curve order: querying in this order keeps the tree in cache.
     const std::vector<std::uint32_t>& spatial_order() const;

@@ -1,0 +1,85 @@
+#include "indoormap/core/kdtree.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <random>
+
+using namespace indoormap;
+
+namespace {
+// Densities a scan mixes: a dense wall patch, sparse points in the room, exact duplicates, a lone cluster
+// smaller than k far away.
+PointCloud mixed_density_cloud() {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0, 1);
+    PointCloud c;
+    auto add = [&](float x, float y, float z) {
+        c.x.push_back(x);
+        c.y.push_back(y);
+        c.z.push_back(z);
+    };
+    for (int i = 0; i < 4000; ++i) add(2 + 0.5f * u(rng), 1 + 0.3f * u(rng), 0.001f * u(rng));
+    for (int i = 0; i < 1500; ++i) add(10 * u(rng), 10 * u(rng), 3 * u(rng));
+    for (int i = 0; i < 40; ++i) add(5, 5, 1);
+    for (int i = 0; i < 5; ++i) add(100 + u(rng), 100, 0);
+    return c;
+}
+}  // namespace
+
+TEST(PointIndex, AllKnnFindsTheExactNeighboursOfEveryPoint) {
+    const PointCloud c = mixed_density_cloud();
+    const std::size_t n = c.size();
+    const PointIndex index(c);
+    for (std::size_t k : {1u, 13u, 21u}) {
+        std::vector<std::vector<float>> got(n);
+        std::vector<int> visits(n, 0);
+        std::atomic<int> wrong_self{0};
+        index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
+            ++visits[i];
+            got[i].assign(d2, d2 + found);
+            bool self = false;
+            for (std::size_t j = 0; j < found; ++j) {
+                const float dx = c.x[idx[j]] - c.x[i], dy = c.y[idx[j]] - c.y[i], dz = c.z[idx[j]] - c.z[i];
+                EXPECT_NEAR(dx * dx + dy * dy + dz * dz, d2[j], 1e-6f * (1 + d2[j]));
+                self |= idx[j] == i || d2[j] == 0;
+            }
+            if (!self) ++wrong_self;
+        });
+        EXPECT_EQ(wrong_self, 0) << "k " << k;
+        std::size_t mismatched = 0;
+        std::vector<float> all(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            ASSERT_EQ(visits[i], 1) << "point " << i << " k " << k;
+            for (std::size_t j = 0; j < n; ++j) {
+                const float dx = c.x[j] - c.x[i], dy = c.y[j] - c.y[i], dz = c.z[j] - c.z[i];
+                all[j] = dx * dx + dy * dy + dz * dz;
+            }
+            std::partial_sort(all.begin(), all.begin() + std::ptrdiff_t(k), all.end());
+            std::vector<float> g = got[i];
+            std::sort(g.begin(), g.end());
+            ASSERT_EQ(g.size(), k);
+            for (std::size_t j = 0; j < k; ++j)
+                if (std::abs(g[j] - all[j]) > 1e-6f * (1 + all[j])) {
+                    ++mismatched;
+                    break;
+                }
+        }
+        EXPECT_EQ(mismatched, 0u) << "k " << k;
+    }
+}
+
+TEST(PointIndex, AllKnnOnACloudSmallerThanK) {
+    PointCloud c;
+    for (int i = 0; i < 4; ++i) {
+        c.x.push_back(float(i));
+        c.y.push_back(0);
+        c.z.push_back(0);
+    }
+    const PointIndex index(c);
+    std::vector<std::size_t> found(4, 99);
+    index.all_knn(10, [&](std::size_t i, const std::uint32_t*, const float*, std::size_t f) { found[i] = f; });
+    for (std::size_t f : found) EXPECT_EQ(f, 4u);
+}
