@@ -14,3 +14,6 @@ add_executable(bench_pipeline bench_pipeline.cpp)
 target_link_libraries(bench_pipeline PRIVATE nlohmann_json::nlohmann_json fmt::fmt PkgConfig::CAIRO)
 target_compile_definitions(bench_pipeline PRIVATE INDOORMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 add_dependencies(bench_pipeline indoormap bench_preprocess)
+
+add_executable(bench_dynamic bench_dynamic.cpp)
+target_link_libraries(bench_dynamic PRIVATE indoormap_preprocess indoormap_synth)

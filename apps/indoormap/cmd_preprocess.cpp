@@ -67,7 +67,7 @@ void add_preprocess(CLI::App& app, Runner* run) {
     cmd->add_option("--voxel", o->p.voxel_grid.leaf_m, "Voxel grid leaf [m]")->capture_default_str();
     cmd->add_option("--mls-radius", o->p.mls_params.radius_m, "MLS neighbourhood radius [m]")->capture_default_str();
     cmd->add_option("--mls-order", o->p.mls_params.order, "MLS polynomial order (1 or 2)")->capture_default_str();
-    cmd->add_option("--dynamic-voxel", o->p.dynamic.voxel_m, "Dynamic objects: traversal voxel [m]")->capture_default_str();
+    cmd->add_option("--dynamic-voxel", o->p.dynamic.voxel_m, "Dynamic objects: traversal voxel of the rays [m]")->capture_default_str();
     cmd->add_flag("--no-dynamic", o->no_dynamic, "Keep points seen through by other scans (pedestrians)");
     cmd->add_flag("--no-sor", o->no_sor, "Skip statistical outlier removal");
     cmd->add_flag("--no-voxel", o->no_voxel, "Skip the voxel grid");

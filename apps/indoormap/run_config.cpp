@@ -26,11 +26,12 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
     auto& n = c.navigation;
     return {
         {"preprocess", "dynamic_objects", "remove points that other scans saw through (pedestrians, moved objects)", &p.dynamic_objects},
-        {"preprocess", "dynamic_voxel_m", "dynamic objects: traversal voxel [m]", &p.dynamic.voxel_m},
+        {"preprocess", "dynamic_voxel_m", "dynamic objects: traversal voxel of the rays [m]", &p.dynamic.voxel_m},
         {"preprocess", "dynamic_max_rays", "dynamic objects: rays traced at most (a uniform sample of the points)", &p.dynamic.max_rays},
-        {"preprocess", "dynamic_min_free_rays", "dynamic objects: pass-throughs by other observations needed at least", &p.dynamic.min_free_rays},
-        {"preprocess", "dynamic_free_to_hit_ratio", "dynamic objects: and at least this multiple of the voxel's hits", &p.dynamic.free_to_hit_ratio},
-        {"preprocess", "dynamic_slice_s", "dynamic objects, trajectory: observations are slices of this duration [s]", &p.dynamic.slice_s},
+        {"preprocess", "dynamic_neighbours", "dynamic objects: points defining each point's local surface", &p.dynamic.neighbours},
+        {"preprocess", "dynamic_same_time_s", "dynamic objects, trajectory: rays this close in time to a point say nothing of it [s]", &p.dynamic.same_time_s},
+        {"preprocess", "dynamic_min_crossings", "dynamic objects: crossings of a point's neighbourhood needed at least", &p.dynamic.min_crossings},
+        {"preprocess", "dynamic_min_crossed_share", "dynamic objects: and this share of its neighbours crossed at least once", &p.dynamic.min_crossed_share},
         {"preprocess", "dynamic_end_margin_m", "dynamic objects: a ray proves nothing within this distance of its own end [m]", &p.dynamic.end_margin_m},
         {"preprocess", "dynamic_compare_scans", "dynamic objects, static scans: compare with this many nearest other scans", &p.dynamic.compare_scans},
         {"preprocess", "dynamic_min_cell_rad", "dynamic objects, static scans: finest range-image cell [rad]", &p.dynamic.min_cell_rad},

@@ -1,6 +1,7 @@
 #include "indoormap/preprocess/dynamic_objects.hpp"
 
 #include "indoormap/core/error.hpp"
+#include "indoormap/core/kdtree.hpp"
 #include "indoormap/core/voxel_traversal.hpp"
 
 #include <Eigen/Dense>
@@ -10,6 +11,7 @@
 #include <atomic>
 #include <limits>
 #include <cmath>
+#include <cstdio>
 
 namespace indoormap {
 
@@ -27,15 +29,6 @@ struct Grid {
         return x >= 0 && y >= 0 && z >= 0 && x < nx && y < ny && z < nz;
     }
     std::size_t index(int x, int y, int z) const { return (std::size_t(z) * std::size_t(ny) + std::size_t(y)) * std::size_t(nx) + std::size_t(x); }
-};
-
-struct Surface {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-    std::uint32_t hits = 0;
-    std::uint64_t observers = 0;  // bit (observation mod 64) of every observation that hit the voxel
-    Eigen::Vector3d centre, normal;
-    bool planar = false;
 };
 
 // Visit the voxels a segment from a to b crosses (Amanatides & Woo), up to but not including b's voxel.
@@ -138,111 +131,157 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     std::vector<bool> keep(n, true);
     if (n == 0 || !s.has_sensor_positions()) return keep;
     auto timer = ctx.timer("dynamic objects");
-    // Observation of each point: its scan, or its slice of the trajectory.
-    std::vector<std::uint32_t> obs(n, 0);
-    std::uint32_t n_obs = 0;
     const bool static_scans = s.viewpoint_count() == s.scans.size() && s.scans.size() > 1;
-    if (static_scans) {
-        for (std::size_t i = 0; i < n; ++i) obs[i] = c.scan_id[i];
-        n_obs = std::uint32_t(s.scans.size());
-    } else if (!s.trajectory.empty() && c.has_time()) {
-        const double t0 = s.trajectory.poses.front().time;
-        for (std::size_t i = 0; i < n; ++i) {
-            obs[i] = std::uint32_t(std::max(0.0, (c.time[i] - t0) / p.slice_s));
-            n_obs = std::max(n_obs, obs[i] + 1);
-        }
-    }
-    if (n_obs < 2) return keep;
-    if (static_scans) return seen_through_static(s, p, ctx);
+    if (!static_scans && (s.trajectory.empty() || !c.has_time())) return keep;
+    // Static scans have two kinds of evidence: the range images of the other scans (dense where a scan
+    // sees well) and the rays themselves; a point either finds seen through is dynamic.
+    if (static_scans) keep = seen_through_static(s, p, ctx);
 
-    // Grid over the points (local coordinates), coarsened if it would be huge.
-    Bounds b = c.bounds();
+    // Every point's local surface, from its k nearest points of all times: the plane through their mean and
+    // the ellipse of their spread in it (1 σ along each in-plane axis).
+    const std::size_t k = std::max<std::size_t>(4, p.neighbours);
+    const PointIndex index(c);
+    struct Patch {
+        Eigen::Vector3f mean, normal, u;
+        float inv_su = 0, inv_sv = 0;  // 0: no surface here
+    };
+    std::vector<Patch> patch(n);
+    // Where the k points are no surface (a corner, an object's edge), their nearest half may be.
+    auto fit = [&](const std::uint32_t* idx, std::size_t found, Patch& f) {
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (std::size_t j = 0; j < found; ++j) mean += Eigen::Vector3d(c.x[idx[j]], c.y[idx[j]], c.z[idx[j]]);
+        mean /= double(found);
+        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+        for (std::size_t j = 0; j < found; ++j) {
+            const Eigen::Vector3d d = Eigen::Vector3d(c.x[idx[j]], c.y[idx[j]], c.z[idx[j]]) - mean;
+            cov += d * d.transpose();
+        }
+        cov /= double(found);
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+        es.computeDirect(cov);
+        // A surface only where the neighbourhood is one: not a line (a scan line of sparse data gives no
+        // plane) and thin across.
+        const Eigen::Vector3d ev = es.eigenvalues();
+        if (!(ev(1) > 0.05 * ev(2)) || !(ev(0) < 0.25 * ev(1))) return false;
+        f.mean = mean.cast<float>();
+        f.normal = es.eigenvectors().col(0).cast<float>();
+        f.u = es.eigenvectors().col(2).cast<float>();
+        f.inv_su = float(1.0 / std::sqrt(ev(2)));
+        f.inv_sv = float(1.0 / std::sqrt(ev(1)));
+        return true;
+    };
+    index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
+        if (found < 4 || fit(idx, found, patch[i])) return;
+        std::pair<float, std::uint32_t> by_distance[64];
+        const std::size_t m = std::min<std::size_t>(64, found);
+        for (std::size_t j = 0; j < m; ++j) by_distance[j] = {d2[j], idx[j]};
+        const std::size_t h = std::max<std::size_t>(4, m / 2);
+        std::partial_sort(by_distance, by_distance + h, by_distance + m);
+        std::uint32_t half[64];
+        for (std::size_t j = 0; j < h; ++j) half[j] = by_distance[j].second;
+        fit(half, h, patch[i]);
+    });
+    ctx.check_cancelled();
+
+    // Points binned by traversal voxel (local coordinates), coarsened if the grid would be huge.
+    const Bounds b = c.bounds();
     Grid g;
     g.voxel = p.voxel_m;
     const Eigen::Vector3d ext = b.size();
-    while ((ext.x() / g.voxel + 3) * (ext.y() / g.voxel + 3) * (ext.z() / g.voxel + 3) > 2e8) g.voxel *= 1.5;
+    while ((ext.x() / g.voxel + 3) * (ext.y() / g.voxel + 3) * (ext.z() / g.voxel + 3) > 1e8) g.voxel *= 1.5;
     g.lo = b.min - c.origin - Eigen::Vector3d::Constant(g.voxel);
     g.nx = int(ext.x() / g.voxel) + 3;
     g.ny = int(ext.y() / g.voxel) + 3;
     g.nz = int(ext.z() / g.voxel) + 3;
-    std::vector<std::int32_t> slot(g.size(), -1);
-    std::vector<Surface> surf;
-    std::vector<std::int32_t> point_slot(n, -1);
+    // The surfaces binned by voxel, stored in voxel order (a voxel's records sit together in memory), in float:
+    // pu and pv are the in-plane offsets in units of σ.
+    struct Record {
+        float mx, my, mz, nx, ny, nz, ux, uy, uz, vx, vy, vz;
+        float when;
+        std::uint32_t point;
+    };
+    std::vector<std::uint32_t> start(g.size() + 1, 0);
+    std::vector<std::size_t> cell_of(n, SIZE_MAX);
     for (std::size_t i = 0; i < n; ++i) {
+        if (patch[i].inv_su == 0.0f) continue;
         int x, y, z;
-        const Eigen::Vector3d q(c.x[i], c.y[i], c.z[i]);
-        if (!g.cell(q, x, y, z)) continue;
-        std::int32_t& sl = slot[g.index(x, y, z)];
-        if (sl < 0) {
-            sl = std::int32_t(surf.size());
-            surf.emplace_back();
-        }
-        Surface& f = surf[std::size_t(sl)];
-        f.sum += q;
-        f.outer += q * q.transpose();
-        ++f.hits;
-        f.observers |= std::uint64_t(1) << (obs[i] % 64);
-        point_slot[i] = sl;
+        g.cell(Eigen::Vector3d(c.x[i], c.y[i], c.z[i]), x, y, z);
+        cell_of[i] = g.index(x, y, z);
+        ++start[cell_of[i] + 1];
     }
-    tbb::parallel_for(std::size_t(0), surf.size(), [&](std::size_t k) {
-        Surface& f = surf[k];
-        f.centre = f.sum / double(f.hits);
-        if (f.hits < 3) return;
-        const Eigen::Matrix3d cov = f.outer / double(f.hits) - f.centre * f.centre.transpose();
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-        es.computeDirect(cov);
-        f.normal = es.eigenvectors().col(0);
-        f.planar = es.eigenvalues()(0) < 0.1 * es.eigenvalues()(1);
-    });
-    // Rays: a uniform sample of the points, each from its sensor position.
+    for (std::size_t v = 0; v < g.size(); ++v) start[v + 1] += start[v];
+    std::vector<Record> records(start.back());
+    {
+        std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t i = 0; i < n; ++i) {
+            if (cell_of[i] == SIZE_MAX) continue;
+            const Patch& f = patch[i];
+            const Eigen::Vector3f u = f.u * f.inv_su, v = f.normal.cross(f.u) * f.inv_sv;
+            const float when = static_scans ? float(c.scan_id[i]) : float(c.time[i] - s.trajectory.poses.front().time);
+            records[fill[cell_of[i]]++] = {f.mean.x(), f.mean.y(), f.mean.z(), f.normal.x(), f.normal.y(), f.normal.z(),
+                                           u.x(), u.y(), u.z(), v.x(), v.y(), v.z(), when, std::uint32_t(i)};
+        }
+    }
+    const float same_time = static_scans ? 0.5f : float(p.same_time_s);
+
+    // Rays: a uniform sample of the points, each from its sensor position. A ray crosses point i when it
+    // passes through the plane of i's surface inside its 1 σ ellipse (at an edge that ellipse stays inside the
+    // surface, so rays passing a door jamb do not count), steeper than 10°, clearly before its own end, at
+    // another time than i was measured.
     const std::size_t stride = std::max<std::size_t>(1, (n + p.max_rays - 1) / p.max_rays);
-    std::vector<std::atomic<std::uint32_t>> through(surf.size());
+    std::vector<std::atomic<std::uint16_t>> crossed(n);
     const Eigen::Vector3d origin = c.origin;
+    const double sin_min = std::sin(10.0 * M_PI / 180.0);
     Progress progress(ctx, "dynamic objects", n / stride);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n / stride, 4096), [&](const auto& r) {
         for (std::size_t j = r.begin(); j < r.end(); ++j) {
-            const std::size_t i = j * stride;
-            const auto sp = s.sensor_position(i);
+            const std::size_t ray = j * stride;
+            const auto sp = s.sensor_position(ray);
             if (!sp) continue;
-            const Eigen::Vector3d a = *sp - origin, e(c.x[i], c.y[i], c.z[i]);
+            const Eigen::Vector3d a = *sp - origin, e(c.x[ray], c.y[ray], c.z[ray]);
             const Eigen::Vector3d d = e - a;
-            const std::uint64_t bit = std::uint64_t(1) << (obs[i] % 64);
             const double len = d.norm();
             if (len < 2 * p.end_margin_m) continue;
-            const double t_end = 1.0 - p.end_margin_m / len;  // the ray's own surface: noise puts it there
+            const double t_end = 1.0 - p.end_margin_m / len;
+            const float t_ray = static_scans ? float(c.scan_id[ray]) : float(c.time[ray] - s.trajectory.poses.front().time);
+            const float ax = float(a.x()), ay = float(a.y()), az = float(a.z());
+            const float dx = float(d.x()), dy = float(d.y()), dz = float(d.z());
+            const float min_dn = float(sin_min * len), te = float(t_end);
             traverse(g, a, e, [&](int x, int y, int z) {
-                const std::int32_t sl = slot[g.index(x, y, z)];
-                if (sl < 0) return;
-                const Surface& f = surf[std::size_t(sl)];
-                if (f.observers & bit) return;
-                double t;
-                if (f.planar) {
-                    // A planar voxel counts a ray only where it crosses the plane inside the voxel: a ray that
-                    // grazes a wall runs beside its plane and proves nothing.
-                    const double dn = f.normal.dot(d);
-                    if (std::abs(dn) < 1e-9 * len) return;
-                    t = f.normal.dot(f.centre - a) / dn;
-                    const Eigen::Vector3d hit = a + t * d;
-                    const Eigen::Vector3d lo = g.lo + Eigen::Vector3d(x, y, z) * g.voxel;
-                    if ((hit.array() < lo.array() - 1e-3).any() || (hit.array() > lo.array() + g.voxel + 1e-3).any()) return;
-                } else {
-                    // Scattered points: the ray must pass close to their centre.
-                    t = (f.centre - a).dot(d) / (len * len);
-                    if ((a + t * d - f.centre).norm() > 0.35 * g.voxel) return;
+                const std::size_t v = g.index(x, y, z);
+                for (std::uint32_t m = start[v]; m < start[v + 1]; ++m) {
+                    const Record& f = records[m];
+                    if (std::abs(f.when - t_ray) < same_time) continue;
+                    const float dn = f.nx * dx + f.ny * dy + f.nz * dz;
+                    if (std::abs(dn) < min_dn) continue;
+                    const float t = (f.nx * (f.mx - ax) + f.ny * (f.my - ay) + f.nz * (f.mz - az)) / dn;
+                    if (t <= 0 || t >= te) continue;
+                    const float ox = ax + t * dx - f.mx, oy = ay + t * dy - f.my, oz = az + t * dz - f.mz;
+                    const float pu = ox * f.ux + oy * f.uy + oz * f.uz, pv = ox * f.vx + oy * f.vy + oz * f.vz;
+                    if (pu * pu + pv * pv > 1.0f) continue;
+                    std::atomic<std::uint16_t>& cr = crossed[f.point];
+                    std::uint16_t old = cr.load(std::memory_order_relaxed);
+                    while (old < 0xffff && !cr.compare_exchange_weak(old, std::uint16_t(old + 1), std::memory_order_relaxed)) {
+                    }
                 }
-                if (t <= 0 || t >= t_end) return;
-                through[std::size_t(sl)].fetch_add(1, std::memory_order_relaxed);
             });
         }
         progress.advance(r.size());
         ctx.check_cancelled();
     });
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::int32_t sl = point_slot[i];
-        if (sl < 0) continue;
-        const double free_rays = double(through[std::size_t(sl)].load());
-        keep[i] = !(free_rays >= p.min_free_rays && free_rays * double(stride) >= p.free_to_hit_ratio * double(surf[std::size_t(sl)].hits));
-    }
+    // A point is dynamic when its neighbourhood was crossed: enough crossings in all, and a share of its
+    // neighbours crossed at least once (a lone crossing near a door jamb or a grazed edge is not enough).
+    index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float*, std::size_t found) {
+        // The share counts the neighbours a ray could cross (those with a surface).
+        std::size_t total = 0, hit = 0, testable = 0;
+        for (std::size_t j = 0; j < found; ++j) {
+            const std::uint16_t x = crossed[idx[j]].load(std::memory_order_relaxed);
+            total += x;
+            hit += x > 0;
+            testable += patch[idx[j]].inv_su != 0.0f;
+        }
+        keep[i] = keep[i] && !(total >= std::size_t(p.min_crossings) && double(hit) >= p.min_crossed_share * double(testable));
+    });
     return keep;
 }
 

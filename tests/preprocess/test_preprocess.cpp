@@ -163,22 +163,31 @@ TEST(DynamicObjects, PedestriansGoWallsStay) {
     }
 }
 
-TEST(DynamicObjects, MobileAndTabletKeepTheirWalls) {
-    // Along a trajectory, and with the short range and mis-registration of tablet scans, pedestrian removal
-    // is weaker (docs/preprocess.md gives the figures); what must hold is that walls are not eaten.
+TEST(DynamicObjects, MobileAndTabletRemovePedestriansKeepWalls) {
+    // Along a trajectory and with the short range and mis-registration of tablet scans the evidence is
+    // thinner than with laser scans (docs/preprocess.md has the figures over presets and seeds); on these
+    // scenes most pedestrians must go, and walls must not be eaten.
     for (const auto& [sensor, seed] : std::vector<std::pair<std::string, int>>{{"mobile", 5}, {"tablet", 6}}) {
-    const ScanSet s = synth_scans("office", sensor, std::uint64_t(seed), 300000);
-    const auto keep = dynamic_object_mask(s, {}, ctx_n(2));
-    std::size_t wall = 0, wall_removed = 0, ped = 0, ped_removed = 0;
-    for (std::size_t i = 0; i < s.points.size(); ++i) {
-        const auto l = synth::Label(s.points.classification[i]);
-        wall += l == synth::Label::Wall;
-        wall_removed += l == synth::Label::Wall && !keep[i];
-        ped += l == synth::Label::Pedestrian;
-        ped_removed += l == synth::Label::Pedestrian && !keep[i];
+        const ScanSet s = synth_scans("office", sensor, std::uint64_t(seed), 300000);
+        const auto keep = dynamic_object_mask(s, {}, ctx_n(2));
+        std::size_t wall = 0, wall_removed = 0, ped = 0, ped_removed = 0;
+        for (std::size_t i = 0; i < s.points.size(); ++i) {
+            const auto l = synth::Label(s.points.classification[i]);
+            wall += l == synth::Label::Wall;
+            wall_removed += l == synth::Label::Wall && !keep[i];
+            ped += l == synth::Label::Pedestrian;
+            ped_removed += l == synth::Label::Pedestrian && !keep[i];
+        }
+        ASSERT_GT(ped, 100u) << sensor;
+        EXPECT_LT(double(wall_removed), 0.01 * double(wall)) << sensor;
+        EXPECT_GE(double(ped_removed), 0.8 * double(ped)) << sensor << ": " << ped_removed << " of " << ped;
     }
-    EXPECT_LT(double(wall_removed), 0.01 * double(wall)) << sensor;
-    EXPECT_GT(ped_removed, ped / 3) << sensor;
+}
+
+TEST(DynamicObjects, SameResultWithOneOrTwoThreads) {
+    for (const char* sensor : {"mobile", "tls"}) {
+        const ScanSet s = synth_scans("apartment", sensor, 3, 100000);
+        EXPECT_EQ(dynamic_object_mask(s, {}, ctx_n(1)), dynamic_object_mask(s, {}, ctx_n(2))) << sensor;
     }
 }
 
