@@ -17,3 +17,6 @@ add_dependencies(bench_pipeline indoormap bench_preprocess)
 
 add_executable(bench_dynamic bench_dynamic.cpp)
 target_link_libraries(bench_dynamic PRIVATE indoormap_preprocess indoormap_synth)
+
+add_executable(bench_navigation bench_navigation.cpp)
+target_link_libraries(bench_navigation PRIVATE indoormap_navigation indoormap_synth benchmark::benchmark)

@@ -73,6 +73,54 @@ void thin(std::vector<std::uint8_t>& img, int w, int h) {
 
 }  // namespace
 
+NavRaster rasterise_storey(const PointCloud& cloud, const StoreyInfo& st, const Bounds& b, const NavParams& p) {
+    const double c = p.cell_m;
+    NavRaster R;
+    R.storey = st.index;
+    R.cell = c;
+    R.origin = b.min.head<2>() - Eigen::Vector2d(c, c);
+    R.w = int((b.max.x() - b.min.x()) / c) + 3;
+    R.h = int((b.max.y() - b.min.y()) / c) + 3;
+    const std::size_t n = std::size_t(R.w) * std::size_t(R.h);
+    // Per cell: the highest point, and the lowest and highest point in the body band (above the floor
+    // band, below head height): only those block a pedestrian; lintels, lamps and low ceilings do not.
+    std::vector<float> hi(n, -1e30f), lo(n, 1e30f), bhi(n, -1e30f);
+    std::vector<std::uint32_t> count(n, 0), body(n, 0);
+    // In the cloud's local float coordinates: cell = (x - ox) / c, height = z - floor.
+    const float ox = float(R.origin.x() - cloud.origin.x()), oy = float(R.origin.y() - cloud.origin.y());
+    const float floor = float(st.floor_z - cloud.origin.z()), inv = float(1.0 / c);
+    const float from = float(p.clip_from_m), to = float(p.clip_to_m), body_lo = float(p.floor_max_m), body_hi = float(p.head_m);
+    const float* X = cloud.x.data();
+    const float* Y = cloud.y.data();
+    const float* Z = cloud.z.data();
+    for (std::size_t i = 0, m = cloud.size(); i < m; ++i) {
+        const float rel = Z[i] - floor;
+        if (!(rel >= from && rel <= to)) continue;
+        const float fx = (X[i] - ox) * inv, fy = (Y[i] - oy) * inv;
+        if (!(fx >= 0 && fy >= 0)) continue;
+        const int x = int(fx), y = int(fy);
+        if (x >= R.w || y >= R.h) continue;
+        const std::size_t k = std::size_t(y) * std::size_t(R.w) + std::size_t(x);
+        hi[k] = std::max(hi[k], rel);
+        ++count[k];
+        if (rel >= body_lo && rel <= body_hi) {
+            lo[k] = std::min(lo[k], rel);
+            bhi[k] = std::max(bhi[k], rel);
+            ++body[k];
+        }
+    }
+    R.cls.assign(n, 0);
+    R.dsm.assign(n, std::numeric_limits<float>::quiet_NaN());
+    for (std::size_t k = 0; k < n; ++k) {
+        if (!count[k]) continue;
+        R.dsm[k] = hi[k];
+        if (!body[k]) R.cls[k] = 1;
+        else if (bhi[k] - lo[k] >= p.wall_extent_m) R.cls[k] = 2;
+        else R.cls[k] = 3;
+    }
+    return R;
+}
+
 NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavParams& p, Context& ctx,
                         const std::vector<Barrier>& barriers) {
     if (!(p.cell_m > 0) || !(p.agent_radius_m >= 0)) throw UsageError("navigation: cell must be positive, radius not negative");
@@ -82,41 +130,8 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
     if (b.empty()) return g;
     const double c = p.cell_m;
     for (const auto& st : storeys) {
-        NavRaster R;
-        R.storey = st.index;
-        R.cell = c;
-        R.origin = b.min.head<2>() - Eigen::Vector2d(c, c);
-        R.w = int((b.max.x() - b.min.x()) / c) + 3;
-        R.h = int((b.max.y() - b.min.y()) / c) + 3;
-        const std::size_t n = std::size_t(R.w) * std::size_t(R.h);
-        // Per cell: the highest point, and the lowest and highest point in the body band (above the floor
-        // band, below head height): only those block a pedestrian; lintels, lamps and low ceilings do not.
-        std::vector<float> hi(n, -1e30f), lo(n, 1e30f), bhi(n, -1e30f);
-        std::vector<std::uint32_t> count(n, 0), body(n, 0);
-        for (std::size_t i = 0; i < cloud.size(); ++i) {
-            const Eigen::Vector3d q = cloud.world(i);
-            const double rel = q.z() - st.floor_z;
-            if (rel < p.clip_from_m || rel > p.clip_to_m) continue;
-            const int x = int((q.x() - R.origin.x()) / c), y = int((q.y() - R.origin.y()) / c);
-            if (x < 0 || y < 0 || x >= R.w || y >= R.h) continue;
-            const std::size_t k = std::size_t(y) * std::size_t(R.w) + std::size_t(x);
-            hi[k] = std::max(hi[k], float(rel));
-            ++count[k];
-            if (rel >= p.floor_max_m && rel <= p.head_m) {
-                lo[k] = std::min(lo[k], float(rel));
-                bhi[k] = std::max(bhi[k], float(rel));
-                ++body[k];
-            }
-        }
-        R.cls.assign(n, 0);
-        R.dsm.assign(n, std::numeric_limits<float>::quiet_NaN());
-        for (std::size_t k = 0; k < n; ++k) {
-            if (!count[k]) continue;
-            R.dsm[k] = hi[k];
-            if (!body[k]) R.cls[k] = 1;
-            else if (bhi[k] - lo[k] >= p.wall_extent_m) R.cls[k] = 2;
-            else R.cls[k] = 3;
-        }
+        NavRaster R = rasterise_storey(cloud, st, b, p);
+        const std::size_t n = R.cls.size();
         // Barriers (wall segments of the walls stage, door openings left out) are wall cells: they seal the
         // stretches where a wall's points are too sparse or too low for the body-band rule.
         for (const auto& bar : barriers) {

@@ -93,6 +93,12 @@ struct NavGraph {
     }
 };
 
+/// Step 1 of build_navgraph for one storey: the points between clip_from_m and clip_to_m above its floor
+/// rasterised at cell_m over the bounds' footprint, each cell's highest point (dsm) and class from the
+/// point count and vertical extent of its body band (cls: 0 unobserved, 1 floor, 2 wall, 3 object). One
+/// pass over the points.
+NavRaster rasterise_storey(const PointCloud& cloud, const StoreyInfo& storey, const Bounds& bounds, const NavParams& params);
+
 /// Each skeleton link's polyline pulled taut: vertices dropped while the straight line between the kept ones
 /// stays on walkable cells; length and clearance recomputed. build_navgraph does this.
 void straighten_links(NavGraph& graph);
