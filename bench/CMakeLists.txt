@@ -20,3 +20,6 @@ target_link_libraries(bench_dynamic PRIVATE indoormap_preprocess indoormap_synth
 
 add_executable(bench_navigation bench_navigation.cpp)
 target_link_libraries(bench_navigation PRIVATE indoormap_navigation indoormap_synth benchmark::benchmark)
+
+add_executable(bench_navquality bench_navquality.cpp)
+target_link_libraries(bench_navquality PRIVATE indoormap_navigation indoormap_eval indoormap_rooms indoormap_walls indoormap_synth indoormap_preprocess)

@@ -54,6 +54,30 @@ TEST(Walls, ApartmentAndOfficeFromStaticScans) {
     }
 }
 
+TEST(Walls, OpenDoorsAreDoorOpeningsOfTheirWall) {
+    // Every open door is reported as a door opening of the wall it is in: centre within 0.3 m, width within
+    // 0.3 m (what barriers_from_walls leaves open for the navigation graph).
+    for (const auto& [preset, sensor, seed] : std::vector<std::tuple<std::string, std::string, std::uint64_t>>{
+             {"apartment", "tls", 2}, {"apartment", "mobile", 1}, {"office", "tls", 1}}) {
+        const WallRun r = run_walls(preset, sensor, seed);
+        std::size_t open = 0, found = 0;
+        for (const auto& d : r.building.doors) {
+            if (!d.open || d.storey != 0) continue;
+            ++open;
+            for (const auto& op : r.plans.at(0).openings) {
+                const WallSegment& w = r.plans.at(0).walls.at(std::size_t(op.wall - 1));
+                const Eigen::Vector2d dir = (w.b - w.a).normalized();
+                const Eigen::Vector2d c = w.a + dir * (0.5 * (op.s0 + op.s1));
+                if (op.door && (c - d.centre).norm() < 0.3 && std::abs((op.s1 - op.s0) - d.width) < 0.3) {
+                    ++found;
+                    break;
+                }
+            }
+        }
+        EXPECT_EQ(found, open) << preset << " " << sensor << " " << seed;
+    }
+}
+
 TEST(Walls, EvaluationCountsMissingAndWrongWalls) {
     std::vector<TruthWall> truth{{1, 0, {0, 0}, {4, 0}, 0.2}, {2, 0, {4, 0}, {4, 3}, 0.2}};
     WallSegment good;
