@@ -256,7 +256,7 @@ function main() {
     const g = groups[data.nodes[l.a].storey];
     if (!g) continue;
     const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(l.pl.map((p) => P([p[0], p[1], p[2] + 0.05]))),
-      l.via === 'stair' ? stairLinkMat : l.via && l.via !== 'shortcut' ? doorLinkMat : linkMat);
+      l.via === 'stair' ? stairLinkMat : l.via && l.via !== 'shortcut' && l.via !== 'lattice' ? doorLinkMat : linkMat);
     g.graph.add(line);
   }
   const nodeGeo = new THREE.SphereGeometry(0.06, 8, 6);

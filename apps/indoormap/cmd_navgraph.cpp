@@ -103,6 +103,8 @@ void add_navgraph(CLI::App& app, Runner* run) {
         ->capture_default_str();
     cmd->add_option("--shortcut-saving", o->p.shortcut_min_saving, "... when they shorten the way between them by this share")
         ->capture_default_str();
+    cmd->add_option("--lattice", o->p.lattice_m, "Open floor: lattice nodes this far apart, linked to what they see within 2.3x [m] (0: none)")
+        ->capture_default_str();
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_navgraph(*o, g); }; });
     auto r = std::make_shared<RouteOptions>();
     auto* rc = app.add_subcommand("route", "Shortest route on a navgraph, printed as GeoJSON");

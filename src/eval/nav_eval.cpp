@@ -219,7 +219,7 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
         };
         first_room_at[std::size_t(l.a)].push_back(first_nonzero(seq.begin(), seq.end()));
         first_room_at[std::size_t(l.b)].push_back(first_nonzero(seq.rbegin(), seq.rend()));
-        if (l.via.empty() || l.via == "shortcut") {
+        if (l.via.empty() || l.via == "shortcut" || l.via == "lattice") {
             m.min_clearance_m = std::min(m.min_clearance_m, l.clearance_m);
             m.links_below_radius += l.clearance_m < agent_radius_m - 1e-6;
         } else {

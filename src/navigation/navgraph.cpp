@@ -329,6 +329,7 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
     g.nodes = std::move(nodes);
     g.links = std::move(kept);
     straighten_links(g);
+    add_lattice(g, p.lattice_m);
     add_shortcuts(g, p.shortcut_max_m, p.shortcut_min_saving);
     return g;
 }

@@ -148,6 +148,47 @@ void join_within_rooms(NavGraph& g) {
     }
 }
 
+// A room with walkable floor but no node (a small room the skeleton only grazes): a node at its widest
+// walkable cell, joined to the nearest node of its storey by the cheapest non-wall path (via = "narrow").
+void reach_every_room(NavGraph& g, const RoomSegmentation& seg) {
+    for (const NavRaster& R : g.rasters) {
+        if (R.walkable.size() != std::size_t(R.w) * std::size_t(R.h) || R.clearance.size() != R.walkable.size()) continue;
+        std::set<int> with_node;
+        double z = 0;
+        bool any = false;
+        for (const auto& n : g.nodes)
+            if (n.storey == R.storey) with_node.insert(n.room), z = n.position.z(), any = true;
+        if (!any) continue;
+        std::map<int, std::int64_t> widest;  // room -> cell
+        for (std::size_t k = 0; k < R.walkable.size(); ++k) {
+            if (!R.walkable[k]) continue;
+            const Eigen::Vector3d q(R.origin.x() + (double(k % std::size_t(R.w)) + 0.5) * R.cell,
+                                    R.origin.y() + (double(k / std::size_t(R.w)) + 0.5) * R.cell, z);
+            const int room = room_at(seg.volume, q);
+            if (room <= 0 || with_node.count(room)) continue;
+            auto [it, fresh] = widest.try_emplace(room, std::int64_t(k));
+            if (!fresh && R.clearance[k] > R.clearance[std::size_t(it->second)]) it->second = std::int64_t(k);
+        }
+        for (const auto& [room, cell] : widest) {
+            std::vector<std::int64_t> dst;
+            std::map<std::int64_t, int> node_at;
+            for (std::size_t i = 0; i < g.nodes.size(); ++i)
+                if (g.nodes[i].storey == R.storey)
+                    if (auto c = cell_of(R, g.nodes[i].position); c >= 0) dst.push_back(c), node_at[c] = int(i);
+            const auto path = raster_path(R, {cell}, dst, 30.0);
+            if (path.empty()) continue;
+            NavNode n;
+            n.id = int(g.nodes.size()) + 1;
+            n.storey = R.storey;
+            n.position = {R.origin.x() + (double(cell % R.w) + 0.5) * R.cell, R.origin.y() + (double(cell / R.w) + 0.5) * R.cell, z};
+            n.room = room;
+            n.kind = "end";
+            g.nodes.push_back(n);
+            add_raster_link(g, R, int(g.nodes.size()) - 1, node_at[path.back()], path, "narrow");
+        }
+    }
+}
+
 // A door whose two rooms the graph does not connect: a door node and links along the cheapest non-wall
 // paths to the nearest node of each room (marked via = "door").
 void join_through_door(NavGraph& g, const DoorInfo& d) {
@@ -216,13 +257,15 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
             if (on(rb, s - 1) && on(ra, s)) cand.push_back({rb.id, ra.id, s - 1, &d});
         }
     std::set<std::pair<int, int>> linked;  // (node below, node above)
+    // Stair links end on the skeleton's nodes (the open floor's lattice and corner nodes stand anywhere).
+    auto skeleton = [&](std::size_t i) { return g.nodes[i].kind != "lattice" && g.nodes[i].kind != "corner"; };
     for (const auto& c : cand) {
         int best_a = -1, best_b = -1;
         double best = std::numeric_limits<double>::max();
         for (std::size_t i = 0; i < g.nodes.size(); ++i) {
-            if (g.nodes[i].room != c.room_lo || g.nodes[i].storey != c.storey_lo) continue;
+            if (g.nodes[i].room != c.room_lo || g.nodes[i].storey != c.storey_lo || !skeleton(i)) continue;
             for (std::size_t j = 0; j < g.nodes.size(); ++j) {
-                if (g.nodes[j].room != c.room_hi || g.nodes[j].storey != c.storey_lo + 1) continue;
+                if (g.nodes[j].room != c.room_hi || g.nodes[j].storey != c.storey_lo + 1 || !skeleton(j)) continue;
                 // Through a slab opening: the nodes nearest to it on both storeys (the stair's landings), else
                 // the room's nodes nearest to each other.
                 const Eigen::Vector2d pi = g.nodes[i].position.head<2>(), pj = g.nodes[j].position.head<2>();
@@ -292,6 +335,7 @@ void attach_rooms(NavGraph& g, const RoomSegmentation& seg) {
     // Doors whose two rooms the graph does not connect (closed, or too narrow for the agent's clearance):
     // a path over the raster's non-wall cells from the door to the nearest node of each room, as links
     // marked via = "door".
+    reach_every_room(g, seg);
     join_within_rooms(g);
     for (const auto& d : seg.doors) join_through_door(g, d);
     join_storeys(g, seg);

@@ -153,8 +153,10 @@ std::vector<int> node_components(const NavGraph& g) {
     return parent;
 }
 
-std::vector<Route> k_shortest_routes(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::size_t k,
-                                     const AgentProfile& agent) {
+namespace {
+
+std::vector<Route> yen(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::size_t k, const AgentProfile& agent,
+                       bool sight_joins) {
     if (g.nodes.empty() || k == 0) return {};
     // The two points join the graph where it passes nearest to them: the links there are split by a node.
     NavGraph aug;
@@ -180,6 +182,47 @@ std::vector<Route> k_shortest_routes(const NavGraph& g, const Eigen::Vector3d& f
     } else {
         t = split_at(aug, *st);
         s = split_at(aug, *sf);
+    }
+    // With the storey's raster, each point itself becomes a node (id -1), linked straight to its join and to
+    // every usable node within 10 m that it sees, and to the other point when they see each other: the
+    // route runs from the point to the node it is best to head for, not via the nearest link.
+    if (const NavRaster* R = g.raster(g.nodes[std::size_t(g.links[std::size_t(sf->link)].a)].storey); R && sight_joins) {
+        std::vector<std::uint8_t> has_usable(g.nodes.size(), 0);
+        for (const auto& l : g.links)
+            if (usable(l, agent)) has_usable[std::size_t(l.a)] = has_usable[std::size_t(l.b)] = 1;
+        auto sees = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+            const double d = (v - p).head<2>().norm();
+            return d <= 0.6 || line_of_sight(*R, v, p + (v - p) * (0.6 / d));
+        };
+        auto add = [&](int a, int b, const Eigen::Vector3d& pa, const Eigen::Vector3d& pb) {
+            NavLink l;
+            l.id = -1;
+            l.a = a;
+            l.b = b;
+            l.polyline = {pa, pb};
+            l.length_m = (pb - pa).norm();
+            l.clearance_m = agent.radius_m;
+            l.via = "join";
+            aug.links.push_back(l);
+        };
+        auto point_node = [&](const Eigen::Vector3d& q, int join) {
+            NavNode n;
+            n.id = -1;
+            n.storey = R->storey;
+            n.position = q;
+            aug.nodes.push_back(n);
+            const int v = int(aug.nodes.size()) - 1;
+            add(v, join, q, aug.nodes[std::size_t(join)].position);
+            for (std::size_t i = 0; i < g.nodes.size(); ++i)
+                if (has_usable[i] && int(i) != join && g.nodes[i].storey == R->storey && (g.nodes[i].position - q).head<2>().norm() <= 10.0 &&
+                    std::abs(g.nodes[i].position.z() - q.z()) < 1.5 && sees(q, g.nodes[i].position))
+                    add(v, int(i), q, g.nodes[i].position);
+            return v;
+        };
+        const int ps = point_node(from, s), pt = point_node(to, t);
+        if (sees(from, to) && sees(to, from)) add(ps, pt, from, to);
+        s = ps;
+        t = pt;
     }
     const Router router(aug, agent);
     if (s == t) return {to_route(aug, Path{{s}, {}, 0})};
@@ -218,8 +261,67 @@ std::vector<Route> k_shortest_routes(const NavGraph& g, const Eigen::Vector3d& f
     return out;
 }
 
+// The graph without its open-floor nodes (lattice and corners) and their links: the skeleton's corridors.
+NavGraph corridors(const NavGraph& g) {
+    NavGraph out;
+    out.rasters = g.rasters;
+    std::vector<int> at(g.nodes.size(), -1);
+    for (std::size_t i = 0; i < g.nodes.size(); ++i)
+        if (g.nodes[i].kind != "lattice" && g.nodes[i].kind != "corner") {
+            at[i] = int(out.nodes.size());
+            out.nodes.push_back(g.nodes[i]);
+        }
+    for (const auto& l : g.links)
+        if (at[std::size_t(l.a)] >= 0 && at[std::size_t(l.b)] >= 0) {
+            out.links.push_back(l);
+            out.links.back().a = at[std::size_t(l.a)];
+            out.links.back().b = at[std::size_t(l.b)];
+        }
+    return out;
+}
+
+}  // namespace
+
+std::vector<Route> k_shortest_routes(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::size_t k,
+                                     const AgentProfile& agent) {
+    std::vector<Route> out = yen(g, from, to, 1, agent, true);
+    if (out.empty() || k < 2) return out;
+    // Alternatives: Yen's routes over the skeleton's corridors, joined at the nearest link: over the lattice,
+    // or with a straight join to every node in sight, the next routes would differ by a step.
+    // The corridors' own first route is the best route's way along the skeleton: the alternatives are the
+    // ones after it.
+    const NavGraph c = corridors(g);
+    auto alternatives = yen(c, from, to, k, agent, false);
+    for (std::size_t i = 1; i < alternatives.size(); ++i) {
+        Route& r = alternatives[i];
+        if (out.size() == k) break;
+        bool repeat = false;
+        for (const auto& o : out) repeat |= o.links == r.links;
+        if (repeat) continue;
+        // From point to point as the best route runs: the straight stubs to the joins added.
+        if (!out.front().polyline.empty() && !r.polyline.empty() && (out.front().polyline.front() - from).norm() < 1e-9) {
+            if ((r.polyline.front() - from).norm() > 1e-9) {
+                r.length_m += (r.polyline.front() - from).norm();
+                r.polyline.insert(r.polyline.begin(), from);
+                r.nodes.insert(r.nodes.begin(), -1);
+                r.links.insert(r.links.begin(), -1);
+            }
+            if ((r.polyline.back() - to).norm() > 1e-9) {
+                r.length_m += (r.polyline.back() - to).norm();
+                r.polyline.push_back(to);
+                r.nodes.push_back(-1);
+                r.links.push_back(-1);
+            }
+        }
+        out.push_back(std::move(r));
+    }
+    // Shortest first (a corridor route may join its link a little better than the best route's join).
+    std::stable_sort(out.begin(), out.end(), [](const Route& a, const Route& b) { return a.length_m < b.length_m; });
+    return out;
+}
+
 std::optional<Route> shortest_route(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, const AgentProfile& agent) {
-    auto r = k_shortest_routes(g, from, to, 1, agent);
+    auto r = yen(g, from, to, 1, agent, true);
     if (r.empty()) return std::nullopt;
     return r.front();
 }

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 namespace indoormap {
 
@@ -99,6 +100,116 @@ void add_shortcuts(NavGraph& g, double max_m, double min_saving) {
             boost::dijkstra_shortest_paths(G, a, boost::distance_map(dist.data()));
         }
     }
+}
+
+void add_lattice(NavGraph& g, double spacing_m) {
+    if (!(spacing_m > 0)) return;
+    const double reach = 2.3 * spacing_m;
+    for (const NavRaster& R : g.rasters) {
+        if (R.walkable.size() != std::size_t(R.w) * std::size_t(R.h)) continue;
+        // The storey's nodes so far, and a bucket grid of `reach` cells over them and the new ones.
+        std::vector<int> on_storey;
+        double z = 0;
+        for (std::size_t i = 0; i < g.nodes.size(); ++i)
+            if (g.nodes[i].storey == R.storey) on_storey.push_back(int(i)), z = g.nodes[i].position.z();
+        if (on_storey.empty()) continue;
+        auto key = [&](const Eigen::Vector3d& q) {
+            return std::pair{int(std::floor((q.x() - R.origin.x()) / reach)), int(std::floor((q.y() - R.origin.y()) / reach))};
+        };
+        std::map<std::pair<int, int>, std::vector<int>> bucket;
+        for (int i : on_storey) bucket[key(g.nodes[std::size_t(i)].position)].push_back(i);
+        auto near = [&](const Eigen::Vector3d& q, double r) {
+            std::vector<int> out;
+            const auto [kx, ky] = key(q);
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const auto it = bucket.find({kx + dx, ky + dy});
+                    if (it == bucket.end()) continue;
+                    for (int j : it->second)
+                        if ((g.nodes[std::size_t(j)].position - q).head<2>().norm() <= r) out.push_back(j);
+                }
+            return out;
+        };
+        std::vector<int> added;
+        auto add_node = [&](const Eigen::Vector3d& q, const char* kind) {
+            NavNode nd;
+            nd.id = int(g.nodes.size()) + 1;
+            nd.storey = R.storey;
+            nd.position = q;
+            nd.kind = kind;
+            bucket[key(q)].push_back(int(g.nodes.size()));
+            added.push_back(int(g.nodes.size()));
+            g.nodes.push_back(nd);
+        };
+        auto walk = [&](int x, int y) { return x >= 0 && y >= 0 && x < R.w && y < R.h && R.walkable[std::size_t(y) * std::size_t(R.w) + std::size_t(x)]; };
+        auto centre = [&](int x, int y) { return Eigen::Vector3d(R.origin.x() + (x + 0.5) * R.cell, R.origin.y() + (y + 0.5) * R.cell, z); };
+        // Corners: where the walkable area wraps round an obstacle's corner (a wall's end at a door, a table's
+        // corner), shortest ways bend; a boundary cell is one when walkable cells fill >= 62 % of the disk of
+        // 0.25 m round it (a straight edge fills half, a room's corner a quarter), the fullest within 0.5 m.
+        {
+            const int rad = std::max(2, int(std::lround(0.25 / R.cell)));
+            std::vector<std::pair<double, std::size_t>> cand;
+            for (int y = 0; y < R.h; ++y)
+                for (int x = 0; x < R.w; ++x) {
+                    if (!walk(x, y) || (walk(x - 1, y) && walk(x + 1, y) && walk(x, y - 1) && walk(x, y + 1))) continue;
+                    int in = 0, all = 0;
+                    for (int dy = -rad; dy <= rad; ++dy)
+                        for (int dx = -rad; dx <= rad; ++dx)
+                            if (dx * dx + dy * dy <= rad * rad) ++all, in += walk(x + dx, y + dy);
+                    const double share = double(in) / double(all);
+                    if (share >= 0.62) cand.push_back({-share, std::size_t(y) * std::size_t(R.w) + std::size_t(x)});
+                }
+            std::sort(cand.begin(), cand.end());
+            for (const auto& [share, k] : cand) {
+                const Eigen::Vector3d q = centre(int(k % std::size_t(R.w)), int(k / std::size_t(R.w)));
+                if (!near(q, 0.5).empty()) continue;
+                add_node(q, "corner");
+            }
+        }
+        // Lattice points on walkable cells, not within half a spacing of a node already there.
+        const int step = std::max(1, int(std::lround(spacing_m / R.cell)));
+        for (int y = step / 2; y < R.h; y += step)
+            for (int x = step / 2; x < R.w; x += step) {
+                if (!walk(x, y)) continue;
+                const Eigen::Vector3d q = centre(x, y);
+                if (!near(q, 0.5 * spacing_m).empty()) continue;
+                add_node(q, "lattice");
+            }
+        // Each lattice node to every node within reach that it sees (a pair once: lattice pairs from the
+        // lower index).
+        for (int a : added)
+            for (int b : near(g.nodes[std::size_t(a)].position, reach)) {
+                const std::string& kb = g.nodes[std::size_t(b)].kind;
+                if (b == a || ((kb == "lattice" || kb == "corner") && b < a)) continue;
+                const Eigen::Vector3d& pa = g.nodes[std::size_t(a)].position;
+                const Eigen::Vector3d& pb = g.nodes[std::size_t(b)].position;
+                double clearance = 0;
+                if (!line_of_sight(R, pa, pb, &clearance)) continue;
+                NavLink l;
+                l.id = int(g.links.size()) + 1;
+                l.a = a;
+                l.b = b;
+                l.polyline = {pa, pb};
+                l.length_m = (pb - pa).head<2>().norm();
+                l.clearance_m = clearance;
+                l.via = "lattice";
+                g.links.push_back(l);
+            }
+    }
+    // A lattice node that sees nothing is dropped; the others get their degree.
+    std::vector<int> degree(g.nodes.size(), 0);
+    for (const auto& l : g.links) ++degree[std::size_t(l.a)], ++degree[std::size_t(l.b)];
+    std::vector<int> new_id(g.nodes.size(), -1);
+    std::vector<NavNode> nodes;
+    for (std::size_t i = 0; i < g.nodes.size(); ++i)
+        if ((g.nodes[i].kind != "lattice" && g.nodes[i].kind != "corner") || degree[i] > 0) {
+            new_id[i] = int(nodes.size());
+            nodes.push_back(g.nodes[i]);
+            nodes.back().id = int(nodes.size());
+            if (nodes.back().kind == "lattice" || nodes.back().kind == "corner") nodes.back().degree = degree[i];
+        }
+    for (auto& l : g.links) l.a = new_id[std::size_t(l.a)], l.b = new_id[std::size_t(l.b)];
+    g.nodes = std::move(nodes);
 }
 
 }  // namespace indoormap

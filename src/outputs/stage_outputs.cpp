@@ -288,7 +288,7 @@ void write_navgraph(const fs::path& dir, const NavGraph& g) {
             if (g.nodes[std::size_t(l.a)].storey != R.storey) continue;
             std::vector<Eigen::Vector2d> pl;
             for (const auto& q : l.polyline) pl.push_back(q.head<2>());
-            if (l.via == "shortcut") canvas.polyline(pl, report::Colour{0.45, 0.55, 1.0, 0.8}, 1);
+            if (l.via == "shortcut" || l.via == "lattice") canvas.polyline(pl, report::Colour{0.45, 0.55, 1.0, 0.8}, 1);
             else canvas.polyline(pl, l.via.empty() ? report::Colour{0.1, 0.2, 0.9, 1} : report::Colour{0.8, 0, 0.8, 1}, 2);
         }
         for (const auto& n : g.nodes)

@@ -127,10 +127,12 @@ TEST(NavGraph, JoinedToTheRoomsStageEveryDoorIsCrossedAndNoMarkedLinkCrossesAWal
         EXPECT_GE(m.recall, 0.9) << preset;
         EXPECT_GE(m.precision, 0.8) << preset;
         EXPECT_EQ(m.links_below_radius, 0u) << preset;
-        // Two points of the truth's walkable floor that the truth joins are joined by a route, and it is no
-        // gross detour (taut links and shortcuts; the skeleton alone gave 1.7 on the apartment).
+        // Two points of the truth's walkable floor that the truth joins are joined by a route close to the
+        // shortest way (corner and lattice nodes, straight joins; the skeleton alone gave 1.7 on the
+        // apartment), and the graph passes within 1 m of nearly all the walkable floor.
         EXPECT_EQ(m.routed_pairs, m.route_pairs) << preset;
-        EXPECT_LT(m.median_route_ratio, 1.5) << preset;
+        EXPECT_LT(m.median_route_ratio, 1.12) << preset;
+        EXPECT_GE(m.coverage, 0.95) << preset;
         std::printf("%s: coverage %.3f, median route ratio %.3f over %zu pairs\n", preset, m.coverage, m.median_route_ratio, m.route_pairs);
     }
 }
@@ -258,9 +260,10 @@ TEST(NavGraph, WallsOfTheWallsStageKeepTheGraphOutOfNeighbouringRooms) {
     EXPECT_EQ(m.precision, 1.0) << "false pairs: " << m.false_pairs.size();
     EXPECT_GE(m.recall, 0.9);
     // Without the walls, the links added through doors cross partitions (what the barriers are for; no
-    // shortcuts, which would join those rooms before the doors are looked at).
+    // shortcuts or lattice, which would join those rooms before the doors are looked at).
     NavParams no_shortcuts;
     no_shortcuts.shortcut_max_m = 0;
+    no_shortcuts.lattice_m = 0;
     NavGraph bare = build_navgraph(pre.cloud, pre.storeys, no_shortcuts, quiet());
     attach_rooms(bare, seg);
     const auto mb = evaluate_navgraph(bare, truth, 0.3);

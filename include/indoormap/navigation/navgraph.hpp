@@ -46,6 +46,7 @@ struct NavParams {
                                     ///< ones are voids (a double-height space, a stair opening) [m²]
     double shortcut_max_m = 15.0;   ///< sight-line shortcuts between nodes up to this far apart (0: none) [m]
     double shortcut_min_saving = 0.1;  ///< ... when they shorten the graph's way between them by this share
+    double lattice_m = 1.5;         ///< open floor: lattice nodes this far apart, each linked to what it sees within 2.3x (0: none) [m]
 };
 
 struct NavNode {
@@ -53,7 +54,7 @@ struct NavNode {
     Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< world, on the floor
     int degree = 0;  ///< 1 = end, ≥ 3 = junction
     int room = 0;    ///< room id from the rooms stage (attach_rooms), 0 when unknown
-    std::string kind = "bend";  ///< "end", "bend", "junction", or "door" (a portal node at a door of the rooms stage)
+    std::string kind = "bend";  ///< "end", "bend", "junction", "door" (a portal node at a door of the rooms stage), "lattice" (see add_lattice)
     int door = 0;               ///< door id for "door" nodes
 };
 
@@ -107,6 +108,12 @@ void straighten_links(NavGraph& graph);
 /// share); nearest pairs first, each only when the links added before do not already shorten it enough.
 /// Node degrees and kinds stay those of the skeleton. build_navgraph does this.
 void add_shortcuts(NavGraph& graph, double max_m, double min_saving);
+
+/// Lattice nodes (kind "lattice") every spacing_m over each storey's walkable area where no node stands within
+/// half a spacing, each linked straight (via = "lattice") to every node within 2.3 spacings that it sees
+/// across the walkable area: the skeleton alone leaves open floor far from the graph and routes across a room
+/// bent along the medial axis. build_navgraph does this after straightening, before the shortcuts.
+void add_lattice(NavGraph& graph, double spacing_m);
 
 /// Whether the straight segment a-b (x, y) stays on walkable cells of R (sampled every third of a cell); the
 /// smallest clearance along it into *clearance when given and R has clearances.
@@ -178,12 +185,14 @@ struct AgentProfile {
     double max_step_m = std::numeric_limits<double>::infinity();
 };
 
-/// Up to k shortest loop-free routes between two points, shortest first (Yen's algorithm over Boost.Graph's
-/// Dijkstra; deterministic). Each point joins the graph at the nearest point of a link the agent may use
-/// (3D distance), preferring links it sees across the walkable area (when the graph has its rasters) and a
-/// connected part of the graph that both points reach: a route starts and ends there, on a node of the
-/// graph or, mid-link, on a node with id -1 (the link's two parts keep its id). Empty when the graph has no
-/// link the agent may use.
+/// Up to k loop-free routes between two points, shortest first (deterministic). Each point joins the graph at
+/// the nearest point of a link the agent may use (3D distance), preferring links it sees across the walkable
+/// area (when the graph has its rasters) and a connected part of the graph that both points reach; mid-link
+/// the join is a node with id -1 (the link's two parts keep its id). With the rasters, each point is itself the
+/// route's end node (id -1), linked straight to its join, to every usable node within 10 m it sees, and to
+/// the other point when they see each other (Boost.Graph's Dijkstra over that). Routes 2..k are Yen's routes
+/// over the skeleton's corridors (no lattice or corner nodes; joined at the nearest link), after its first.
+/// Empty when the graph has no link the agent may use.
 std::vector<Route> k_shortest_routes(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::size_t k,
                                      const AgentProfile& agent = {});
 
