@@ -163,6 +163,9 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
         // plane) and thin across.
         const Eigen::Vector3d ev = es.eigenvalues();
         if (!(ev(1) > 0.05 * ev(2)) || !(ev(0) < 0.25 * ev(1))) return false;
+        // Horizontal surfaces are floors, ceilings, table tops: seen at grazing angles through the noise of
+        // far returns, and what a pedestrian shows of them is little.
+        if (std::abs(es.eigenvectors().col(0).z()) > std::cos(25.0 * M_PI / 180.0)) return false;
         f.mean = mean.cast<float>();
         f.normal = es.eigenvectors().col(0).cast<float>();
         f.u = es.eigenvectors().col(2).cast<float>();

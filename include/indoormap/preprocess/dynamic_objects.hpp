@@ -10,7 +10,8 @@
 // Rays (both kinds of data; for static scans a point either test finds seen through is dynamic): every
 // point gets a local surface from its `neighbours` nearest points of all times — the plane through their
 // mean and the 1 σ ellipse of their spread in it (where the k points are no surface, their nearest half; a
-// line of points, as a scan line of sparse data, gives none). Each measured point is a ray from its sensor
+// line of points, as a scan line of sparse data, gives none, nor does a horizontal surface: floors, ceilings and
+// table tops are seen at grazing angles through the noise of far returns). Each measured point is a ray from its sensor
 // position (a uniform sample of at most `max_rays`), traversed voxel by voxel (Amanatides–Woo); it crosses
 // a point when it passes through that point's plane inside its ellipse — at an edge the ellipse stays inside
 // the surface, so rays passing a door jamb or a wall's end do not count — steeper than 10°, more than
