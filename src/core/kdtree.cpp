@@ -1,5 +1,6 @@
 #include "indoormap/core/kdtree.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -42,6 +43,23 @@ struct PointIndex::Impl {
     std::vector<std::uint32_t> original;  // packed position -> cloud index
     std::unique_ptr<Tree> tree;
 };
+
+LocalShape local_shape(const PointCloud& c, const std::uint32_t* idx, std::size_t n) {
+    LocalShape out;
+    if (n == 0) return out;
+    for (std::size_t j = 0; j < n; ++j) out.mean += Eigen::Vector3d(c.x[idx[j]], c.y[idx[j]], c.z[idx[j]]);
+    out.mean /= double(n);
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::size_t j = 0; j < n; ++j) {
+        const Eigen::Vector3d d = Eigen::Vector3d(c.x[idx[j]], c.y[idx[j]], c.z[idx[j]]) - out.mean;
+        cov += d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(cov / double(n));
+    out.eigenvalues = es.eigenvalues();
+    out.axes = es.eigenvectors();
+    return out;
+}
 
 PointIndex::PointIndex(const PointCloud& c) : impl_(std::make_unique<Impl>()) {
     const std::size_t n = c.size();

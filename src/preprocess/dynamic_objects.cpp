@@ -148,27 +148,17 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     std::vector<Patch> patch(n);
     // Where the k points are no surface (a corner, an object's edge), their nearest half may be.
     auto fit = [&](const std::uint32_t* idx, std::size_t found, Patch& f) {
-        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-        for (std::size_t j = 0; j < found; ++j) mean += Eigen::Vector3d(c.x[idx[j]], c.y[idx[j]], c.z[idx[j]]);
-        mean /= double(found);
-        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-        for (std::size_t j = 0; j < found; ++j) {
-            const Eigen::Vector3d d = Eigen::Vector3d(c.x[idx[j]], c.y[idx[j]], c.z[idx[j]]) - mean;
-            cov += d * d.transpose();
-        }
-        cov /= double(found);
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-        es.computeDirect(cov);
+        const LocalShape sh = local_shape(c, idx, found);
         // A surface only where the neighbourhood is one: not a line (a scan line of sparse data gives no
         // plane) and thin across.
-        const Eigen::Vector3d ev = es.eigenvalues();
+        const Eigen::Vector3d& ev = sh.eigenvalues;
         if (!(ev(1) > 0.05 * ev(2)) || !(ev(0) < 0.25 * ev(1))) return false;
         // Horizontal surfaces are floors, ceilings, table tops: seen at grazing angles through the noise of
         // far returns, and what a pedestrian shows of them is little.
-        if (std::abs(es.eigenvectors().col(0).z()) > std::cos(25.0 * M_PI / 180.0)) return false;
-        f.mean = mean.cast<float>();
-        f.normal = es.eigenvectors().col(0).cast<float>();
-        f.u = es.eigenvectors().col(2).cast<float>();
+        if (std::abs(sh.axes.col(0).z()) > std::cos(25.0 * M_PI / 180.0)) return false;
+        f.mean = sh.mean.cast<float>();
+        f.normal = sh.axes.col(0).cast<float>();
+        f.u = sh.axes.col(2).cast<float>();
         f.inv_su = float(1.0 / std::sqrt(ev(2)));
         f.inv_sv = float(1.0 / std::sqrt(ev(1)));
         return true;

@@ -58,17 +58,7 @@ std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams&
     const double cell_area = p.analysis_voxel_m * p.analysis_voxel_m;
     index.all_knn(12, [&](std::size_t i, const std::uint32_t* idx, const float*, std::size_t k) {
             if (k < 6) return;
-            Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-            for (std::size_t j = 0; j < k; ++j) mean += Eigen::Vector3d(c.x[idx[j]], c.y[idx[j]], c.z[idx[j]]);
-            mean /= double(k);
-            Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-            for (std::size_t j = 0; j < k; ++j) {
-                const Eigen::Vector3d d = Eigen::Vector3d(c.x[idx[j]], c.y[idx[j]], c.z[idx[j]]) - mean;
-                cov += d * d.transpose();
-            }
-            Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-            es.computeDirect(cov);
-            if (std::abs(es.eigenvectors().col(0).z()) < cos_h) return;
+            if (std::abs(local_shape(c, idx, k).axes.col(0).z()) < cos_h) return;
             facing[i] = 0;
             std::optional<Eigen::Vector3d> s;
             if (c.has_scan_id() && c.scan_id[i] < scans.scans.size() && scans.scans[c.scan_id[i]].viewpoint)

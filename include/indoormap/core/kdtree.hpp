@@ -13,6 +13,15 @@
 
 namespace indoormap {
 
+/// The spread of a neighbourhood (points of the cloud by index): mean, covariance eigenvalues ascending
+/// (normalised by the count) and their eigenvectors as columns — col(0) is a surface's normal.
+struct LocalShape {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    Eigen::Vector3d eigenvalues = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+};
+LocalShape local_shape(const PointCloud& cloud, const std::uint32_t* indices, std::size_t count);
+
 class PointIndex {
 public:
     explicit PointIndex(const PointCloud& cloud);
