@@ -28,6 +28,7 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"preprocess", "dynamic_objects", "remove points that other scans saw through (pedestrians, moved objects)", &p.dynamic_objects},
         {"preprocess", "dynamic_voxel_m", "dynamic objects: traversal voxel of the rays [m]", &p.dynamic.voxel_m},
         {"preprocess", "dynamic_max_rays", "dynamic objects: rays traced at most (a uniform sample of the points)", &p.dynamic.max_rays},
+        {"preprocess", "dynamic_max_tested", "dynamic objects: points given a surface and a decision at most (a uniform sample; the others take their nearest tested point's)", &p.dynamic.max_tested},
         {"preprocess", "dynamic_neighbours", "dynamic objects: points defining each point's local surface", &p.dynamic.neighbours},
         {"preprocess", "dynamic_same_time_s", "dynamic objects, trajectory: rays this close in time to a point say nothing of it [s]", &p.dynamic.same_time_s},
         {"preprocess", "dynamic_min_crossings", "dynamic objects: crossings of a point's neighbourhood needed at least", &p.dynamic.min_crossings},

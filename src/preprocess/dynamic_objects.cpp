@@ -80,7 +80,7 @@ std::vector<bool> seen_through_static(const ScanSet& s, const DynamicParams& p, 
         for (auto& r : im.range)
             if (!std::isfinite(r)) r = 0.0f;
     });
-    std::vector<bool> keep(n, true);
+    std::vector<std::uint8_t> seen_through(n, 0);  // bytes: written from worker threads
     Progress progress(ctx, "dynamic objects", m);
     for (std::size_t a = 0; a < m; ++a) {
         // Compare with the nearest other scans only.
@@ -110,7 +110,7 @@ std::vector<bool> seen_through_static(const ScanSet& s, const DynamicParams& p, 
                         }
                     }
                     if (nearest > len + p.end_margin_m + 0.01 * len) {
-                        keep[i] = false;
+                        seen_through[i] = 1;
                         break;
                     }
                 }
@@ -119,6 +119,8 @@ std::vector<bool> seen_through_static(const ScanSet& s, const DynamicParams& p, 
         progress.advance();
         ctx.check_cancelled();
     }
+    std::vector<bool> keep(n);
+    for (std::size_t i = 0; i < n; ++i) keep[i] = !seen_through[i];
     return keep;
 }
 
@@ -137,18 +139,36 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     // sees well) and the rays themselves; a point either finds seen through is dynamic.
     if (static_scans) keep = seen_through_static(s, p, ctx);
 
-    // Every point's local surface, from its k nearest points of all times: the plane through their mean and
-    // the ellipse of their spread in it (1 σ along each in-plane axis).
+    // The tested points: all, or a uniform sample of at most max_tested (the others then take the decision of
+    // their nearest tested point).
+    const std::size_t t_stride = std::max<std::size_t>(1, (n + p.max_tested - 1) / std::max<std::size_t>(1, p.max_tested));
+    PointCloud sample;
+    std::vector<std::uint32_t> of;  // tested point -> cloud index
+    if (t_stride > 1) {
+        sample.origin = c.origin;
+        for (std::size_t i = 0; i < n; i += t_stride) {
+            of.push_back(std::uint32_t(i));
+            sample.x.push_back(c.x[i]);
+            sample.y.push_back(c.y[i]);
+            sample.z.push_back(c.z[i]);
+        }
+    }
+    const PointCloud& T = t_stride > 1 ? sample : c;
+    const std::size_t nt = T.size();
+    auto orig = [&](std::size_t i) { return t_stride > 1 ? std::size_t(of[i]) : i; };
+
+    // Every tested point's local surface, from its k nearest points of all times: the plane through their
+    // mean and the ellipse of their spread in it (1 σ along each in-plane axis).
     const std::size_t k = std::max<std::size_t>(4, p.neighbours);
-    const PointIndex index(c);
+    const PointIndex index(T);
     struct Patch {
         Eigen::Vector3f mean, normal, u;
         float inv_su = 0, inv_sv = 0;  // 0: no surface here
     };
-    std::vector<Patch> patch(n);
+    std::vector<Patch> patch(nt);
     // Where the k points are no surface (a corner, an object's edge), their nearest half may be.
     auto fit = [&](const std::uint32_t* idx, std::size_t found, Patch& f) {
-        const LocalShape sh = local_shape(c, idx, found);
+        const LocalShape sh = local_shape(T, idx, found);
         // A surface only where the neighbourhood is one: not a line (a scan line of sparse data gives no
         // plane) and thin across.
         const Eigen::Vector3d& ev = sh.eigenvalues;
@@ -194,11 +214,11 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
         std::uint32_t point;
     };
     std::vector<std::uint32_t> start(g.size() + 1, 0);
-    std::vector<std::size_t> cell_of(n, SIZE_MAX);
-    for (std::size_t i = 0; i < n; ++i) {
+    std::vector<std::size_t> cell_of(nt, SIZE_MAX);
+    for (std::size_t i = 0; i < nt; ++i) {
         if (patch[i].inv_su == 0.0f) continue;
         int x, y, z;
-        g.cell(Eigen::Vector3d(c.x[i], c.y[i], c.z[i]), x, y, z);
+        g.cell(Eigen::Vector3d(T.x[i], T.y[i], T.z[i]), x, y, z);
         cell_of[i] = g.index(x, y, z);
         ++start[cell_of[i] + 1];
     }
@@ -206,11 +226,12 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     std::vector<Record> records(start.back());
     {
         std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-        for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t i = 0; i < nt; ++i) {
             if (cell_of[i] == SIZE_MAX) continue;
             const Patch& f = patch[i];
             const Eigen::Vector3f u = f.u * f.inv_su, v = f.normal.cross(f.u) * f.inv_sv;
-            const float when = static_scans ? float(c.scan_id[i]) : float(c.time[i] - s.trajectory.poses.front().time);
+            const std::size_t o = orig(i);
+            const float when = static_scans ? float(c.scan_id[o]) : float(c.time[o] - s.trajectory.poses.front().time);
             records[fill[cell_of[i]]++] = {f.mean.x(), f.mean.y(), f.mean.z(), f.normal.x(), f.normal.y(), f.normal.z(),
                                            u.x(), u.y(), u.z(), v.x(), v.y(), v.z(), when, std::uint32_t(i)};
         }
@@ -222,7 +243,7 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     // surface, so rays passing a door jamb do not count), steeper than 10°, clearly before its own end, at
     // another time than i was measured.
     const std::size_t stride = std::max<std::size_t>(1, (n + p.max_rays - 1) / p.max_rays);
-    std::vector<std::atomic<std::uint16_t>> crossed(n);
+    std::vector<std::atomic<std::uint16_t>> crossed(nt);
     const Eigen::Vector3d origin = c.origin;
     const double sin_min = std::sin(10.0 * M_PI / 180.0);
     Progress progress(ctx, "dynamic objects", n / stride);
@@ -264,6 +285,7 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     });
     // A point is dynamic when its neighbourhood was crossed: enough crossings in all, and a share of its
     // neighbours crossed at least once (a lone crossing near a door jamb or a grazed edge is not enough).
+    std::vector<std::uint8_t> dynamic(nt, 0);
     index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float*, std::size_t found) {
         // The share counts the neighbours a ray could cross (those with a surface).
         std::size_t total = 0, hit = 0, testable = 0;
@@ -273,8 +295,20 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
             hit += x > 0;
             testable += patch[idx[j]].inv_su != 0.0f;
         }
-        keep[i] = keep[i] && !(total >= std::size_t(p.min_crossings) && double(hit) >= p.min_crossed_share * double(testable));
+        dynamic[i] = total >= std::size_t(p.min_crossings) && double(hit) >= p.min_crossed_share * double(testable);
     });
+    if (t_stride == 1) {
+        for (std::size_t i = 0; i < n; ++i) keep[i] = keep[i] && !dynamic[i];
+        return keep;
+    }
+    std::vector<std::uint8_t> nearest_dynamic(n, 0);
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+        const float q[3] = {c.x[i], c.y[i], c.z[i]};
+        std::uint32_t nearest = 0;
+        float d2 = 0;
+        nearest_dynamic[i] = index.knn(q, 1, &nearest, &d2) == 1 && dynamic[nearest];
+    });
+    for (std::size_t i = 0; i < n; ++i) keep[i] = keep[i] && !nearest_dynamic[i];
     return keep;
 }
 

@@ -184,6 +184,25 @@ TEST(DynamicObjects, MobileAndTabletRemovePedestriansKeepWalls) {
     }
 }
 
+TEST(DynamicObjects, ASampleOfTestedPointsDecidesForAll) {
+    // Large clouds: surfaces and decisions for a sample, the other points take their nearest tested point's.
+    const ScanSet s = synth_scans("apartment", "tls", 4, 300000);
+    DynamicParams sampled;
+    sampled.max_tested = 100000;
+    const auto keep = dynamic_object_mask(s, sampled, ctx_n(2));
+    std::size_t ped = 0, ped_removed = 0, wall = 0, wall_removed = 0;
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+        const auto l = synth::Label(s.points.classification[i]);
+        ped += l == synth::Label::Pedestrian;
+        ped_removed += l == synth::Label::Pedestrian && !keep[i];
+        wall += l == synth::Label::Wall;
+        wall_removed += l == synth::Label::Wall && !keep[i];
+    }
+    ASSERT_GT(ped, 100u);
+    EXPECT_GE(double(ped_removed), 0.9 * double(ped)) << ped_removed << " of " << ped;
+    EXPECT_LT(double(wall_removed), 0.01 * double(wall));
+}
+
 TEST(DynamicObjects, SameResultWithOneOrTwoThreads) {
     for (const char* sensor : {"mobile", "tls"}) {
         const ScanSet s = synth_scans("apartment", sensor, 3, 100000);

@@ -17,7 +17,8 @@
 // the surface, so rays passing a door jamb or a wall's end do not count — steeper than 10°, more than
 // `end_margin_m` before its own end, and at another time (another scan, or more than `same_time_s` apart
 // along a trajectory). A point is dynamic when its k nearest points were crossed `min_crossings` times in
-// all and `min_crossed_share` of those with a surface at least once.
+// all and `min_crossed_share` of those with a surface at least once. Surfaces and decisions are made for a
+// uniform sample of at most `max_tested` points; the others take the decision of their nearest tested point.
 #pragma once
 
 #include "indoormap/core/context.hpp"
@@ -29,8 +30,10 @@ namespace indoormap {
 
 struct DynamicParams {
     double voxel_m = 0.2;             ///< traversal voxel [m]
-    std::size_t max_rays = 4'000'000; ///< rays traced at most (a uniform sample of the points)
+    std::size_t max_rays = 2'000'000; ///< rays traced at most (a uniform sample of the points)
     std::size_t neighbours = 16;      ///< points defining each point's local surface
+    std::size_t max_tested = 1'000'000; ///< points given a surface and a decision at most (a uniform sample;
+                                        ///< the others take their nearest tested point's)
     double same_time_s = 1.0;         ///< trajectory: rays this close in time to a point say nothing of it [s]
     int min_crossings = 3;            ///< crossings of a point's neighbourhood needed at least
     double min_crossed_share = 0.3;   ///< and this share of its neighbours crossed at least once
