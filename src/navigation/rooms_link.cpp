@@ -33,8 +33,6 @@ int room_at(const RoomVolume& V, const Eigen::Vector3d& p) {
     return best;
 }
 
-
-
 std::int64_t cell_of(const NavRaster& R, const Eigen::Vector3d& p) {
     const int x = int(std::floor((p.x() - R.origin.x()) / R.cell)), y = int(std::floor((p.y() - R.origin.y()) / R.cell));
     return x < 0 || y < 0 || x >= R.w || y >= R.h ? -1 : std::int64_t(y) * R.w + x;
@@ -99,7 +97,7 @@ void add_raster_link(NavGraph& g, const NavRaster& R, int a, int b, const std::v
     l.clearance_m = std::numeric_limits<double>::max();
     const double z = g.nodes[std::size_t(a)].position.z();
     for (auto c : cells) {
-        l.polyline.emplace_back(R.origin.x() + (double(c % R.w) + 0.5) * R.cell, R.origin.y() + (double(c / R.w) + 0.5) * R.cell, z);
+        l.polyline.push_back(R.cell_centre(c, z));
         l.clearance_m = std::min(l.clearance_m, double(R.clearance[std::size_t(c)]));
     }
     l.polyline.front() = g.nodes[std::size_t(a)].position;
@@ -162,9 +160,7 @@ void reach_every_room(NavGraph& g, const RoomSegmentation& seg) {
         std::map<int, std::int64_t> widest;  // room -> cell
         for (std::size_t k = 0; k < R.walkable.size(); ++k) {
             if (!R.walkable[k]) continue;
-            const Eigen::Vector3d q(R.origin.x() + (double(k % std::size_t(R.w)) + 0.5) * R.cell,
-                                    R.origin.y() + (double(k / std::size_t(R.w)) + 0.5) * R.cell, z);
-            const int room = room_at(seg.volume, q);
+            const int room = room_at(seg.volume, R.cell_centre(std::int64_t(k), z));
             if (room <= 0 || with_node.count(room)) continue;
             auto [it, fresh] = widest.try_emplace(room, std::int64_t(k));
             if (!fresh && R.clearance[k] > R.clearance[std::size_t(it->second)]) it->second = std::int64_t(k);
@@ -180,7 +176,7 @@ void reach_every_room(NavGraph& g, const RoomSegmentation& seg) {
             NavNode n;
             n.id = int(g.nodes.size()) + 1;
             n.storey = R.storey;
-            n.position = {R.origin.x() + (double(cell % R.w) + 0.5) * R.cell, R.origin.y() + (double(cell / R.w) + 0.5) * R.cell, z};
+            n.position = R.cell_centre(cell, z);
             n.room = room;
             n.kind = "end";
             g.nodes.push_back(n);
@@ -212,8 +208,7 @@ void join_through_door(NavGraph& g, const DoorInfo& d) {
     NavNode door;
     door.id = int(g.nodes.size()) + 1;
     door.storey = storey;
-    door.position = {R->origin.x() + (double(start % R->w) + 0.5) * R->cell, R->origin.y() + (double(start / R->w) + 0.5) * R->cell,
-                     g.nodes[std::size_t(in_a.front())].position.z()};
+    door.position = R->cell_centre(start, g.nodes[std::size_t(in_a.front())].position.z());
     door.kind = "door";
     door.door = d.id;
     std::vector<std::vector<std::int64_t>> paths;
@@ -258,14 +253,13 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
         }
     std::set<std::pair<int, int>> linked;  // (node below, node above)
     // Stair links end on the skeleton's nodes (the open floor's lattice and corner nodes stand anywhere).
-    auto skeleton = [&](std::size_t i) { return g.nodes[i].kind != "lattice" && g.nodes[i].kind != "corner"; };
     for (const auto& c : cand) {
         int best_a = -1, best_b = -1;
         double best = std::numeric_limits<double>::max();
         for (std::size_t i = 0; i < g.nodes.size(); ++i) {
-            if (g.nodes[i].room != c.room_lo || g.nodes[i].storey != c.storey_lo || !skeleton(i)) continue;
+            if (g.nodes[i].room != c.room_lo || g.nodes[i].storey != c.storey_lo || g.nodes[i].open_floor()) continue;
             for (std::size_t j = 0; j < g.nodes.size(); ++j) {
-                if (g.nodes[j].room != c.room_hi || g.nodes[j].storey != c.storey_lo + 1 || !skeleton(j)) continue;
+                if (g.nodes[j].room != c.room_hi || g.nodes[j].storey != c.storey_lo + 1 || g.nodes[j].open_floor()) continue;
                 // Through a slab opening: the nodes nearest to it on both storeys (the stair's landings), else
                 // the room's nodes nearest to each other.
                 const Eigen::Vector2d pi = g.nodes[i].position.head<2>(), pj = g.nodes[j].position.head<2>();

@@ -83,6 +83,13 @@ struct Snap {
     double cost = std::numeric_limits<double>::infinity();
 };
 
+// Whether q is in sight of v, a point of the graph, at distance dist: the line from v crosses walkable cells
+// only but for its last 0.6 m (q may stand closer to a wall or a table than the agent's radius, off the
+// walkable area).
+bool in_sight(const NavRaster& R, const Eigen::Vector3d& v, const Eigen::Vector3d& q, double dist) {
+    return dist <= 0.6 || line_of_sight(R, v, q + (v - q) * (0.6 / dist));
+}
+
 // Per connected part of the graph (component id -> best), the usable link point nearest to q; a point out
 // of q's sight across the walkable area (when the storey's raster is known) costs 1 km more, so links in
 // sight win and a link behind a wall is taken only when nothing is in sight.
@@ -95,12 +102,7 @@ std::map<int, Snap> snaps(const NavGraph& g, const std::vector<int>& component, 
         Snap s{int(i), -1, p.seg, p.t, p.at, p.distance};
         Snap& b = best[component[std::size_t(l.a)]];
         if (s.cost >= b.cost) continue;  // the sight penalty only adds
-        // In sight: the line from the link to q crosses walkable cells only, but for its last 0.6 m (q may
-        // stand closer to a wall or a table than the agent's radius, off the walkable area).
-        if (const NavRaster* R = g.raster(g.nodes[std::size_t(l.a)].storey); R && s.cost > 0.6) {
-            const Eigen::Vector3d near_q = q + (s.at - q) * (0.6 / s.cost);
-            if (!line_of_sight(*R, s.at, near_q)) s.cost += 1000;
-        }
+        if (const NavRaster* R = g.raster(g.nodes[std::size_t(l.a)].storey); R && !in_sight(*R, s.at, q, s.cost)) s.cost += 1000;
         if (s.cost < b.cost) b = s;
     }
     for (auto& [c, s] : best) {
@@ -190,10 +192,7 @@ std::vector<Route> yen(const NavGraph& g, const Eigen::Vector3d& from, const Eig
         std::vector<std::uint8_t> has_usable(g.nodes.size(), 0);
         for (const auto& l : g.links)
             if (usable(l, agent)) has_usable[std::size_t(l.a)] = has_usable[std::size_t(l.b)] = 1;
-        auto sees = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
-            const double d = (v - p).head<2>().norm();
-            return d <= 0.6 || line_of_sight(*R, v, p + (v - p) * (0.6 / d));
-        };
+        auto sees = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& v) { return in_sight(*R, v, p, (v - p).head<2>().norm()); };
         auto add = [&](int a, int b, const Eigen::Vector3d& pa, const Eigen::Vector3d& pb) {
             NavLink l;
             l.id = -1;
@@ -267,7 +266,7 @@ NavGraph corridors(const NavGraph& g) {
     out.rasters = g.rasters;
     std::vector<int> at(g.nodes.size(), -1);
     for (std::size_t i = 0; i < g.nodes.size(); ++i)
-        if (g.nodes[i].kind != "lattice" && g.nodes[i].kind != "corner") {
+        if (!g.nodes[i].open_floor()) {
             at[i] = int(out.nodes.size());
             out.nodes.push_back(g.nodes[i]);
         }

@@ -13,6 +13,21 @@
 
 namespace indoormap {
 
+namespace {
+// A straight link between two nodes of a storey (its length in plan).
+void add_straight_link(NavGraph& g, int a, int b, double clearance, const char* via) {
+    NavLink l;
+    l.id = int(g.links.size()) + 1;
+    l.a = a;
+    l.b = b;
+    l.polyline = {g.nodes[std::size_t(a)].position, g.nodes[std::size_t(b)].position};
+    l.length_m = (l.polyline[1] - l.polyline[0]).head<2>().norm();
+    l.clearance_m = clearance;
+    l.via = via;
+    g.links.push_back(std::move(l));
+}
+}  // namespace
+
 bool line_of_sight(const NavRaster& R, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double* clearance) {
     const Eigen::Vector2d d = (b - a).head<2>();
     const int steps = std::max(1, int(std::ceil(3 * d.norm() / R.cell)));
@@ -86,15 +101,7 @@ void add_shortcuts(NavGraph& g, double max_m, double min_saving) {
             if (e >= (1 - min_saving) * dist[b]) continue;  // a shortcut added just now gives it
             double clearance = 0;
             if (!line_of_sight(*R, na.position, g.nodes[b].position, &clearance)) continue;
-            NavLink l;
-            l.id = int(g.links.size()) + 1;
-            l.a = int(a);
-            l.b = int(b);
-            l.polyline = {na.position, g.nodes[b].position};
-            l.length_m = e;
-            l.clearance_m = clearance;
-            l.via = "shortcut";
-            g.links.push_back(l);
+            add_straight_link(g, int(a), int(b), clearance, "shortcut");
             boost::add_edge(a, b, e, G);
             // The distances from a with the new link, for the remaining candidates.
             boost::dijkstra_shortest_paths(G, a, boost::distance_map(dist.data()));
@@ -142,7 +149,7 @@ void add_lattice(NavGraph& g, double spacing_m) {
             g.nodes.push_back(nd);
         };
         auto walk = [&](int x, int y) { return x >= 0 && y >= 0 && x < R.w && y < R.h && R.walkable[std::size_t(y) * std::size_t(R.w) + std::size_t(x)]; };
-        auto centre = [&](int x, int y) { return Eigen::Vector3d(R.origin.x() + (x + 0.5) * R.cell, R.origin.y() + (y + 0.5) * R.cell, z); };
+        auto centre = [&](int x, int y) { return R.cell_centre(std::int64_t(y) * R.w + x, z); };
         // Corners: where the walkable area wraps round an obstacle's corner (a wall's end at a door, a table's
         // corner), shortest ways bend; a boundary cell is one when walkable cells fill >= 62 % of the disk of
         // 0.25 m round it (a straight edge fills half, a room's corner a quarter), the fullest within 0.5 m.
@@ -161,7 +168,7 @@ void add_lattice(NavGraph& g, double spacing_m) {
                 }
             std::sort(cand.begin(), cand.end());
             for (const auto& [share, k] : cand) {
-                const Eigen::Vector3d q = centre(int(k % std::size_t(R.w)), int(k / std::size_t(R.w)));
+                const Eigen::Vector3d q = R.cell_centre(std::int64_t(k), z);
                 if (!near(q, 0.5).empty()) continue;
                 add_node(q, "corner");
             }
@@ -179,21 +186,10 @@ void add_lattice(NavGraph& g, double spacing_m) {
         // lower index).
         for (int a : added)
             for (int b : near(g.nodes[std::size_t(a)].position, reach)) {
-                const std::string& kb = g.nodes[std::size_t(b)].kind;
-                if (b == a || ((kb == "lattice" || kb == "corner") && b < a)) continue;
-                const Eigen::Vector3d& pa = g.nodes[std::size_t(a)].position;
-                const Eigen::Vector3d& pb = g.nodes[std::size_t(b)].position;
+                if (b == a || (g.nodes[std::size_t(b)].open_floor() && b < a)) continue;
                 double clearance = 0;
-                if (!line_of_sight(R, pa, pb, &clearance)) continue;
-                NavLink l;
-                l.id = int(g.links.size()) + 1;
-                l.a = a;
-                l.b = b;
-                l.polyline = {pa, pb};
-                l.length_m = (pb - pa).head<2>().norm();
-                l.clearance_m = clearance;
-                l.via = "lattice";
-                g.links.push_back(l);
+                if (line_of_sight(R, g.nodes[std::size_t(a)].position, g.nodes[std::size_t(b)].position, &clearance))
+                    add_straight_link(g, a, b, clearance, "lattice");
             }
     }
     // A lattice node that sees nothing is dropped; the others get their degree.
@@ -202,11 +198,11 @@ void add_lattice(NavGraph& g, double spacing_m) {
     std::vector<int> new_id(g.nodes.size(), -1);
     std::vector<NavNode> nodes;
     for (std::size_t i = 0; i < g.nodes.size(); ++i)
-        if ((g.nodes[i].kind != "lattice" && g.nodes[i].kind != "corner") || degree[i] > 0) {
+        if (!g.nodes[i].open_floor() || degree[i] > 0) {
             new_id[i] = int(nodes.size());
             nodes.push_back(g.nodes[i]);
             nodes.back().id = int(nodes.size());
-            if (nodes.back().kind == "lattice" || nodes.back().kind == "corner") nodes.back().degree = degree[i];
+            if (nodes.back().open_floor()) nodes.back().degree = degree[i];
         }
     for (auto& l : g.links) l.a = new_id[std::size_t(l.a)], l.b = new_id[std::size_t(l.b)];
     g.nodes = std::move(nodes);

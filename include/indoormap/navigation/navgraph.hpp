@@ -54,8 +54,10 @@ struct NavNode {
     Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< world, on the floor
     int degree = 0;  ///< 1 = end, ≥ 3 = junction
     int room = 0;    ///< room id from the rooms stage (attach_rooms), 0 when unknown
-    std::string kind = "bend";  ///< "end", "bend", "junction", "door" (a portal node at a door of the rooms stage), "lattice" (see add_lattice)
+    std::string kind = "bend";  ///< "end", "bend", "junction", "door" (a portal node at a door of the rooms
+                                ///< stage), "corner" or "lattice" (open floor, see add_lattice)
     int door = 0;               ///< door id for "door" nodes
+    bool open_floor() const { return kind == "lattice" || kind == "corner"; }  ///< added by add_lattice
 };
 
 struct NavLink {
@@ -80,6 +82,10 @@ struct NavRaster {
     std::vector<float> dsm;              ///< highest point above the floor [m] (NaN when empty)
     std::vector<float> clearance;        ///< distance to the nearest obstacle [m]
     std::vector<std::uint8_t> walkable, skeleton;
+    /// World position of a cell's centre (cell = y * w + x) at height z.
+    Eigen::Vector3d cell_centre(std::int64_t cell, double z) const {
+        return {origin.x() + (double(cell % w) + 0.5) * this->cell, origin.y() + (double(cell / w) + 0.5) * this->cell, z};
+    }
 };
 
 struct NavGraph {
