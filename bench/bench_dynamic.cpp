@@ -41,10 +41,7 @@ int main(int argc, char** argv) {
             double t = 0;
             for (int s = first_seed; s < first_seed + seeds; ++s) {
                 const synth::Building b = synth::generate_building({preset, std::uint64_t(s), -1});
-                synth::ScanParams sp;
-                sp.sensor = sensor;
-                sp.points = points;
-                sp.seed = std::uint64_t(s);
+                const synth::ScanParams sp{sensor, points, std::uint64_t(s)};
                 const ScanSet set = synth::to_scan_set(synth::simulate_scans(b, sp, ctx));
                 const auto t0 = std::chrono::steady_clock::now();
                 const auto keep = dynamic_object_mask(set, dp, ctx);

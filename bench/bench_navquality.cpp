@@ -55,10 +55,7 @@ int main(int argc, char** argv) {
                                                            return o.label == synth::Label::Pedestrian || o.label == synth::Label::Clutter;
                                                        }),
                                         b.objects.end());
-                    synth::ScanParams sp;
-                    sp.sensor = sensor;
-                    sp.points = points;
-                    sp.seed = std::uint64_t(s);
+                    const synth::ScanParams sp{sensor, points, std::uint64_t(s)};
                     const synth::Simulation sim = synth::simulate_scans(b, sp, ctx);
                     const ScanSet set = synth::to_scan_set(sim);
                     const auto pre = preprocess(set, pp, ctx);

@@ -26,10 +26,7 @@ int main(int argc, char** argv) {
             double c = 0, k = 0, r = 0, t = 0, nt = 0, nf = 0, ep10 = 0, er10 = 0, ep20 = 0, er20 = 0;
             for (int s = 1; s <= seeds; ++s) {
                 const synth::Building b = synth::generate_building({preset, std::uint64_t(s), -1});
-                synth::ScanParams sp;
-                sp.sensor = sensor;
-                sp.points = points;
-                sp.seed = std::uint64_t(s);
+                const synth::ScanParams sp{sensor, points, std::uint64_t(s)};
                 const synth::Simulation sim = synth::simulate_scans(b, sp, ctx);
                 const ScanSet set = synth::to_scan_set(sim);
                 const auto t0 = std::chrono::steady_clock::now();

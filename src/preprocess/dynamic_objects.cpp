@@ -159,6 +159,10 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
 
     // Every tested point's local surface, from its k nearest points of all times: the plane through their
     // mean and the ellipse of their spread in it (1 σ along each in-plane axis).
+    // When a point was measured: its scan, or its time along the walk (from the walk's start, in float).
+    auto when = [&](std::size_t i) {
+        return static_scans ? float(c.scan_id[i]) : float(c.time[i] - s.trajectory.poses.front().time);
+    };
     const std::size_t k = std::max<std::size_t>(4, p.neighbours);
     const PointIndex index(T);
     struct Patch {
@@ -230,10 +234,8 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
             if (cell_of[i] == SIZE_MAX) continue;
             const Patch& f = patch[i];
             const Eigen::Vector3f u = f.u * f.inv_su, v = f.normal.cross(f.u) * f.inv_sv;
-            const std::size_t o = orig(i);
-            const float when = static_scans ? float(c.scan_id[o]) : float(c.time[o] - s.trajectory.poses.front().time);
             records[fill[cell_of[i]]++] = {f.mean.x(), f.mean.y(), f.mean.z(), f.normal.x(), f.normal.y(), f.normal.z(),
-                                           u.x(), u.y(), u.z(), v.x(), v.y(), v.z(), when, std::uint32_t(i)};
+                                           u.x(), u.y(), u.z(), v.x(), v.y(), v.z(), when(orig(i)), std::uint32_t(i)};
         }
     }
     const float same_time = static_scans ? 0.5f : float(p.same_time_s);
@@ -257,7 +259,7 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
             const double len = d.norm();
             if (len < 2 * p.end_margin_m) continue;
             const double t_end = 1.0 - p.end_margin_m / len;
-            const float t_ray = static_scans ? float(c.scan_id[ray]) : float(c.time[ray] - s.trajectory.poses.front().time);
+            const float t_ray = when(ray);
             const float ax = float(a.x()), ay = float(a.y()), az = float(a.z());
             const float dx = float(d.x()), dy = float(d.y()), dz = float(d.z());
             const float min_dn = float(sin_min * len), te = float(t_end);

@@ -57,15 +57,15 @@ std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams&
     std::vector<int> facing(n, 2);
     const double cell_area = p.analysis_voxel_m * p.analysis_voxel_m;
     index.all_knn(12, [&](std::size_t i, const std::uint32_t* idx, const float*, std::size_t k) {
-            if (k < 6) return;
-            if (std::abs(local_shape(c, idx, k).axes.col(0).z()) < cos_h) return;
-            facing[i] = 0;
-            std::optional<Eigen::Vector3d> s;
-            if (c.has_scan_id() && c.scan_id[i] < scans.scans.size() && scans.scans[c.scan_id[i]].viewpoint)
-                s = scans.scans[c.scan_id[i]].viewpoint->position;
-            else if (!scans.trajectory.empty() && c.has_time())
-                s = scans.trajectory.position_at(c.time[i]);
-            if (s) facing[i] = s->z() > c.origin.z() + c.z[i] ? 1 : -1;
+        if (k < 6) return;
+        if (std::abs(local_shape(c, idx, k).axes.col(0).z()) < cos_h) return;
+        facing[i] = 0;
+        std::optional<Eigen::Vector3d> s;
+        if (c.has_scan_id() && c.scan_id[i] < scans.scans.size() && scans.scans[c.scan_id[i]].viewpoint)
+            s = scans.scans[c.scan_id[i]].viewpoint->position;
+        else if (!scans.trajectory.empty() && c.has_time())
+            s = scans.trajectory.position_at(c.time[i]);
+        if (s) facing[i] = s->z() > c.origin.z() + c.z[i] ? 1 : -1;
     });
     // Without sensor positions, orientation is inferred column by column (0.5 m): from the bottom, the lowest
     // horizontal surface is a floor, the first one at least min_ceiling_height above it a ceiling (what lies

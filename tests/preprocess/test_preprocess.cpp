@@ -39,6 +39,22 @@ std::vector<std::filesystem::path> apartment_files(const std::filesystem::path& 
     return files;
 }
 
+// Pedestrian and wall points of a synth scan, and how many of each a dynamic-object mask removes.
+struct Removed {
+    std::size_t ped = 0, ped_removed = 0, wall = 0, wall_removed = 0;
+};
+Removed removed(const ScanSet& s, const std::vector<bool>& keep) {
+    Removed r;
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+        const auto l = synth::Label(s.points.classification[i]);
+        r.ped += l == synth::Label::Pedestrian;
+        r.ped_removed += l == synth::Label::Pedestrian && !keep[i];
+        r.wall += l == synth::Label::Wall;
+        r.wall_removed += l == synth::Label::Wall && !keep[i];
+    }
+    return r;
+}
+
 }  // namespace
 
 TEST(VoxelGrid, CentroidsPerVoxelAlignedToTheWorldGrid) {
@@ -144,19 +160,7 @@ TEST(DynamicObjects, PedestriansGoWallsStay) {
     for (const auto& [preset, sensor, seed] : std::vector<std::tuple<std::string, std::string, int>>{
              {"office", "tls", 3}, {"apartment", "tls", 4}, {"house", "tls", 2}}) {
         const ScanSet s = synth_scans(preset, sensor, std::uint64_t(seed), 300000);
-        const auto keep = dynamic_object_mask(s, {}, ctx_n(2));
-        std::size_t ped = 0, ped_removed = 0, wall = 0, wall_removed = 0;
-        for (std::size_t i = 0; i < s.points.size(); ++i) {
-            const auto l = synth::Label(s.points.classification[i]);
-            if (l == synth::Label::Pedestrian) {
-                ++ped;
-                ped_removed += !keep[i];
-            }
-            if (l == synth::Label::Wall) {
-                ++wall;
-                wall_removed += !keep[i];
-            }
-        }
+        const auto [ped, ped_removed, wall, wall_removed] = removed(s, dynamic_object_mask(s, {}, ctx_n(2)));
         ASSERT_GT(ped, 100u) << preset << " " << sensor;
         EXPECT_GE(double(ped_removed), 0.9 * double(ped)) << preset << " " << sensor << ": " << ped_removed << " of " << ped;
         EXPECT_LT(double(wall_removed), 0.01 * double(wall)) << preset << " " << sensor << ": " << wall_removed << " of " << wall;
@@ -169,15 +173,7 @@ TEST(DynamicObjects, MobileAndTabletRemovePedestriansKeepWalls) {
     // scenes most pedestrians must go, and walls must not be eaten.
     for (const auto& [sensor, seed] : std::vector<std::pair<std::string, int>>{{"mobile", 5}, {"tablet", 6}}) {
         const ScanSet s = synth_scans("office", sensor, std::uint64_t(seed), 300000);
-        const auto keep = dynamic_object_mask(s, {}, ctx_n(2));
-        std::size_t wall = 0, wall_removed = 0, ped = 0, ped_removed = 0;
-        for (std::size_t i = 0; i < s.points.size(); ++i) {
-            const auto l = synth::Label(s.points.classification[i]);
-            wall += l == synth::Label::Wall;
-            wall_removed += l == synth::Label::Wall && !keep[i];
-            ped += l == synth::Label::Pedestrian;
-            ped_removed += l == synth::Label::Pedestrian && !keep[i];
-        }
+        const auto [ped, ped_removed, wall, wall_removed] = removed(s, dynamic_object_mask(s, {}, ctx_n(2)));
         ASSERT_GT(ped, 100u) << sensor;
         EXPECT_LT(double(wall_removed), 0.01 * double(wall)) << sensor;
         EXPECT_GE(double(ped_removed), 0.8 * double(ped)) << sensor << ": " << ped_removed << " of " << ped;
@@ -189,15 +185,7 @@ TEST(DynamicObjects, ASampleOfTestedPointsDecidesForAll) {
     const ScanSet s = synth_scans("apartment", "tls", 4, 300000);
     DynamicParams sampled;
     sampled.max_tested = 100000;
-    const auto keep = dynamic_object_mask(s, sampled, ctx_n(2));
-    std::size_t ped = 0, ped_removed = 0, wall = 0, wall_removed = 0;
-    for (std::size_t i = 0; i < s.points.size(); ++i) {
-        const auto l = synth::Label(s.points.classification[i]);
-        ped += l == synth::Label::Pedestrian;
-        ped_removed += l == synth::Label::Pedestrian && !keep[i];
-        wall += l == synth::Label::Wall;
-        wall_removed += l == synth::Label::Wall && !keep[i];
-    }
+    const auto [ped, ped_removed, wall, wall_removed] = removed(s, dynamic_object_mask(s, sampled, ctx_n(2)));
     ASSERT_GT(ped, 100u);
     EXPECT_GE(double(ped_removed), 0.9 * double(ped)) << ped_removed << " of " << ped;
     EXPECT_LT(double(wall_removed), 0.01 * double(wall));

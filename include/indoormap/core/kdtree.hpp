@@ -36,9 +36,10 @@ public:
     std::size_t radius(const float q[3], float radius, std::vector<std::pair<std::uint32_t, float>>& out) const;
 
     /// For every point i of the cloud, its k nearest points (itself included) as knn() finds them, but in no
-    /// particular order: fn(i, indices, squared_distances, found). Computed a tree leaf at a time — one radius query gathers the
-    /// candidates of the leaf's points, which are then compared by brute force; a point whose neighbours might
-    /// lie outside the gathered ball gets a query of its own — in parallel; fn must be thread-safe.
+    /// particular order: fn(i, indices, squared_distances, found). Computed a tree leaf at a time — one radius
+    /// query gathers the candidates of the leaf's points, which are then compared by brute force; a point
+    /// whose neighbours might lie outside the gathered ball gets a query of its own — in parallel; fn must be
+    /// thread-safe.
     using KnnVisitor = std::function<void(std::size_t i, const std::uint32_t* indices, const float* squared_distances,
                                           std::size_t found)>;
     void all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress = nullptr) const;
