@@ -1,6 +1,6 @@
 // Wall extraction quality and time on synth scenes: presets x sensors x seeds, as the walls command runs
 // (dynamic objects + 5 cm voxel grid, then walls). Prints one row per preset and sensor (mean over seeds).
-//   build/bin/bench_walls [--seeds N] [--points N]
+//   build/bin/bench_walls [--seeds N] [--points N] [--preset NAME] [--sensor NAME]
 #include "indoormap/eval/walls_eval.hpp"
 #include "indoormap/preprocess/pipeline.hpp"
 #include "indoormap/synth/dataset.hpp"
@@ -8,21 +8,26 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 using namespace indoormap;
 
 int main(int argc, char** argv) {
     int seeds = 3;
     std::size_t points = 300000;
+    std::string only_preset, only_sensor;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::stoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--points") && i + 1 < argc) points = std::stoul(argv[++i]);
+        else if (!std::strcmp(argv[i], "--preset") && i + 1 < argc) only_preset = argv[++i];
+        else if (!std::strcmp(argv[i], "--sensor") && i + 1 < argc) only_sensor = argv[++i];
     }
     Context ctx(ContextOptions{0, spdlog::level::warn, ProgressStyle::None});
     std::printf("%-13s %-7s %6s %8s %8s %8s %8s %15s %15s %8s\n", "preset", "sensor", "walls", "found", "compl.", "corr.", "RMS [m]",
                 "end P/R 10cm", "end P/R 20cm", "time [s]");
     for (const char* preset : {"apartment", "office", "nonmanhattan", "hall", "house"})
         for (const char* sensor : {"tls", "mobile", "tablet"}) {
+            if ((!only_preset.empty() && only_preset != preset) || (!only_sensor.empty() && only_sensor != sensor)) continue;
             double c = 0, k = 0, r = 0, t = 0, nt = 0, nf = 0, ep10 = 0, er10 = 0, ep20 = 0, er20 = 0;
             for (int s = 1; s <= seeds; ++s) {
                 const synth::Building b = synth::generate_building({preset, std::uint64_t(s), -1});

@@ -70,6 +70,13 @@ void add_walls(CLI::App& app, Runner* run) {
     cmd->add_option("--min-length", o->p.min_length_m, "Shorter segments are dropped [m]")->capture_default_str();
     cmd->add_option("--cluster-angle", o->p.cluster_angle_deg, "Segments within this angle [deg] ...")->capture_default_str();
     cmd->add_option("--cluster-distance", o->p.cluster_distance_m, "... and distance [m] are one wall")->capture_default_str();
+    cmd->add_option("--collinear", o->p.collinear_m, "Pieces of one face continue each other: the shorter's ends this close to the longer's line [m]")
+        ->capture_default_str();
+    cmd->add_option("--bend", o->p.bend_m, "A run bending away from its line by this much ... [m]")->capture_default_str();
+    cmd->add_option("--min-bend", o->p.min_bend_deg, "... and turning by at least this angle is two facets [deg]")->capture_default_str();
+    cmd->add_option("--min-lean", o->p.min_lean_deg, "Walls leaning less than this from vertical are vertical [deg]")->capture_default_str();
+    cmd->add_option("--max-lean", o->p.max_lean_deg, "Steeper leans are sloped ceilings met by the slice, kept where seen [deg]")
+        ->capture_default_str();
     cmd->add_option("--snap", o->p.snap_m, "Ends are extended or trimmed to junctions within this distance [m]")->capture_default_str();
     cmd->add_option("--seed", o->p.seed, "RANSAC seed")->capture_default_str();
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_walls(*o, g); }; });

@@ -47,7 +47,8 @@ void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans) {
         for (const auto& w : fp.walls) {
             nlohmann::json props{{"id", w.id},           {"storey", w.storey},     {"length_m", w.length()},
                                  {"faces", w.faces},     {"z_min", w.z_min},       {"z_max", w.z_max},
-                                 {"inliers", w.inliers}, {"rms_m", w.rms_m},       {"coverage", w.coverage}};
+                                 {"inliers", w.inliers}, {"rms_m", w.rms_m},       {"coverage", w.coverage},
+                                 {"lean_deg", w.lean_deg}};
             props["thickness_m"] = w.faces == 2 ? nlohmann::json(w.thickness_m) : nlohmann::json(nullptr);
             walls.push_back(io::geojson_feature({{"type", "LineString"}, {"coordinates", {xy(w.a), xy(w.b)}}}, props));
         }

@@ -10,6 +10,7 @@
 #include <map>
 #include <numeric>
 #include <random>
+#include <set>
 #include <unordered_map>
 
 namespace indoormap {
@@ -49,6 +50,7 @@ struct Piece {
     double u0 = 0, u1 = 0;              // along line.dir()
     std::vector<std::uint32_t> points;  // into the slice points
     double rms = 0;
+    bool facet = false;  // cut at a bend from a longer run
 };
 
 // Occupied stretches of sorted 1D coordinates on a grid, bridging gaps below max_gap.
@@ -78,14 +80,121 @@ double covered(const std::vector<double>& u_sorted, double a, double b, double c
     return double(std::count(occ.begin(), occ.end(), true)) / double(cells);
 }
 
+using V3 = Eigen::Vector3d;  // x, y (local) and height above the storey floor
+
 struct Extractor {
     const WallParams& p;
-    std::vector<V2> pts;  // slice, thinned, local coordinates
-    std::vector<V2> low;  // the low band (openings)
-    std::vector<V2> top;     // the slice's top 10 cm: walls reach it, cupboards and shelves do not
-    std::vector<V2> bottom;  // the slice's bottom 10 cm: what the top is compared with
-    std::vector<V2> mid;  // 1.0-1.6 m: doors and windows leave gaps here (the slice runs over their lintels)
+    std::vector<V2> pts;     // slice, thinned, local coordinates
+    std::vector<double> hs;  // mean height above the floor of each thinned slice point
+    std::vector<V3> low;     // the low band (openings)
+    std::vector<V3> top;     // the slice's top 10 cm: walls reach it, cupboards and shelves do not
+    std::vector<V3> bottom;  // the slice's bottom 10 cm: what the top is compared with
+    std::vector<V3> mid;     // 1.0-1.6 m: doors and windows leave gaps here (the slice runs over their lintels)
     std::mt19937_64 rng;
+    std::vector<char> facet;  // per wall of cluster(): made of facets of a bent run
+
+    // Where a straight run of points along a line bends (a faceted or curved wall seen as one RANSAC band):
+    // Douglas-Peucker on the run's 10 cm profile of median offsets. Returns the cut positions along the line.
+    std::vector<double> bends(const Line& line, const std::vector<std::pair<double, std::uint32_t>>& along, std::size_t s,
+                              std::size_t e) const {
+        std::vector<V2> prof;  // (u, median offset)
+        const double bin = 0.1;
+        for (std::size_t k = s; k < e;) {
+            const double b0 = along[k].first;
+            std::vector<double> o;
+            double um = 0;
+            std::size_t q = k;
+            for (; q < e && along[q].first < b0 + bin; ++q) {
+                o.push_back(line.dist(pts[along[q].second]));
+                um += along[q].first;
+            }
+            if (o.size() >= 3) {
+                std::nth_element(o.begin(), o.begin() + std::ptrdiff_t(o.size() / 2), o.end());
+                prof.push_back({um / double(q - k), o[o.size() / 2]});
+            }
+            k = q;
+        }
+        std::vector<double> cuts;
+        if (prof.size() < 3) return cuts;
+        // The profile's own noise, from the steps between neighbouring bins (a bend barely changes them).
+        std::vector<double> steps;
+        for (std::size_t k = 1; k < prof.size(); ++k) steps.push_back(std::abs(prof[k].y() - prof[k - 1].y()));
+        std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2), steps.end());
+        const double noise = 1.4826 * steps[steps.size() / 2] / std::sqrt(2.0);
+        const double tol = std::max(p.bend_m, 4 * noise), min_side = 0.4;  // a facet's first or last 20 cm may be cut off
+        std::function<void(std::size_t, std::size_t)> dp = [&](std::size_t i, std::size_t j) {
+            if (j <= i + 1) return;
+            const V2 a = prof[i], d = (prof[j] - a).normalized();
+            double worst = 0;
+            std::size_t at = i;
+            for (std::size_t k = i + 1; k < j; ++k) {
+                const V2 r = prof[k] - a;
+                const double dev = std::abs(r.x() * d.y() - r.y() * d.x());
+                if (dev > worst) worst = dev, at = k;
+            }
+            if (worst < tol || prof[at].x() - prof[i].x() < min_side / 2 || prof[j].x() - prof[at].x() < min_side / 2) return;
+            // A bend turns the wall: the two sides' lines differ in direction and meet at the cut. A step (one
+            // wall seen at two offsets, as mis-registered scans show it) keeps the direction and jumps.
+            auto side = [&](std::size_t from, std::size_t to) {  // least-squares offset = c + slope * u
+                double su = 0, so = 0, suu = 0, suo = 0;
+                for (std::size_t k = from; k <= to; ++k) {
+                    const double u = prof[k].x() - prof[at].x(), o = prof[k].y();
+                    su += u, so += o, suu += u * u, suo += u * o;
+                }
+                const double n = double(to - from + 1), var = suu - su * su / n;
+                const double slope = var > 1e-12 ? (suo - su * so / n) / var : 0.0;
+                return V2((so - slope * su) / n, slope);  // offset at the cut, slope
+            };
+            const V2 l = side(i, at), r = side(at, j);
+            const double turn = std::abs(std::atan(l.y()) - std::atan(r.y()));
+            if (turn < p.min_bend_deg * M_PI / 180 || std::abs(l.x() - r.x()) > 2 * tol) return;
+            dp(i, at);
+            cuts.push_back(prof[at].x());
+            dp(at, j);
+        };
+        dp(0, prof.size() - 1);
+        return cuts;
+    }
+
+    // Lean of a wall from vertical: offsets from `L` grow by `slope` per metre of height. Fitted to the members'
+    // slice points (each with its height) by least squares, starting from the largest piece and taking in the
+    // points that the fitted plane explains; 0 unless the lean is clearly seen over the slice's height and
+    // explains a fifth more points than an upright wall does.
+    double lean(const Line& L, const std::vector<Piece>& pieces, const std::vector<std::size_t>& members, std::size_t ref) const {
+        std::vector<std::uint32_t> all;
+        for (auto m : members) all.insert(all.end(), pieces[m].points.begin(), pieces[m].points.end());
+        std::vector<std::uint32_t> in = pieces[ref].points;
+        double a = 0, slope = 0;
+        for (int round = 0; round < 6 && in.size() >= 10; ++round) {
+            double sh = 0, so = 0, shh = 0, sho = 0;
+            for (auto k : in) {
+                const double h = hs[k], o = L.dist(pts[k]);
+                sh += h, so += o, shh += h * h, sho += h * o;
+            }
+            const double n = double(in.size()), var = shh - sh * sh / n;
+            if (var < 1e-9 * n) break;
+            slope = (sho - sh * so / n) / var;
+            a = (so - slope * sh) / n;
+            std::vector<std::uint32_t> next;
+            for (auto k : all)
+                if (std::abs(L.dist(pts[k]) - a - slope * hs[k]) < p.inlier_m) next.push_back(k);
+            if (next == in) break;
+            in = std::move(next);
+        }
+        double h0 = 1e300, h1 = -1e300;
+        for (auto k : in) h0 = std::min(h0, hs[k]), h1 = std::max(h1, hs[k]);
+        // The vertical plane through the largest piece must explain clearly fewer points: a lean that a
+        // vertical wall's points fit as well is the noise or the sensor's, not the wall's.
+        std::vector<double> o;
+        for (auto k : pieces[ref].points) o.push_back(L.dist(pts[k]));
+        std::nth_element(o.begin(), o.begin() + std::ptrdiff_t(o.size() / 2), o.end());
+        std::size_t upright = 0;
+        for (auto k : all) upright += std::abs(L.dist(pts[k]) - o[o.size() / 2]) < p.inlier_m;
+        const bool seen = in.size() >= 20 && h1 - h0 >= 0.5 * (p.slice_to_m - p.slice_from_m) && double(in.size()) >= 1.2 * double(upright);
+        // Steeper than a wall leans, the surface is a sloped ceiling or roof met by the slice: kept where seen.
+        const double lean_deg = std::atan(std::abs(slope)) * 180 / M_PI;
+        return seen && lean_deg > p.min_lean_deg && lean_deg <= p.max_lean_deg ? slope : 0.0;
+    }
 
     std::vector<Piece> ransac() {
         std::vector<Piece> pieces;
@@ -152,27 +261,49 @@ struct Extractor {
             std::sort(along.begin(), along.end());
             std::size_t s = 0;
             bool any = false;
+            std::vector<char> release(m, 0);  // inliers that belong to the next facet of a bent wall
+            auto add_piece = [&](std::size_t s0, std::size_t s1, const Line& line, bool cut) {
+                Piece pc;
+                pc.line = line;
+                pc.facet = cut;
+                pc.u0 = along[s0].first;
+                pc.u1 = along[s1 - 1].first;
+                double ss = 0;
+                for (std::size_t q = s0; q < s1; ++q) {
+                    pc.points.push_back(along[q].second);
+                    ss += line.dist(pts[along[q].second]) * line.dist(pts[along[q].second]);
+                }
+                pc.rms = std::sqrt(ss / double(s1 - s0));
+                pieces.push_back(std::move(pc));
+                any = true;
+            };
             for (std::size_t k = 1; k <= along.size(); ++k) {
                 if (k < along.size() && along[k].first - along[k - 1].first <= std::max(p.max_gap_m, p.grid_m)) continue;
                 const double u0 = along[s].first, u1 = along[k - 1].first;
                 if (u1 - u0 >= p.min_length_m && k - s >= 10) {
-                    Piece pc;
-                    pc.line = best;
-                    pc.u0 = u0;
-                    pc.u1 = u1;
-                    double ss = 0;
-                    for (std::size_t q = s; q < k; ++q) {
-                        pc.points.push_back(along[q].second);
-                        ss += best.dist(pts[along[q].second]) * best.dist(pts[along[q].second]);
+                    // One facet per stretch between bends, each with its own line. The run is long enough to be a
+                    // wall, so are its facets down to half that length (a curved wall's chords); a shorter stretch
+                    // is the start of the next facet, not this line's, and stays in the pool.
+                    std::vector<double> cuts = bends(best, along, s, k);
+                    cuts.push_back(1e300);
+                    std::size_t f0 = s;
+                    for (double cut : cuts) {
+                        std::size_t f1 = f0;
+                        while (f1 < k && along[f1].first < cut) ++f1;
+                        if (f1 > f0 && along[f1 - 1].first - along[f0].first >= p.min_length_m / 2 && f1 - f0 >= 10) {
+                            std::vector<std::uint32_t> idx;
+                            for (std::size_t q = f0; q < f1; ++q) idx.push_back(along[q].second);
+                            add_piece(f0, f1, cuts.size() == 1 ? best : fit_line(pts, idx), cuts.size() > 1);
+                        } else if (cuts.size() > 1) {
+                            for (std::size_t q = f0; q < f1; ++q) release[along[q].second] = 1;
+                        }
+                        f0 = f1;
                     }
-                    pc.rms = std::sqrt(ss / double(k - s));
-                    pieces.push_back(std::move(pc));
-                    any = true;
                 }
                 s = k;
             }
             failures = any ? 0 : failures + 1;
-            for (auto k : in) active[k] = 0;
+            for (auto k : in) active[k] = release[k] ? 1 : 0;
             alive.erase(std::remove_if(alive.begin(), alive.end(), [&](std::uint32_t k) { return !active[k]; }), alive.end());
         }
         return pieces;
@@ -199,8 +330,18 @@ struct Extractor {
                 if (gap > max_opening) continue;
                 const V2 mid = (b0 + b1) / 2;
                 if (std::abs(a.line.dist(mid)) > p.cluster_distance_m) continue;
-                // Pieces on one line but far apart along it are separate walls; parallel faces must overlap.
-                if (std::abs(a.line.dist(mid)) > 0.06 && gap > 0) continue;
+                // Two faces of one wall (or doubled faces) run side by side over most of the shorter one; pieces
+                // of one face (split by a door or an occlusion) continue each other: the shorter one's ends lie on
+                // the longer one's line. Facets of a bent wall do neither: they meet at an angle.
+                const double overlap = -gap, shorter = std::min(a.u1 - a.u0, v1 - v0);
+                const bool side_by_side = overlap >= 0.5 * shorter;
+                const Piece& longer = a.u1 - a.u0 >= b.u1 - b.u0 ? a : b;
+                const Piece& shorter_piece = &longer == &a ? b : a;
+                auto end_off = [&](double u) {
+                    return std::abs(longer.line.dist(shorter_piece.line.dir() * u + shorter_piece.line.n * shorter_piece.line.c));
+                };
+                const bool continued = end_off(shorter_piece.u0) <= p.collinear_m && end_off(shorter_piece.u1) <= p.collinear_m;
+                if (!side_by_side && !continued) continue;
                 parent[std::size_t(find(int(i)))] = find(int(j));
             }
         std::map<int, std::vector<std::size_t>> groups;
@@ -213,52 +354,86 @@ struct Extractor {
                 if (pieces[m].points.size() > pieces[ref].points.size()) ref = m;
             const Line L = pieces[ref].line;
             const V2 dir = L.dir();
+            // Offsets are taken at the floor: a leaning wall's slice points lie further in the higher they are.
+            const double slope = lean(L, pieces, members, ref);
+            auto off = [&](const V2& q, double h) { return L.dist(q) - slope * h; };
+            auto off3 = [&](const V3& q) { return off(q.head<2>(), q.z()); };
             // Faces: offsets of the members' points from L, clustered within 7 cm (doubled faces of
             // mis-registered scans stay one face).
-            std::vector<std::pair<double, std::size_t>> offs;
+            struct Face {
+                double offset = 0;  // weighted sum, then mean
+                std::size_t weight = 0;
+                std::vector<std::size_t> pieces;
+            };
+            std::vector<std::pair<double, std::size_t>> offs;  // mean offset, member piece
             std::size_t total = 0;
             for (auto m : members) {
                 double o = 0;
-                for (auto k : pieces[m].points) o += L.dist(pts[k]);
-                offs.push_back({o / double(pieces[m].points.size()), pieces[m].points.size()});
+                for (auto k : pieces[m].points) o += off(pts[k], hs[k]);
+                offs.push_back({o / double(pieces[m].points.size()), m});
                 total += pieces[m].points.size();
             }
             std::sort(offs.begin(), offs.end());
-            std::vector<std::pair<double, std::size_t>> faces;  // mean offset, weight
-            for (const auto& [o, w] : offs) {
-                if (!faces.empty() && std::abs(o - faces.back().first / double(faces.back().second)) < 0.07) {
-                    faces.back().first += o * double(w);
-                    faces.back().second += w;
-                } else {
-                    faces.push_back({o * double(w), w});
-                }
+            std::vector<Face> faces;
+            for (const auto& [o, m] : offs) {
+                const std::size_t w = pieces[m].points.size();
+                if (faces.empty() || std::abs(o - faces.back().offset / double(faces.back().weight)) >= 0.07) faces.emplace_back();
+                faces.back().offset += o * double(w);
+                faces.back().weight += w;
+                faces.back().pieces.push_back(m);
             }
-            for (auto& f : faces) f.first /= double(f.second);
-            // Keep the two faces farthest apart that each hold at least 10 % of the points.
-            double lo = 1e300, hi = -1e300;
-            for (const auto& f : faces)
-                if (double(f.second) >= 0.1 * double(total)) {
-                    lo = std::min(lo, f.first);
-                    hi = std::max(hi, f.first);
+            for (auto& f : faces) f.offset /= double(f.weight);
+            // The face with most points is seen; another face is the wall's other side when it holds at least
+            // 10 % of the points and runs alongside the first: at least half of it in 0.2 m cells along the wall
+            // where the first face is also seen 1.0-1.6 m above the floor. What is seen through an opening of
+            // the first face — a window's frame in its reveal, a door's leaf — is not a face and not the wall.
+            const std::size_t primary = std::size_t(std::max_element(faces.begin(), faces.end(), [](const Face& x, const Face& y) {
+                                                        return x.weight < y.weight;
+                                                    }) - faces.begin());
+            auto cell_of = [&](const V2& q) { return std::int64_t(std::floor(dir.dot(q) / 0.2)); };
+            std::set<std::int64_t> seen_cells;
+            for (const auto& q : mid)
+                if (std::abs(off3(q) - faces[primary].offset) < 0.05) seen_cells.insert(cell_of(q.head<2>()));
+            std::vector<char> use(pieces.size(), 0);
+            double lo = faces[primary].offset, hi = lo;
+            for (std::size_t f = 0; f < faces.size(); ++f) {
+                bool keep = f == primary;
+                if (!keep && double(faces[f].weight) >= 0.1 * double(total)) {
+                    std::size_t along = 0;
+                    for (auto m : faces[f].pieces)
+                        for (auto k : pieces[m].points) along += seen_cells.count(cell_of(pts[k]));
+                    if (2 * along >= faces[f].weight) {
+                        keep = true;
+                        lo = std::min(lo, faces[f].offset);
+                        hi = std::max(hi, faces[f].offset);
+                    }
+                } else if (!keep) {
+                    keep = std::abs(faces[f].offset - faces[primary].offset) < 0.07;
                 }
+                if (keep || double(faces[f].weight) < 0.1 * double(total))
+                    for (auto m : faces[f].pieces) use[m] = 1;
+            }
             const bool two = hi - lo >= 0.05;
             const double centre = two ? (lo + hi) / 2 : lo;
             // Extent and occupancy along the wall.
             std::vector<double> u;
             double ss = 0;
             std::size_t cnt = 0;
-            for (auto m : members)
+            for (auto m : members) {
+                if (!use[m]) continue;
                 for (auto k : pieces[m].points) {
                     u.push_back(dir.dot(pts[k]));
-                    const double o = L.dist(pts[k]);
+                    const double o = off(pts[k], hs[k]);
                     const double face = two ? (std::abs(o - lo) < std::abs(o - hi) ? lo : hi) : lo;
                     ss += (o - face) * (o - face);
                     ++cnt;
                 }
+            }
             std::sort(u.begin(), u.end());
             WallSegment w;
             w.faces = two ? 2 : 1;
             w.thickness_m = two ? hi - lo : 0.0;
+            w.lean_deg = std::atan(slope) * 180 / M_PI;
             const V2 base = L.n * (L.c + centre);
             w.a = base + dir * u.front();
             w.b = base + dir * (u.back() + p.grid_m);
@@ -268,8 +443,8 @@ struct Extractor {
             // Openings: gaps of at least 0.5 m in the wall's points 1.0-1.6 m above the floor, within its extent.
             std::vector<double> um;
             for (const auto& q : mid)
-                if (L.dist(q) > lo - 0.05 && L.dist(q) < hi + 0.05) {
-                    const double v = dir.dot(q);
+                if (off3(q) > lo - 0.05 && off3(q) < hi + 0.05) {
+                    const double v = dir.dot(q.head<2>());
                     if (v >= u.front() && v <= u.back()) um.push_back(v);
                 }
             um.push_back(u.front());
@@ -285,7 +460,7 @@ struct Extractor {
                 // A door leaves the wall open near the floor too; a window has its sill there.
                 std::vector<double> ul;
                 for (const auto& q : low)
-                    if (L.dist(q) > lo - 0.05 && L.dist(q) < hi + 0.05) ul.push_back(dir.dot(q));
+                    if (off3(q) > lo - 0.05 && off3(q) < hi + 0.05) ul.push_back(dir.dot(q.head<2>()));
                 std::sort(ul.begin(), ul.end());
                 op.door = covered(ul, g0 + 0.05, g1 - 0.05, p.grid_m) < 0.3;
                 openings.push_back(op);
@@ -296,9 +471,9 @@ struct Extractor {
             // cells coarse enough for the bottom band to be mostly covered, the top must be half as covered.
             std::vector<double> ut, ub;
             for (const auto& q : top)
-                if (L.dist(q) > lo - 0.05 && L.dist(q) < hi + 0.05) ut.push_back(dir.dot(q));
+                if (off3(q) > lo - 0.05 && off3(q) < hi + 0.05) ut.push_back(dir.dot(q.head<2>()));
             for (const auto& q : bottom)
-                if (L.dist(q) > lo - 0.05 && L.dist(q) < hi + 0.05) ub.push_back(dir.dot(q));
+                if (off3(q) > lo - 0.05 && off3(q) < hi + 0.05) ub.push_back(dir.dot(q.head<2>()));
             std::sort(ut.begin(), ut.end());
             std::sort(ub.begin(), ub.end());
             double cmp_cell = p.grid_m, bottom_cover = covered(ub, u.front(), u.back() + cmp_cell, cmp_cell);
@@ -312,6 +487,7 @@ struct Extractor {
                 continue;
             }
             walls.push_back(w);
+            facet.push_back(std::any_of(members.begin(), members.end(), [&](std::size_t m) { return pieces[m].facet; }));
         }
         return walls;
     }
@@ -330,13 +506,16 @@ void snap_junctions(std::vector<WallSegment>& walls, double snap) {
                 if (j == i) continue;
                 const V2 e = (walls[j].b - walls[j].a).normalized();
                 const double den = d.x() * e.y() - d.y() * e.x();
-                if (std::abs(den) < std::sin(20 * M_PI / 180)) continue;  // nearly parallel
+                if (std::abs(den) < std::sin(1 * M_PI / 180)) continue;  // parallel: no junction
                 const V2 w0 = walls[j].a - walls[i].a;
                 const double t = (w0.x() * e.y() - w0.y() * e.x()) / den;
                 const V2 X = walls[i].a + d * t;
-                // X must lie on wall j (or within the snap distance of its ends).
+                // X must lie on wall j (or within the snap distance of its ends). Walls meeting at a shallow
+                // angle (facets of a curved wall) meet end to end only.
                 const double s = (X - walls[j].a).dot(e), len_j = (walls[j].b - walls[j].a).norm();
                 if (s < -snap || s > len_j + snap) continue;
+                if (std::abs(den) < std::sin(20 * M_PI / 180) && std::min((X - walls[j].a).norm(), (X - walls[j].b).norm()) > snap)
+                    continue;
                 const double dist = (X - E).norm();
                 if (dist < best) {
                     best = dist;
@@ -360,23 +539,25 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
         FloorPlan fp;
         fp.storey = st.index;
         fp.floor_z = st.floor_z;
-        Extractor ex{p, {}, {}, {}, {}, {}, std::mt19937_64(p.seed * 7919 + std::uint64_t(st.index))};
-        // Slice, thinned to one point per 2 cm cell so that dense patches near a scanner do not dominate.
-        std::unordered_map<std::uint64_t, std::pair<V2, int>> thin;
+        Extractor ex{p, {}, {}, {}, {}, {}, {}, std::mt19937_64(p.seed * 7919 + std::uint64_t(st.index)), {}};
+        // Slice, thinned to one point (the centroid) per 5 cm cube so that dense patches near a scanner do not
+        // dominate; a wall's support is then its seen area, whatever the density.
+        std::unordered_map<std::uint64_t, std::pair<V3, int>> thin;
         std::vector<std::uint64_t> order;
         std::vector<bool> keep(cloud.size(), false);
         for (std::size_t i = 0; i < cloud.size(); ++i) {
             const double z = cloud.origin.z() + cloud.z[i];
             if (z < st.z_min || z >= st.z_max) continue;
             const double h = z - st.floor_z;
-            const V2 q(cloud.x[i], cloud.y[i]);
+            const V3 q(cloud.x[i], cloud.y[i], h);
             if (h >= p.slice_from_m && h <= p.slice_to_m) {
                 keep[i] = true;
                 if (h >= p.slice_to_m - 0.1) ex.top.push_back(q);
                 if (h <= p.slice_from_m + 0.1) ex.bottom.push_back(q);
-                const std::uint64_t k = (std::uint64_t(std::int64_t(std::floor(q.x() / 0.02)) + (1 << 26)) << 32) |
-                                        std::uint64_t(std::int64_t(std::floor(q.y() / 0.02)) + (1 << 26));
-                auto [it, fresh] = thin.try_emplace(k, V2::Zero(), 0);
+                const std::uint64_t k = (std::uint64_t(std::int64_t(std::floor(q.x() / 0.05)) + (1 << 23)) << 40) |
+                                        (std::uint64_t(std::int64_t(std::floor(q.y() / 0.05)) + (1 << 23)) << 16) |
+                                        std::uint64_t(std::int64_t(std::floor(h / 0.05)) + (1 << 15));
+                auto [it, fresh] = thin.try_emplace(k, V3::Zero(), 0);
                 if (fresh) order.push_back(k);
                 it->second.first += q;
                 ++it->second.second;
@@ -386,17 +567,31 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
                 ex.mid.push_back(q);
             }
         }
-        for (auto k : order) ex.pts.push_back(thin[k].first / double(thin[k].second));
+        for (auto k : order) {
+            const V3 c = thin[k].first / double(thin[k].second);
+            ex.pts.push_back(c.head<2>());
+            ex.hs.push_back(c.z());
+        }
         fp.slice = cloud;
         fp.slice.filter(keep);
         const auto pieces = ex.ransac();
         fp.walls = ex.cluster(pieces, fp.openings);
+        std::vector<V2> starts;
+        for (const auto& w : fp.walls) starts.push_back(w.a);
         snap_junctions(fp.walls, p.snap_m);
-        // Drop walls that snapping shrank below the minimum length; renumber.
+        // Openings are measured from a wall's start: follow it where snapping moved it.
+        for (auto& op : fp.openings) {
+            const auto& w = fp.walls[std::size_t(op.wall)];
+            const double moved = (w.a - starts[std::size_t(op.wall)]).dot((w.b - w.a).normalized());
+            op.s0 -= moved;
+            op.s1 -= moved;
+        }
+        // Drop walls that snapping shrank below the minimum length (half of it for the facets of a bent wall,
+        // which is longer as a whole); renumber.
         std::vector<WallSegment> kept;
         std::vector<int> new_id(fp.walls.size(), -1);
         for (std::size_t i = 0; i < fp.walls.size(); ++i)
-            if (fp.walls[i].length() >= p.min_length_m) {
+            if (fp.walls[i].length() >= (ex.facet[i] ? p.min_length_m / 2 : p.min_length_m)) {
                 new_id[i] = int(kept.size());
                 kept.push_back(fp.walls[i]);
             }

@@ -78,6 +78,33 @@ TEST(Walls, OpenDoorsAreDoorOpeningsOfTheirWall) {
     }
 }
 
+TEST(Walls, LeaningAndCurvedWallsAreFoundWhereTheyStand) {
+    // The nonmanhattan scene has an exterior wall leaning 10° inwards (its slice points lie ~0.35 m inside
+    // its foot) and a curved wall of 1.2-1.3 m chords (adjacent chords 3-6° apart, two of them fit one 3 cm
+    // RANSAC band). The leaning wall is found with its lean, on its line at the floor; the chords one by one.
+    for (std::uint64_t seed : {1, 3}) {
+        const WallRun r = run_walls("nonmanhattan", "tls", seed);
+        EXPECT_LE(r.metrics.rms_m, 0.02) << seed;  // window frames in their reveals are not second faces
+        std::vector<TruthWall> curve;
+        for (const auto& w : r.building.walls) {
+            if (w.curve_id) curve.push_back({w.id, w.storey, w.a, w.b, w.thickness});
+            if (w.tilt_rad == 0) continue;
+            const TruthWall leaning{w.id, w.storey, w.a, w.b, w.thickness};
+            bool found = false;
+            for (const auto& f : r.plans.at(0).walls) {
+                const auto m = evaluate_walls({f}, {leaning}, 0.03, 0.8);
+                if (m.detected == 1) {
+                    found = true;
+                    EXPECT_NEAR(std::abs(f.lean_deg), std::abs(w.tilt_rad) * 180 / M_PI, 1.0) << seed;
+                }
+            }
+            EXPECT_TRUE(found) << "leaning wall " << w.id << " not found within 3 cm of its foot, seed " << seed;
+        }
+        ASSERT_GE(curve.size(), 8u);
+        EXPECT_GE(evaluate_walls(r.plans.at(0).walls, curve).completeness, 0.8) << seed;
+    }
+}
+
 TEST(Walls, EvaluationCountsMissingAndWrongWalls) {
     std::vector<TruthWall> truth{{1, 0, {0, 0}, {4, 0}, 0.2}, {2, 0, {4, 0}, {4, 3}, 0.2}};
     WallSegment good;

@@ -1,11 +1,13 @@
 // Wall extraction and floor plans (seed 000 §4.2), per storey:
 //  1. slice the points 1.7–2.3 m above the floor (above furniture, below ceiling decoration);
 //  2. iterative RANSAC of vertical planes, i.e. 2D lines of the slice, seeded and deterministic;
-//  3. clip each line into continuous segments along a 5 cm grid, bridging gaps shorter than 0.5 m;
+//  3. clip each line into continuous segments along a 5 cm grid, bridging gaps shorter than 0.5 m, and cut
+//     them where the points bend away from the line (the facets of a curved or faceted wall);
 //  4. drop segments shorter than 1 m;
 //  5. cluster segments by orientation and distance: the two faces of a wall (and the doubled faces of
 //     mis-registered scans) become one wall, whose thickness is the faces' distance;
-//  6. fit one segment per cluster (total least squares);
+//  6. fit one segment per cluster (total least squares); a wall that leans (its slice points lie further
+//     in the higher they are) gets its lean, and its line is where it stands on the floor;
 //  7. extend or trim walls to meet their neighbours at L, T and X junctions;
 //  8. report openings (gaps along a wall: doors when the wall is also missing near the floor, windows when
 //     a sill is there) and per-wall quality.
@@ -34,6 +36,11 @@ struct WallParams {
     double min_length_m = 1.0;         ///< shorter segments are dropped [m]
     double cluster_angle_deg = 5.0;    ///< segments within this angle ...
     double cluster_distance_m = 0.35;  ///< ... and this distance are one wall [m]
+    double collinear_m = 0.05;         ///< pieces of one face continue each other: ends this close to the line [m]
+    double bend_m = 0.015;             ///< a run whose median offset bends away by this much ...
+    double min_bend_deg = 2.0;         ///< ... turning by at least this angle is two facets [deg]
+    double min_lean_deg = 2.0;         ///< walls leaning less than this from vertical are vertical [deg]
+    double max_lean_deg = 15.0;        ///< steeper leans are sloped ceilings met by the slice: kept as seen [deg]
     double snap_m = 0.6;               ///< walls are extended or trimmed to junctions within this distance [m]
     double opening_band_from_m = 0.3;  ///< band that tells doors (open) from windows (sill) [m above floor]
     double opening_band_to_m = 0.8;
@@ -51,6 +58,7 @@ struct WallSegment {
     int storey = 0;
     Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();  ///< world x, y [m]
     double thickness_m = 0;  ///< distance of the two faces; 0 when one face was seen
+    double lean_deg = 0;     ///< lean from vertical, > 0 towards the left of a→b; a, b lie on the floor
     int faces = 1;
     double z_min = 0, z_max = 0;
     std::size_t inliers = 0;
