@@ -160,12 +160,13 @@ struct Extractor {
     // slice points (each with its height) by least squares, starting from the largest piece and taking in the
     // points that the fitted plane explains; 0 unless the lean is clearly seen over the slice's height and
     // explains a fifth more points than an upright wall does.
-    double lean(const Line& L, const std::vector<Piece>& pieces, const std::vector<std::size_t>& members, std::size_t ref) const {
+    // Returns the slope and the plane's offset at the floor (the face), or {0, 0} for an upright wall.
+    V2 lean(const Line& L, const std::vector<Piece>& pieces, const std::vector<std::size_t>& members, std::size_t ref) const {
         std::vector<std::uint32_t> all;
         for (auto m : members) all.insert(all.end(), pieces[m].points.begin(), pieces[m].points.end());
         std::vector<std::uint32_t> in = pieces[ref].points;
-        double a = 0, slope = 0;
-        for (int round = 0; round < 6 && in.size() >= 10; ++round) {
+        double a = 0, slope = 0, window = p.inlier_m;
+        for (int round = 0; round < 8 && in.size() >= 10; ++round) {
             double sh = 0, so = 0, shh = 0, sho = 0;
             for (auto k : in) {
                 const double h = hs[k], o = L.dist(pts[k]);
@@ -175,25 +176,58 @@ struct Extractor {
             if (var < 1e-9 * n) break;
             slope = (sho - sh * so / n) / var;
             a = (so - slope * sh) / n;
+            // The window takes in the noise (3 robust sigmas of the residuals): cut at the noise's own width, it
+            // keeps the points near the current plane and the fit stays near its start (a lean found too small).
+            std::vector<double> res;
+            for (auto k : in) res.push_back(std::abs(L.dist(pts[k]) - a - slope * hs[k]));
+            std::nth_element(res.begin(), res.begin() + std::ptrdiff_t(res.size() / 2), res.end());
+            window = std::clamp(3 * 1.4826 * res[res.size() / 2], p.inlier_m, 2.5 * p.inlier_m);
             std::vector<std::uint32_t> next;
             for (auto k : all)
-                if (std::abs(L.dist(pts[k]) - a - slope * hs[k]) < p.inlier_m) next.push_back(k);
+                if (std::abs(L.dist(pts[k]) - a - slope * hs[k]) < window) next.push_back(k);
             if (next == in) break;
             in = std::move(next);
         }
         double h0 = 1e300, h1 = -1e300;
         for (auto k : in) h0 = std::min(h0, hs[k]), h1 = std::max(h1, hs[k]);
+        if (std::atan(std::abs(slope)) * 180 / M_PI <= p.min_lean_deg) return V2::Zero();
+        // A lean seen in the slice is refined over the wall's points 1.0-1.6 m above the floor too: twice the
+        // lever arm, and the foot is where the line is extrapolated to.
+        double u0 = 1e300, u1 = -1e300;
+        for (auto k : all) u0 = std::min(u0, L.dir().dot(pts[k])), u1 = std::max(u1, L.dir().dot(pts[k]));
+        std::vector<V3> below;
+        for (const auto& q : mid) {
+            const double u = L.dir().dot(q.head<2>());
+            if (u >= u0 && u <= u1 && std::abs(L.dist(q.head<2>()) - a - slope * q.z()) < 0.3) below.push_back(q);
+        }
+        for (int round = 0; round < 4 && !below.empty(); ++round) {
+            double sh = 0, so = 0, shh = 0, sho = 0, n = 0;
+            auto add = [&](const V2& q, double h) {
+                if (std::abs(L.dist(q) - a - slope * h) >= window) return;
+                const double o = L.dist(q);
+                sh += h, so += o, shh += h * h, sho += h * o, n += 1;
+            };
+            for (auto k : all) add(pts[k], hs[k]);
+            for (const auto& q : below) add(q.head<2>(), q.z());
+            const double var = shh - sh * sh / n;
+            if (n < 20 || var < 1e-9 * n) break;
+            slope = (sho - sh * so / n) / var;
+            a = (so - slope * sh) / n;
+        }
         // The vertical plane through the largest piece must explain clearly fewer points: a lean that a
         // vertical wall's points fit as well is the noise or the sensor's, not the wall's.
         std::vector<double> o;
         for (auto k : pieces[ref].points) o.push_back(L.dist(pts[k]));
         std::nth_element(o.begin(), o.begin() + std::ptrdiff_t(o.size() / 2), o.end());
-        std::size_t upright = 0;
-        for (auto k : all) upright += std::abs(L.dist(pts[k]) - o[o.size() / 2]) < p.inlier_m;
-        const bool seen = in.size() >= 20 && h1 - h0 >= 0.5 * (p.slice_to_m - p.slice_from_m) && double(in.size()) >= 1.2 * double(upright);
+        std::size_t upright = 0, leaning = 0;  // points each plane explains within the RANSAC distance
+        for (auto k : all) {
+            upright += std::abs(L.dist(pts[k]) - o[o.size() / 2]) < p.inlier_m;
+            leaning += std::abs(L.dist(pts[k]) - a - slope * hs[k]) < p.inlier_m;
+        }
+        const bool seen = in.size() >= 20 && h1 - h0 >= 0.5 * (p.slice_to_m - p.slice_from_m) && double(leaning) >= 1.2 * double(upright);
         // Steeper than a wall leans, the surface is a sloped ceiling or roof met by the slice: kept where seen.
         const double lean_deg = std::atan(std::abs(slope)) * 180 / M_PI;
-        return seen && lean_deg > p.min_lean_deg && lean_deg <= p.max_lean_deg ? slope : 0.0;
+        return seen && lean_deg > p.min_lean_deg && lean_deg <= p.max_lean_deg ? V2(slope, a) : V2::Zero();
     }
 
     std::vector<Piece> ransac() {
@@ -355,7 +389,8 @@ struct Extractor {
             const Line L = pieces[ref].line;
             const V2 dir = L.dir();
             // Offsets are taken at the floor: a leaning wall's slice points lie further in the higher they are.
-            const double slope = lean(L, pieces, members, ref);
+            const V2 leaning = lean(L, pieces, members, ref);
+            const double slope = leaning.x();
             auto off = [&](const V2& q, double h) { return L.dist(q) - slope * h; };
             auto off3 = [&](const V3& q) { return off(q.head<2>(), q.z()); };
             // Faces: offsets of the members' points from L, clustered within 7 cm (doubled faces of
@@ -383,13 +418,32 @@ struct Extractor {
                 faces.back().pieces.push_back(m);
             }
             for (auto& f : faces) f.offset /= double(f.weight);
+            // A leaning wall's face is where its fitted plane meets the floor: its pieces are 3 cm bands cut
+            // across the lean, whose means lean towards each band's line.
+            if (slope != 0) {
+                auto& nearest = *std::min_element(faces.begin(), faces.end(), [&](const Face& x, const Face& y) {
+                    return std::abs(x.offset - leaning.y()) < std::abs(y.offset - leaning.y());
+                });
+                nearest.offset = leaning.y();
+            }
             // The face with most points is seen; another face is the wall's other side when it holds at least
             // 10 % of the points and runs alongside the first: at least half of it in 0.2 m cells along the wall
             // where the first face is also seen 1.0-1.6 m above the floor. What is seen through an opening of
             // the first face — a window's frame in its reveal, a door's leaf — is not a face and not the wall.
-            const std::size_t primary = std::size_t(std::max_element(faces.begin(), faces.end(), [](const Face& x, const Face& y) {
-                                                        return x.weight < y.weight;
-                                                    }) - faces.begin());
+            // Faces run up through the slice's top 10 cm; a cupboard's or bookshelf's front standing before the
+            // wall ends below it (share of its points there under 40 % of what an evenly seen face has there).
+            std::vector<double> top_share(faces.size(), 0.0);
+            for (std::size_t f = 0; f < faces.size(); ++f) {
+                std::size_t up = 0;
+                for (auto m : faces[f].pieces)
+                    for (auto k : pieces[m].points) up += hs[k] >= p.slice_to_m - 0.1;
+                top_share[f] = double(up) / double(faces[f].weight);
+            }
+            const double even_top = 0.1 / (p.slice_to_m - p.slice_from_m);
+            auto reaches_top = [&](std::size_t f) { return top_share[f] >= 0.4 * even_top; };
+            std::size_t primary = 0;
+            for (std::size_t f = 0; f < faces.size(); ++f)
+                if (reaches_top(f) && (!reaches_top(primary) || faces[f].weight > faces[primary].weight)) primary = f;
             auto cell_of = [&](const V2& q) { return std::int64_t(std::floor(dir.dot(q) / 0.2)); };
             std::set<std::int64_t> seen_cells;
             for (const auto& q : mid)
@@ -398,7 +452,7 @@ struct Extractor {
             double lo = faces[primary].offset, hi = lo;
             for (std::size_t f = 0; f < faces.size(); ++f) {
                 bool keep = f == primary;
-                if (!keep && double(faces[f].weight) >= 0.1 * double(total)) {
+                if (!keep && double(faces[f].weight) >= 0.1 * double(total) && reaches_top(f)) {
                     std::size_t along = 0;
                     for (auto m : faces[f].pieces)
                         for (auto k : pieces[m].points) along += seen_cells.count(cell_of(pts[k]));
@@ -410,7 +464,7 @@ struct Extractor {
                 } else if (!keep) {
                     keep = std::abs(faces[f].offset - faces[primary].offset) < 0.07;
                 }
-                if (keep || double(faces[f].weight) < 0.1 * double(total))
+                if (keep || (double(faces[f].weight) < 0.1 * double(total) && reaches_top(f)))
                     for (auto m : faces[f].pieces) use[m] = 1;
             }
             const bool two = hi - lo >= 0.05;
