@@ -58,6 +58,9 @@ void add_rooms(CLI::App& app, Runner* run) {
     cmd->add_option("--voxel", o->p.voxel_m, "Voxel size [m]")->capture_default_str();
     cmd->add_option("--door-width", o->p.door_width_m, "Door width: spheres start half of it from obstacles [m]")->capture_default_str();
     cmd->add_option("--max-door-width", o->p.max_door_width_m, "Rooms are also split at passages up to this width [m]")->capture_default_str();
+    cmd->add_option("--wall-door-max", o->p.wall_door_max_m, "With --use-walls: door openings up to this width, closed, cut rooms in two (0 = off) [m]")
+        ->capture_default_str();
+    cmd->add_option("--min-part", o->p.min_part_m2, "... into parts of at least this floor area [m2]")->capture_default_str();
     cmd->add_option("--overlap", o->p.overlap, "Max overlap degree of two spheres")->capture_default_str();
     cmd->add_option("--min-volume", o->p.min_volume_m3, "Smaller seed rooms are dropped [m³]")->capture_default_str();
     cmd->add_flag("--use-walls", o->use_walls, "Refine the rooms by the walls stage's room faces, as indoormap run does");

@@ -75,7 +75,7 @@ void add_walls(CLI::App& app, Runner* run) {
     cmd->add_option("--bend", o->p.bend_m, "A run bending away from its line by this much ... [m]")->capture_default_str();
     cmd->add_option("--min-bend", o->p.min_bend_deg, "... and turning by at least this angle is two facets [deg]")->capture_default_str();
     cmd->add_option("--min-lean", o->p.min_lean_deg, "Walls leaning less than this from vertical are vertical [deg]")->capture_default_str();
-    cmd->add_option("--max-lean", o->p.max_lean_deg, "Steeper leans are sloped ceilings met by the slice, kept where seen [deg]")
+    cmd->add_option("--max-lean", o->p.max_lean_deg, "Steeper leans are sloped ceilings met by the slice, not walls (dropped) [deg]")
         ->capture_default_str();
     cmd->add_option("--snap", o->p.snap_m, "Ends are extended or trimmed to junctions within this distance [m]")->capture_default_str();
     cmd->add_option("--seed", o->p.seed, "RANSAC seed")->capture_default_str();

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <tuple>
@@ -105,6 +106,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     if (!(p.voxel_m > 0)) throw UsageError("rooms: voxel must be positive");
     if (!(p.door_width_m > 0)) throw UsageError("rooms: door width must be positive");
     if (!(p.overlap >= 0)) throw UsageError("rooms: overlap must not be negative");
+    if (!(p.wall_door_max_m >= 0) || !(p.min_part_m2 >= 0)) throw UsageError("rooms: wall door width and part area must not be negative");
     const PointCloud& c = scans.points;
     const bool rays = scans.has_sensor_positions();
     if (!rays)
@@ -503,6 +505,132 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                     l = it->second;
                 }
             next = int(order.size()) + 1;
+        }
+    }
+    // ---- 8. the walls stage's walls, doors closed: a room that they cut into parts of at least min_part_m2
+    // each is that many rooms (the spheres passed an open door, and no closed face holds the room because a
+    // wall elsewhere was not seen; the room's own occupancy closes the plan there). A cut along a wall the
+    // room does not cross changes nothing.
+    if (plans && !plans->empty() && next > 1 && p.wall_door_max_m > 0) {
+        const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
+        for (const auto& fp : *plans) {
+            const StoreyInfo& st = storeys[std::size_t(fp.storey)];
+            const int z0 = std::max(0, int((st.z_min - V.origin.z()) / vox)), z1 = std::min(V.nz - 1, int((st.z_max - V.origin.z()) / vox));
+            // Barrier cells: every wall, its door openings closed (those wider than wall_door_max_m left open),
+            // extended by a voxel at each end and drawn 4-connected so that no diagonal step crosses it. The
+            // walls seal what the occupancy leaves open along them: where two walls' voxels meet at a corner
+            // only diagonally, a wall seen in the slice but not below it. (Drawing only the doors and the walls'
+            // ends found 139 of 168 synth rooms, whole walls 157.)
+            std::vector<char> barrier(plane, 0);
+            auto draw = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+                const Eigen::Vector2d A = (a - V.origin.head<2>()) / vox, B = (b - V.origin.head<2>()) / vox;
+                const int steps = std::max(1, int(std::ceil((B - A).norm() * 4)));
+                int px = -1, py = -1;
+                for (int s = 0; s <= steps; ++s) {
+                    const Eigen::Vector2d q = A + (B - A) * (double(s) / steps);
+                    const int x = int(std::floor(q.x())), y = int(std::floor(q.y()));
+                    auto mark = [&](int cx, int cy) {
+                        if (cx < 0 || cy < 0 || cx >= V.nx || cy >= V.ny) return;
+                        barrier[std::size_t(cy) * std::size_t(V.nx) + std::size_t(cx)] = 1;
+                    };
+                    mark(x, y);
+                    if (px >= 0 && px != x && py != y) mark(x, py);  // close the diagonal step
+                    px = x, py = y;
+                }
+            };
+            bool any = false;
+            for (std::size_t wi = 0; wi < fp.walls.size(); ++wi) {
+                const WallSegment& w = fp.walls[wi];
+                const Eigen::Vector2d d = (w.b - w.a).normalized();
+                std::vector<std::pair<double, double>> open;
+                for (const auto& op : fp.openings)
+                    if (op.wall == int(wi) + 1 && op.door && op.s1 - op.s0 > p.wall_door_max_m) open.push_back({op.s0, op.s1});
+                std::sort(open.begin(), open.end());
+                double from = -vox;
+                for (const auto& [s0, s1] : open) {
+                    if (s0 > from) draw(w.a + d * from, w.a + d * s0);
+                    from = std::max(from, s1);
+                }
+                if (w.length() + vox > from) draw(w.a + d * from, w.a + d * (w.length() + vox));
+                any = true;
+            }
+            if (!any) continue;
+            // Rooms of this storey by their voxels (rooms spanning storeys are left as they are). The cut is made
+            // in 3D: over a room's 2D columns a taller space above a lower room's ceiling would join its two sides.
+            std::map<int, std::map<int, std::size_t>> storeys_of;
+            for (int z = 0; z < V.nz; ++z) {
+                const int sz = storey_of(storeys, V.origin.z() + (z + 0.5) * vox);
+                for (std::size_t c2 = 0; c2 < plane; ++c2)
+                    if (const int l = V.label[std::size_t(z) * plane + c2]; l > 0) ++storeys_of[l][sz];
+            }
+            std::map<int, std::vector<std::size_t>> voxels;
+            for (int z = z0; z <= z1; ++z)
+                for (std::size_t c2 = 0; c2 < plane; ++c2)
+                    if (const int l = V.label[std::size_t(z) * plane + c2]; l > 0) voxels[l].push_back(std::size_t(z) * plane + c2);
+            auto neighbours = [&](std::size_t k, auto&& fn) {
+                const int x = int(k % std::size_t(V.nx)), y = int((k / std::size_t(V.nx)) % std::size_t(V.ny)), z = int(k / plane);
+                for (int dz = -1; dz <= 1; ++dz)
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx) {
+                            const int X = x + dx, Y = y + dy, Z = z + dz;
+                            if ((dx | dy | dz) == 0 || X < 0 || Y < 0 || Z < z0 || X >= V.nx || Y >= V.ny || Z > z1) continue;
+                            fn(V.index(X, Y, Z));
+                        }
+            };
+            for (auto& [l, vs] : voxels) {
+                std::size_t total = 0, big = 0;
+                for (const auto& [sz, n] : storeys_of[l]) total += n;
+                for (const auto& [sz, n] : storeys_of[l]) big += double(n) >= 0.1 * double(total);
+                if (big > 1 || std::none_of(vs.begin(), vs.end(), [&](std::size_t k) { return barrier[k % plane] != 0; })) continue;
+                // Parts: 26-connected components of the room's voxels off the barrier; their floor areas.
+                std::unordered_map<std::size_t, int> part;
+                part.reserve(vs.size());
+                std::vector<std::size_t> area{0};
+                std::deque<std::size_t> queue;
+                for (std::size_t v0 : vs) {
+                    if (part.count(v0) || barrier[v0 % plane]) continue;
+                    const int id = int(area.size());
+                    std::unordered_map<std::size_t, char> cols;
+                    part[v0] = id;
+                    queue.push_back(v0);
+                    while (!queue.empty()) {
+                        const std::size_t k = queue.front();
+                        queue.pop_front();
+                        cols.emplace(k % plane, 1);
+                        neighbours(k, [&](std::size_t n) {
+                            if (V.label[n] != l || barrier[n % plane] || part.count(n)) return;
+                            part[n] = id;
+                            queue.push_back(n);
+                        });
+                    }
+                    area.push_back(cols.size());
+                }
+                std::vector<int> big_parts;
+                for (std::size_t q = 1; q < area.size(); ++q)
+                    if (double(area[q]) * vox * vox >= p.min_part_m2) big_parts.push_back(int(q));
+                if (big_parts.size() < 2) continue;
+                // Every voxel of the room joins the big part it reaches first (the barrier, small parts).
+                std::map<int, int> new_label;
+                for (std::size_t q = 0; q < big_parts.size(); ++q) new_label[big_parts[q]] = q == 0 ? l : next++;
+                std::unordered_map<std::size_t, int> owner;
+                owner.reserve(vs.size());
+                for (std::size_t v0 : vs)
+                    if (auto it = part.find(v0); it != part.end() && new_label.count(it->second)) {
+                        owner[v0] = it->second;
+                        queue.push_back(v0);
+                    }
+                while (!queue.empty()) {
+                    const std::size_t k = queue.front();
+                    queue.pop_front();
+                    neighbours(k, [&](std::size_t n) {
+                        if (V.label[n] != l || owner.count(n)) return;
+                        owner[n] = owner[k];
+                        queue.push_back(n);
+                    });
+                }
+                for (std::size_t v0 : vs)
+                    if (auto it = owner.find(v0); it != owner.end()) V.label[v0] = new_label[it->second];
+            }
         }
     }
     out.times.growth = since(t0);

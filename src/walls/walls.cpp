@@ -9,6 +9,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <set>
 #include <unordered_map>
@@ -160,8 +161,9 @@ struct Extractor {
     // slice points (each with its height) by least squares, starting from the largest piece and taking in the
     // points that the fitted plane explains; 0 unless the lean is clearly seen over the slice's height and
     // explains a fifth more points than an upright wall does.
-    // Returns the slope and the plane's offset at the floor (the face), or {0, 0} for an upright wall.
-    V2 lean(const Line& L, const std::vector<Piece>& pieces, const std::vector<std::size_t>& members, std::size_t ref) const {
+    // Returns the slope and the plane's offset at the floor (the face), {0, 0} for an upright wall, nothing for
+    // a surface steeper than a wall leans (a sloped ceiling or roof met by the slice: not a wall).
+    std::optional<V2> lean(const Line& L, const std::vector<Piece>& pieces, const std::vector<std::size_t>& members, std::size_t ref) const {
         std::vector<std::uint32_t> all;
         for (auto m : members) all.insert(all.end(), pieces[m].points.begin(), pieces[m].points.end());
         std::vector<std::uint32_t> in = pieces[ref].points;
@@ -225,9 +227,9 @@ struct Extractor {
             leaning += std::abs(L.dist(pts[k]) - a - slope * hs[k]) < p.inlier_m;
         }
         const bool seen = in.size() >= 20 && h1 - h0 >= 0.5 * (p.slice_to_m - p.slice_from_m) && double(leaning) >= 1.2 * double(upright);
-        // Steeper than a wall leans, the surface is a sloped ceiling or roof met by the slice: kept where seen.
         const double lean_deg = std::atan(std::abs(slope)) * 180 / M_PI;
-        return seen && lean_deg > p.min_lean_deg && lean_deg <= p.max_lean_deg ? V2(slope, a) : V2::Zero();
+        if (seen && lean_deg > p.max_lean_deg) return std::nullopt;
+        return seen && lean_deg > p.min_lean_deg ? V2(slope, a) : V2::Zero();
     }
 
     std::vector<Piece> ransac() {
@@ -389,7 +391,9 @@ struct Extractor {
             const Line L = pieces[ref].line;
             const V2 dir = L.dir();
             // Offsets are taken at the floor: a leaning wall's slice points lie further in the higher they are.
-            const V2 leaning = lean(L, pieces, members, ref);
+            const std::optional<V2> fitted = lean(L, pieces, members, ref);
+            if (!fitted) continue;
+            const V2 leaning = *fitted;
             const double slope = leaning.x();
             auto off = [&](const V2& q, double h) { return L.dist(q) - slope * h; };
             auto off3 = [&](const V3& q) { return off(q.head<2>(), q.z()); };

@@ -108,6 +108,29 @@ TEST(Rooms, TheWallsStagesFacesJoinACorridorCutIntoPieces) {
     EXPECT_EQ(matched_rooms(b, with_walls), b.rooms.size());
 }
 
+TEST(Rooms, TheWallsStagesDoorsCutRoomsTheSpheresJoined) {
+    // The hall's side room and the nonmanhattan plan's two rooms are joined by the spheres through an open
+    // door (and, in the hall, where two walls' voxels meet only diagonally), and no closed face of the walls
+    // holds them (a wall elsewhere was not seen). The walls, their doors closed, cut them apart.
+    for (const auto& [preset, seed] : std::vector<std::pair<std::string, std::uint64_t>>{{"hall", 1}, {"nonmanhattan", 2}}) {
+        const synth::Building b = synth::generate_building({preset, seed, -1});
+        synth::ScanParams sp;
+        sp.points = 300000;
+        sp.seed = seed;
+        const ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+        PreprocessParams pp;
+        pp.outliers = pp.mls = false;
+        const auto pre = preprocess(s, pp, quiet());
+        const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
+        RoomParams no_cuts;
+        no_cuts.wall_door_max_m = 0;
+        EXPECT_LT(matched_rooms(b, segment_rooms(s, pre.storeys, no_cuts, quiet(), &plans)), b.rooms.size()) << preset;
+        const auto cut = segment_rooms(s, pre.storeys, {}, quiet(), &plans);
+        EXPECT_EQ(cut.rooms.size(), b.rooms.size()) << preset;
+        EXPECT_EQ(matched_rooms(b, cut), b.rooms.size()) << preset;
+    }
+}
+
 TEST(Rooms, WithoutViewpointsTheStoreysInteriorIsFreeSpace) {
     // The same scans with their viewpoints dropped (a merged cloud, as many users have): the documented
     // fallback still finds the apartment's rooms.

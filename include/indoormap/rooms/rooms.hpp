@@ -14,7 +14,8 @@
 //     through; the room is re-grown from those seeds. This keeps the result stable across door widths
 //     (the paper's method under-segments when the width is set below the real doors');
 //  7. doors: where two rooms' voxels touch (centre, width along the contact, height).
-//  7. with the walls stage's plans: refinement by their closed room faces (see segment_rooms).
+//  7. with the walls stage's plans: refinement by their closed room faces (see segment_rooms);
+//  8. ... and cuts at their door openings.
 // Known limit without plans: a long corridor whose width exceeds the door threshold gets several seeds and is
 // split into pieces (seed 001 §5 names it); their fronts do not meet at doors, so contact size cannot tell
 // them apart. The faces can: the pieces lie in one face and touch over the corridor's width.
@@ -41,6 +42,8 @@ struct RoomParams {
     double miss_log_odds = -0.4;    ///< free evidence of a ray passing
     double free_log_odds = -2.0;    ///< a voxel with returns is free only below this log-odds
     double max_door_width_m = 0.8;  ///< rooms are also split at passages up to this width (see 6.): an interior door leaf [m]
+    double wall_door_max_m = 1.5;   ///< with the walls' plans: door openings up to this width cut rooms (see 8.); 0 = off [m]
+    double min_part_m2 = 2.0;       ///< ... into parts of at least this floor area each [m²]
 };
 
 struct RoomInfo {
@@ -86,8 +89,10 @@ struct RoomSegmentation {
 /// With `plans` (the walls stage's floor plans), the closed room faces of the walls refine the rooms on
 /// storeys they cover: a room that spans two faces is split along the wall between them (walls are physical
 /// evidence the spheres can miss at an open door), and rooms of one face that touch over more than
-/// max_door_width_m are one room (a long corridor that packing cut into pieces). Rooms spanning storeys
-/// are left as they are.
+/// max_door_width_m are one room (a long corridor that packing cut into pieces). Then each door opening of
+/// the walls (up to wall_door_max_m wide), closed, cuts a room it separates into parts of min_part_m2 or more:
+/// the spheres passed the open door and no closed face holds the room. Rooms spanning storeys are left as
+/// they are.
 RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInfo>& storeys, const RoomParams& params,
                                Context& ctx, const std::vector<FloorPlan>* plans = nullptr);
 
