@@ -513,6 +513,8 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     // room does not cross changes nothing.
     if (plans && !plans->empty() && next > 1 && p.wall_door_max_m > 0) {
         const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
+        std::vector<int> cut_from(static_cast<std::size_t>(next));  // the room a label was cut from
+        std::iota(cut_from.begin(), cut_from.end(), 0);
         for (const auto& fp : *plans) {
             const StoreyInfo& st = storeys[std::size_t(fp.storey)];
             const int z0 = std::max(0, int((st.z_min - V.origin.z()) / vox)), z1 = std::min(V.nz - 1, int((st.z_max - V.origin.z()) / vox));
@@ -611,7 +613,10 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 if (big_parts.size() < 2) continue;
                 // Every voxel of the room joins the big part it reaches first (the barrier, small parts).
                 std::map<int, int> new_label;
-                for (std::size_t q = 0; q < big_parts.size(); ++q) new_label[big_parts[q]] = q == 0 ? l : next++;
+                for (std::size_t q = 0; q < big_parts.size(); ++q) {
+                    new_label[big_parts[q]] = q == 0 ? l : next++;
+                    if (q > 0) cut_from.push_back(cut_from[std::size_t(l)]);
+                }
                 std::unordered_map<std::size_t, int> owner;
                 owner.reserve(vs.size());
                 for (std::size_t v0 : vs)
@@ -631,6 +636,32 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 for (std::size_t v0 : vs)
                     if (auto it = owner.find(v0); it != owner.end()) V.label[v0] = new_label[it->second];
             }
+        }
+        // Parts of one room that touch over more than a door's area (wall_door_max_m by 2.2 m) were cut where no
+        // wall stands (a wall line through open floor: a balcony's edge, a wall extended too far): they are one
+        // room again. The area, not the contact's extent: parts cut at a door may also touch at a corner far
+        // from it, through a gap of a voxel or two.
+        std::vector<int> parent(static_cast<std::size_t>(next));
+        std::iota(parent.begin(), parent.end(), 0);
+        std::function<int(int)> find = [&](int a) { return parent[std::size_t(a)] == a ? a : parent[std::size_t(a)] = find(parent[std::size_t(a)]); };
+        bool cut_any = false;
+        for (std::size_t l = 0; l < cut_from.size(); ++l) cut_any |= cut_from[l] != int(l);
+        bool merged = false;
+        if (cut_any)
+            for (const auto& [ab, ct] : contacts()) {
+                if (cut_from[std::size_t(ab.first)] != cut_from[std::size_t(ab.second)]) continue;
+                if (double(ct.pts.size()) * vox * vox <= p.wall_door_max_m * 2.2) continue;
+                const int ra = find(ab.first), rb = find(ab.second);
+                if (ra != rb) parent[std::size_t(std::max(ra, rb))] = std::min(ra, rb), merged = true;
+            }
+        if (merged) {
+            std::map<int, int> order;
+            for (auto& l : V.label)
+                if (l > 0) {
+                    auto [it, fresh] = order.try_emplace(find(l), int(order.size()) + 1);
+                    l = it->second;
+                }
+            next = int(order.size()) + 1;
         }
     }
     out.times.growth = since(t0);
