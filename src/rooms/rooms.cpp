@@ -345,15 +345,17 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 if (V.label[k] == room && sub[k] > 0) V.label[k] = sub[k];
         }
     }
-    {  // number rooms 1.. in order of their first voxel
+    // Rooms numbered 1.. in order of their first voxel, each label first mapped to its room by `room_of`.
+    auto renumber = [&](auto&& room_of) {
         std::map<int, int> order;
         for (auto& l : V.label)
             if (l > 0) {
-                auto [it, fresh] = order.try_emplace(l, int(order.size()) + 1);
+                auto [it, fresh] = order.try_emplace(room_of(l), int(order.size()) + 1);
                 l = it->second;
             }
         next = int(order.size()) + 1;
-    }
+    };
+    renumber([](int l) { return l; });
     struct Contact {
         std::vector<Eigen::Vector3d> pts;
     };
@@ -498,13 +500,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 const int ra = find(a), rb = find(b2);
                 if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
             }
-            std::map<int, int> order;
-            for (auto& l : V.label)
-                if (l > 0) {
-                    auto [it, fresh] = order.try_emplace(find(l), int(order.size()) + 1);
-                    l = it->second;
-                }
-            next = int(order.size()) + 1;
+            renumber(find);
         }
     }
     // ---- 8. the walls stage's walls, doors closed: a room that they cut into parts of at least min_part_m2
@@ -655,13 +651,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 if (ra != rb) parent[std::size_t(std::max(ra, rb))] = std::min(ra, rb), merged = true;
             }
         if (merged) {
-            std::map<int, int> order;
-            for (auto& l : V.label)
-                if (l > 0) {
-                    auto [it, fresh] = order.try_emplace(find(l), int(order.size()) + 1);
-                    l = it->second;
-                }
-            next = int(order.size()) + 1;
+            renumber(find);
         }
     }
     out.times.growth = since(t0);
