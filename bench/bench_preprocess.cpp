@@ -36,7 +36,11 @@ int main(int argc, char** argv) {
         if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::stoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::stoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--mls-radius") && i + 1 < argc) radius = std::stod(argv[++i]);
-        else files.emplace_back(argv[i]);
+        else if (argv[i][0] == '-') {
+            std::fprintf(stderr, "usage: bench_preprocess [--repeat N] [--threads N] [--mls-radius M] [FILE...]\n"
+                                 "  (default input: the a1 apartment scans of the shared data)\n");
+            return std::strcmp(argv[i], "--help") && std::strcmp(argv[i], "-h") ? 2 : 0;
+        } else files.emplace_back(argv[i]);
     }
     if (files.empty()) {
         const std::filesystem::path dir = std::filesystem::path(INDOORMAP_SHARED_DATA) / "a1-apartment";
@@ -49,7 +53,13 @@ int main(int argc, char** argv) {
         std::sort(files.begin(), files.end());
     }
     Context ctx(ContextOptions{threads, spdlog::level::warn, ProgressStyle::None});
-    const ScanSet scans = io::read_scan_set(files, {}, ctx);
+    ScanSet scans;
+    try {
+        scans = io::read_scan_set(files, {}, ctx);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench_preprocess: %s\n", e.what());
+        return 2;
+    }
     const PointCloud& cloud = scans.points;
     pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>);
     pc->resize(cloud.size());
