@@ -248,8 +248,10 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
             const auto& ra = seg.rooms[std::size_t(d.room_a - 1)];
             const auto& rb = seg.rooms[std::size_t(d.room_b - 1)];
             auto on = [](const RoomInfo& r, int st) { return std::find(r.storeys.begin(), r.storeys.end(), st) != r.storeys.end(); };
-            if (on(ra, s - 1) && on(rb, s)) cand.push_back({ra.id, rb.id, s - 1, &d});
-            if (on(rb, s - 1) && on(ra, s)) cand.push_back({rb.id, ra.id, s - 1, &d});
+            // The room below must end below the upper floor: a double-height room reaches the upper storey too,
+            // and where it touches an upper room there (over a gallery's rail) is air, not a stair's top.
+            if (on(ra, s - 1) && !on(ra, s) && on(rb, s)) cand.push_back({ra.id, rb.id, s - 1, &d});
+            if (on(rb, s - 1) && !on(rb, s) && on(ra, s)) cand.push_back({rb.id, ra.id, s - 1, &d});
         }
     std::set<std::pair<int, int>> linked;  // (node below, node above)
     // Stair links end on the skeleton's nodes (the open floor's lattice and corner nodes stand anywhere).
