@@ -83,6 +83,21 @@ double covered(const std::vector<double>& u_sorted, double a, double b, double c
 
 using V3 = Eigen::Vector3d;  // x, y (local) and height above the storey floor
 
+// The element at the middle of the sorted values (the upper median for an even count).
+double middle(std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    return v[v.size() / 2];
+}
+
+// Least-squares line y = intercept + slope * x through added points.
+struct LineFit {
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    void add(double x, double y) { n += 1, sx += x, sy += y, sxx += x * x, sxy += x * y; }
+    double spread() const { return sxx - sx * sx / n; }  // n times the variance of x
+    double slope() const { return (sxy - sx * sy / n) / spread(); }
+    double intercept(double slope) const { return (sy - slope * sx) / n; }
+};
+
 struct Extractor {
     const WallParams& p;
     std::vector<V2> pts;     // slice, thinned, local coordinates
@@ -109,10 +124,7 @@ struct Extractor {
                 o.push_back(line.dist(pts[along[q].second]));
                 um += along[q].first;
             }
-            if (o.size() >= 3) {
-                std::nth_element(o.begin(), o.begin() + std::ptrdiff_t(o.size() / 2), o.end());
-                prof.push_back({um / double(q - k), o[o.size() / 2]});
-            }
+            if (o.size() >= 3) prof.push_back({um / double(q - k), middle(std::move(o))});
             k = q;
         }
         std::vector<double> cuts;
@@ -120,8 +132,7 @@ struct Extractor {
         // The profile's own noise, from the steps between neighbouring bins (a bend barely changes them).
         std::vector<double> steps;
         for (std::size_t k = 1; k < prof.size(); ++k) steps.push_back(std::abs(prof[k].y() - prof[k - 1].y()));
-        std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2), steps.end());
-        const double noise = 1.4826 * steps[steps.size() / 2] / std::sqrt(2.0);
+        const double noise = 1.4826 * middle(std::move(steps)) / std::sqrt(2.0);
         const double tol = std::max(p.bend_m, 4 * noise), min_side = 0.4;  // a facet's first or last 20 cm may be cut off
         std::function<void(std::size_t, std::size_t)> dp = [&](std::size_t i, std::size_t j) {
             if (j <= i + 1) return;
@@ -136,15 +147,11 @@ struct Extractor {
             if (worst < tol || prof[at].x() - prof[i].x() < min_side / 2 || prof[j].x() - prof[at].x() < min_side / 2) return;
             // A bend turns the wall: the two sides' lines differ in direction and meet at the cut. A step (one
             // wall seen at two offsets, as mis-registered scans show it) keeps the direction and jumps.
-            auto side = [&](std::size_t from, std::size_t to) {  // least-squares offset = c + slope * u
-                double su = 0, so = 0, suu = 0, suo = 0;
-                for (std::size_t k = from; k <= to; ++k) {
-                    const double u = prof[k].x() - prof[at].x(), o = prof[k].y();
-                    su += u, so += o, suu += u * u, suo += u * o;
-                }
-                const double n = double(to - from + 1), var = suu - su * su / n;
-                const double slope = var > 1e-12 ? (suo - su * so / n) / var : 0.0;
-                return V2((so - slope * su) / n, slope);  // offset at the cut, slope
+            auto side = [&](std::size_t from, std::size_t to) {  // offset = c + slope * u
+                LineFit fit;
+                for (std::size_t k = from; k <= to; ++k) fit.add(prof[k].x() - prof[at].x(), prof[k].y());
+                const double slope = fit.spread() > 1e-12 ? fit.slope() : 0.0;
+                return V2(fit.intercept(slope), slope);  // offset at the cut, slope
             };
             const V2 l = side(i, at), r = side(at, j);
             const double turn = std::abs(std::atan(l.y()) - std::atan(r.y()));
@@ -159,31 +166,26 @@ struct Extractor {
 
     // Lean of a wall from vertical: offsets from `L` grow by `slope` per metre of height. Fitted to the members'
     // slice points (each with its height) by least squares, starting from the largest piece and taking in the
-    // points that the fitted plane explains; 0 unless the lean is clearly seen over the slice's height and
-    // explains a fifth more points than an upright wall does.
-    // Returns the slope and the plane's offset at the floor (the face), {0, 0} for an upright wall, nothing for
-    // a surface steeper than a wall leans (a sloped ceiling or roof met by the slice: not a wall).
+    // points that the fitted plane explains. Returns the slope and the plane's offset at the floor (the face);
+    // {0, 0} for an upright wall, i.e. unless the lean is clearly seen over the slice's height and explains a
+    // fifth more points than an upright wall does; nothing for a surface steeper than a wall leans (a sloped
+    // ceiling or roof met by the slice: not a wall).
     std::optional<V2> lean(const Line& L, const std::vector<Piece>& pieces, const std::vector<std::size_t>& members, std::size_t ref) const {
         std::vector<std::uint32_t> all;
         for (auto m : members) all.insert(all.end(), pieces[m].points.begin(), pieces[m].points.end());
         std::vector<std::uint32_t> in = pieces[ref].points;
         double a = 0, slope = 0, window = p.inlier_m;
         for (int round = 0; round < 8 && in.size() >= 10; ++round) {
-            double sh = 0, so = 0, shh = 0, sho = 0;
-            for (auto k : in) {
-                const double h = hs[k], o = L.dist(pts[k]);
-                sh += h, so += o, shh += h * h, sho += h * o;
-            }
-            const double n = double(in.size()), var = shh - sh * sh / n;
-            if (var < 1e-9 * n) break;
-            slope = (sho - sh * so / n) / var;
-            a = (so - slope * sh) / n;
+            LineFit fit;
+            for (auto k : in) fit.add(hs[k], L.dist(pts[k]));
+            if (fit.spread() < 1e-9 * fit.n) break;
+            slope = fit.slope();
+            a = fit.intercept(slope);
             // The window takes in the noise (3 robust sigmas of the residuals): cut at the noise's own width, it
             // keeps the points near the current plane and the fit stays near its start (a lean found too small).
             std::vector<double> res;
             for (auto k : in) res.push_back(std::abs(L.dist(pts[k]) - a - slope * hs[k]));
-            std::nth_element(res.begin(), res.begin() + std::ptrdiff_t(res.size() / 2), res.end());
-            window = std::clamp(3 * 1.4826 * res[res.size() / 2], p.inlier_m, 2.5 * p.inlier_m);
+            window = std::clamp(3 * 1.4826 * middle(std::move(res)), p.inlier_m, 2.5 * p.inlier_m);
             std::vector<std::uint32_t> next;
             for (auto k : all)
                 if (std::abs(L.dist(pts[k]) - a - slope * hs[k]) < window) next.push_back(k);
@@ -203,27 +205,24 @@ struct Extractor {
             if (u >= u0 && u <= u1 && std::abs(L.dist(q.head<2>()) - a - slope * q.z()) < 0.3) below.push_back(q);
         }
         for (int round = 0; round < 4 && !below.empty(); ++round) {
-            double sh = 0, so = 0, shh = 0, sho = 0, n = 0;
+            LineFit fit;
             auto add = [&](const V2& q, double h) {
-                if (std::abs(L.dist(q) - a - slope * h) >= window) return;
-                const double o = L.dist(q);
-                sh += h, so += o, shh += h * h, sho += h * o, n += 1;
+                if (const double o = L.dist(q); std::abs(o - a - slope * h) < window) fit.add(h, o);
             };
             for (auto k : all) add(pts[k], hs[k]);
             for (const auto& q : below) add(q.head<2>(), q.z());
-            const double var = shh - sh * sh / n;
-            if (n < 20 || var < 1e-9 * n) break;
-            slope = (sho - sh * so / n) / var;
-            a = (so - slope * sh) / n;
+            if (fit.n < 20 || fit.spread() < 1e-9 * fit.n) break;
+            slope = fit.slope();
+            a = fit.intercept(slope);
         }
         // The vertical plane through the largest piece must explain clearly fewer points: a lean that a
         // vertical wall's points fit as well is the noise or the sensor's, not the wall's.
         std::vector<double> o;
         for (auto k : pieces[ref].points) o.push_back(L.dist(pts[k]));
-        std::nth_element(o.begin(), o.begin() + std::ptrdiff_t(o.size() / 2), o.end());
+        const double upright_offset = middle(std::move(o));
         std::size_t upright = 0, leaning = 0;  // points each plane explains within the RANSAC distance
         for (auto k : all) {
-            upright += std::abs(L.dist(pts[k]) - o[o.size() / 2]) < p.inlier_m;
+            upright += std::abs(L.dist(pts[k]) - upright_offset) < p.inlier_m;
             leaning += std::abs(L.dist(pts[k]) - a - slope * hs[k]) < p.inlier_m;
         }
         const bool seen = in.size() >= 20 && h1 - h0 >= 0.5 * (p.slice_to_m - p.slice_from_m) && double(leaning) >= 1.2 * double(upright);
@@ -473,6 +472,11 @@ struct Extractor {
             }
             const bool two = hi - lo >= 0.05;
             const double centre = two ? (lo + hi) / 2 : lo;
+            // A band point belongs to this wall when it lies between its faces, give or take 5 cm.
+            auto on_wall = [&](const V3& q) {
+                const double o = off3(q);
+                return o > lo - 0.05 && o < hi + 0.05;
+            };
             // Extent and occupancy along the wall.
             std::vector<double> u;
             double ss = 0;
@@ -501,7 +505,7 @@ struct Extractor {
             // Openings: gaps of at least 0.5 m in the wall's points 1.0-1.6 m above the floor, within its extent.
             std::vector<double> um;
             for (const auto& q : mid)
-                if (off3(q) > lo - 0.05 && off3(q) < hi + 0.05) {
+                if (on_wall(q)) {
                     const double v = dir.dot(q.head<2>());
                     if (v >= u.front() && v <= u.back()) um.push_back(v);
                 }
@@ -518,7 +522,7 @@ struct Extractor {
                 // A door leaves the wall open near the floor too; a window has its sill there.
                 std::vector<double> ul;
                 for (const auto& q : low)
-                    if (off3(q) > lo - 0.05 && off3(q) < hi + 0.05) ul.push_back(dir.dot(q.head<2>()));
+                    if (on_wall(q)) ul.push_back(dir.dot(q.head<2>()));
                 std::sort(ul.begin(), ul.end());
                 op.door = covered(ul, g0 + 0.05, g1 - 0.05, p.grid_m) < 0.3;
                 openings.push_back(op);
@@ -529,9 +533,9 @@ struct Extractor {
             // cells coarse enough for the bottom band to be mostly covered, the top must be half as covered.
             std::vector<double> ut, ub;
             for (const auto& q : top)
-                if (off3(q) > lo - 0.05 && off3(q) < hi + 0.05) ut.push_back(dir.dot(q.head<2>()));
+                if (on_wall(q)) ut.push_back(dir.dot(q.head<2>()));
             for (const auto& q : bottom)
-                if (off3(q) > lo - 0.05 && off3(q) < hi + 0.05) ub.push_back(dir.dot(q.head<2>()));
+                if (on_wall(q)) ub.push_back(dir.dot(q.head<2>()));
             std::sort(ut.begin(), ut.end());
             std::sort(ub.begin(), ub.end());
             double cmp_cell = p.grid_m, bottom_cover = covered(ub, u.front(), u.back() + cmp_cell, cmp_cell);
