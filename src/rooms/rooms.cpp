@@ -22,6 +22,7 @@
 #include <numeric>
 #include <tuple>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace indoormap {
 
@@ -289,6 +290,17 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         }
         return n;
     };
+    // The 26 neighbours of voxel k with z in [z_lo, z_hi].
+    auto neighbours = [&](std::size_t k, int z_lo, int z_hi, auto&& fn) {
+        const int x = int(k % std::size_t(V.nx)), y = int((k / std::size_t(V.nx)) % std::size_t(V.ny)), z = int(k / (std::size_t(V.nx) * std::size_t(V.ny)));
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const int X = x + dx, Y = y + dy, Z = z + dz;
+                    if ((dx | dy | dz) == 0 || X < 0 || Y < 0 || Z < z_lo || X >= V.nx || Y >= V.ny || Z > z_hi) continue;
+                    fn(V.index(X, Y, Z));
+                }
+    };
     // Breadth-first growth from the labelled voxels over free voxels (26-neighbourhood) for which `open`.
     auto grow = [&](std::vector<std::int32_t>& label, auto&& open) {
         std::deque<std::uint32_t> queue;
@@ -297,17 +309,11 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         while (!queue.empty()) {
             const std::uint32_t k = queue.front();
             queue.pop_front();
-            const int x = int(k % std::uint32_t(V.nx)), y = int((k / std::uint32_t(V.nx)) % std::uint32_t(V.ny)), z = int(k / std::uint32_t(V.nx * V.ny));
-            for (int dz = -1; dz <= 1; ++dz)
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        const int X = x + dx, Y = y + dy, Z = z + dz;
-                        if (X < 0 || Y < 0 || Z < 0 || X >= V.nx || Y >= V.ny || Z >= V.nz) continue;
-                        const std::size_t n = V.index(X, Y, Z);
-                        if (V.state[n] != 1 || label[n] != 0 || !open(n)) continue;
-                        label[n] = label[k];
-                        queue.push_back(std::uint32_t(n));
-                    }
+            neighbours(k, 0, V.nz - 1, [&](std::size_t n) {
+                if (V.state[n] != 1 || label[n] != 0 || !open(n)) return;
+                label[n] = label[k];
+                queue.push_back(std::uint32_t(n));
+            });
         }
     };
     int next = seed_rooms(p.door_width_m, V.label, &out.spheres) + 1;
@@ -397,10 +403,9 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         height = zhi - zlo + vox;
         centre = mean;
     };
-    // ---- 7. the walls stage's room faces (see rooms.hpp) ------------------------------------------------------
-    if (plans && !plans->empty() && next > 1) {
+    // Rooms (by label) that span storeys: more than one storey holds at least 10 % of their voxels.
+    auto spanning_storeys = [&]() {
         const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
-        // Storeys of each room: those holding at least 10 % of its voxels.
         std::vector<std::map<int, std::size_t>> by_storey(static_cast<std::size_t>(next));
         for (int z = 0; z < V.nz; ++z) {
             const int st = storey_of(storeys, V.origin.z() + (z + 0.5) * vox);
@@ -414,6 +419,12 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             for (const auto& [st, n] : by_storey[std::size_t(l)]) big += double(n) >= 0.1 * double(total);
             multi[std::size_t(l)] = big > 1;
         }
+        return multi;
+    };
+    // ---- 7. the walls stage's room faces (see rooms.hpp) ------------------------------------------------------
+    if (plans && !plans->empty() && next > 1) {
+        const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
+        const std::vector<char> multi = spanning_storeys();
         // Parts: (room, storey, face) -> new label; the face of a column from the storey's plan.
         std::map<std::tuple<int, int, int>, int> part_id;
         std::vector<std::tuple<int, int, int>> part_key{{0, 0, 0}};
@@ -509,6 +520,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     // room does not cross changes nothing.
     if (plans && !plans->empty() && next > 1 && p.wall_door_max_m > 0) {
         const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
+        const int uncut = next;
         std::vector<int> cut_from(static_cast<std::size_t>(next));  // the room a label was cut from
         std::iota(cut_from.begin(), cut_from.end(), 0);
         for (const auto& fp : *plans) {
@@ -555,31 +567,13 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             if (!any) continue;
             // Rooms of this storey by their voxels (rooms spanning storeys are left as they are). The cut is made
             // in 3D: over a room's 2D columns a taller space above a lower room's ceiling would join its two sides.
-            std::map<int, std::map<int, std::size_t>> storeys_of;
-            for (int z = 0; z < V.nz; ++z) {
-                const int sz = storey_of(storeys, V.origin.z() + (z + 0.5) * vox);
-                for (std::size_t c2 = 0; c2 < plane; ++c2)
-                    if (const int l = V.label[std::size_t(z) * plane + c2]; l > 0) ++storeys_of[l][sz];
-            }
+            const std::vector<char> multi = spanning_storeys();
             std::map<int, std::vector<std::size_t>> voxels;
             for (int z = z0; z <= z1; ++z)
                 for (std::size_t c2 = 0; c2 < plane; ++c2)
                     if (const int l = V.label[std::size_t(z) * plane + c2]; l > 0) voxels[l].push_back(std::size_t(z) * plane + c2);
-            auto neighbours = [&](std::size_t k, auto&& fn) {
-                const int x = int(k % std::size_t(V.nx)), y = int((k / std::size_t(V.nx)) % std::size_t(V.ny)), z = int(k / plane);
-                for (int dz = -1; dz <= 1; ++dz)
-                    for (int dy = -1; dy <= 1; ++dy)
-                        for (int dx = -1; dx <= 1; ++dx) {
-                            const int X = x + dx, Y = y + dy, Z = z + dz;
-                            if ((dx | dy | dz) == 0 || X < 0 || Y < 0 || Z < z0 || X >= V.nx || Y >= V.ny || Z > z1) continue;
-                            fn(V.index(X, Y, Z));
-                        }
-            };
             for (auto& [l, vs] : voxels) {
-                std::size_t total = 0, big = 0;
-                for (const auto& [sz, n] : storeys_of[l]) total += n;
-                for (const auto& [sz, n] : storeys_of[l]) big += double(n) >= 0.1 * double(total);
-                if (big > 1 || std::none_of(vs.begin(), vs.end(), [&](std::size_t k) { return barrier[k % plane] != 0; })) continue;
+                if (multi[std::size_t(l)] || std::none_of(vs.begin(), vs.end(), [&](std::size_t k) { return barrier[k % plane] != 0; })) continue;
                 // Parts: 26-connected components of the room's voxels off the barrier; their floor areas.
                 std::unordered_map<std::size_t, int> part;
                 part.reserve(vs.size());
@@ -588,14 +582,14 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 for (std::size_t v0 : vs) {
                     if (part.count(v0) || barrier[v0 % plane]) continue;
                     const int id = int(area.size());
-                    std::unordered_map<std::size_t, char> cols;
+                    std::unordered_set<std::size_t> cols;
                     part[v0] = id;
                     queue.push_back(v0);
                     while (!queue.empty()) {
                         const std::size_t k = queue.front();
                         queue.pop_front();
-                        cols.emplace(k % plane, 1);
-                        neighbours(k, [&](std::size_t n) {
+                        cols.insert(k % plane);
+                        neighbours(k, z0, z1, [&](std::size_t n) {
                             if (V.label[n] != l || barrier[n % plane] || part.count(n)) return;
                             part[n] = id;
                             queue.push_back(n);
@@ -623,7 +617,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 while (!queue.empty()) {
                     const std::size_t k = queue.front();
                     queue.pop_front();
-                    neighbours(k, [&](std::size_t n) {
+                    neighbours(k, z0, z1, [&](std::size_t n) {
                         if (V.label[n] != l || owner.count(n)) return;
                         owner[n] = owner[k];
                         queue.push_back(n);
@@ -640,19 +634,15 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         std::vector<int> parent(static_cast<std::size_t>(next));
         std::iota(parent.begin(), parent.end(), 0);
         std::function<int(int)> find = [&](int a) { return parent[std::size_t(a)] == a ? a : parent[std::size_t(a)] = find(parent[std::size_t(a)]); };
-        bool cut_any = false;
-        for (std::size_t l = 0; l < cut_from.size(); ++l) cut_any |= cut_from[l] != int(l);
         bool merged = false;
-        if (cut_any)
+        if (next > uncut)
             for (const auto& [ab, ct] : contacts()) {
                 if (cut_from[std::size_t(ab.first)] != cut_from[std::size_t(ab.second)]) continue;
                 if (double(ct.pts.size()) * vox * vox <= p.wall_door_max_m * 2.2) continue;
                 const int ra = find(ab.first), rb = find(ab.second);
                 if (ra != rb) parent[std::size_t(std::max(ra, rb))] = std::min(ra, rb), merged = true;
             }
-        if (merged) {
-            renumber(find);
-        }
+        if (merged) renumber(find);
     }
     out.times.growth = since(t0);
 
