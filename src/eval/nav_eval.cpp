@@ -328,17 +328,29 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
         std::sort(ratios.begin(), ratios.end());
         m.median_route_ratio = ratios[ratios.size() / 2];
     }
-    // Stairs: is there a path from the lower storey's nodes to the upper storey's?
-    const auto component = node_components(g);
+    // Stairs: does a link climb from the lower storey to the upper one at the stair (both its ends within
+    // 1.5 m of the stair's footprint in plan)? A link up through a double-height room elsewhere climbs no stair.
     if (truth.contains("stairs"))
         for (const auto& st : truth.at("stairs")) {
             const int lo = st.at("storeys")[0].get<int>(), hi = st.at("storeys")[1].get<int>();
+            const auto ring = ring_from_json(st.at("footprint"));
+            auto near = [&](const Eigen::Vector3d& p) {
+                const Eigen::Vector2d q = p.head<2>();
+                if (point_in_ring(ring, q)) return true;
+                for (std::size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
+                    const Eigen::Vector2d a = ring[j], d = ring[i] - ring[j];
+                    const double t = d.squaredNorm() > 0 ? std::clamp((q - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+                    if ((a + t * d - q).norm() <= 1.5) return true;
+                }
+                return false;
+            };
             ++m.stairs;
-            std::set<int> below;
-            for (std::size_t i = 0; i < g.nodes.size(); ++i)
-                if (g.nodes[i].storey == lo) below.insert(component[i]);
             bool joined = false;
-            for (std::size_t i = 0; i < g.nodes.size() && !joined; ++i) joined = g.nodes[i].storey == hi && below.count(component[i]);
+            for (const auto& l : g.links) {
+                const auto &na = g.nodes[std::size_t(l.a)], &nb = g.nodes[std::size_t(l.b)];
+                if (std::minmax(na.storey, nb.storey) != std::minmax(lo, hi)) continue;
+                if (near(na.position) && near(nb.position)) joined = true;
+            }
             m.stairs_joined += joined;
         }
     return m;

@@ -228,63 +228,154 @@ void join_through_door(NavGraph& g, const DoorInfo& d) {
     for (std::size_t k = 0; k < 2; ++k) add_raster_link(g, *R, m, ends[k], paths[k], "door");
 }
 
-// Stair links (see attach_rooms): between a room's nodes on two consecutive storeys, and through a door of
-// the rooms stage that lies at the upper storey's floor level (a horizontal contact: the stair opening in
-// the slab) between a room below and a room above.
+// A flight of stairs (or a ramp) seen on a storey's raster: where it starts and where it was last seen
+// climbing, and the rooms of the free space above it.
+struct Flight {
+    int storey = 0;
+    Eigen::Vector2d foot = Eigen::Vector2d::Zero(), top = Eigen::Vector2d::Zero();  // plan centroids [m]
+    std::set<int> rooms;
+};
+
+// A surface that climbs from near the floor to above a person's waist in steps a person takes. Cells of the
+// storey's raster whose top (DSM) lies 0.1-2.5 m above the floor are joined when they lie within 0.15 m of
+// each other (sparse returns leave gaps between a tread's cells) and their tops differ by at most 0.25 m (a
+// riser); a part that reaches from below 0.35 m to above 1 m climbs. Its foot is the centroid of its cells
+// in its lowest 0.3 m, its top that of its highest 0.3 m; its rooms hold the free space just above at least
+// a fifth of its cells. Furniture stands at a few heights with larger jumps between them (seat 0.45, table
+// 0.75, cupboard 2 m); a double-height room's upper floor is a gallery's, above the storey's clip; below eye
+// level a scanner on the floor sees a flight's treads from above.
+std::vector<Flight> flights(const NavGraph& g, const RoomVolume& V, const std::map<int, double>& floor_of) {
+    std::vector<Flight> out;
+    for (const auto& R : g.rasters) {
+        const auto f = floor_of.find(R.storey);
+        if (f == floor_of.end()) continue;
+        const std::size_t n = R.dsm.size();
+        std::vector<std::int64_t> parent(n, -1);
+        auto find = [&](std::int64_t x) {
+            while (parent[std::size_t(x)] != x) x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
+            return x;
+        };
+        for (std::size_t k = 0; k < n; ++k)
+            if (R.cls[k] != 2 && R.dsm[k] >= 0.1f && R.dsm[k] < 2.5f) parent[k] = std::int64_t(k);
+        const int reach = std::max(1, int(std::round(0.15 / R.cell)));
+        for (int y = 0; y < R.h; ++y)
+            for (int x = 0; x < R.w; ++x) {
+                const std::size_t k = std::size_t(y) * std::size_t(R.w) + std::size_t(x);
+                if (parent[k] < 0) continue;
+                for (int dy = 0; dy <= reach; ++dy)
+                    for (int dx = -reach; dx <= reach; ++dx) {
+                        const int xx = x + dx, yy = y + dy;
+                        if ((dy == 0 && dx <= 0) || xx < 0 || xx >= R.w || yy >= R.h) continue;
+                        const std::size_t j = std::size_t(yy) * std::size_t(R.w) + std::size_t(xx);
+                        if (parent[j] < 0 || std::abs(R.dsm[j] - R.dsm[k]) > 0.25f) continue;
+                        const auto a = find(std::int64_t(k)), b = find(std::int64_t(j));
+                        if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
+                    }
+            }
+        std::map<std::int64_t, std::vector<std::size_t>> parts;
+        for (std::size_t k = 0; k < n; ++k)
+            if (parent[k] >= 0) parts[find(std::int64_t(k))].push_back(k);
+        for (const auto& [root, cells] : parts) {
+            float lo = 1e9f, hi = -1e9f;
+            for (auto k : cells) lo = std::min(lo, R.dsm[k]), hi = std::max(hi, R.dsm[k]);
+            if (lo > 0.35f || hi < 1.0f) continue;
+            Flight fl;
+            fl.storey = R.storey;
+            std::size_t n_foot = 0, n_top = 0;
+            std::map<int, std::size_t> rooms;
+            for (auto k : cells) {
+                const Eigen::Vector3d c = R.cell_centre(std::int64_t(k), f->second + R.dsm[k] + 0.15);
+                if (R.dsm[k] <= lo + 0.3f) fl.foot += c.head<2>(), ++n_foot;
+                if (R.dsm[k] >= hi - 0.3f) fl.top += c.head<2>(), ++n_top;
+                const int x = int(std::floor((c.x() - V.origin.x()) / V.voxel)), y = int(std::floor((c.y() - V.origin.y()) / V.voxel)),
+                          z = int(std::floor((c.z() - V.origin.z()) / V.voxel));
+                if (x < 0 || y < 0 || z < 0 || x >= V.nx || y >= V.ny || z >= V.nz) continue;
+                if (const int l = V.label[V.index(x, y, z)]; l > 0) ++rooms[l];
+            }
+            fl.foot /= double(n_foot);
+            fl.top /= double(n_top);
+            for (const auto& [room, c] : rooms)
+                if (5 * c >= cells.size()) fl.rooms.insert(room);
+            if (!fl.rooms.empty()) out.push_back(std::move(fl));
+        }
+    }
+    return out;
+}
+
+// Stair links (see attach_rooms): a flight on a storey joins it to the storey above when one of its rooms
+// reaches that storey — spans it, or touches a room of it through a door of the rooms stage up to 1 m below
+// or 0.5 m above the upper floor (a horizontal contact: the stair's opening in the slab, wherever the rooms
+// stage cut the stair well). The link runs from the storey's skeleton node nearest to the flight's foot
+// (within 2 m) to the upper storey's node nearest to its top (within 3 m; a node of a room it reaches
+// first). A double-height room's floor and a gallery above it are not joined: no flight climbs there.
 void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
     std::map<int, double> floor_of;  // storey -> floor height (nodes stand on it)
     for (const auto& n : g.nodes) floor_of.emplace(n.storey, n.position.z());
-    struct Candidate {
-        int room_lo, room_hi, storey_lo;
-        const DoorInfo* opening = nullptr;  // the slab opening, when the link goes through a door
+    if (seg.volume.label.empty()) return;
+    auto on = [&](int room, int st) {
+        const auto& r = seg.rooms[std::size_t(room - 1)].storeys;
+        return std::find(r.begin(), r.end(), st) != r.end();
     };
-    std::vector<Candidate> cand;
-    for (const auto& r : seg.rooms)
-        for (std::size_t k = 0; k + 1 < r.storeys.size(); ++k)
-            if (r.storeys[k + 1] == r.storeys[k] + 1) cand.push_back({r.id, r.id, r.storeys[k]});
-    for (const auto& d : seg.doors)
-        for (const auto& [s, f] : floor_of) {
-            if (!floor_of.count(s - 1) || std::abs(d.centre.z() - f) > 0.5) continue;
-            const auto& ra = seg.rooms[std::size_t(d.room_a - 1)];
-            const auto& rb = seg.rooms[std::size_t(d.room_b - 1)];
-            auto on = [](const RoomInfo& r, int st) { return std::find(r.storeys.begin(), r.storeys.end(), st) != r.storeys.end(); };
-            // The room below must end below the upper floor: a double-height room reaches the upper storey too,
-            // and where it touches an upper room there (over a gallery's rail) is air, not a stair's top.
-            if (on(ra, s - 1) && !on(ra, s) && on(rb, s)) cand.push_back({ra.id, rb.id, s - 1, &d});
-            if (on(rb, s - 1) && !on(rb, s) && on(ra, s)) cand.push_back({rb.id, ra.id, s - 1, &d});
-        }
-    std::set<std::pair<int, int>> linked;  // (node below, node above)
-    // Stair links end on the skeleton's nodes (the open floor's lattice and corner nodes stand anywhere).
-    for (const auto& c : cand) {
-        int best_a = -1, best_b = -1;
-        double best = std::numeric_limits<double>::max();
-        for (std::size_t i = 0; i < g.nodes.size(); ++i) {
-            if (g.nodes[i].room != c.room_lo || g.nodes[i].storey != c.storey_lo || g.nodes[i].open_floor()) continue;
-            for (std::size_t j = 0; j < g.nodes.size(); ++j) {
-                if (g.nodes[j].room != c.room_hi || g.nodes[j].storey != c.storey_lo + 1 || g.nodes[j].open_floor()) continue;
-                // Through a slab opening: the nodes nearest to it on both storeys (the stair's landings), else
-                // the room's nodes nearest to each other.
-                const Eigen::Vector2d pi = g.nodes[i].position.head<2>(), pj = g.nodes[j].position.head<2>();
-                const double d = c.opening ? (pi - c.opening->centre.head<2>()).norm() + (pj - c.opening->centre.head<2>()).norm() : (pi - pj).norm();
-                if (d < best) best = d, best_a = int(i), best_b = int(j);
-            }
-        }
-        if (best_a < 0 || !linked.insert({best_a, best_b}).second) continue;
-        best = (g.nodes[std::size_t(best_a)].position.head<2>() - g.nodes[std::size_t(best_b)].position.head<2>()).norm();
+    auto add_stair = [&](int a, int b, int storey) {
         NavLink l;
-        l.a = best_a;
-        l.b = best_b;
+        l.a = a;
+        l.b = b;
         l.via = "stair";
-        l.polyline = {g.nodes[std::size_t(best_a)].position, g.nodes[std::size_t(best_b)].position};
+        l.polyline = {g.nodes[std::size_t(a)].position, g.nodes[std::size_t(b)].position};
         const double rise = std::abs(l.polyline[1].z() - l.polyline[0].z());
-        l.length_m = best + 2 * rise;
+        l.length_m = (l.polyline[1] - l.polyline[0]).head<2>().norm() + 2 * rise;
         l.step_m = rise / std::max(1.0, std::round(rise / 0.175));  // risers of about 17.5 cm
         l.clearance_m = std::numeric_limits<double>::max();
-        if (const NavRaster* R = g.raster(c.storey_lo))
+        if (const NavRaster* R = g.raster(storey))
             if (auto cell = cell_of(*R, l.polyline[0]); cell >= 0) l.clearance_m = R->clearance[std::size_t(cell)];
-        for (int e : {best_a, best_b})
+        for (int e : {a, b})
             if (g.nodes[std::size_t(e)].kind != "junction" && g.nodes[std::size_t(e)].kind != "door") g.nodes[std::size_t(e)].kind = "stair";
         g.links.push_back(std::move(l));
+    };
+    std::set<std::pair<int, int>> linked;  // (node below, node above)
+    // Stair links end on the skeleton's nodes where the room has one (the open floor's lattice and corner
+    // nodes stand anywhere), else on the open floor's.
+    auto nearest = [&](int storey, int room, const Eigen::Vector2d& q, double within) {
+        int best = -1;
+        for (const bool open_floor : {false, true}) {
+            double best_d = within;
+            for (std::size_t i = 0; i < g.nodes.size(); ++i) {
+                const NavNode& nd = g.nodes[i];
+                if (nd.storey != storey || nd.open_floor() != open_floor || (room > 0 && nd.room != room)) continue;
+                if (const double d = (nd.position.head<2>() - q).norm(); d < best_d) best_d = d, best = int(i);
+            }
+            if (best >= 0) break;
+        }
+        return best;
+    };
+    for (const Flight& fl : flights(g, seg.volume, floor_of)) {
+        const auto up = floor_of.find(fl.storey + 1);
+        if (up == floor_of.end()) continue;
+        for (int r : fl.rooms) {
+            // The foot: the flight's room's node nearest to it, else any room's.
+            int a = nearest(fl.storey, r, fl.foot, 2.0);
+            if (a < 0) a = nearest(fl.storey, 0, fl.foot, 2.0);
+            if (a < 0) continue;
+            const Eigen::Vector2d pa = g.nodes[std::size_t(a)].position.head<2>();
+            // The top: the room's own node on the storey above nearest to the foot's (a stair well the rooms
+            // stage kept whole); else, through each contact at the upper floor's level, the node of the room
+            // above nearest to it; else the upper node nearest to the foot's within 2.5 m (the stair well's
+            // upper part holds no skeleton node: a U-shaped stair arrives above its foot).
+            std::vector<int> tops;
+            if (on(r, fl.storey + 1)) tops.push_back(nearest(fl.storey + 1, r, pa, 1e9));
+            if (tops.empty() || tops[0] < 0) {
+                tops.clear();
+                for (const auto& d : seg.doors) {
+                    if ((d.room_a != r && d.room_b != r) || d.centre.z() < up->second - 1.0 || d.centre.z() > up->second + 0.5) continue;
+                    const int other = d.room_a == r ? d.room_b : d.room_a;
+                    if (on(other, fl.storey + 1)) tops.push_back(nearest(fl.storey + 1, other, d.centre.head<2>(), 1e9));
+                }
+                if (on(r, fl.storey + 1) && std::none_of(tops.begin(), tops.end(), [](int b) { return b >= 0; }))
+                    tops.push_back(nearest(fl.storey + 1, 0, pa, 2.5));
+            }
+            for (int b : tops)
+                if (b >= 0 && linked.insert({a, b}).second) add_stair(a, b, fl.storey);
+        }
     }
 }
 

@@ -6,6 +6,8 @@
 #include "indoormap/synth/scanner.hpp"
 #include "indoormap/walls/walls.hpp"
 
+#include "indoormap/core/geometry2d.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -236,11 +238,30 @@ TEST(NavGraph, HouseStoreysAreJoinedByStairLinks) {
         const NavMetrics m = evaluate_navgraph(g, sc.truth, 0.3);
         EXPECT_EQ(m.stairs, 2u);
         EXPECT_EQ(m.stairs_joined, 2u) << "seed " << seed;
+        // Every stair link stands at a stair: its ends within 1.5 m of a truth stair's footprint (the house's
+        // double-height room has floor on two storeys and no stair).
+        std::vector<std::vector<Eigen::Vector2d>> footprints;
+        for (const auto& st : sc.truth.at("stairs")) {
+            footprints.emplace_back();
+            for (const auto& q : st.at("footprint")) footprints.back().emplace_back(q[0].get<double>(), q[1].get<double>());
+        }
+        auto at_stair = [&](const Eigen::Vector3d& p) {
+            for (const auto& f : footprints)
+                for (std::size_t i = 0, j = f.size() - 1; i < f.size(); j = i++) {
+                    const Eigen::Vector2d a = f[j], d = f[i] - f[j];
+                    const double t = std::clamp((p.head<2>() - a).dot(d) / std::max(1e-12, d.squaredNorm()), 0.0, 1.0);
+                    if (point_in_ring(f, p.head<2>()) || (a + t * d - p.head<2>()).norm() <= 1.5) return true;
+                }
+            return false;
+        };
         for (const auto& l : g.links)
             if (l.via == "stair") {
                 EXPECT_EQ(std::abs(g.nodes[std::size_t(l.a)].storey - g.nodes[std::size_t(l.b)].storey), 1);
                 EXPECT_GT(l.step_m, 0.1);
                 EXPECT_LT(l.step_m, 0.25);
+                EXPECT_TRUE(at_stair(l.polyline.front()) && at_stair(l.polyline.back()))
+                    << "seed " << seed << ": stair link " << l.id << " from " << l.polyline.front().transpose() << " to "
+                    << l.polyline.back().transpose();
             }
     }
 }

@@ -12,8 +12,8 @@
 //    the graph's route (`shortest_route`, plus the straight stubs from the points to where they join it)
 //    against the geodesic optimum on the raster (A*, 32-neighbour moves with line of sight: within 1 % of
 //    the Euclidean optimum); the median ratio, and the pairs the graph does not join;
-//  - storeys: of the truth's stairs, how many the graph climbs (a path from a node on one storey to one on
-//    the next).
+//  - storeys: of the truth's stairs, how many the graph climbs (a link from a node on one storey to one on
+//    the next, both within 1.5 m of the stair's footprint in plan).
 #pragma once
 
 #include "indoormap/navigation/navgraph.hpp"

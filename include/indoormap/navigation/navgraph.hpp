@@ -162,12 +162,13 @@ std::vector<Barrier> barriers_from_walls(const std::vector<FloorPlan>& plans, co
 /// passes a door is split there by a "door" node; where the graph does not connect a door's two rooms (a
 /// closed door seen as wall, or a leaf too narrow for the agent's clearance) a door node and two links marked
 /// via = "door" are added, along the cheapest path over non-wall cells to the nearest node of each room, so
-/// the graph connects what the rooms stage connects (and never through a wall cell). A room that spans two
-/// storeys and holds walkable floor on both (a stair well: a double-height space has no floor above), or two
-/// rooms whose door lies at the upper storey's floor level (the stair opening in the slab), join the storeys
-/// by a link marked via = "stair" between their nearest nodes, with the rise's riser as step_m and the
-/// horizontal distance plus twice the rise as its walking length (a straight polyline: the flights are not
-/// traced).
+/// the graph connects what the rooms stage connects (and never through a wall cell). A flight of stairs or a
+/// ramp seen on a storey's raster (tops climbing from below 0.35 m to above 1 m in steps of at most 0.25 m)
+/// whose room spans the storey above, or touches a room of it at the upper floor's level (the stair's
+/// opening in the slab), joins the storeys by a link marked via = "stair" from the node nearest its foot to
+/// the upper node nearest its top, with the rise's riser as step_m and the horizontal distance plus twice the
+/// rise as its walking length (a straight polyline: the flights are not traced). A double-height room's
+/// floor and a gallery above it are not joined: no flight climbs there.
 void attach_rooms(NavGraph& graph, const RoomSegmentation& rooms);
 
 /// The connected part of the graph every node is in: two nodes are joined by links when their values are equal.
