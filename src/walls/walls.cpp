@@ -13,6 +13,7 @@
 #include <random>
 #include <set>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace indoormap {
 
@@ -106,6 +107,7 @@ struct Extractor {
     std::vector<V3> top;     // the slice's top 10 cm: walls reach it, cupboards and shelves do not
     std::vector<V3> bottom;  // the slice's bottom 10 cm: what the top is compared with
     std::vector<V3> mid;     // 1.0-1.6 m: doors and windows leave gaps here (the slice runs over their lintels)
+    std::unordered_set<std::uint64_t> floor_cells;  // 10 cm plan cells where the floor was seen
     std::mt19937_64 rng;
     std::vector<char> facet;  // per wall of cluster(): made of facets of a bent run
 
@@ -344,6 +346,44 @@ struct Extractor {
         return pieces;
     }
 
+    static std::uint64_t floor_cell(const V2& q) {
+        return (std::uint64_t(std::int64_t(std::floor(q.x() / 0.1)) + (1 << 30)) << 32) |
+               std::uint64_t(std::int64_t(std::floor(q.y() / 0.1)) + (1 << 30));
+    }
+    bool floor_at(const V2& q) const { return floor_cells.count(floor_cell(q)) > 0; }
+
+    // Whether the stretch [g0, g1] along a line is open down to the floor rather than wall that went unseen
+    // or an opening above a sill: over a third of it the floor is seen under the wall (offsets lo - 0.2 ...
+    // hi + 0.2 from the line: between its faces and a little beyond) with no wall points 0.3-0.8 m above the
+    // floor there. Under a window stands its sill, or a desk that hides the floor and the sill alike; a
+    // cupboard or bookshelf at the wall hides the floor under it. A passage (`through`) has floor 0.3-0.6 m
+    // beyond each face too over a third of it, where an outer wall's window has none outside. Offsets are
+    // taken at the floor (a leaning wall's points at height h lie slope * h further in).
+    bool open_to_floor(const Line& line, double g0, double g1, bool through, double lo = 0, double hi = 0, double slope = 0) const {
+        const V2 dir = line.dir();
+        const double bin = 0.1;
+        const std::size_t n = g1 - g0 > 2 * bin ? std::size_t((g1 - g0) / bin) : 0;
+        if (n == 0) return false;
+        std::vector<char> wall(n, 0);
+        for (const auto& q : low) {
+            const double u = dir.dot(q.head<2>()), o = line.dist(q.head<2>()) - slope * q.z();
+            if (u >= g0 && u < g0 + double(n) * bin && o > lo - 0.05 && o < hi + 0.05) wall[std::size_t((u - g0) / bin)] = 1;
+        }
+        std::size_t open = 0, left = 0, right = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+            const double u = g0 + (double(k) + 0.5) * bin;
+            auto seen = [&](double from, double to) {
+                for (double o = from; o <= to + 1e-9; o += 0.05)
+                    if (floor_at(dir * u + line.n * (line.c + o))) return true;
+                return false;
+            };
+            open += !wall[k] && seen(lo - 0.2, hi + 0.2);
+            left += seen(lo - 0.6, lo - 0.3);
+            right += seen(hi + 0.3, hi + 0.6);
+        }
+        return 3 * open >= n && (!through || (3 * left >= n && 3 * right >= n));
+    }
+
     std::vector<WallSegment> cluster(const std::vector<Piece>& pieces, std::vector<WallOpening>& openings) {
         const std::size_t n = pieces.size();
         std::vector<int> parent(n);
@@ -377,6 +417,7 @@ struct Extractor {
                 };
                 const bool continued = end_off(shorter_piece.u0) <= p.collinear_m && end_off(shorter_piece.u1) <= p.collinear_m;
                 if (!side_by_side && !continued) continue;
+                if (!side_by_side && gap > 0 && open_to_floor(a.line, v0 > a.u1 ? a.u1 : v1, v0 > a.u1 ? v0 : a.u0, true)) continue;
                 parent[std::size_t(find(int(i)))] = find(int(j));
             }
         std::map<int, std::vector<std::size_t>> groups;
@@ -519,12 +560,8 @@ struct Extractor {
                 op.wall = int(walls.size());
                 op.s0 = g0 - u.front();
                 op.s1 = g1 - u.front();
-                // A door leaves the wall open near the floor too; a window has its sill there.
-                std::vector<double> ul;
-                for (const auto& q : low)
-                    if (on_wall(q)) ul.push_back(dir.dot(q.head<2>()));
-                std::sort(ul.begin(), ul.end());
-                op.door = covered(ul, g0 + 0.05, g1 - 0.05, p.grid_m) < 0.3;
+                // A door leaves the wall open down to the floor, and the floor runs through it.
+                op.door = open_to_floor(L, g0, g1, false, lo, hi, slope);
                 openings.push_back(op);
             }
             // Tall furniture fills the slice but ends below its top; a wall runs on up. The top 10 cm band is
@@ -601,7 +638,7 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
         FloorPlan fp;
         fp.storey = st.index;
         fp.floor_z = st.floor_z;
-        Extractor ex{p, {}, {}, {}, {}, {}, {}, std::mt19937_64(p.seed * 7919 + std::uint64_t(st.index)), {}};
+        Extractor ex{p, {}, {}, {}, {}, {}, {}, {}, std::mt19937_64(p.seed * 7919 + std::uint64_t(st.index)), {}};
         // Slice, thinned to one point (the centroid) per 5 cm cube so that dense patches near a scanner do not
         // dominate; a wall's support is then its seen area, whatever the density.
         std::unordered_map<std::uint64_t, std::pair<V3, int>> thin;
@@ -625,6 +662,9 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
                 ++it->second.second;
             } else if (h >= p.opening_band_from_m && h <= p.opening_band_to_m) {
                 ex.low.push_back(q);
+            } else if (std::any_of(st.floors.begin(), st.floors.end(), [&](double f) { return std::abs(z - f) < 0.1; }) ||
+                       std::abs(h) < 0.1) {
+                ex.floor_cells.insert(Extractor::floor_cell(q.head<2>()));
             } else if (h >= 1.0 && h <= 1.6) {
                 ex.mid.push_back(q);
             }
