@@ -572,9 +572,15 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             for (int z = z0; z <= z1; ++z)
                 for (std::size_t c2 = 0; c2 < plane; ++c2)
                     if (const int l = V.label[std::size_t(z) * plane + c2]; l > 0) voxels[l].push_back(std::size_t(z) * plane + c2);
+            std::vector<char> standing(std::size_t(V.nz), 0);  // voxel layers within 0.4 m above a floor level
+            for (double f : st.floors.empty() ? std::vector<double>{st.floor_z} : st.floors)
+                for (int z = std::max(0, int(std::floor((f - V.origin.z()) / vox))); z < V.nz && V.origin.z() + z * vox < f + 0.4; ++z)
+                    standing[std::size_t(z)] = 1;
             for (auto& [l, vs] : voxels) {
                 if (multi[std::size_t(l)] || std::none_of(vs.begin(), vs.end(), [&](std::size_t k) { return barrier[k % plane] != 0; })) continue;
-                // Parts: 26-connected components of the room's voxels off the barrier; their floor areas.
+                // Parts: 26-connected components of the room's voxels off the barrier; their floor areas (the
+                // columns where the part holds free space within 0.4 m above one of the storey's floor levels:
+                // space over a cupboard or under a sloped ceiling is no floor to stand on).
                 std::unordered_map<std::size_t, int> part;
                 part.reserve(vs.size());
                 std::vector<std::size_t> area{0};
@@ -588,7 +594,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                     while (!queue.empty()) {
                         const std::size_t k = queue.front();
                         queue.pop_front();
-                        cols.insert(k % plane);
+                        if (standing[k / plane]) cols.insert(k % plane);
                         neighbours(k, z0, z1, [&](std::size_t n) {
                             if (V.label[n] != l || barrier[n % plane] || part.count(n)) return;
                             part[n] = id;
