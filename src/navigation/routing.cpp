@@ -126,6 +126,67 @@ int split_at(NavGraph& g, const Snap& s) {
     return split_link(g, std::size_t(s.link), s.seg, s.at, n);
 }
 
+// The route's polyline pulled taut over the walkable raster of each storey it crosses. The polyline is
+// sampled every 0.2 m; from each kept point the route runs straight on to the farthest later sample it sees
+// (with the agent's clearance), looking on until 3 m of the way after the last one seen are out of sight —
+// so a way that heads past a door's corner and comes back is cut at the corner. The graph's links follow
+// the skeleton and meet at its nodes; a person walks straight across a room and cuts a door's corner. The
+// length drops by what the straight runs save; a stair link (a change of floor height) is kept as it is.
+void pull_taut(const NavGraph& g, Route& r, double radius) {
+    if (r.polyline.size() < 3 || g.rasters.empty()) return;
+    std::map<double, int> storey_at;  // floor height -> storey
+    for (const auto& n : g.nodes) storey_at.emplace(n.position.z(), n.storey);
+    auto raster_at = [&](double z) -> const NavRaster* {
+        const NavRaster* best = nullptr;
+        double best_d = 0.5;
+        for (const auto& [f, st] : storey_at)
+            if (std::abs(f - z) < best_d)
+                if (const NavRaster* R = g.raster(st)) best = R, best_d = std::abs(f - z);
+        return best;
+    };
+    auto sees = [&](const NavRaster& R, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        double c = 0;
+        return line_of_sight(R, a, b, &c) && c + 1e-9 >= radius;
+    };
+    // Samples, with their way along the route (plan) and whether the step to them stays on one floor.
+    std::vector<Eigen::Vector3d> pts{r.polyline.front()};
+    std::vector<double> along{0};
+    std::vector<char> flat{0};
+    for (std::size_t k = 1; k < r.polyline.size(); ++k) {
+        const Eigen::Vector3d a = r.polyline[k - 1], b = r.polyline[k];
+        const bool level = std::abs(b.z() - a.z()) < 0.5;
+        const double len = (b - a).head<2>().norm();
+        const int steps = level ? std::max(1, int(std::ceil(len / 0.2))) : 1;
+        for (int s = 1; s <= steps; ++s) {
+            pts.push_back(a + (b - a) * (double(s) / steps));
+            along.push_back(along.back() + len / steps);
+            flat.push_back(level);
+        }
+    }
+    std::vector<Eigen::Vector3d> out{pts.front()};
+    double saved = 0;
+    std::size_t i = 0;
+    while (i + 1 < pts.size()) {
+        std::size_t best = i + 1;
+        if (const NavRaster* R = flat[i + 1] ? raster_at(pts[i].z()) : nullptr) {
+            for (std::size_t j = i + 2; j < pts.size() && flat[j] && along[j] - along[best] <= 3.0; ++j)
+                if (sees(*R, pts[i], pts[j])) best = j;
+            saved += along[best] - along[i] - (pts[best] - pts[i]).head<2>().norm();
+        }
+        // Only the corners are kept: a sample in line with its neighbours adds nothing.
+        if (out.size() >= 2 && best < pts.size() - 1) {
+            const Eigen::Vector2d u = (pts[i] - out[out.size() - 2]).head<2>(), v = (pts[best] - pts[i]).head<2>();
+            if (std::abs(u.x() * v.y() - u.y() * v.x()) < 1e-9 * (u.norm() * v.norm() + 1e-12) && u.dot(v) > 0) out.back() = pts[best];
+            else out.push_back(pts[best]);
+        } else {
+            out.push_back(pts[best]);
+        }
+        i = best;
+    }
+    r.polyline = std::move(out);
+    r.length_m = std::max(0.0, r.length_m - saved);
+}
+
 Route to_route(const NavGraph& g, const Path& p) {
     Route r;
     r.length_m = p.cost;
@@ -256,7 +317,10 @@ std::vector<Route> yen(const NavGraph& g, const Eigen::Vector3d& from, const Eig
         B.erase(B.begin());
     }
     std::vector<Route> out;
-    for (const auto& p : A) out.push_back(to_route(aug, p));
+    for (const auto& p : A) {
+        out.push_back(to_route(aug, p));
+        pull_taut(g, out.back(), agent.radius_m);  // g holds the rasters (aug only the split graph)
+    }
     return out;
 }
 

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 
 namespace indoormap {
 
@@ -105,6 +106,25 @@ void add_shortcuts(NavGraph& g, double max_m, double min_saving) {
             boost::add_edge(a, b, e, G);
             // The distances from a with the new link, for the remaining candidates.
             boost::dijkstra_shortest_paths(G, a, boost::distance_map(dist.data()));
+        }
+    }
+}
+
+void link_door_nodes(NavGraph& g, double reach_m) {
+    std::set<std::pair<int, int>> linked;
+    for (const auto& l : g.links) linked.insert(std::minmax(l.a, l.b));
+    const std::size_t n = g.nodes.size();
+    for (std::size_t a = 0; a < n; ++a) {
+        if (g.nodes[a].kind != "door") continue;
+        const NavRaster* R = g.raster(g.nodes[a].storey);
+        if (!R || R->walkable.size() != std::size_t(R->w) * std::size_t(R->h)) continue;
+        for (std::size_t b = 0; b < n; ++b) {
+            if (b == a || g.nodes[b].storey != g.nodes[a].storey || linked.count(std::minmax(int(a), int(b)))) continue;
+            if ((g.nodes[b].position - g.nodes[a].position).head<2>().norm() > reach_m) continue;
+            double clearance = 0;
+            if (!line_of_sight(*R, g.nodes[a].position, g.nodes[b].position, &clearance)) continue;
+            add_straight_link(g, int(a), int(b), clearance, "lattice");
+            linked.insert(std::minmax(int(a), int(b)));
         }
     }
 }

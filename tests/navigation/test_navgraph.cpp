@@ -14,6 +14,7 @@
 #include <functional>
 #include <map>
 #include <numeric>
+#include <random>
 #include <set>
 
 using namespace indoormap;
@@ -264,6 +265,46 @@ TEST(NavGraph, HouseStoreysAreJoinedByStairLinks) {
                     << l.polyline.back().transpose();
             }
     }
+}
+
+TEST(Routing, RoutesArePulledTautOnTheWalkableArea) {
+    // Routes across the office: no straight run of the polyline crosses a wall, the length is the
+    // polyline's, and the median route is within 5 % of the geodesic optimum on the truth's raster.
+    const Scanned sc = scan("office", 1);
+    const auto& pre = sc.pre;
+    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
+    const RoomSegmentation seg = segment_rooms(sc.s, pre.storeys, RoomParams{}, quiet());
+    NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet(), barriers_from_walls(plans, seg));
+    attach_rooms(g, seg);
+    const NavRaster& R = *g.raster(0);
+    std::mt19937_64 rng(5);
+    std::vector<std::size_t> cells;
+    for (std::size_t k = 0; k < R.walkable.size(); ++k)
+        if (R.walkable[k]) cells.push_back(k);
+    std::size_t routed = 0;
+    for (int n = 0; n < 30; ++n) {
+        const auto a = R.cell_centre(std::int64_t(cells[rng() % cells.size()]), pre.storeys[0].floor_z);
+        const auto b = R.cell_centre(std::int64_t(cells[rng() % cells.size()]), pre.storeys[0].floor_z);
+        const auto r = shortest_route(g, a, b);
+        if (!r) continue;
+        ++routed;
+        double len = 0;
+        for (std::size_t k = 1; k < r->polyline.size(); ++k) {
+            len += (r->polyline[k] - r->polyline[k - 1]).head<2>().norm();
+            // No run crosses a wall cell of the raster (sampled every quarter cell).
+            const Eigen::Vector2d p0 = r->polyline[k - 1].head<2>(), p1 = r->polyline[k].head<2>();
+            const int steps = std::max(1, int(std::ceil(4 * (p1 - p0).norm() / R.cell)));
+            for (int t = 0; t <= steps; ++t) {
+                const Eigen::Vector2d q = p0 + (p1 - p0) * (double(t) / steps);
+                const int x = int(std::floor((q.x() - R.origin.x()) / R.cell)), y = int(std::floor((q.y() - R.origin.y()) / R.cell));
+                ASSERT_TRUE(x >= 0 && y >= 0 && x < R.w && y < R.h);
+                EXPECT_NE(R.cls[std::size_t(y) * std::size_t(R.w) + std::size_t(x)], 2) << "route " << n << " run " << k << " at " << q.transpose();
+            }
+        }
+        EXPECT_NEAR(r->length_m, len, 1e-6) << "route " << n;
+    }
+    EXPECT_GE(routed, 25u);
+    EXPECT_LE(evaluate_navgraph(g, sc.truth, 0.3).median_route_ratio, 1.05);
 }
 
 TEST(NavGraph, WallsOfTheWallsStageKeepTheGraphOutOfNeighbouringRooms) {

@@ -120,6 +120,10 @@ void add_shortcuts(NavGraph& graph, double max_m, double min_saving);
 /// across the walkable area: the skeleton alone leaves open floor far from the graph and routes across a room
 /// bent along the medial axis. build_navgraph does this after straightening, before the shortcuts.
 void add_lattice(NavGraph& graph, double spacing_m);
+/// Every door node (attach_rooms) linked straight to each node of its storey within reach_m that it sees
+/// across the walkable area (via = "lattice"): a door is where ways through a wall bend, and the corner and
+/// lattice nodes on the two sides of a narrow door rarely see each other through it.
+void link_door_nodes(NavGraph& graph, double reach_m);
 
 /// Whether the straight segment a-b (x, y) stays on walkable cells of R (sampled every third of a cell); the
 /// smallest clearance along it into *clearance when given and R has clearances.
@@ -199,6 +203,9 @@ struct AgentProfile {
 /// route's end node (id -1), linked straight to its join, to every usable node within 10 m it sees, and to
 /// the other point when they see each other (Boost.Graph's Dijkstra over that). Routes 2..k are Yen's routes
 /// over the skeleton's corridors (no lattice or corner nodes; joined at the nearest link), after its first.
+/// With the rasters every route's polyline is then pulled taut on each floor (sampled every 0.2 m, straight
+/// from each kept point to the farthest later sample in sight with the agent's clearance) and length_m is the
+/// pulled polyline's; nodes and links name the graph's way it was pulled from.
 /// Empty when the graph has no link the agent may use.
 std::vector<Route> k_shortest_routes(const NavGraph& g, const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::size_t k,
                                      const AgentProfile& agent = {});
