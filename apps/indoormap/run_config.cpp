@@ -91,6 +91,7 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"navigation", "wall_extent_m", "cells whose body-band points span this much height are wall [m]", &n.wall_extent_m},
         {"navigation", "agent_radius_m", "pedestrian radius: walkable cells are this far from obstacles [m]", &n.agent_radius_m},
         {"navigation", "floor_gap_m", "unobserved cells this close to floor cells are floor [m]", &n.floor_gap_m},
+        {"navigation", "floor_close_m", "unobserved cells in the floor's closing by a disk this wide are floor [m]", &n.floor_close_m},
         {"navigation", "min_spur_m", "dead-end links shorter than this are pruned [m]", &n.min_spur_m},
         {"navigation", "max_hole_m2", "enclosed empty regions up to this area are floor (shadows), larger ones voids [m2]", &n.max_hole_m2},
         {"navigation", "shortcut_max_m", "straight links between nodes up to this far apart that see each other (0: none) [m]", &n.shortcut_max_m},

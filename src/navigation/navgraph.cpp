@@ -160,6 +160,31 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
                 }
             for (auto k : grow) R.cls[k] = 1;
         }
+        // Gaps between floor returns: the rings a scanner's lines draw on a floor far away lie decimetres apart,
+        // further than the growth bridges, and open onto the outside through an outer door. Unobserved cells in
+        // the morphological closing of the floor by a disk of floor_close_m (dilated by it, then eroded) are
+        // floor: a gap narrower than twice the radius between floor cells closes, while a floor's outer edge, an
+        // outer door and a void wider than that stay as they are (a void's corners round off by the radius).
+        if (p.floor_close_m > 0) {
+            auto edt = [&](std::vector<float>& d) {
+                tbb::parallel_for(0, R.h, [&](int y) {
+                    EdtScratch sc;
+                    squared_edt_1d(d.data() + std::size_t(y) * std::size_t(R.w), std::size_t(R.w), 1, sc);
+                });
+                tbb::parallel_for(0, R.w, [&](int x) {
+                    EdtScratch sc;
+                    squared_edt_1d(d.data() + std::size_t(x), std::size_t(R.h), std::size_t(R.w), sc);
+                });
+            };
+            const float r2 = float(p.floor_close_m / c) * float(p.floor_close_m / c);
+            std::vector<float> d(n);
+            for (std::size_t k = 0; k < n; ++k) d[k] = R.cls[k] == 1 ? 0.0f : 1e20f;
+            edt(d);  // squared distance to floor, in cells
+            for (std::size_t k = 0; k < n; ++k) d[k] = d[k] <= r2 ? 1e20f : 0.0f;
+            edt(d);  // squared distance to what the dilation leaves out
+            for (std::size_t k = 0; k < n; ++k)
+                if (R.cls[k] == 0 && d[k] > r2) R.cls[k] = 1;
+        }
         // Floor holes: empty cells not reachable from the border through empty cells.
         {
             std::vector<std::uint8_t> outside(n, 0), seen(n, 0);

@@ -233,6 +233,7 @@ void join_through_door(NavGraph& g, const DoorInfo& d) {
 struct Flight {
     int storey = 0;
     Eigen::Vector2d foot = Eigen::Vector2d::Zero(), top = Eigen::Vector2d::Zero();  // plan centroids [m]
+    double top_h = 0;  // height of the top above the storey's floor [m]
     std::set<int> rooms;
 };
 
@@ -294,6 +295,7 @@ std::vector<Flight> flights(const NavGraph& g, const RoomVolume& V, const std::m
             }
             fl.foot /= double(n_foot);
             fl.top /= double(n_top);
+            fl.top_h = hi;
             for (const auto& [room, c] : rooms)
                 if (5 * c >= cells.size()) fl.rooms.insert(room);
             if (!fl.rooms.empty()) out.push_back(std::move(fl));
@@ -305,9 +307,9 @@ std::vector<Flight> flights(const NavGraph& g, const RoomVolume& V, const std::m
 // Stair links (see attach_rooms): a flight on a storey joins it to the storey above when one of its rooms
 // reaches that storey — spans it, or touches a room of it through a door of the rooms stage up to 1 m below
 // or 0.5 m above the upper floor (a horizontal contact: the stair's opening in the slab, wherever the rooms
-// stage cut the stair well). The link runs from the storey's skeleton node nearest to the flight's foot
-// (within 2 m) to the upper storey's node nearest to its top (within 3 m; a node of a room it reaches
-// first). A double-height room's floor and a gallery above it are not joined: no flight climbs there.
+// stage cut the stair well). The link runs from the storey's node nearest to the flight's foot (within 2 m)
+// over the flight's foot and top to the node above (see below). A double-height room's floor and a gallery
+// above it are not joined: no flight climbs there.
 void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
     std::map<int, double> floor_of;  // storey -> floor height (nodes stand on it)
     for (const auto& n : g.nodes) floor_of.emplace(n.storey, n.position.z());
@@ -316,14 +318,17 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
         const auto& r = seg.rooms[std::size_t(room - 1)].storeys;
         return std::find(r.begin(), r.end(), st) != r.end();
     };
-    auto add_stair = [&](int a, int b, int storey) {
+    auto add_stair = [&](int a, int b, const Flight& fl) {
+        const int storey = fl.storey;
         NavLink l;
         l.a = a;
         l.b = b;
         l.via = "stair";
-        l.polyline = {g.nodes[std::size_t(a)].position, g.nodes[std::size_t(b)].position};
-        const double rise = std::abs(l.polyline[1].z() - l.polyline[0].z());
-        l.length_m = (l.polyline[1] - l.polyline[0]).head<2>().norm() + 2 * rise;
+        // Over the flight as far as it was seen: its foot, its top, then on to the upper node.
+        const Eigen::Vector3d pa = g.nodes[std::size_t(a)].position, pb = g.nodes[std::size_t(b)].position;
+        l.polyline = {pa, Eigen::Vector3d(fl.foot.x(), fl.foot.y(), pa.z()), Eigen::Vector3d(fl.top.x(), fl.top.y(), pa.z() + fl.top_h), pb};
+        const double rise = std::abs(pb.z() - pa.z());
+        l.length_m = (pb - pa).head<2>().norm() + 2 * rise;
         l.step_m = rise / std::max(1.0, std::round(rise / 0.175));  // risers of about 17.5 cm
         l.clearance_m = std::numeric_limits<double>::max();
         if (const NavRaster* R = g.raster(storey))
@@ -374,7 +379,7 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
                     tops.push_back(nearest(fl.storey + 1, 0, pa, 2.5));
             }
             for (int b : tops)
-                if (b >= 0 && linked.insert({a, b}).second) add_stair(a, b, fl.storey);
+                if (b >= 0 && linked.insert({a, b}).second) add_stair(a, b, fl);
         }
     }
 }

@@ -64,22 +64,27 @@ PointLabels label_points(const PointCloud& cloud, const std::vector<StoreyInfo>&
             out.cls[i] = std::uint8_t(c);
         }
     });
-    // Stairs: around each stair link of the graph (within 2 m of it in plan), what lies between its lower and
-    // upper floor and is not wall or ceiling is the stair's treads, landings and strings.
+    // Stairs: around each stair link of the graph (within 2 m in plan of its polyline, which runs over the
+    // flight), what lies between its lower and upper floor and is not wall or ceiling is the stair's treads,
+    // landings and strings.
     for (const auto& l : graph.links) {
         if (l.via != "stair" || l.polyline.size() < 2) continue;
-        Eigen::Vector3d a = l.polyline.front(), b = l.polyline.back();
-        if (a.z() > b.z()) std::swap(a, b);
-        const Eigen::Vector2d a2 = a.head<2>(), ab = b.head<2>() - a2;
-        const double len2 = std::max(1e-12, ab.squaredNorm());
+        double z_lo = l.polyline.front().z(), z_hi = z_lo;
+        for (const auto& v : l.polyline) z_lo = std::min(z_lo, v.z()), z_hi = std::max(z_hi, v.z());
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.size(), 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
                 const auto c = PointClass(out.cls[i]);
                 if (c != PointClass::Object && c != PointClass::Floor && c != PointClass::Unclassified) continue;
                 const Eigen::Vector3d q = cloud.world(i);
-                if (q.z() < a.z() + 0.05 || q.z() > b.z() + 0.05) continue;
-                const double t = std::clamp((q.head<2>() - a2).dot(ab) / len2, 0.0, 1.0);
-                if ((q.head<2>() - (a2 + ab * t)).norm() <= 2.0) out.cls[i] = std::uint8_t(PointClass::Stair);
+                if (q.z() < z_lo + 0.05 || q.z() > z_hi + 0.05) continue;
+                for (std::size_t k = 1; k < l.polyline.size(); ++k) {
+                    const Eigen::Vector2d a2 = l.polyline[k - 1].head<2>(), ab = l.polyline[k].head<2>() - a2;
+                    const double t = std::clamp((q.head<2>() - a2).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
+                    if ((q.head<2>() - (a2 + ab * t)).norm() <= 2.0) {
+                        out.cls[i] = std::uint8_t(PointClass::Stair);
+                        break;
+                    }
+                }
             }
         });
     }

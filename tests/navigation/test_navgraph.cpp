@@ -267,6 +267,21 @@ TEST(NavGraph, HouseStoreysAreJoinedByStairLinks) {
     }
 }
 
+TEST(NavGraph, FarFloorSeenInRingsIsWalkable) {
+    // The hall's floor far from the scanners comes as rings of returns decimetres apart, open to the outside
+    // through the outer door: the floor's closing fills them, so the graph covers the hall.
+    const Scanned sc = scan("hall", 1);
+    const auto& pre = sc.pre;
+    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
+    const RoomSegmentation seg = segment_rooms(sc.s, pre.storeys, RoomParams{}, quiet());
+    NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet(), barriers_from_walls(plans, seg));
+    attach_rooms(g, seg);
+    const NavMetrics m = evaluate_navgraph(g, sc.truth, 0.3);
+    EXPECT_GE(m.coverage, 0.95);
+    EXPECT_EQ(m.precision, 1.0);
+    EXPECT_EQ(m.recall, 1.0);
+}
+
 TEST(Routing, RoutesArePulledTautOnTheWalkableArea) {
     // Routes across the office: no straight run of the polyline crosses a wall, the length is the
     // polyline's, and the median route is within 5 % of the geodesic optimum on the truth's raster.

@@ -5,7 +5,9 @@
 //     floor (lintels, lamps and low ceilings above the head do not block); spanning at least 1.2 m — wall
 //     (count alone would call a dense table top a wall); otherwise an object;
 //  3. fill floor gaps and holes: unobserved cells within `floor_gap_m` of floor cells are floor (sparse
-//     returns far from the sensor); cells without points that cannot be reached from the raster border
+//     returns far from the sensor), and so are those in the floor's morphological closing by a disk of
+//     `floor_close_m` (the gaps between the rings a scanner's lines draw on a far floor, which open onto the
+//     outside through an outer door); cells without points that cannot be reached from the raster border
 //     through other empty cells are occlusion shadows, i.e. floor — up to `max_hole_m2`: a larger enclosed
 //     void is the opening of a double-height space or a stair well, not floor;
 //  4. walkable: floor cells at least the agent radius from every wall, object and unobserved cell (exact 2D
@@ -41,6 +43,7 @@ struct NavParams {
     double wall_extent_m = 1.2;     ///< cells whose body-band points span this much height are wall [m]
     double agent_radius_m = 0.3;    ///< pedestrian radius: walkable cells are this far from obstacles [m]
     double floor_gap_m = 0.15;      ///< unobserved cells this close to floor cells are floor (sparse returns) [m]
+    double floor_close_m = 0.35;    ///< unobserved cells in the floor's closing by a disk this wide are floor [m]
     double min_spur_m = 0.5;        ///< dead-end links shorter than this are pruned [m]
     double max_hole_m2 = 4.0;       ///< enclosed empty regions up to this area are occlusion shadows (floor); larger
                                     ///< ones are voids (a double-height space, a stair opening) [m²]
@@ -169,10 +172,10 @@ std::vector<Barrier> barriers_from_walls(const std::vector<FloorPlan>& plans, co
 /// the graph connects what the rooms stage connects (and never through a wall cell). A flight of stairs or a
 /// ramp seen on a storey's raster (tops climbing from below 0.35 m to above 1 m in steps of at most 0.25 m)
 /// whose room spans the storey above, or touches a room of it at the upper floor's level (the stair's
-/// opening in the slab), joins the storeys by a link marked via = "stair" from the node nearest its foot to
-/// the upper node nearest its top, with the rise's riser as step_m and the horizontal distance plus twice the
-/// rise as its walking length (a straight polyline: the flights are not traced). A double-height room's
-/// floor and a gallery above it are not joined: no flight climbs there.
+/// opening in the slab), joins the storeys by a link marked via = "stair" from the node nearest its foot,
+/// over the flight's foot and the top of what was seen of it, to the room's node on the storey above, with
+/// the rise's riser as step_m and the horizontal distance between its nodes plus twice the rise as its walking
+/// length. A double-height room's floor and a gallery above it are not joined: no flight climbs there.
 void attach_rooms(NavGraph& graph, const RoomSegmentation& rooms);
 
 /// The connected part of the graph every node is in: two nodes are joined by links when their values are equal.
