@@ -1,5 +1,7 @@
 #include "indoormap/core/distance_transform.hpp"
 
+#include <tbb/parallel_for.h>
+
 namespace indoormap {
 
 void squared_edt_1d(float* f, std::size_t n, std::size_t stride, EdtScratch& s) {
@@ -32,6 +34,17 @@ void squared_edt_1d(float* f, std::size_t n, std::size_t stride, EdtScratch& s) 
         s.d[q] = dq * dq + F(std::size_t(s.v[std::size_t(k)]));
     }
     for (std::size_t q = 0; q < n; ++q) f[q * stride] = s.d[q];
+}
+
+void squared_edt_2d(float* f, std::size_t w, std::size_t h) {
+    tbb::parallel_for(std::size_t(0), h, [&](std::size_t y) {
+        EdtScratch s;
+        squared_edt_1d(f + y * w, w, 1, s);
+    });
+    tbb::parallel_for(std::size_t(0), w, [&](std::size_t x) {
+        EdtScratch s;
+        squared_edt_1d(f + x, h, w, s);
+    });
 }
 
 }  // namespace indoormap

@@ -102,9 +102,7 @@ std::vector<WalkRaster> truth_walkable(const nlohmann::json& truth, const std::v
         // Where the agent's circle fits: the exact distance to the nearest non-free cell.
         std::vector<float> d2(free.size());
         for (std::size_t i = 0; i < free.size(); ++i) d2[i] = free[i] ? 1e20f : 0.0f;
-        EdtScratch scratch;
-        for (int y = 0; y < R.h; ++y) squared_edt_1d(d2.data() + std::size_t(y) * std::size_t(R.w), std::size_t(R.w), 1, scratch);
-        for (int x = 0; x < R.w; ++x) squared_edt_1d(d2.data() + std::size_t(x), std::size_t(R.h), std::size_t(R.w), scratch);
+        squared_edt_2d(d2.data(), std::size_t(R.w), std::size_t(R.h));
         R.walk.resize(free.size());
         const double r_cells = radius / cell;
         for (std::size_t i = 0; i < free.size(); ++i) R.walk[i] = free[i] && double(d2[i]) >= r_cells * r_cells;

@@ -166,16 +166,7 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
         // floor: a gap narrower than twice the radius between floor cells closes, while a floor's outer edge, an
         // outer door and a void wider than that stay as they are (a void's corners round off by the radius).
         if (p.floor_close_m > 0) {
-            auto edt = [&](std::vector<float>& d) {
-                tbb::parallel_for(0, R.h, [&](int y) {
-                    EdtScratch sc;
-                    squared_edt_1d(d.data() + std::size_t(y) * std::size_t(R.w), std::size_t(R.w), 1, sc);
-                });
-                tbb::parallel_for(0, R.w, [&](int x) {
-                    EdtScratch sc;
-                    squared_edt_1d(d.data() + std::size_t(x), std::size_t(R.h), std::size_t(R.w), sc);
-                });
-            };
+            auto edt = [&](std::vector<float>& d) { squared_edt_2d(d.data(), std::size_t(R.w), std::size_t(R.h)); };
             const float r2 = float(p.floor_close_m / c) * float(p.floor_close_m / c);
             std::vector<float> d(n);
             for (std::size_t k = 0; k < n; ++k) d[k] = R.cls[k] == 1 ? 0.0f : 1e20f;
@@ -206,14 +197,7 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
         // Clearance: distance to the nearest non-floor cell.
         std::vector<float> d(n);
         for (std::size_t k = 0; k < n; ++k) d[k] = R.cls[k] == 1 ? 1e20f : 0.0f;
-        tbb::parallel_for(0, R.h, [&](int y) {
-            EdtScratch s;
-            squared_edt_1d(d.data() + std::size_t(y) * std::size_t(R.w), std::size_t(R.w), 1, s);
-        });
-        tbb::parallel_for(0, R.w, [&](int x) {
-            EdtScratch s;
-            squared_edt_1d(d.data() + std::size_t(x), std::size_t(R.h), std::size_t(R.w), s);
-        });
+        squared_edt_2d(d.data(), std::size_t(R.w), std::size_t(R.h));
         R.clearance.resize(n);
         R.walkable.assign(n, 0);
         for (std::size_t k = 0; k < n; ++k) {

@@ -267,15 +267,20 @@ TEST(NavGraph, HouseStoreysAreJoinedByStairLinks) {
     }
 }
 
+// The graph as `indoormap run` builds it: the walls stage's walls as barriers, joined to the rooms stage.
+NavGraph graph_as_run(const Scanned& sc) {
+    const auto plans = extract_walls(sc.pre.cloud, sc.pre.storeys, WallParams{}, quiet());
+    const RoomSegmentation seg = segment_rooms(sc.s, sc.pre.storeys, RoomParams{}, quiet());
+    NavGraph g = build_navgraph(sc.pre.cloud, sc.pre.storeys, NavParams{}, quiet(), barriers_from_walls(plans, seg));
+    attach_rooms(g, seg);
+    return g;
+}
+
 TEST(NavGraph, FarFloorSeenInRingsIsWalkable) {
     // The hall's floor far from the scanners comes as rings of returns decimetres apart, open to the outside
     // through the outer door: the floor's closing fills them, so the graph covers the hall.
     const Scanned sc = scan("hall", 1);
-    const auto& pre = sc.pre;
-    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
-    const RoomSegmentation seg = segment_rooms(sc.s, pre.storeys, RoomParams{}, quiet());
-    NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet(), barriers_from_walls(plans, seg));
-    attach_rooms(g, seg);
+    const NavGraph g = graph_as_run(sc);
     const NavMetrics m = evaluate_navgraph(g, sc.truth, 0.3);
     EXPECT_GE(m.coverage, 0.95);
     EXPECT_EQ(m.precision, 1.0);
@@ -287,10 +292,7 @@ TEST(Routing, RoutesArePulledTautOnTheWalkableArea) {
     // polyline's, and the median route is within 5 % of the geodesic optimum on the truth's raster.
     const Scanned sc = scan("office", 1);
     const auto& pre = sc.pre;
-    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
-    const RoomSegmentation seg = segment_rooms(sc.s, pre.storeys, RoomParams{}, quiet());
-    NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet(), barriers_from_walls(plans, seg));
-    attach_rooms(g, seg);
+    const NavGraph g = graph_as_run(sc);
     const NavRaster& R = *g.raster(0);
     std::mt19937_64 rng(5);
     std::vector<std::size_t> cells;

@@ -14,5 +14,7 @@ struct EdtScratch {
 };
 
 void squared_edt_1d(float* f, std::size_t n, std::size_t stride, EdtScratch& s);
+/// The exact 2D transform of a row-major w x h grid: rows, then columns, each in parallel.
+void squared_edt_2d(float* f, std::size_t w, std::size_t h);
 
 }  // namespace indoormap
