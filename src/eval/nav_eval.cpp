@@ -332,16 +332,7 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
         for (const auto& st : truth.at("stairs")) {
             const int lo = st.at("storeys")[0].get<int>(), hi = st.at("storeys")[1].get<int>();
             const auto ring = ring_from_json(st.at("footprint"));
-            auto near = [&](const Eigen::Vector3d& p) {
-                const Eigen::Vector2d q = p.head<2>();
-                if (point_in_ring(ring, q)) return true;
-                for (std::size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
-                    const Eigen::Vector2d a = ring[j], d = ring[i] - ring[j];
-                    const double t = d.squaredNorm() > 0 ? std::clamp((q - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-                    if ((a + t * d - q).norm() <= 1.5) return true;
-                }
-                return false;
-            };
+            auto near = [&](const Eigen::Vector3d& p) { return distance_to_ring(ring, p.head<2>()) <= 1.5; };
             ++m.stairs;
             bool joined = false;
             for (const auto& l : g.links) {

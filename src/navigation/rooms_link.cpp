@@ -366,16 +366,18 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
             // stage kept whole); else, through each contact at the upper floor's level, the node of the room
             // above nearest to it; else the upper node nearest to the foot's within 2.5 m (the stair well's
             // upper part holds no skeleton node: a U-shaped stair arrives above its foot).
+            const bool spans = on(r, fl.storey + 1);
+            const int own = spans ? nearest(fl.storey + 1, r, pa, 1e9) : -1;
             std::vector<int> tops;
-            if (on(r, fl.storey + 1)) tops.push_back(nearest(fl.storey + 1, r, pa, 1e9));
-            if (tops.empty() || tops[0] < 0) {
-                tops.clear();
+            if (own >= 0) {
+                tops.push_back(own);
+            } else {
                 for (const auto& d : seg.doors) {
                     if ((d.room_a != r && d.room_b != r) || d.centre.z() < up->second - 1.0 || d.centre.z() > up->second + 0.5) continue;
                     const int other = d.room_a == r ? d.room_b : d.room_a;
                     if (on(other, fl.storey + 1)) tops.push_back(nearest(fl.storey + 1, other, d.centre.head<2>(), 1e9));
                 }
-                if (on(r, fl.storey + 1) && std::none_of(tops.begin(), tops.end(), [](int b) { return b >= 0; }))
+                if (spans && std::none_of(tops.begin(), tops.end(), [](int b) { return b >= 0; }))
                     tops.push_back(nearest(fl.storey + 1, 0, pa, 2.5));
             }
             for (int b : tops)

@@ -247,13 +247,7 @@ TEST(NavGraph, HouseStoreysAreJoinedByStairLinks) {
             for (const auto& q : st.at("footprint")) footprints.back().emplace_back(q[0].get<double>(), q[1].get<double>());
         }
         auto at_stair = [&](const Eigen::Vector3d& p) {
-            for (const auto& f : footprints)
-                for (std::size_t i = 0, j = f.size() - 1; i < f.size(); j = i++) {
-                    const Eigen::Vector2d a = f[j], d = f[i] - f[j];
-                    const double t = std::clamp((p.head<2>() - a).dot(d) / std::max(1e-12, d.squaredNorm()), 0.0, 1.0);
-                    if (point_in_ring(f, p.head<2>()) || (a + t * d - p.head<2>()).norm() <= 1.5) return true;
-                }
-            return false;
+            return std::any_of(footprints.begin(), footprints.end(), [&](const auto& f) { return distance_to_ring(f, p.head<2>()) <= 1.5; });
         };
         for (const auto& l : g.links)
             if (l.via == "stair") {

@@ -3,6 +3,8 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
+#include <limits>
 #include <vector>
 
 namespace indoormap {
@@ -14,6 +16,18 @@ inline bool point_in_ring(const std::vector<Eigen::Vector2d>& r, const Eigen::Ve
         if ((r[i].y() > q.y()) != (r[j].y() > q.y()) && q.x() < (r[j].x() - r[i].x()) * (q.y() - r[i].y()) / (r[j].y() - r[i].y()) + r[i].x())
             in = !in;
     return in;
+}
+
+/// Plan distance from q to a ring's area: 0 inside, else to its nearest edge.
+inline double distance_to_ring(const std::vector<Eigen::Vector2d>& r, const Eigen::Vector2d& q) {
+    if (point_in_ring(r, q)) return 0.0;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) {
+        const Eigen::Vector2d a = r[j], d = r[i] - r[j];
+        const double t = d.squaredNorm() > 0 ? std::clamp((q - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+        best = std::min(best, (a + t * d - q).norm());
+    }
+    return best;
 }
 
 }  // namespace indoormap
