@@ -77,6 +77,10 @@ void add_walls(CLI::App& app, Runner* run) {
     cmd->add_option("--min-lean", o->p.min_lean_deg, "Walls leaning less than this from vertical are vertical [deg]")->capture_default_str();
     cmd->add_option("--max-lean", o->p.max_lean_deg, "Steeper leans are sloped ceilings met by the slice, not walls (dropped) [deg]")
         ->capture_default_str();
+    cmd->add_option("--max-beside", o->p.max_beside_share,
+                    "A wall's emptier side (0.1-0.3 m off its faces) holds at most this share of its faces' points per area; "
+                    "stairs and shelves fill both sides")
+        ->capture_default_str();
     cmd->add_option("--snap", o->p.snap_m, "Ends are extended or trimmed to junctions within this distance [m]")->capture_default_str();
     cmd->add_option("--seed", o->p.seed, "RANSAC seed")->capture_default_str();
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_walls(*o, g); }; });

@@ -11,6 +11,7 @@
 #include <numeric>
 #include <optional>
 #include <random>
+#include <tuple>
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
@@ -391,6 +392,10 @@ struct Extractor {
         std::function<int(int)> find = [&](int x) { return parent[std::size_t(x)] == x ? x : parent[std::size_t(x)] = find(parent[std::size_t(x)]); };
         const double cos_tol = std::cos(p.cluster_angle_deg * M_PI / 180);
         const double max_opening = 3.0;
+        // Pairs that may be one wall, joined closest in direction first; a join must keep every two members of
+        // the wall within the angle. Chained pairwise, the chords of a curved wall (each a few degrees from the
+        // next) would become one wall across the whole arc, its line fitted to one chord and the others lost.
+        std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;  // |sin| of the angle, i, j
         for (std::size_t i = 0; i < n; ++i)
             for (std::size_t j = i + 1; j < n; ++j) {
                 const auto &a = pieces[i], &b = pieces[j];
@@ -418,8 +423,24 @@ struct Extractor {
                 const bool continued = end_off(shorter_piece.u0) <= p.collinear_m && end_off(shorter_piece.u1) <= p.collinear_m;
                 if (!side_by_side && !continued) continue;
                 if (!side_by_side && gap > 0 && open_to_floor(a.line, v0 > a.u1 ? a.u1 : v1, v0 > a.u1 ? v0 : a.u0, true)) continue;
-                parent[std::size_t(find(int(i)))] = find(int(j));
+                pairs.emplace_back(std::sqrt(std::max(0.0, 1 - dot * dot)), i, j);
             }
+        std::sort(pairs.begin(), pairs.end());
+        std::vector<std::vector<std::size_t>> members_of(n);
+        for (std::size_t i = 0; i < n; ++i) members_of[i] = {i};
+        for (const auto& [angle, i, j] : pairs) {
+            const int ri = find(int(i)), rj = find(int(j));
+            if (ri == rj) continue;
+            auto& mi = members_of[std::size_t(ri)];
+            auto& mj = members_of[std::size_t(rj)];
+            const bool aligned = std::all_of(mi.begin(), mi.end(), [&](std::size_t x) {
+                return std::all_of(mj.begin(), mj.end(), [&](std::size_t y) { return std::abs(pieces[x].line.n.dot(pieces[y].line.n)) >= cos_tol; });
+            });
+            if (!aligned) continue;
+            parent[std::size_t(ri)] = rj;
+            mj.insert(mj.end(), mi.begin(), mi.end());
+            mi.clear();
+        }
         std::map<int, std::vector<std::size_t>> groups;
         for (std::size_t i = 0; i < n; ++i) groups[find(int(i))].push_back(i);
         std::vector<WallSegment> walls;
@@ -533,6 +554,24 @@ struct Extractor {
                 }
             }
             std::sort(u.begin(), u.end());
+            // A wall is a sharp band of points: beside at least one of its sides (inside the wall, outside the
+            // building, or the room) the slice holds clearly less per area than on its faces. The steps of a
+            // stair, a railing's balusters or a shelf's contents fill the slice evenly on both sides of any line
+            // drawn through them. Counted on the thinned slice (one point per 5 cm cube): area seen, not the
+            // density near a scanner.
+            {
+                std::size_t on_faces = 0, before = 0, after = 0;
+                for (std::size_t k = 0; k < pts.size(); ++k) {
+                    const double v = dir.dot(pts[k]);
+                    if (v < u.front() || v > u.back()) continue;
+                    const double o = off(pts[k], hs[k]);
+                    if (std::abs(o - lo) < 0.05 || (two && std::abs(o - hi) < 0.05)) ++on_faces;
+                    else if (o < lo - 0.1 && o > lo - 0.3) ++before;
+                    else if (o > hi + 0.1 && o < hi + 0.3) ++after;
+                }
+                const double face_density = double(on_faces) / (two ? 0.2 : 0.1);  // per metre of offset
+                if (double(std::min(before, after)) / 0.2 > p.max_beside_share * face_density) continue;
+            }
             WallSegment w;
             w.faces = two ? 2 : 1;
             w.thickness_m = two ? hi - lo : 0.0;
@@ -631,7 +670,7 @@ void snap_junctions(std::vector<WallSegment>& walls, double snap) {
 std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const WallParams& p,
                                      Context& ctx) {
     if (!(p.slice_to_m > p.slice_from_m)) throw UsageError("walls: the slice top must lie above its bottom");
-    if (!(p.inlier_m > 0) || !(p.grid_m > 0) || p.ransac_iterations < 1) throw UsageError("walls: thresholds must be positive");
+    if (!(p.inlier_m > 0) || !(p.grid_m > 0) || p.ransac_iterations < 1 || !(p.max_beside_share > 0)) throw UsageError("walls: thresholds must be positive");
     auto timer = ctx.timer("walls");
     std::vector<FloorPlan> plans;
     for (const auto& st : storeys) {

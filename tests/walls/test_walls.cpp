@@ -145,6 +145,36 @@ TEST(Walls, LeaningAndCurvedWallsAreFoundWhereTheyStand) {
     }
 }
 
+TEST(Walls, CurvedWallChordsAlongAWalkAreWallsOneByOne) {
+    // Along a walk the curved wall's chords are seen sparsely and in bands that hold two or three of them; a
+    // band must not join its neighbours into one wall across the arc (fitted to one chord, the others lost).
+    for (std::uint64_t seed : {3, 5}) {
+        const WallRun r = run_walls("nonmanhattan", "mobile", seed);
+        std::vector<TruthWall> curve;
+        for (const auto& w : r.building.walls)
+            if (w.curve_id) curve.push_back({w.id, w.storey, w.a, w.b, w.thickness});
+        ASSERT_GE(curve.size(), 8u);
+        EXPECT_GE(evaluate_walls(r.plans.at(0).walls, curve).completeness, 0.95) << seed;
+        EXPECT_GE(r.metrics.completeness, 0.95) << seed;
+    }
+}
+
+TEST(Walls, StairStepsAreNoWalls) {
+    // The house's stair rises through the slice: its steps' edges line up in every direction. No wall is
+    // drawn across the flight.
+    const WallRun r = run_walls("house", "mobile", 2);
+    EXPECT_GE(r.metrics.correctness, 0.95);
+    for (const auto& fp : r.plans)
+        for (const auto& w : fp.walls)
+            for (const auto& st : r.building.stairs) {
+                if (st.storey_from != fp.storey) continue;  // the flight rises through this storey's slice
+                // Inside the footprint by more than 0.3 m (its walls bound it).
+                const Eigen::Vector2d m = (w.a + w.b) / 2;
+                EXPECT_FALSE(point_in_ring(st.footprint, m) && distance_to_ring(st.footprint, m) > 0.3)
+                    << "wall " << w.id << " of storey " << fp.storey << " across stair " << st.id;
+            }
+}
+
 TEST(Walls, EvaluationCountsMissingAndWrongWalls) {
     std::vector<TruthWall> truth{{1, 0, {0, 0}, {4, 0}, 0.2}, {2, 0, {4, 0}, {4, 3}, 0.2}};
     WallSegment good;

@@ -41,6 +41,7 @@ struct WallParams {
     double min_bend_deg = 2.0;         ///< ... turning by at least this angle is two facets [deg]
     double min_lean_deg = 2.0;         ///< walls leaning less than this from vertical are vertical [deg]
     double max_lean_deg = 15.0;        ///< steeper leans are sloped ceilings met by the slice: dropped [deg]
+    double max_beside_share = 0.25;    ///< a wall's emptier side (0.1-0.3 m off its faces) holds at most this share of its faces' points per area
     double snap_m = 0.6;               ///< walls are extended or trimmed to junctions within this distance [m]
     double opening_band_from_m = 0.3;  ///< band that tells doors (open) from windows (sill) [m above floor]
     double opening_band_to_m = 0.8;
