@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <numeric>
 #include <limits>
 #include <cmath>
 #include <cstdio>
@@ -128,6 +129,8 @@ std::vector<bool> seen_through_static(const ScanSet& s, const DynamicParams& p, 
 
 std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, Context& ctx) {
     if (!(p.voxel_m > 0)) throw UsageError("dynamic objects: voxel must be positive");
+    if (!(p.object_link_m > 0) || !(p.object_time_s > 0) || !(p.object_share > 0 && p.object_share <= 1))
+        throw UsageError("dynamic objects: the object vote needs a positive link distance and time, and a share in (0, 1]");
     const PointCloud& c = s.points;
     const std::size_t n = c.size();
     std::vector<bool> keep(n, true);
@@ -171,8 +174,10 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     };
     std::vector<Patch> patch(nt);
     // Where the k points are no surface (a corner, an object's edge), their nearest half may be.
-    auto fit = [&](const std::uint32_t* idx, std::size_t found, Patch& f) {
+    std::vector<std::uint8_t> flat(nt, 0);  // the k nearest points spread horizontally (floors, table tops)
+    auto fit = [&](const std::uint32_t* idx, std::size_t found, Patch& f, std::uint8_t* horizontal = nullptr) {
         const LocalShape sh = local_shape(T, idx, found);
+        if (horizontal) *horizontal = std::abs(sh.axes.col(0).z()) > std::cos(25.0 * M_PI / 180.0);
         // A surface only where the neighbourhood is one: not a line (a scan line of sparse data gives no
         // plane) and thin across.
         const Eigen::Vector3d& ev = sh.eigenvalues;
@@ -188,7 +193,7 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
         return true;
     };
     index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
-        if (found < 4 || fit(idx, found, patch[i])) return;
+        if (found < 4 || fit(idx, found, patch[i], &flat[i])) return;
         std::pair<float, std::uint32_t> by_distance[64];
         const std::size_t m = std::min<std::size_t>(64, found);
         for (std::size_t j = 0; j < m; ++j) by_distance[j] = {d2[j], idx[j]};
@@ -288,7 +293,27 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     // A point is dynamic when its neighbourhood was crossed: enough crossings in all, and a share of its
     // neighbours crossed at least once (a lone crossing near a door jamb or a grazed edge is not enough).
     std::vector<std::uint8_t> dynamic(nt, 0);
-    index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float*, std::size_t found) {
+    // For the object vote below: whether a point was seen at one observation only (no point of another scan,
+    // or of a time object_time_s apart, within object_link_m) and is no horizontal surface (the floor a
+    // pedestrian stands on, seen at that time too, would join it to the room), and its neighbours within
+    // object_link_m.
+    const float object_time = static_scans ? 0.5f : float(p.object_time_s);
+    const float link2 = float(p.object_link_m * p.object_link_m);
+    constexpr std::size_t slots = 16;
+    std::vector<std::uint8_t> one_time(nt, 0);
+    std::vector<std::uint32_t> links(p.object_share < 1 ? nt * slots : 0, UINT32_MAX);
+    index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
+        if (!links.empty()) {
+            const float wi = when(orig(i));
+            bool once = true;
+            std::size_t l = 0;
+            for (std::size_t j = 0; j < found; ++j) {
+                if (d2[j] > link2 || idx[j] == i) continue;
+                once = once && std::abs(when(orig(idx[j])) - wi) < object_time;
+                if (l < slots) links[i * slots + l++] = idx[j];
+            }
+            one_time[i] = once && !flat[i];
+        }
         // The share counts the neighbours a ray could cross (those with a surface).
         std::size_t total = 0, hit = 0, testable = 0;
         for (std::size_t j = 0; j < found; ++j) {
@@ -299,6 +324,43 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
         }
         dynamic[i] = total >= std::size_t(p.min_crossings) && double(hit) >= p.min_crossed_share * double(testable);
     });
+    if (static_scans)  // the range images' decisions count too
+        for (std::size_t i = 0; i < nt; ++i) dynamic[i] = dynamic[i] || !keep[orig(i)];
+    // Object vote. A pedestrian or a moved object is a surface seen at one observation only, apart from
+    // anything seen at other times: the points of such a patch, linked within object_link_m, form one
+    // object. Where the rays show part of it seen through (at least object_share of its points), all of it
+    // goes: the rest had no ray of another time near it (a walk leaves the room soon after passing) or no
+    // surface of its own, not evidence of being static. A floor, wall or piece of furniture seen at other
+    // times too is no part of such an object, so the vote never reaches it.
+    if (!links.empty()) {
+        std::vector<std::uint32_t> parent(nt);
+        std::iota(parent.begin(), parent.end(), 0u);
+        auto find = [&](std::uint32_t x) {
+            while (parent[x] != x) x = parent[x] = parent[parent[x]];
+            return x;
+        };
+        for (std::size_t i = 0; i < nt; ++i) {
+            if (!one_time[i]) continue;
+            for (std::size_t l = 0; l < slots && links[i * slots + l] != UINT32_MAX; ++l) {
+                const std::uint32_t j = links[i * slots + l];
+                if (!one_time[j]) continue;
+                const std::uint32_t a = find(std::uint32_t(i)), b = find(j);
+                if (a != b) parent[std::max(a, b)] = std::min(a, b);
+            }
+        }
+        std::vector<std::uint32_t> size(nt, 0), moving(nt, 0);
+        for (std::size_t i = 0; i < nt; ++i)
+            if (one_time[i]) {
+                const std::uint32_t r = find(std::uint32_t(i));
+                ++size[r];
+                moving[r] += dynamic[i];
+            }
+        for (std::size_t i = 0; i < nt; ++i)
+            if (one_time[i]) {
+                const std::uint32_t r = find(std::uint32_t(i));
+                if (double(moving[r]) >= p.object_share * double(size[r])) dynamic[i] = 1;
+            }
+    }
     if (t_stride == 1) {
         for (std::size_t i = 0; i < n; ++i) keep[i] = keep[i] && !dynamic[i];
         return keep;

@@ -168,15 +168,25 @@ TEST(DynamicObjects, PedestriansGoWallsStay) {
 }
 
 TEST(DynamicObjects, MobileAndTabletRemovePedestriansKeepWalls) {
-    // Along a trajectory and with the short range and mis-registration of tablet scans the evidence is
-    // thinner than with laser scans (docs/preprocess.md has the figures over presets and seeds); on these
-    // scenes most pedestrians must go, and walls must not be eaten.
-    for (const auto& [sensor, seed] : std::vector<std::pair<std::string, int>>{{"mobile", 5}, {"tablet", 6}}) {
-        const ScanSet s = synth_scans("office", sensor, std::uint64_t(seed), 300000);
-        const auto [ped, ped_removed, wall, wall_removed] = removed(s, dynamic_object_mask(s, {}, ctx_n(2)));
-        ASSERT_GT(ped, 100u) << sensor;
-        EXPECT_LT(double(wall_removed), 0.01 * double(wall)) << sensor;
-        EXPECT_GE(double(ped_removed), 0.8 * double(ped)) << sensor << ": " << ped_removed << " of " << ped;
+    // Along a trajectory and with the short range and mis-registration of tablet scans the rays see through
+    // only part of a pedestrian (apartment mobile seed 3: a third of its points; the walk leaves the room
+    // soon after passing it). Seen at one time only and apart from what was seen at other times, it is one
+    // object, and goes whole; walls and furniture stay.
+    for (const auto& [preset, sensor, seed] : std::vector<std::tuple<std::string, std::string, int>>{
+             {"apartment", "mobile", 3}, {"office", "mobile", 5}, {"office", "tablet", 6}}) {
+        const ScanSet s = synth_scans(preset, sensor, std::uint64_t(seed), 300000);
+        const auto keep = dynamic_object_mask(s, {}, ctx_n(2));
+        const auto [ped, ped_removed, wall, wall_removed] = removed(s, keep);
+        ASSERT_GT(ped, 100u) << preset << " " << sensor;
+        EXPECT_LT(double(wall_removed), 0.01 * double(wall)) << preset << " " << sensor;
+        EXPECT_GE(double(ped_removed), 0.9 * double(ped)) << preset << " " << sensor << ": " << ped_removed << " of " << ped;
+        std::size_t furniture = 0, furniture_removed = 0;
+        for (std::size_t i = 0; i < s.points.size(); ++i)
+            if (synth::Label(s.points.classification[i]) == synth::Label::Furniture) {
+                ++furniture;
+                furniture_removed += !keep[i];
+            }
+        EXPECT_LT(double(furniture_removed), 0.02 * double(furniture)) << preset << " " << sensor;
     }
 }
 
