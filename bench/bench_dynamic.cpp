@@ -3,7 +3,7 @@
 // points removed (summed over seeds), and time.
 //   build/bin/bench_dynamic [--seeds N] [--first-seed K] [--points N] [--preset P] [--sensor S]
 //                           [--voxel V] [--same-time S] [--crossings N] [--share F]
-//                           [--object-share F] [--verbose]
+//                           [--object-share F] [--object-link M] [--verbose]
 #include "indoormap/preprocess/dynamic_objects.hpp"
 #include "indoormap/synth/dataset.hpp"
 
@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--crossings") && i + 1 < argc) dp.min_crossings = std::stoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--voxel") && i + 1 < argc) dp.voxel_m = std::stod(argv[++i]);
         else if (!std::strcmp(argv[i], "--object-share") && i + 1 < argc) dp.object_share = std::stod(argv[++i]);
+        else if (!std::strcmp(argv[i], "--object-link") && i + 1 < argc) dp.object_link_m = std::stod(argv[++i]);
         else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
         else {
             std::fprintf(stderr, "unknown argument %s\n", argv[i]);

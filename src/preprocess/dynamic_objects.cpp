@@ -305,11 +305,24 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
         if (!links.empty()) {
             const float wi = when(orig(i));
+            // Sparse points (far from the sensor) link as far as twice their 4th neighbour's distance.
+            float d2_4th = 0;
+            {
+                float nearest[5] = {1e30f, 1e30f, 1e30f, 1e30f, 1e30f};
+                for (std::size_t j = 0; j < found; ++j)
+                    if (idx[j] != i && d2[j] < nearest[4]) {
+                        std::size_t q = 4;
+                        while (q > 0 && nearest[q - 1] > d2[j]) nearest[q] = nearest[q - 1], --q;
+                        nearest[q] = d2[j];
+                    }
+                d2_4th = nearest[3] < 1e30f ? nearest[3] : 0.0f;
+            }
+            const float reach2 = std::max(link2, 4.0f * d2_4th);
             bool once = true;
             std::size_t l = 0;
             for (std::size_t j = 0; j < found; ++j) {
-                if (d2[j] > link2 || idx[j] == i) continue;
-                once = once && std::abs(when(orig(idx[j])) - wi) < object_time;
+                if (d2[j] > reach2 || idx[j] == i) continue;
+                if (d2[j] <= link2) once = once && std::abs(when(orig(idx[j])) - wi) < object_time;
                 if (l < slots) links[i * slots + l++] = idx[j];
             }
             one_time[i] = once && !flat[i];

@@ -38,7 +38,8 @@ struct DynamicParams {
     int min_crossings = 3;            ///< crossings of a point's neighbourhood needed at least
     double min_crossed_share = 0.3;   ///< and this share of its neighbours crossed at least once
     double end_margin_m = 0.25;       ///< a ray proves nothing within this distance of its own end [m]
-    double object_link_m = 0.12;      ///< object vote: points seen at one observation, this close, are one object [m]
+    double object_link_m = 0.12;      ///< object vote: points seen at one observation, this close (sparse ones: twice
+                                      ///< their 4th neighbour's distance), are one object [m]
     double object_time_s = 10.0;      ///< trajectory: one observation spans this long at most [s]
     double object_share = 0.25;       ///< an object with this share of its points seen through goes whole (1: no vote)
     std::size_t compare_scans = 8;    ///< static scans: compare with this many nearest other scans
