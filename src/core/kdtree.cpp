@@ -99,20 +99,9 @@ std::size_t PointIndex::knn(const float q[3], std::size_t k, std::uint32_t* indi
     return found;
 }
 
-std::size_t PointIndex::radius(const float q[3], float r, std::vector<std::pair<std::uint32_t, float>>& out) const {
-    out.clear();
-    nanoflann::RadiusResultSet<float, std::uint32_t> rs(r * r, out);
-    impl_->tree->findNeighbors(rs, q, nanoflann::SearchParams(32, 0.0f, false));
-    for (auto& e : out) e.first = impl_->original[e.first];
-    return out.size();
-}
-
-void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress) const {
-    const Tree& tree = *impl_->tree;
-    const auto& pts = impl_->packed.p;
-    const auto& original = impl_->original;
-    if (pts.empty() || k == 0) return;
-    // The tree's leaves, depth first (neighbouring leaves are near in space).
+namespace {
+// The tree's leaves as ranges of its index array, depth first (neighbouring leaves are near in space).
+std::vector<std::pair<std::size_t, std::size_t>> tree_leaves(const Tree& tree) {
     std::vector<std::pair<std::size_t, std::size_t>> leaves;
     std::vector<const Tree::Node*> stack{tree.root_node};
     while (!stack.empty()) {
@@ -125,6 +114,74 @@ void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress
         if (node->child2) stack.push_back(node->child2);
         if (node->child1) stack.push_back(node->child1);
     }
+    return leaves;
+}
+
+// A leaf's bounding-box centre and half diagonal.
+void leaf_ball(const Tree& tree, const std::vector<std::array<float, 3>>& pts, std::size_t first, std::size_t last, float c[3], float& h) {
+    float lo[3] = {pts[tree.vAcc[first]][0], pts[tree.vAcc[first]][1], pts[tree.vAcc[first]][2]};
+    float hi[3] = {lo[0], lo[1], lo[2]};
+    for (std::size_t m = first; m < last; ++m)
+        for (int d = 0; d < 3; ++d) {
+            lo[d] = std::min(lo[d], pts[tree.vAcc[m]][d]);
+            hi[d] = std::max(hi[d], pts[tree.vAcc[m]][d]);
+        }
+    for (int d = 0; d < 3; ++d) c[d] = 0.5f * (lo[d] + hi[d]);
+    h = 0.5f * std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+}  // namespace
+
+void PointIndex::all_radius(float r, const RadiusVisitor& fn, Progress* progress) const {
+    const Tree& tree = *impl_->tree;
+    const auto& pts = impl_->packed.p;
+    const auto& original = impl_->original;
+    if (pts.empty() || !(r > 0)) return;
+    const auto leaves = tree_leaves(tree);
+    const float r2 = r * r;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 16), [&](const tbb::blocked_range<std::size_t>& rg) {
+        std::vector<std::pair<std::uint32_t, float>> cand;
+        std::vector<float> cx, cy, cz;
+        std::vector<std::uint32_t> ci, idx;
+        std::vector<float> d2;
+        for (std::size_t l = rg.begin(); l < rg.end(); ++l) {
+            const auto [first, last] = leaves[l];
+            float c[3], h;
+            leaf_ball(tree, pts, first, last, c, h);
+            // Every point within r of a leaf point lies within r + h of the leaf's centre.
+            cand.clear();
+            nanoflann::RadiusResultSet<float, std::uint32_t> rr((r + h) * (r + h) * 1.0001f, cand);
+            tree.findNeighbors(rr, c, nanoflann::SearchParams(32, 0.0f, false));
+            const std::size_t nc = cand.size();
+            cx.resize(nc), cy.resize(nc), cz.resize(nc), ci.resize(nc);
+            for (std::size_t j = 0; j < nc; ++j) {
+                const auto& q = pts[cand[j].first];
+                cx[j] = q[0], cy[j] = q[1], cz[j] = q[2], ci[j] = original[cand[j].first];
+            }
+            for (std::size_t m = first; m < last; ++m) {
+                const float* p = pts[tree.vAcc[m]].data();
+                idx.clear();
+                d2.clear();
+                for (std::size_t j = 0; j < nc; ++j) {
+                    const float dx = cx[j] - p[0], dy = cy[j] - p[1], dz = cz[j] - p[2];
+                    const float dd = dx * dx + dy * dy + dz * dz;
+                    if (dd <= r2) {
+                        idx.push_back(ci[j]);
+                        d2.push_back(dd);
+                    }
+                }
+                fn(original[tree.vAcc[m]], idx.data(), d2.data(), idx.size());
+            }
+            if (progress) progress->advance(last - first);
+        }
+    });
+}
+
+void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress) const {
+    const Tree& tree = *impl_->tree;
+    const auto& pts = impl_->packed.p;
+    const auto& original = impl_->original;
+    if (pts.empty() || k == 0) return;
+    const auto leaves = tree_leaves(tree);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
         std::vector<std::uint32_t> idx(k), out_idx(k);
         std::vector<float> d2(k);
@@ -134,16 +191,8 @@ void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress
         std::vector<std::uint64_t> keys;
         for (std::size_t l = r.begin(); l < r.end(); ++l) {
             const auto [first, last] = leaves[l];
-            float lo[3] = {pts[tree.vAcc[first]][0], pts[tree.vAcc[first]][1], pts[tree.vAcc[first]][2]};
-            float hi[3] = {lo[0], lo[1], lo[2]};
-            for (std::size_t m = first; m < last; ++m)
-                for (int d = 0; d < 3; ++d) {
-                    lo[d] = std::min(lo[d], pts[tree.vAcc[m]][d]);
-                    hi[d] = std::max(hi[d], pts[tree.vAcc[m]][d]);
-                }
-            const float c[3] = {0.5f * (lo[0] + hi[0]), 0.5f * (lo[1] + hi[1]), 0.5f * (lo[2] + hi[2])};
-            const float h = 0.5f * std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                                             (hi[2] - lo[2]) * (hi[2] - lo[2]));
+            float c[3], h;
+            leaf_ball(tree, pts, first, last, c, h);
             // Ball of the candidates: the k-th distance seen from the leaf's centre plus the leaf's half
             // diagonal (a point off centre has its neighbours further out on one side; measured: 1.6 % of the
             // points of the apartment scans then need a query of their own).

@@ -71,6 +71,37 @@ TEST(PointIndex, AllKnnFindsTheExactNeighboursOfEveryPoint) {
     }
 }
 
+TEST(PointIndex, AllRadiusFindsExactlyThePointsWithinTheRadius) {
+    const PointCloud c = mixed_density_cloud();
+    const std::size_t n = c.size();
+    const PointIndex index(c);
+    for (float r : {0.02f, 0.1f, 0.3f}) {
+        std::vector<std::vector<std::uint32_t>> got(n);
+        std::vector<int> visits(n, 0);
+        index.all_radius(r, [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t count) {
+            ++visits[i];
+            got[i].assign(idx, idx + count);
+            for (std::size_t j = 0; j < count; ++j) {
+                const float dx = c.x[idx[j]] - c.x[i], dy = c.y[idx[j]] - c.y[i], dz = c.z[idx[j]] - c.z[i];
+                EXPECT_NEAR(dx * dx + dy * dy + dz * dz, d2[j], 1e-6f * (1 + d2[j]));
+            }
+        });
+        std::size_t mismatched = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            ASSERT_EQ(visits[i], 1) << "point " << i << " r " << r;
+            std::vector<std::uint32_t> want;
+            for (std::size_t j = 0; j < n; ++j) {
+                const float dx = c.x[j] - c.x[i], dy = c.y[j] - c.y[i], dz = c.z[j] - c.z[i];
+                if (dx * dx + dy * dy + dz * dz <= r * r) want.push_back(std::uint32_t(j));
+            }
+            std::vector<std::uint32_t> g = got[i];
+            std::sort(g.begin(), g.end());
+            mismatched += g != want;
+        }
+        EXPECT_EQ(mismatched, 0u) << "r " << r;
+    }
+}
+
 TEST(PointIndex, AllKnnOnACloudSmallerThanK) {
     PointCloud c;
     for (int i = 0; i < 4; ++i) {

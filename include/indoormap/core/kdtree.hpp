@@ -32,8 +32,6 @@ public:
     /// The k nearest points to q (local coordinates), nearest first; the point itself is included when
     /// q is a point of the cloud. Returns how many were found (≤ k). Thread-safe.
     std::size_t knn(const float q[3], std::size_t k, std::uint32_t* indices, float* squared_distances) const;
-    /// All points within `radius` of q, as (index, squared distance), unsorted. Thread-safe.
-    std::size_t radius(const float q[3], float radius, std::vector<std::pair<std::uint32_t, float>>& out) const;
 
     /// For every point i of the cloud, its k nearest points (itself included) as knn() finds them, but in no
     /// particular order: fn(i, indices, squared_distances, found). Computed a tree leaf at a time — one radius
@@ -43,6 +41,13 @@ public:
     using KnnVisitor = std::function<void(std::size_t i, const std::uint32_t* indices, const float* squared_distances,
                                           std::size_t found)>;
     void all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress = nullptr) const;
+
+    /// For every point i of the cloud, all points within `radius` of it (itself included), unsorted:
+    /// fn(i, indices, squared_distances, count). A tree leaf at a time, as all_knn: one query gathers the
+    /// candidates of the leaf's points (within radius + the leaf's half diagonal of its centre), compared by
+    /// brute force; in parallel; fn must be thread-safe.
+    using RadiusVisitor = KnnVisitor;
+    void all_radius(float radius, const RadiusVisitor& fn, Progress* progress = nullptr) const;
 
     /// The cloud's indices in a space-filling-curve order: querying in this order keeps the tree in cache.
     const std::vector<std::uint32_t>& spatial_order() const;
