@@ -163,6 +163,9 @@ std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams&
             s.floor_area_m2 += f.area;
             continue;
         }
+        // Two floors closer than a storey's height: the larger is the storey's. Seen blind (no sensor
+        // positions), a column whose floor went unseen starts from its ceiling, taken for a floor.
+        while (!out.empty() && f.z - out.back().floor_z < p.min_ceiling_height_m && f.area > out.back().floor_area_m2) out.pop_back();
         if (!out.empty() && f.z - out.back().floor_z < p.min_ceiling_height_m) continue;
         StoreyInfo s;
         s.floor_z = f.z;

@@ -646,6 +646,10 @@ struct Builder {
         for (int ci : {pc.cell_pos, pc.cell_neg})
             if (ci >= 0) ceil_min = std::min(ceil_min, plan.cells[std::size_t(ci)].ceiling);
         const double h = std::min(std::round(rng.uniform(2.0, 2.1) * 20) / 20, ceil_min - 0.2);
+        // Above its first storey a double-height space has no floor: a door there would open onto the void.
+        // (Decided after the draws, so that the scenes without such a door stay as they were.)
+        for (int ci : {pc.cell_pos, pc.cell_neg})
+            if (ci >= 0 && plan.cells[std::size_t(ci)].open_below && !plan.cells[std::size_t(ci)].stair) return false;
         Opening op;
         op.kind = Opening::Kind::Door;
         op.s0 = s0;

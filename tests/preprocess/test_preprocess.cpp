@@ -151,7 +151,7 @@ TEST(Storeys, HouseHasThreeStoreysAtTheirTrueHeights) {
             s.trajectory = Trajectory{};
             const auto blind = detect_storeys(s, {}, ctx_n(2));
             ASSERT_EQ(blind.size(), 3u) << sensor << " without viewpoints";
-            for (std::size_t k = 0; k < 3; ++k) EXPECT_NEAR(blind[k].floor_z, b.storeys[k].floor_z, 0.03);
+            for (std::size_t k = 0; k < 3; ++k) EXPECT_NEAR(blind[k].floor_z, b.storeys[k].floor_z, 0.03) << sensor << " seed " << seed << " storey " << k << " without viewpoints";
         }
     }
 }
