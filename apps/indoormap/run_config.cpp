@@ -90,7 +90,7 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"navigation", "cell_m", "raster cell [m]", &n.cell_m},
         {"navigation", "clip_from_m", "storey clip bottom above the floor [m]", &n.clip_from_m},
         {"navigation", "clip_to_m", "storey clip top above the floor [m]", &n.clip_to_m},
-        {"navigation", "floor_max_m", "cells entirely below this height are floor [m]", &n.floor_max_m},
+        {"navigation", "floor_max_m", "cells with points below this height and none in the body band are floor (seen only overhead: unobserved) [m]", &n.floor_max_m},
         {"navigation", "head_m", "pedestrian height: points above it do not block [m]", &n.head_m},
         {"navigation", "wall_extent_m", "cells whose body-band points span this much height are wall [m]", &n.wall_extent_m},
         {"navigation", "agent_radius_m", "pedestrian radius: walkable cells are this far from obstacles [m]", &n.agent_radius_m},

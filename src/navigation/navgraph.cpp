@@ -85,7 +85,7 @@ NavRaster rasterise_storey(const PointCloud& cloud, const StoreyInfo& st, const 
     // Per cell: the highest point, and the lowest and highest point in the body band (above the floor
     // band, below head height): only those block a pedestrian; lintels, lamps and low ceilings do not.
     std::vector<float> hi(n, -1e30f), lo(n, 1e30f), bhi(n, -1e30f);
-    std::vector<std::uint32_t> count(n, 0), body(n, 0);
+    std::vector<std::uint32_t> count(n, 0), body(n, 0), low(n, 0);
     // In the cloud's local float coordinates: cell = (x - ox) / c, height = z - floor.
     const float ox = float(R.origin.x() - cloud.origin.x()), oy = float(R.origin.y() - cloud.origin.y());
     const float floor = float(st.floor_z - cloud.origin.z()), inv = float(1.0 / c);
@@ -103,6 +103,7 @@ NavRaster rasterise_storey(const PointCloud& cloud, const StoreyInfo& st, const 
         const std::size_t k = std::size_t(y) * std::size_t(R.w) + std::size_t(x);
         hi[k] = std::max(hi[k], rel);
         ++count[k];
+        low[k] += rel < body_lo;
         if (rel >= body_lo && rel <= body_hi) {
             lo[k] = std::min(lo[k], rel);
             bhi[k] = std::max(bhi[k], rel);
@@ -114,7 +115,9 @@ NavRaster rasterise_storey(const PointCloud& cloud, const StoreyInfo& st, const 
     for (std::size_t k = 0; k < n; ++k) {
         if (!count[k]) continue;
         R.dsm[k] = hi[k];
-        if (!body[k]) R.cls[k] = 1;
+        // Floor is what is seen near the floor; a cell seen only overhead (a lamp, a lintel, the top of the
+        // clip over a double-height space's void) says nothing of a floor and stays unobserved.
+        if (!body[k]) R.cls[k] = low[k] ? 1 : 0;
         else if (bhi[k] - lo[k] >= p.wall_extent_m) R.cls[k] = 2;
         else R.cls[k] = 3;
     }

@@ -38,7 +38,7 @@ struct NavParams {
     double cell_m = 0.05;           ///< raster cell [m]
     double clip_from_m = -0.1;      ///< storey clip bottom above the floor [m]
     double clip_to_m = 2.6;         ///< storey clip top above the floor [m]
-    double floor_max_m = 0.3;       ///< cells entirely below this height are floor [m]
+    double floor_max_m = 0.3;       ///< cells with points below this height and none in the body band are floor [m]
     double head_m = 1.9;            ///< pedestrian height: points above it do not block [m]
     double wall_extent_m = 1.2;     ///< cells whose body-band points span this much height are wall [m]
     double agent_radius_m = 0.3;    ///< pedestrian radius: walkable cells are this far from obstacles [m]
