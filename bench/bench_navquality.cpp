@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
                         for (const auto& [a, c] : m.missed_pairs) std::printf(" %d-%d", a, c);
                         std::printf("; false");
                         for (const auto& [a, c] : m.false_pairs) std::printf(" %d-%d", a, c);
-                        std::printf("\n");
+                        std::printf("; route %.3f, coverage %.1f%%\n", m.median_route_ratio, 100 * m.coverage);
                     }
                 }
                 std::printf("%-10s %-7s %-16s %8.1f%% %8.1f%% %4zu/%-3zu %8.1f%% %8.3f %7.1f%%\n", preset.c_str(), sensor.c_str(),

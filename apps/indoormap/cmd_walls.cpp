@@ -67,7 +67,7 @@ void add_walls(CLI::App& app, Runner* run) {
     cmd->add_option("--iterations", o->p.ransac_iterations, "RANSAC hypotheses per line")->capture_default_str();
     cmd->add_option("--min-inliers", o->p.min_inliers, "RANSAC stops below this many inliers")->capture_default_str();
     cmd->add_option("--max-gap", o->p.max_gap_m, "Gaps bridged when clipping [m]")->capture_default_str();
-    cmd->add_option("--min-length", o->p.min_length_m, "Shorter segments are dropped [m]")->capture_default_str();
+    cmd->add_option("--min-length", o->p.min_length_m, "Shorter walls are dropped; stretches of half of it are kept as fragments of longer walls [m]")->capture_default_str();
     cmd->add_option("--cluster-angle", o->p.cluster_angle_deg, "Segments within this angle [deg] ...")->capture_default_str();
     cmd->add_option("--cluster-distance", o->p.cluster_distance_m, "... and distance [m] are one wall")->capture_default_str();
     cmd->add_option("--collinear", o->p.collinear_m, "Pieces of one face continue each other: the shorter's ends this close to the longer's line [m]")

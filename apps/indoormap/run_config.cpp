@@ -62,7 +62,7 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"walls", "min_inliers", "RANSAC stops below this many inliers", &w.min_inliers},
         {"walls", "grid_m", "clipping grid cell along a line [m]", &w.grid_m},
         {"walls", "max_gap_m", "gaps bridged when clipping [m]", &w.max_gap_m},
-        {"walls", "min_length_m", "shorter segments are dropped [m]", &w.min_length_m},
+        {"walls", "min_length_m", "shorter walls are dropped; stretches of half of it are kept as fragments of longer walls [m]", &w.min_length_m},
         {"walls", "cluster_angle_deg", "segments within this angle [deg] ...", &w.cluster_angle_deg},
         {"walls", "cluster_distance_m", "... and this distance are one wall [m]", &w.cluster_distance_m},
         {"walls", "collinear_m", "pieces of one face continue each other: the shorter's ends this close to the longer's line [m]", &w.collinear_m},

@@ -318,7 +318,12 @@ struct Extractor {
             for (std::size_t k = 1; k <= along.size(); ++k) {
                 if (k < along.size() && along[k].first - along[k - 1].first <= std::max(p.max_gap_m, p.grid_m)) continue;
                 const double u0 = along[s].first, u1 = along[k - 1].first;
-                if (u1 - u0 >= p.min_length_m && k - s >= 10) {
+                if (u1 - u0 < p.min_length_m && u1 - u0 >= p.min_length_m / 2 && k - s >= 10) {
+                    // A fragment: sparse returns (far from an RGB-D sensor, along a walk) break a wall into
+                    // stretches with gaps wider than max_gap. Kept for clustering; a wall needs the minimum
+                    // length as a whole (cluster()), so a fragment alone — a cupboard's side — is no wall.
+                    add_piece(s, k, best, false);
+                } else if (u1 - u0 >= p.min_length_m && k - s >= 10) {
                     // One facet per stretch between bends, each with its own line. The run is long enough to be a
                     // wall, so are its facets down to half that length (a curved wall's chords); a shorter stretch
                     // is the start of the next facet, not this line's, and stays in the pool.
@@ -421,7 +426,12 @@ struct Extractor {
                     return std::abs(longer.line.dist(shorter_piece.line.dir() * u + shorter_piece.line.n * shorter_piece.line.c));
                 };
                 const bool continued = end_off(shorter_piece.u0) <= p.collinear_m && end_off(shorter_piece.u1) <= p.collinear_m;
-                if (!side_by_side && !continued) continue;
+                // A fragment (shorter than a wall) beside another piece is the wall's other side only when as
+                // close as a wall is thick (half the cluster distance): further off it may as well be a
+                // cupboard's front or the next wall of a jog.
+                const bool fragment = std::min(a.u1 - a.u0, b.u1 - b.u0) < p.min_length_m && !a.facet && !b.facet;
+                const bool close = std::abs(a.line.dist(mid)) <= p.cluster_distance_m / 2;
+                if (!continued && (!side_by_side || (fragment && !close))) continue;
                 if (!side_by_side && gap > 0 && open_to_floor(a.line, v0 > a.u1 ? a.u1 : v1, v0 > a.u1 ? v0 : a.u0, true)) continue;
                 pairs.emplace_back(std::sqrt(std::max(0.0, 1 - dot * dot)), i, j);
             }
@@ -529,9 +539,15 @@ struct Extractor {
                 } else if (!keep) {
                     keep = std::abs(faces[f].offset - faces[primary].offset) < 0.07;
                 }
-                if (keep || (double(faces[f].weight) < 0.1 * double(total) && reaches_top(f)))
+                if (keep)
                     for (auto m : faces[f].pieces) use[m] = 1;
             }
+            // Small faces that reach the top (pieces of this wall seen at a slightly different offset) belong
+            // to it where they lie at its faces; one further off is something else in line with the wall and
+            // must not stretch it.
+            for (std::size_t f = 0; f < faces.size(); ++f)
+                if (double(faces[f].weight) < 0.1 * double(total) && reaches_top(f) && faces[f].offset > lo - 0.1 && faces[f].offset < hi + 0.1)
+                    for (auto m : faces[f].pieces) use[m] = 1;
             const bool two = hi - lo >= 0.05;
             const double centre = two ? (lo + hi) / 2 : lo;
             // A band point belongs to this wall when it lies between its faces, give or take 5 cm.
@@ -554,6 +570,9 @@ struct Extractor {
                 }
             }
             std::sort(u.begin(), u.end());
+            // The minimum length holds for the wall, not for each of its pieces (facets of a bent wall: half).
+            const bool bent = std::any_of(members.begin(), members.end(), [&](std::size_t m) { return pieces[m].facet; });
+            if (u.back() + p.grid_m - u.front() < (bent ? p.min_length_m / 2 : p.min_length_m)) continue;
             // A wall is a sharp band of points: beside at least one of its sides (inside the wall, outside the
             // building, or the room) the slice holds clearly less per area than on its faces. The steps of a
             // stair, a railing's balusters or a shelf's contents fill the slice evenly on both sides of any line

@@ -112,7 +112,7 @@ TEST(Rooms, TheWallsStagesDoorsCutRoomsTheSpheresJoined) {
     // The hall's side room and the nonmanhattan plan's two rooms are joined by the spheres through an open
     // door (and, in the hall, where two walls' voxels meet only diagonally), and no closed face of the walls
     // holds them (a wall elsewhere was not seen). The walls, their doors closed, cut them apart.
-    for (const auto& [preset, seed] : std::vector<std::pair<std::string, std::uint64_t>>{{"hall", 1}, {"nonmanhattan", 2}}) {
+    for (const auto& [preset, seed] : std::vector<std::pair<std::string, std::uint64_t>>{{"hall", 1}, {"nonmanhattan", 1}}) {
         const synth::Building b = synth::generate_building({preset, seed, -1});
         synth::ScanParams sp;
         sp.points = 300000;

@@ -33,7 +33,7 @@ struct WallParams {
     std::size_t min_inliers = 40;      ///< RANSAC: stop when the best line has fewer inliers
     double grid_m = 0.05;              ///< clipping grid cell along a line [m]
     double max_gap_m = 0.5;            ///< gaps shorter than this are bridged [m]
-    double min_length_m = 1.0;         ///< shorter segments are dropped [m]
+    double min_length_m = 1.0;         ///< shorter walls are dropped; stretches of half of it are fragments of longer walls [m]
     double cluster_angle_deg = 5.0;    ///< segments within this angle ...
     double cluster_distance_m = 0.35;  ///< ... and this distance are one wall [m]
     double collinear_m = 0.05;         ///< pieces of one face continue each other: ends this close to the line [m]
