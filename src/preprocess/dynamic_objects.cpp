@@ -192,8 +192,36 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
         f.inv_sv = float(1.0 / std::sqrt(ev(1)));
         return true;
     };
+    // For the object vote below: whether a point was seen at one observation only (no point of another scan,
+    // or of a time object_time_s apart, within object_link_m) and is no horizontal surface (the floor a
+    // pedestrian stands on, seen at that time too, would join it to the room); and how far it links
+    // (object_link_m; sparse points, far from the sensor, as far as twice their 4th neighbour's distance).
+    const bool vote = p.object_share < 1;
+    const float object_time = static_scans ? 0.5f : float(p.object_time_s);
+    const float link2 = float(p.object_link_m * p.object_link_m);
+    std::vector<std::uint8_t> one_time(vote ? nt : 0, 0);
+    std::vector<float> reach2(vote ? nt : 0, 0.0f);
+    auto observed_once = [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
+        const float wi = when(orig(i));
+        float nearest[4] = {1e30f, 1e30f, 1e30f, 1e30f};
+        bool once = true;
+        for (std::size_t j = 0; j < found; ++j) {
+            if (idx[j] == i) continue;
+            if (d2[j] <= link2) once = once && std::abs(when(orig(idx[j])) - wi) < object_time;
+            if (d2[j] < nearest[3]) {
+                std::size_t q = 3;
+                while (q > 0 && nearest[q - 1] > d2[j]) nearest[q] = nearest[q - 1], --q;
+                nearest[q] = d2[j];
+            }
+        }
+        reach2[i] = std::max(link2, nearest[3] < 1e30f ? 4.0f * nearest[3] : 0.0f);
+        return once;
+    };
     index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
-        if (found < 4 || fit(idx, found, patch[i], &flat[i])) return;
+        const bool once = vote && observed_once(i, idx, d2, found);
+        const bool surface = found >= 4 && fit(idx, found, patch[i], &flat[i]);
+        if (vote) one_time[i] = once && !flat[i];
+        if (found < 4 || surface) return;
         std::pair<float, std::uint32_t> by_distance[64];
         const std::size_t m = std::min<std::size_t>(64, found);
         for (std::size_t j = 0; j < m; ++j) by_distance[j] = {d2[j], idx[j]};
@@ -293,40 +321,32 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     // A point is dynamic when its neighbourhood was crossed: enough crossings in all, and a share of its
     // neighbours crossed at least once (a lone crossing near a door jamb or a grazed edge is not enough).
     std::vector<std::uint8_t> dynamic(nt, 0);
-    // For the object vote below: whether a point was seen at one observation only (no point of another scan,
-    // or of a time object_time_s apart, within object_link_m) and is no horizontal surface (the floor a
-    // pedestrian stands on, seen at that time too, would join it to the room), and its neighbours within
-    // object_link_m.
-    const float object_time = static_scans ? 0.5f : float(p.object_time_s);
-    const float link2 = float(p.object_link_m * p.object_link_m);
-    constexpr std::size_t slots = 16;
-    std::vector<std::uint8_t> one_time(nt, 0);
-    std::vector<std::uint32_t> links(p.object_share < 1 ? nt * slots : 0, UINT32_MAX);
-    index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
-        if (!links.empty()) {
-            const float wi = when(orig(i));
-            // Sparse points (far from the sensor) link as far as twice their 4th neighbour's distance.
-            float d2_4th = 0;
-            {
-                float nearest[5] = {1e30f, 1e30f, 1e30f, 1e30f, 1e30f};
-                for (std::size_t j = 0; j < found; ++j)
-                    if (idx[j] != i && d2[j] < nearest[4]) {
-                        std::size_t q = 4;
-                        while (q > 0 && nearest[q - 1] > d2[j]) nearest[q] = nearest[q - 1], --q;
-                        nearest[q] = d2[j];
-                    }
-                d2_4th = nearest[3] < 1e30f ? nearest[3] : 0.0f;
-            }
-            const float reach2 = std::max(link2, 4.0f * d2_4th);
-            bool once = true;
-            std::size_t l = 0;
-            for (std::size_t j = 0; j < found; ++j) {
-                if (d2[j] > reach2 || idx[j] == i) continue;
-                if (d2[j] <= link2) once = once && std::abs(when(orig(idx[j])) - wi) < object_time;
-                if (l < slots) links[i * slots + l++] = idx[j];
-            }
-            one_time[i] = once && !flat[i];
+    // Objects for the vote: points seen once, linked within their reach, joined as the pass goes (a
+    // lock-free union-find, the smaller index the root: the components do not depend on the order).
+    std::vector<std::atomic<std::uint32_t>> parent(vote ? nt : 0);
+    for (std::size_t i = 0; i < parent.size(); ++i) parent[i].store(std::uint32_t(i), std::memory_order_relaxed);
+    auto find = [&](std::uint32_t x) {
+        for (;;) {
+            std::uint32_t up = parent[x].load(std::memory_order_relaxed);
+            if (up == x) return x;
+            const std::uint32_t upup = parent[up].load(std::memory_order_relaxed);
+            if (upup != up) parent[x].compare_exchange_weak(up, upup, std::memory_order_relaxed);
+            x = upup;
         }
+    };
+    auto unite = [&](std::uint32_t a, std::uint32_t b) {
+        for (;;) {
+            a = find(a), b = find(b);
+            if (a == b) return;
+            if (a < b) std::swap(a, b);
+            std::uint32_t expected = a;
+            if (parent[a].compare_exchange_strong(expected, b, std::memory_order_relaxed)) return;
+        }
+    };
+    index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
+        if (vote && one_time[i])
+            for (std::size_t j = 0; j < found; ++j)
+                if (idx[j] != i && one_time[idx[j]] && d2[j] <= reach2[i]) unite(std::uint32_t(i), idx[j]);
         // The share counts the neighbours a ray could cross (those with a surface).
         std::size_t total = 0, hit = 0, testable = 0;
         for (std::size_t j = 0; j < found; ++j) {
@@ -345,22 +365,7 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     // goes: the rest had no ray of another time near it (a walk leaves the room soon after passing) or no
     // surface of its own, not evidence of being static. A floor, wall or piece of furniture seen at other
     // times too is no part of such an object, so the vote never reaches it.
-    if (!links.empty()) {
-        std::vector<std::uint32_t> parent(nt);
-        std::iota(parent.begin(), parent.end(), 0u);
-        auto find = [&](std::uint32_t x) {
-            while (parent[x] != x) x = parent[x] = parent[parent[x]];
-            return x;
-        };
-        for (std::size_t i = 0; i < nt; ++i) {
-            if (!one_time[i]) continue;
-            for (std::size_t l = 0; l < slots && links[i * slots + l] != UINT32_MAX; ++l) {
-                const std::uint32_t j = links[i * slots + l];
-                if (!one_time[j]) continue;
-                const std::uint32_t a = find(std::uint32_t(i)), b = find(j);
-                if (a != b) parent[std::max(a, b)] = std::min(a, b);
-            }
-        }
+    if (vote) {
         std::vector<std::uint32_t> size(nt, 0), moving(nt, 0);
         for (std::size_t i = 0; i < nt; ++i)
             if (one_time[i]) {
