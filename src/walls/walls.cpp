@@ -397,9 +397,9 @@ struct Extractor {
         std::function<int(int)> find = [&](int x) { return parent[std::size_t(x)] == x ? x : parent[std::size_t(x)] = find(parent[std::size_t(x)]); };
         const double cos_tol = std::cos(p.cluster_angle_deg * M_PI / 180);
         const double max_opening = 3.0;
-        // Pairs that may be one wall, joined closest in direction first; a join must keep every two members of
-        // the wall within the angle. Chained pairwise, the chords of a curved wall (each a few degrees from the
-        // next) would become one wall across the whole arc, its line fitted to one chord and the others lost.
+        // Pairs that may be one wall, joined closest in direction first; a join must keep the two walls'
+        // directions within the angle. Chained pairwise, the chords of a curved wall (each a few degrees from
+        // the next) would become one wall across the whole arc, its line fitted to one chord and the others lost.
         std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;  // |sin| of the angle, i, j
         for (std::size_t i = 0; i < n; ++i)
             for (std::size_t j = i + 1; j < n; ++j) {
@@ -436,20 +436,24 @@ struct Extractor {
                 pairs.emplace_back(std::sqrt(std::max(0.0, 1 - dot * dot)), i, j);
             }
         std::sort(pairs.begin(), pairs.end());
-        std::vector<std::vector<std::size_t>> members_of(n);
-        for (std::size_t i = 0; i < n; ++i) members_of[i] = {i};
+        // Each wall's direction: its pieces' normals weighted by their points, on doubled angles (a normal and
+        // its opposite are one direction). Two walls join when their directions lie within the angle: a noisy
+        // short piece of one face does not keep the wall's two faces apart, and a curved wall's chords stay
+        // chords (a third chord lies further from the mean of two than the angle).
+        std::vector<Eigen::Vector2d> doubled(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const V2 nn = pieces[i].line.n;
+            doubled[i] = Eigen::Vector2d(nn.x() * nn.x() - nn.y() * nn.y(), 2 * nn.x() * nn.y()) * double(pieces[i].points.size());
+        }
+        const double cos2_tol = std::cos(2 * p.cluster_angle_deg * M_PI / 180);
         for (const auto& [angle, i, j] : pairs) {
             const int ri = find(int(i)), rj = find(int(j));
             if (ri == rj) continue;
-            auto& mi = members_of[std::size_t(ri)];
-            auto& mj = members_of[std::size_t(rj)];
-            const bool aligned = std::all_of(mi.begin(), mi.end(), [&](std::size_t x) {
-                return std::all_of(mj.begin(), mj.end(), [&](std::size_t y) { return std::abs(pieces[x].line.n.dot(pieces[y].line.n)) >= cos_tol; });
-            });
-            if (!aligned) continue;
+            const Eigen::Vector2d& di = doubled[std::size_t(ri)];
+            const Eigen::Vector2d& dj = doubled[std::size_t(rj)];
+            if (di.normalized().dot(dj.normalized()) < cos2_tol) continue;
             parent[std::size_t(ri)] = rj;
-            mj.insert(mj.end(), mi.begin(), mi.end());
-            mi.clear();
+            doubled[std::size_t(rj)] += di;
         }
         std::map<int, std::vector<std::size_t>> groups;
         for (std::size_t i = 0; i < n; ++i) groups[find(int(i))].push_back(i);
