@@ -88,8 +88,6 @@ PointIndex::PointIndex(const PointCloud& c) : impl_(std::make_unique<Impl>()) {
 
 PointIndex::~PointIndex() = default;
 
-const std::vector<std::uint32_t>& PointIndex::spatial_order() const { return impl_->original; }
-
 std::size_t PointIndex::knn(const float q[3], std::size_t k, std::uint32_t* indices, float* squared_distances) const {
     nanoflann::KNNResultSet<float, std::uint32_t> rs(k);
     rs.init(indices, squared_distances);

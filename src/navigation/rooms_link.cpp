@@ -426,12 +426,12 @@ void attach_rooms(NavGraph& g, const RoomSegmentation& seg) {
             split_link(g, best_link, best_k, at, n);
         }
     }
-    // Doors whose two rooms the graph does not connect (closed, or too narrow for the agent's clearance):
-    // a path over the raster's non-wall cells from the door to the nearest node of each room, as links
-    // marked via = "door".
     link_door_nodes(g, 3.0);
     reach_every_room(g, seg);
     join_within_rooms(g);
+    // Doors whose two rooms the graph does not connect (closed, or too narrow for the agent's clearance):
+    // a path over the raster's non-wall cells from the door to the nearest node of each room, as links
+    // marked via = "door".
     for (const auto& d : seg.doors) join_through_door(g, d);
     join_storeys(g, seg);
     std::vector<int> degree(g.nodes.size(), 0);

@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <numeric>
 #include <limits>
 #include <cmath>
 #include <cstdio>
@@ -174,17 +173,17 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     };
     std::vector<Patch> patch(nt);
     // Where the k points are no surface (a corner, an object's edge), their nearest half may be.
-    std::vector<std::uint8_t> flat(nt, 0);  // the k nearest points spread horizontally (floors, table tops)
     auto fit = [&](const std::uint32_t* idx, std::size_t found, Patch& f, std::uint8_t* horizontal = nullptr) {
         const LocalShape sh = local_shape(T, idx, found);
-        if (horizontal) *horizontal = std::abs(sh.axes.col(0).z()) > std::cos(25.0 * M_PI / 180.0);
+        const bool level = std::abs(sh.axes.col(0).z()) > std::cos(25.0 * M_PI / 180.0);
+        if (horizontal) *horizontal = level;
         // A surface only where the neighbourhood is one: not a line (a scan line of sparse data gives no
         // plane) and thin across.
         const Eigen::Vector3d& ev = sh.eigenvalues;
         if (!(ev(1) > 0.05 * ev(2)) || !(ev(0) < 0.25 * ev(1))) return false;
         // Horizontal surfaces are floors, ceilings, table tops: seen at grazing angles through the noise of
         // far returns, and what a pedestrian shows of them is little.
-        if (std::abs(sh.axes.col(0).z()) > std::cos(25.0 * M_PI / 180.0)) return false;
+        if (level) return false;
         f.mean = sh.mean.cast<float>();
         f.normal = sh.axes.col(0).cast<float>();
         f.u = sh.axes.col(2).cast<float>();
@@ -200,6 +199,7 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     const float object_time = static_scans ? 0.5f : float(p.object_time_s);
     const float link2 = float(p.object_link_m * p.object_link_m);
     std::vector<std::uint8_t> one_time(vote ? nt : 0, 0);
+    std::vector<std::uint8_t> flat(vote ? nt : 0, 0);  // the k nearest points spread horizontally (floors, table tops)
     std::vector<float> reach2(vote ? nt : 0, 0.0f);
     auto observed_once = [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
         const float wi = when(orig(i));
@@ -219,7 +219,7 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
     };
     index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
         const bool once = vote && observed_once(i, idx, d2, found);
-        const bool surface = found >= 4 && fit(idx, found, patch[i], &flat[i]);
+        const bool surface = found >= 4 && fit(idx, found, patch[i], vote ? &flat[i] : nullptr);
         if (vote) one_time[i] = once && !flat[i];
         if (found < 4 || surface) return;
         std::pair<float, std::uint32_t> by_distance[64];

@@ -648,7 +648,7 @@ struct Extractor {
                 continue;
             }
             walls.push_back(w);
-            facet.push_back(std::any_of(members.begin(), members.end(), [&](std::size_t m) { return pieces[m].facet; }));
+            facet.push_back(bent);
         }
         return walls;
     }

@@ -49,9 +49,6 @@ public:
     using RadiusVisitor = KnnVisitor;
     void all_radius(float radius, const RadiusVisitor& fn, Progress* progress = nullptr) const;
 
-    /// The cloud's indices in a space-filling-curve order: querying in this order keeps the tree in cache.
-    const std::vector<std::uint32_t>& spatial_order() const;
-
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
