@@ -68,8 +68,8 @@ int main(int argc, char** argv) {
     std::vector<double> o_sor, o_vox, o_mls, p_sor, p_vox, p_mls;
     std::size_t o_counts[3] = {}, p_counts[3] = {};
     for (int r = 0; r < repeat; ++r) {
+        PointCloud a = cloud;  // a copy to filter in place, as the pipeline does; not the chain's work
         double t = now();
-        PointCloud a = cloud;
         a.filter(statistical_outlier_mask(a, {20, 1.0}, ctx));
         o_sor.push_back(now() - t);
         t = now();

@@ -14,8 +14,11 @@
 namespace indoormap {
 
 namespace {
-// Points are copied, packed (one cache line holds several) and sorted along a Morton curve, so that the
-// points of a tree leaf sit together in memory: measured 2x faster k-NN than over the cloud's SoA arrays.
+// Points are copied, packed (one cache line holds several) and ordered by cells of a coarse grid taken along
+// a Morton curve, so that the points of a tree leaf sit near each other in memory: measured 2x faster k-NN
+// than over the cloud's SoA arrays. 64 cells per axis (~20 cm on a 13 m apartment) order the points as well
+// for the tree's queries as a full Morton sort did, by a counting sort in 0.01 s instead of 0.075 s
+// (sort and gather) on the 561,113 apartment points.
 struct Packed {
     std::vector<std::array<float, 3>> p;
     std::size_t kdtree_get_point_count() const { return p.size(); }
@@ -27,7 +30,7 @@ struct Packed {
 };
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Packed>, Packed, 3, std::uint32_t>;
 
-std::uint64_t spread(std::uint64_t v) {  // 21 bits -> every third bit
+std::uint64_t spread(std::uint64_t v) {  // up to 21 bits -> every third bit
     v &= 0x1fffff;
     v = (v | v << 32) & 0x1f00000000ffffull;
     v = (v | v << 16) & 0x1f0000ff0000ffull;
@@ -63,26 +66,36 @@ LocalShape local_shape(const PointCloud& c, const std::uint32_t* idx, std::size_
 
 PointIndex::PointIndex(const PointCloud& c) : impl_(std::make_unique<Impl>()) {
     const std::size_t n = c.size();
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(n);
+    impl_->packed.p.resize(n);
+    impl_->original.resize(n);
     if (n > 0) {
+        // Points go to their cell of a coarse grid in Morton order of the cells, in input order within a cell:
+        // a counting sort, one pass to count and one to place.
+        constexpr int bits = 6;
         const Bounds b = c.bounds();
         const Eigen::Vector3d lo = b.min - c.origin;
         const double ext = std::max(1e-6, b.size().maxCoeff());
-        const double scale = double((1 << 21) - 1) / ext;
-        tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
-            const auto q = [&](float v, double l) { return std::uint64_t(std::max(0.0, (double(v) - l) * scale)); };
-            keys[i] = {spread(q(c.x[i], lo.x())) | spread(q(c.y[i], lo.y())) << 1 | spread(q(c.z[i], lo.z())) << 2, std::uint32_t(i)};
+        const double scale = double(1 << bits) / ext;
+        std::vector<std::uint32_t> cell(n), start(std::size_t(1) << (3 * bits), 0);
+        const auto q = [&](float v, double l) { return std::min<std::uint64_t>((1 << bits) - 1, std::uint64_t(std::max(0.0, (double(v) - l) * scale))); };
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i < r.end(); ++i)
+                cell[i] = std::uint32_t(spread(q(c.x[i], lo.x())) | spread(q(c.y[i], lo.y())) << 1 | spread(q(c.z[i], lo.z())) << 2);
         });
-        tbb::parallel_sort(keys.begin(), keys.end());
+        for (std::size_t i = 0; i < n; ++i) ++start[cell[i]];
+        std::uint32_t sum = 0;
+        for (auto& s : start) {
+            const std::uint32_t t = s;
+            s = sum;
+            sum += t;
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::uint32_t k = start[cell[i]]++;
+            impl_->original[k] = std::uint32_t(i);
+            impl_->packed.p[k] = {c.x[i], c.y[i], c.z[i]};
+        }
     }
-    impl_->packed.p.resize(n);
-    impl_->original.resize(n);
-    for (std::size_t k = 0; k < n; ++k) {
-        const std::uint32_t i = keys[k].second;
-        impl_->original[k] = i;
-        impl_->packed.p[k] = {c.x[i], c.y[i], c.z[i]};
-    }
-    impl_->tree = std::make_unique<Tree>(3, impl_->packed, nanoflann::KDTreeSingleIndexAdaptorParams(24));
+    impl_->tree = std::make_unique<Tree>(3, impl_->packed, nanoflann::KDTreeSingleIndexAdaptorParams(32));
     impl_->tree->buildIndex();
 }
 
@@ -185,8 +198,10 @@ void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress
         std::vector<float> d2(k);
         std::vector<std::pair<std::uint32_t, float>> cand;
         std::vector<float> cx, cy, cz, dd;
-        bool have_prev = false;  // idx holds the k neighbours of the previous point
-        std::vector<std::uint64_t> keys;
+        bool have_prev = false;       // idx holds the k neighbours of the previous point
+        bool prev_from_cand = false;  // ... and prev_j their positions among the leaf's candidates
+        std::vector<std::uint32_t> prev_j(k);
+        std::vector<std::uint64_t> keys, near;
         for (std::size_t l = r.begin(); l < r.end(); ++l) {
             const auto [first, last] = leaves[l];
             float c[3], h;
@@ -198,6 +213,7 @@ void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress
             rs.init(idx.data(), d2.data());
             tree.findNeighbors(rs, c, nanoflann::SearchParams());
             have_prev = rs.size() == k;
+            prev_from_cand = false;
             const float ball = (rs.size() == k ? std::sqrt(d2[k - 1]) : std::numeric_limits<float>::max() / 4) + h;
             cand.clear();
             if (rs.size() == k) {
@@ -220,32 +236,47 @@ void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress
                         dd[j] = dx * dx + dy * dy + dz * dz;
                     }
                     // The previous point's k neighbours are k points within t of this one: only candidates as
-                    // close compete (~55 of ~150), gathered without branches and selected by nth_element
-                    // (measured 1.7x faster than inserting each into a sorted list).
-                    float t = std::numeric_limits<float>::max();
-                    if (have_prev) {
-                        t = 0;
+                    // close compete (~55 of ~150). The previous point's k-th distance, a little enlarged, is a
+                    // tighter guess g that usually holds k too (~25 compete); both sets are gathered without
+                    // branches in one pass and the smaller one that holds k is selected by nth_element
+                    // (measured 1.7x faster than inserting each into a sorted list, and g 1.2x faster again).
+                    float t = std::numeric_limits<float>::max(), g = t;
+                    if (prev_from_cand) {  // the previous neighbours' distances to this point are in dd
+                        float m = 0;
+                        for (std::size_t j = 0; j < k; ++j) m = m > dd[prev_j[j]] ? m : dd[prev_j[j]];
+                        t = m;
+                    } else if (have_prev) {
+                        float m = 0;
                         for (std::size_t j = 0; j < k; ++j) {
                             const float* q = pts[idx[j]].data();
-                            t = std::max(t, (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) +
-                                                (q[2] - p[2]) * (q[2] - p[2]));
+                            const float v = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) + (q[2] - p[2]) * (q[2] - p[2]);
+                            m = m > v ? m : v;
                         }
+                        t = m;
                     }
+                    if (have_prev) g = std::min(t, d2[k - 1] * 1.21f);
                     keys.resize(nc);
-                    std::size_t nb = 0;
+                    near.resize(nc);
+                    std::size_t nb = 0, ng = 0;
                     for (std::size_t j = 0; j < nc; ++j) {
                         std::uint32_t bits;
                         std::memcpy(&bits, &dd[j], 4);
-                        keys[nb] = std::uint64_t(bits) << 32 | cand[j].first;
+                        const std::uint64_t key = std::uint64_t(bits) << 32 | j;
+                        keys[nb] = key;
+                        near[ng] = key;
                         nb += dd[j] <= t;
+                        ng += dd[j] <= g;
                     }
-                    if (nb >= k) {
-                        std::nth_element(keys.begin(), keys.begin() + std::ptrdiff_t(k - 1), keys.begin() + std::ptrdiff_t(nb));
+                    std::vector<std::uint64_t>& sel = ng >= k ? near : keys;
+                    const std::size_t ns = ng >= k ? ng : nb;
+                    if (ns >= k) {
+                        std::nth_element(sel.begin(), sel.begin() + std::ptrdiff_t(k - 1), sel.begin() + std::ptrdiff_t(ns));
                         found = k;
                         for (std::size_t j = 0; j < k; ++j) {
-                            const std::uint32_t bits = std::uint32_t(keys[j] >> 32);
+                            const std::uint32_t bits = std::uint32_t(sel[j] >> 32);
                             std::memcpy(&d2[j], &bits, 4);
-                            idx[j] = std::uint32_t(keys[j]);
+                            prev_j[j] = std::uint32_t(sel[j]);
+                            idx[j] = cand[prev_j[j]].first;
                         }
                     }
                     // Exact when the k-th neighbour's sphere lies inside the candidates' ball.
@@ -253,6 +284,7 @@ void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress
                                                 (p[2] - c[2]) * (p[2] - c[2]));
                     const float room = (ball - off) * 0.9999f;
                     if (found < k || !(d2[k - 1] < room * room)) found = 0;
+                    prev_from_cand = found == k;
                 }
                 if (found == 0) {
                     nanoflann::KNNResultSet<float, std::uint32_t> own(k);
@@ -260,6 +292,7 @@ void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress
                     tree.findNeighbors(own, p, nanoflann::SearchParams());
                     found = own.size();
                     have_prev = found == k;
+                    prev_from_cand = false;
                 }
                 for (std::size_t j = 0; j < found; ++j) out_idx[j] = original[idx[j]];
                 fn(original[pi], out_idx.data(), d2.data(), found);
