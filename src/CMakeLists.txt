@@ -4,6 +4,7 @@
 add_library(indoormap_core STATIC
   core/context.cpp
   core/distance_transform.cpp
+  core/grid_path.cpp
   core/kdtree.cpp
   core/point_cloud.cpp
   core/scan_set.cpp)

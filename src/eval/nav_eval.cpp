@@ -2,6 +2,7 @@
 
 #include "indoormap/core/distance_transform.hpp"
 #include "indoormap/core/geometry2d.hpp"
+#include "indoormap/core/grid_path.hpp"
 #include "indoormap/eval/rooms_eval.hpp"
 
 #include <nlohmann/json.hpp>
@@ -111,61 +112,10 @@ std::vector<WalkRaster> truth_walkable(const nlohmann::json& truth, const std::v
     return out;
 }
 
-// Geodesic distance on the raster: A* over 32 moves (|dx|, |dy| <= 3, coprime), each allowed when every cell
-// its segment passes is walkable; the Euclidean heuristic keeps it exact for this move set. -1: not joined.
+// Geodesic distance on the raster [m] (grid_shortest_path: within ~1 % of the any-angle optimum). -1: not joined.
 double geodesic(const WalkRaster& R, int sx, int sy, int gx, int gy) {
-    struct Move {
-        int dx, dy;
-        double len;
-        std::vector<std::pair<int, int>> cells;
-    };
-    static const std::vector<Move> moves = [] {
-        std::vector<Move> m;
-        for (int dy = -3; dy <= 3; ++dy)
-            for (int dx = -3; dx <= 3; ++dx) {
-                if ((dx == 0 && dy == 0) || std::gcd(std::abs(dx), std::abs(dy)) != 1) continue;
-                Move mv{dx, dy, std::hypot(dx, dy), {}};
-                std::set<std::pair<int, int>> cs;
-                for (int k = 1; k < 64; ++k) {
-                    const double t = k / 64.0;
-                    cs.insert({int(std::floor(0.5 + t * dx)), int(std::floor(0.5 + t * dy))});
-                }
-                mv.cells.assign(cs.begin(), cs.end());
-                m.push_back(mv);
-            }
-        return m;
-    }();
-    const std::size_t n = std::size_t(R.w) * std::size_t(R.h);
-    std::vector<double> g(n, std::numeric_limits<double>::infinity());
-    std::vector<std::uint8_t> done(n, 0);
-    auto id = [&](int x, int y) { return std::size_t(y) * std::size_t(R.w) + std::size_t(x); };
-    auto hcost = [&](int x, int y) { return std::hypot(double(x - gx), double(y - gy)); };
-    using Item = std::pair<double, std::size_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-    g[id(sx, sy)] = 0;
-    open.push({hcost(sx, sy), id(sx, sy)});
-    const std::size_t goal = id(gx, gy);
-    while (!open.empty()) {
-        const std::size_t v = open.top().second;
-        open.pop();
-        if (done[v]) continue;
-        done[v] = 1;
-        if (v == goal) return g[v] * R.cell;
-        const int x = int(v % std::size_t(R.w)), y = int(v / std::size_t(R.w));
-        for (const Move& mv : moves) {
-            const int nx = x + mv.dx, ny = y + mv.dy;
-            if (!R.at(nx, ny) || done[id(nx, ny)]) continue;
-            bool clear = true;
-            for (const auto& [cx, cy] : mv.cells) clear = clear && R.at(x + cx, y + cy);
-            if (!clear) continue;
-            const double ng = g[v] + mv.len;
-            if (ng < g[id(nx, ny)]) {
-                g[id(nx, ny)] = ng;
-                open.push({ng + hcost(nx, ny), id(nx, ny)});
-            }
-        }
-    }
-    return -1;
+    const double cells = grid_shortest_path(R.walk, R.w, R.h, {sx, sy}, {gx, gy});
+    return cells < 0 ? -1 : cells * R.cell;
 }
 
 }  // namespace

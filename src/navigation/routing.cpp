@@ -1,5 +1,6 @@
 // Routes on the navigation graph: Dijkstra (Boost.Graph) and Yen's k shortest loop-free paths, for an agent
 // profile that rules out links too narrow or too steep for it.
+#include "indoormap/core/grid_path.hpp"
 #include "indoormap/navigation/navgraph.hpp"
 
 #include <boost/graph/adjacency_list.hpp>
@@ -126,6 +127,123 @@ int split_at(NavGraph& g, const Snap& s) {
     return split_link(g, std::size_t(s.link), s.seg, s.at, n);
 }
 
+// The raster of the storey whose floor lies within 0.5 m of height z (nullptr: none).
+const NavRaster* raster_at(const NavGraph& g, double z) {
+    std::map<double, int> storey_at;  // floor height -> storey
+    for (const auto& n : g.nodes) storey_at.emplace(n.position.z(), n.storey);
+    const NavRaster* best = nullptr;
+    double best_d = 0.5;
+    for (const auto& [f, st] : storey_at)
+        if (std::abs(f - z) < best_d)
+            if (const NavRaster* R = g.raster(st)) best = R, best_d = std::abs(f - z);
+    return best;
+}
+
+double plan_length(const std::vector<Eigen::Vector3d>& pl, std::size_t first, std::size_t last) {
+    double s = 0;
+    for (std::size_t k = first; k < last; ++k) s += (pl[k + 1] - pl[k]).head<2>().norm();
+    return s;
+}
+
+// The route's way over each floor it crosses, re-found on the storey's walkable raster within `band` of the
+// graph's way (grid_shortest_path, cells with the agent's clearance): the skeleton's links meet at nodes that
+// may lie a metre off the way a person takes from one door to the next, a detour that sight lines along the
+// graph's way (pull_taut) cannot always cut, as a corner hides the next door. The band keeps the graph's
+// choice of doors and corridors; where the raster does not join the way's ends within it (a closed door the
+// graph links through), that floor's way stays as it was. The length drops by what the new way saves.
+void refine_on_raster(const NavGraph& g, Route& r, double radius, double band) {
+    const auto& pl = r.polyline;
+    if (pl.size() < 3 || g.rasters.empty()) return;
+    std::vector<Eigen::Vector3d> out;
+    double saved = 0;
+    for (std::size_t i = 0; i < pl.size();) {
+        std::size_t j = i;
+        while (j + 1 < pl.size() && std::abs(pl[j + 1].z() - pl[j].z()) < 0.5) ++j;
+        // pl[i..j]: one floor's way.
+        std::vector<Eigen::Vector3d> piece(pl.begin() + std::ptrdiff_t(i), pl.begin() + std::ptrdiff_t(j + 1));
+        const NavRaster* R = raster_at(g, pl[i].z());
+        if (R && j > i) {
+            const double c = R->cell;
+            auto cell_of = [&](const Eigen::Vector3d& p) {
+                return std::pair<int, int>(int(std::floor((p.x() - R->origin.x()) / c)), int(std::floor((p.y() - R->origin.y()) / c)));
+            };
+            // The crop: the way's box and the band, clipped to the raster.
+            int x0 = R->w, y0 = R->h, x1 = -1, y1 = -1;
+            const int bc = int(std::ceil(band / c));
+            for (const auto& p : piece) {
+                const auto [x, y] = cell_of(p);
+                x0 = std::min(x0, x - bc), y0 = std::min(y0, y - bc), x1 = std::max(x1, x + bc), y1 = std::max(y1, y + bc);
+            }
+            x0 = std::max(x0, 0), y0 = std::max(y0, 0), x1 = std::min(x1, R->w - 1), y1 = std::min(y1, R->h - 1);
+            const int cw = x1 - x0 + 1, ch = y1 - y0 + 1;
+            if (cw > 0 && ch > 0) {
+                std::vector<std::uint8_t> allowed(std::size_t(cw) * std::size_t(ch), 0);
+                auto usable_cell = [&](int x, int y) {
+                    const std::size_t k = std::size_t(y) * std::size_t(R->w) + std::size_t(x);
+                    return R->walkable[k] && (R->clearance.size() != R->walkable.size() || double(R->clearance[k]) + 1e-9 >= radius);
+                };
+                for (std::size_t s = 0; s + 1 < piece.size(); ++s) {
+                    const Eigen::Vector2d a = piece[s].head<2>(), b = piece[s + 1].head<2>();
+                    const auto [ax, ay] = cell_of(piece[s]);
+                    const auto [bx, by] = cell_of(piece[s + 1]);
+                    for (int y = std::max(y0, std::min(ay, by) - bc); y <= std::min(y1, std::max(ay, by) + bc); ++y)
+                        for (int x = std::max(x0, std::min(ax, bx) - bc); x <= std::min(x1, std::max(ax, bx) + bc); ++x) {
+                            std::uint8_t& m = allowed[std::size_t(y - y0) * std::size_t(cw) + std::size_t(x - x0)];
+                            if (m) continue;
+                            const Eigen::Vector2d q = R->origin + c * Eigen::Vector2d(x + 0.5, y + 0.5);
+                            const Eigen::Vector2d ab = b - a;
+                            const double t = ab.squaredNorm() > 0 ? std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+                            if ((a + t * ab - q).norm() <= band && usable_cell(x, y)) m = 1;
+                        }
+                }
+                auto inside = [&](const Eigen::Vector3d& p) {
+                    const auto [x, y] = cell_of(p);
+                    return x >= x0 && y >= y0 && x <= x1 && y <= y1 && allowed[std::size_t(y - y0) * std::size_t(cw) + std::size_t(x - x0)];
+                };
+                // The way's ends may stand off the walkable area (a point next to a wall): the raster way runs
+                // from the first point along the way that is on it to the last one, the rest as it was.
+                std::vector<Eigen::Vector3d> samples;
+                std::vector<std::size_t> seg;  // the piece segment a sample lies on
+                for (std::size_t s = 0; s + 1 < piece.size(); ++s) {
+                    const int steps = std::max(1, int(std::ceil((piece[s + 1] - piece[s]).head<2>().norm() / (0.5 * c))));
+                    for (int k = 0; k < steps; ++k) {
+                        samples.push_back(piece[s] + (piece[s + 1] - piece[s]) * (double(k) / steps));
+                        seg.push_back(s);
+                    }
+                }
+                samples.push_back(piece.back());
+                seg.push_back(piece.size() - 1);
+                std::size_t first = 0, last = samples.size() - 1;
+                while (first < samples.size() && !inside(samples[first])) ++first;
+                while (last > first && !inside(samples[last])) --last;
+                if (first < last) {
+                    std::vector<std::pair<int, int>> way;
+                    const auto [sx, sy] = cell_of(samples[first]);
+                    const auto [gx, gy] = cell_of(samples[last]);
+                    const double cells = grid_shortest_path(allowed, cw, ch, {sx - x0, sy - y0}, {gx - x0, gy - y0}, &way);
+                    if (cells >= 0) {
+                        std::vector<Eigen::Vector3d> np(piece.begin(), piece.begin() + std::ptrdiff_t(seg[first] + 1));
+                        np.push_back(samples[first]);
+                        for (std::size_t k = 1; k + 1 < way.size(); ++k)
+                            np.push_back(R->cell_centre(std::int64_t(way[k].second + y0) * R->w + (way[k].first + x0), piece.front().z()));
+                        np.push_back(samples[last]);
+                        for (std::size_t k = seg[last] + 1; k < piece.size(); ++k) np.push_back(piece[k]);
+                        const double new_len = plan_length(np, 0, np.size() - 1), cur = plan_length(piece, 0, piece.size() - 1);
+                        if (new_len + 1e-9 < cur) {
+                            saved += cur - new_len;
+                            piece = std::move(np);
+                        }
+                    }
+                }
+            }
+        }
+        out.insert(out.end(), piece.begin(), piece.end());
+        i = j + 1;
+    }
+    r.polyline = std::move(out);
+    r.length_m = std::max(0.0, r.length_m - saved);
+}
+
 // The route's polyline pulled taut over the walkable raster of each storey it crosses. The polyline is
 // sampled every 0.2 m; from each kept point the route runs straight on to the farthest later sample it sees
 // (with the agent's clearance), looking on until 3 m of the way after the last one seen are out of sight —
@@ -134,16 +252,6 @@ int split_at(NavGraph& g, const Snap& s) {
 // length drops by what the straight runs save; a stair link (a change of floor height) is kept as it is.
 void pull_taut(const NavGraph& g, Route& r, double radius) {
     if (r.polyline.size() < 3 || g.rasters.empty()) return;
-    std::map<double, int> storey_at;  // floor height -> storey
-    for (const auto& n : g.nodes) storey_at.emplace(n.position.z(), n.storey);
-    auto raster_at = [&](double z) -> const NavRaster* {
-        const NavRaster* best = nullptr;
-        double best_d = 0.5;
-        for (const auto& [f, st] : storey_at)
-            if (std::abs(f - z) < best_d)
-                if (const NavRaster* R = g.raster(st)) best = R, best_d = std::abs(f - z);
-        return best;
-    };
     auto sees = [&](const NavRaster& R, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
         double c = 0;
         return line_of_sight(R, a, b, &c) && c + 1e-9 >= radius;
@@ -168,7 +276,7 @@ void pull_taut(const NavGraph& g, Route& r, double radius) {
     std::size_t i = 0;
     while (i + 1 < pts.size()) {
         std::size_t best = i + 1;
-        if (const NavRaster* R = flat[i + 1] ? raster_at(pts[i].z()) : nullptr) {
+        if (const NavRaster* R = flat[i + 1] ? raster_at(g, pts[i].z()) : nullptr) {
             for (std::size_t j = i + 2; j < pts.size() && flat[j] && along[j] - along[best] <= 3.0; ++j)
                 if (sees(*R, pts[i], pts[j])) best = j;
             saved += along[best] - along[i] - (pts[best] - pts[i]).head<2>().norm();
@@ -319,7 +427,8 @@ std::vector<Route> yen(const NavGraph& g, const Eigen::Vector3d& from, const Eig
     std::vector<Route> out;
     for (const auto& p : A) {
         out.push_back(to_route(aug, p));
-        pull_taut(g, out.back(), agent.radius_m);  // g holds the rasters (aug only the split graph)
+        refine_on_raster(g, out.back(), agent.radius_m, 1.5);  // g holds the rasters (aug only the split graph)
+        pull_taut(g, out.back(), agent.radius_m);
     }
     return out;
 }

@@ -283,7 +283,8 @@ TEST(NavGraph, FarFloorSeenInRingsIsWalkable) {
 
 TEST(Routing, RoutesArePulledTautOnTheWalkableArea) {
     // Routes across the office: no straight run of the polyline crosses a wall, the length is the
-    // polyline's, and the median route is within 5 % of the geodesic optimum on the truth's raster.
+    // polyline's, and the median route is within 2 % of the geodesic optimum on the truth's raster (found
+    // again on the walkable raster along the graph's way; pulled taut along the graph alone: 3.3 %).
     const Scanned sc = scan("office", 1);
     const auto& pre = sc.pre;
     const NavGraph g = graph_as_run(sc);
@@ -315,7 +316,7 @@ TEST(Routing, RoutesArePulledTautOnTheWalkableArea) {
         EXPECT_NEAR(r->length_m, len, 1e-6) << "route " << n;
     }
     EXPECT_GE(routed, 25u);
-    EXPECT_LE(evaluate_navgraph(g, sc.truth, 0.3).median_route_ratio, 1.05);
+    EXPECT_LE(evaluate_navgraph(g, sc.truth, 0.3).median_route_ratio, 1.02);
 }
 
 TEST(NavGraph, WallsOfTheWallsStageKeepTheGraphOutOfNeighbouringRooms) {
