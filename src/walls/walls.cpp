@@ -458,6 +458,7 @@ struct Extractor {
         std::map<int, std::vector<std::size_t>> groups;
         for (std::size_t i = 0; i < n; ++i) groups[find(int(i))].push_back(i);
         std::vector<WallSegment> walls;
+        std::vector<std::vector<V2>> wall_points;  // per wall: its points (thinned slice)
         for (auto& [root, members] : groups) {
             // Reference direction: the piece with most points; normals oriented alike.
             std::size_t ref = members[0];
@@ -649,8 +650,48 @@ struct Extractor {
             }
             walls.push_back(w);
             facet.push_back(bent);
+            auto& wp = wall_points.emplace_back();
+            for (auto m : members)
+                if (use[m])
+                    for (auto k : pieces[m].points) wp.push_back(pts[k]);
         }
-        return walls;
+        // A wall whose points lie within a stronger wall's thickness is that wall seen again: RANSAC can draw a
+        // line across a thick wall, through what its faces' lines left of one face at one end and of the
+        // other face at the other end, a few degrees off the wall (house mobile seed 3: 19 points over a
+        // metre beside a door, whose barrier then closed the door). Four fifths of its points within the
+        // stronger wall's faces (5 cm beyond them) and extent: it goes, with its openings.
+        std::vector<char> drop(walls.size(), 0);
+        for (std::size_t i = 0; i < walls.size(); ++i)
+            for (std::size_t j = 0; j < walls.size() && !drop[i]; ++j) {
+                if (j == i || drop[j] || walls[j].inliers <= walls[i].inliers) continue;
+                const V2 a = walls[j].a, d = (walls[j].b - walls[j].a).normalized(), nrm(-d.y(), d.x());
+                const double len = (walls[j].b - walls[j].a).norm(), half = walls[j].thickness_m / 2 + 0.05;
+                std::size_t within = 0;
+                for (const V2& q : wall_points[i]) {
+                    const double u = d.dot(q - a);
+                    within += u >= -0.05 && u <= len + 0.05 && std::abs(nrm.dot(q - a)) <= half;
+                }
+                drop[i] = 5 * within >= 4 * wall_points[i].size();
+            }
+        std::vector<int> renumber(walls.size(), -1);
+        std::vector<WallSegment> kept;
+        std::vector<char> kept_facet;
+        for (std::size_t i = 0; i < walls.size(); ++i)
+            if (!drop[i]) {
+                renumber[i] = int(kept.size());
+                kept.push_back(walls[i]);
+                kept_facet.push_back(facet[facet.size() - walls.size() + i]);
+            }
+        facet.resize(facet.size() - walls.size());
+        facet.insert(facet.end(), kept_facet.begin(), kept_facet.end());
+        std::vector<WallOpening> kept_openings;
+        for (auto op : openings)
+            if (op.wall < 0 || op.wall >= int(walls.size()) || renumber[std::size_t(op.wall)] >= 0) {
+                if (op.wall >= 0 && op.wall < int(walls.size())) op.wall = renumber[std::size_t(op.wall)];
+                kept_openings.push_back(op);
+            }
+        openings = std::move(kept_openings);
+        return kept;
     }
 };
 
