@@ -23,6 +23,9 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra)
+# No fused multiply-adds where the compiler may choose them (the AVX-512 paths of the neighbour search): the
+# same input gives the same output bytes on every x86-64 processor, with or without AVX-512.
+add_compile_options(-ffp-contract=off)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 reports false -Wrestrict/-Wstringop-overflow inside libstdc++'s string and vector code at -O2
   # (GCC bugs 105329, 106199); they point at no bug of ours and would bury real warnings.

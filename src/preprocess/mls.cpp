@@ -51,26 +51,50 @@ PointCloud mls_smooth(const PointCloud& c, const MlsParams& p, Context& ctx) {
         const Eigen::Vector3d o = -qh * nrm;  // relative to the query point
         Eigen::Vector3d result = o;
         if (p.order == 2) {
-            // Normal equations of the weighted fit of 1, a, b, a², ab, b²: the 21 sums of the upper triangle.
-            double A[6][6] = {}, rhs[6] = {};
+            // Normal equations of the weighted fit of 1, a, b, a², ab, b²: their entries are the 15 weighted
+            // moments sum w a^p b^q (p + q <= 4) and the right side 6 more with the heights. Summed a few at a
+            // time over the neighbours' (a, b, height, weight), so the sums stay in registers.
+            thread_local std::vector<double> wa, wb, wh, ww;
+            wa.resize(count), wb.resize(count), wh.resize(count), ww.resize(count);
             const float ox = float(o.x()), oy = float(o.y()), oz = float(o.z());
             const float ux = float(u.x()), uy = float(u.y()), uz = float(u.z()), vx = float(v.x()), vy = float(v.y()), vz = float(v.z());
             const float nx = float(nrm.x()), ny = float(nrm.y()), nz = float(nrm.z());
             for (std::size_t j = 0; j < count; ++j) {
                 const float dx = rx[j] - ox, dy = ry[j] - oy, dz = rz[j] - oz;
-                const double aa = dx * ux + dy * uy + dz * uz, bb = dx * vx + dy * vy + dz * vz, hgt = dx * nx + dy * ny + dz * nz;
-                const double w = std::exp(-nd2[j] * inv_h2);
-                const double t[6] = {1, aa, bb, aa * aa, aa * bb, bb * bb};
-                for (int r = 0; r < 6; ++r) {
-                    const double wr = w * t[r];
-                    for (int q = r; q < 6; ++q) A[r][q] += wr * t[q];
-                    rhs[r] += wr * hgt;
-                }
+                wa[j] = dx * ux + dy * uy + dz * uz;
+                wb[j] = dx * vx + dy * vy + dz * vz;
+                wh[j] = dx * nx + dy * ny + dz * nz;
+                ww[j] = std::exp(-nd2[j] * inv_h2);
+            }
+            double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0;
+            for (std::size_t j = 0; j < count; ++j) {
+                const double w = ww[j], a = wa[j], b = wb[j];
+                m00 += w, m10 += w * a, m01 += w * b, m20 += w * a * a, m11 += w * a * b, m02 += w * b * b;
+            }
+            double m30 = 0, m21 = 0, m12 = 0, m03 = 0;
+            for (std::size_t j = 0; j < count; ++j) {
+                const double w = ww[j], a = wa[j], b = wb[j];
+                m30 += w * a * a * a, m21 += w * a * a * b, m12 += w * a * b * b, m03 += w * b * b * b;
+            }
+            double m40 = 0, m31 = 0, m22 = 0, m13 = 0, m04 = 0;
+            for (std::size_t j = 0; j < count; ++j) {
+                const double w = ww[j], a = wa[j], b = wb[j], aa = a * a, bb = b * b;
+                m40 += w * aa * aa, m31 += w * aa * a * b, m22 += w * aa * bb, m13 += w * a * b * bb, m04 += w * bb * bb;
+            }
+            double r0 = 0, r1 = 0, r2 = 0, r3 = 0, r4 = 0, r5 = 0;
+            for (std::size_t j = 0; j < count; ++j) {
+                const double wh_ = ww[j] * wh[j], a = wa[j], b = wb[j];
+                r0 += wh_, r1 += wh_ * a, r2 += wh_ * b, r3 += wh_ * a * a, r4 += wh_ * a * b, r5 += wh_ * b * b;
             }
             Eigen::Matrix<double, 6, 6> M;
-            for (int r = 0; r < 6; ++r)
-                for (int q = r; q < 6; ++q) M(r, q) = M(q, r) = A[r][q];
-            const Eigen::Matrix<double, 6, 1> coef = M.ldlt().solve(Eigen::Map<const Eigen::Matrix<double, 6, 1>>(rhs));
+            M << m00, m10, m01, m20, m11, m02,  //
+                m10, m20, m11, m30, m21, m12,   //
+                m01, m11, m02, m21, m12, m03,   //
+                m20, m30, m21, m40, m31, m22,   //
+                m11, m21, m12, m31, m22, m13,   //
+                m02, m12, m03, m22, m13, m04;
+            const Eigen::Matrix<double, 6, 1> rhs = (Eigen::Matrix<double, 6, 1>() << r0, r1, r2, r3, r4, r5).finished();
+            const Eigen::Matrix<double, 6, 1> coef = M.ldlt().solve(rhs);
             if (coef.allFinite()) result = o + coef[0] * nrm;  // poly(0, 0): the query projects to u = v = 0
         }
         out.x[i] = float(qx + result.x());

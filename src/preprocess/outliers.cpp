@@ -19,9 +19,10 @@ std::vector<bool> statistical_outlier_mask(const PointCloud& cloud, const Outlie
     std::vector<double> mean(n);
     Progress progress(ctx, "outlier removal", n);
     index.all_knn(std::size_t(p.k) + 1, [&](std::size_t i, const std::uint32_t*, const float* d2, std::size_t found) {
-        // The point itself is among the k + 1 (distance 0) and is not its own neighbour.
+        // The point itself is among the k + 1 (distance 0) and is not its own neighbour. Square roots in
+        // single precision summed in double, as PCL's StatisticalOutlierRemoval does.
         double s = 0;
-        for (std::size_t j = 0; j < found; ++j) s += std::sqrt(double(d2[j]));
+        for (std::size_t j = 0; j < found; ++j) s += double(std::sqrt(d2[j]));
         mean[i] = found > 1 ? s / double(found - 1) : 0.0;
         ctx.check_cancelled();
     }, &progress);

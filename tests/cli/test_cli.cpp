@@ -31,9 +31,9 @@ std::string slurp(const std::filesystem::path& p) {
     return s.str();
 }
 
-Result run(const std::string& args, const test::TempDir& dir) {
+Result run(const std::string& args, const test::TempDir& dir, const std::string& env = "") {
     const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = std::string(INDOORMAP_BIN_DIR) + "/indoormap " + args + " >" + out.string() + " 2>" +
+    const std::string cmd = env + (env.empty() ? "" : " ") + std::string(INDOORMAP_BIN_DIR) + "/indoormap " + args + " >" + out.string() + " 2>" +
                             err.string() + " </dev/null";
     const int status = std::system(cmd.c_str());
     Result r;
@@ -318,6 +318,17 @@ TEST(Cli, RunGivesTheSameFilesForAnyThreadCount) {
     for (const char* f : {"walls.geojson", "rooms.json", "rooms.geojson", "doors.geojson", "navgraph.json", "building.gml", "building.dxf",
                           "classes.las", "storeys.json"})
         EXPECT_EQ(slurp(d / "t1" / f), slurp(d / "t2" / f)) << f;
+}
+
+TEST(Cli, PreprocessGivesTheSameBytesWithOrWithoutAvx512) {
+    // The neighbour search takes AVX-512 paths where the processor has them; the output must not depend on
+    // it (on a processor without AVX-512 both runs take the plain path).
+    test::TempDir d;
+    ASSERT_EQ(run("synth --preset apartment --points 90000 --no-render --out " + (d / "in").string(), d).code, 0);
+    const std::string in = (d / "in").string() + "/scan_*.ply";
+    ASSERT_EQ(run("-q preprocess " + in + " --out " + (d / "a").string(), d).code, 0);
+    ASSERT_EQ(run("-q preprocess " + in + " --out " + (d / "b").string(), d, "INDOORMAP_NO_AVX512=1").code, 0);
+    EXPECT_EQ(slurp(d / "a" / "cleaned.ply"), slurp(d / "b" / "cleaned.ply"));
 }
 
 TEST(Cli, RunClassesAgreeWithTheSynthTruth) {
