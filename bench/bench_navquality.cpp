@@ -3,7 +3,8 @@
 // pedestrians and clutter, and with both taken out of the building — so the table shows whether they change
 // what the graph connects (seed 002 Fig. 11 failed there without manual filtering). Per row, means over seeds:
 // room-pair precision/recall, stairs joined, share of the truth walkable area within 1 m of the graph,
-// median route length / geodesic optimum, routed share of the pairs.
+// median route length / geodesic optimum, routed share of the pairs; and the smallest clearance of a skeleton
+// link over the seeds (the agent's radius is 0.3 m).
 //   build/bin/bench_navquality [--seeds N] [--points N] [--preset P] [--sensor S] [--verbose: missed/false pairs]
 #include "indoormap/eval/nav_eval.hpp"
 #include "indoormap/navigation/navgraph.hpp"
@@ -16,6 +17,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -40,12 +42,12 @@ int main(int argc, char** argv) {
     Context ctx(ContextOptions{0, spdlog::level::warn, ProgressStyle::None});
     PreprocessParams pp;
     pp.outliers = pp.mls = false;
-    std::printf("%-10s %-7s %-16s %9s %9s %8s %9s %8s %8s\n", "preset", "sensor", "scene", "pairs P", "pairs R", "stairs", "coverage",
-                "route", "routed");
+    std::printf("%-10s %-7s %-16s %9s %9s %8s %9s %8s %8s %10s\n", "preset", "sensor", "scene", "pairs P", "pairs R", "stairs", "coverage",
+                "route", "routed", "clearance");
     for (const auto& preset : presets)
         for (const auto& sensor : sensors)
             for (const bool crowded : {true, false}) {
-                double prec = 0, rec = 0, cov = 0, ratio = 0, routed = 0;
+                double prec = 0, rec = 0, cov = 0, ratio = 0, routed = 0, clearance = std::numeric_limits<double>::infinity();
                 std::size_t stairs = 0, stairs_joined = 0;
                 for (int s = 1; s <= seeds; ++s) {
                     synth::Building b = synth::generate_building({preset, std::uint64_t(s), -1});
@@ -65,6 +67,7 @@ int main(int argc, char** argv) {
                     attach_rooms(g, seg);
                     const NavMetrics m = evaluate_navgraph(g, synth::truth_json(b, sp, sim), NavParams{}.agent_radius_m);
                     prec += m.precision, rec += m.recall, cov += m.coverage, ratio += m.median_route_ratio;
+                    clearance = std::min(clearance, m.min_clearance_m);
                     routed += m.route_pairs ? double(m.routed_pairs) / double(m.route_pairs) : 0.0;
                     stairs += m.stairs, stairs_joined += m.stairs_joined;
                     if (verbose) {
@@ -75,9 +78,9 @@ int main(int argc, char** argv) {
                         std::printf("; route %.3f, coverage %.1f%%\n", m.median_route_ratio, 100 * m.coverage);
                     }
                 }
-                std::printf("%-10s %-7s %-16s %8.1f%% %8.1f%% %4zu/%-3zu %8.1f%% %8.3f %7.1f%%\n", preset.c_str(), sensor.c_str(),
+                std::printf("%-10s %-7s %-16s %8.1f%% %8.1f%% %4zu/%-3zu %8.1f%% %8.3f %7.1f%% %8.3f m\n", preset.c_str(), sensor.c_str(),
                             crowded ? "as generated" : "no people/clutter", 100 * prec / seeds, 100 * rec / seeds, stairs_joined, stairs,
-                            100 * cov / seeds, ratio / seeds, 100 * routed / seeds);
+                            100 * cov / seeds, ratio / seeds, 100 * routed / seeds, clearance);
                 std::fflush(stdout);
             }
     return 0;

@@ -1,6 +1,7 @@
 // Taut links and sight-line shortcuts over the walkable raster. The skeleton follows the medial axis, so a
 // route along it zig-zags across open rooms and bends with every pixel step; a person walks straight where
 // the floor lets them. Both passes stay inside the walkable area (the agent's clearance holds).
+#include "indoormap/core/distance_transform.hpp"
 #include "indoormap/navigation/navgraph.hpp"
 
 #include <boost/graph/adjacency_list.hpp>
@@ -202,6 +203,40 @@ void add_lattice(NavGraph& g, double spacing_m) {
                 if (!near(q, 0.5 * spacing_m).empty()) continue;
                 add_node(q, "lattice");
             }
+        // The graph's reach: a walkable cell further than 0.6 spacings (0.9 m) from every link and node so far
+        // (an exact distance transform over the rasterised graph) gets a lattice node, the furthest first
+        // and none within that distance of another — the end of a narrow room beyond the skeleton's last
+        // node and between the lattice's points, so that one joins the graph from anywhere on the floor.
+        {
+            const double cover = 0.6 * spacing_m;
+            const std::size_t n = std::size_t(R.w) * std::size_t(R.h);
+            std::vector<float> d2(n, 1e20f);
+            auto mark = [&](const Eigen::Vector3d& q) {
+                const int x = int(std::floor((q.x() - R.origin.x()) / R.cell)), y = int(std::floor((q.y() - R.origin.y()) / R.cell));
+                if (x >= 0 && y >= 0 && x < R.w && y < R.h) d2[std::size_t(y) * std::size_t(R.w) + std::size_t(x)] = 0;
+            };
+            for (const auto& l : g.links) {
+                if (g.nodes[std::size_t(l.a)].storey != R.storey || g.nodes[std::size_t(l.b)].storey != R.storey) continue;
+                for (std::size_t k = 0; k + 1 < l.polyline.size(); ++k) {
+                    const Eigen::Vector3d a = l.polyline[k], b = l.polyline[k + 1];
+                    const int steps = std::max(1, int(std::ceil(2 * (b - a).head<2>().norm() / R.cell)));
+                    for (int t = 0; t <= steps; ++t) mark(a + (b - a) * (double(t) / steps));
+                }
+            }
+            for (int i : on_storey) mark(g.nodes[std::size_t(i)].position);
+            for (int i : added) mark(g.nodes[std::size_t(i)].position);
+            squared_edt_2d(d2.data(), std::size_t(R.w), std::size_t(R.h));
+            const double cover_cells2 = (cover / R.cell) * (cover / R.cell);
+            std::vector<std::pair<float, std::size_t>> far;
+            for (std::size_t k = 0; k < n; ++k)
+                if (R.walkable[k] && double(d2[k]) > cover_cells2) far.push_back({-d2[k], k});
+            std::sort(far.begin(), far.end());
+            for (const auto& [d, k] : far) {
+                const Eigen::Vector3d q = R.cell_centre(std::int64_t(k), z);
+                if (!near(q, cover).empty()) continue;
+                add_node(q, "lattice");
+            }
+        }
         // Each lattice node to every node within reach that it sees (a pair once: lattice pairs from the
         // lower index).
         for (int a : added)

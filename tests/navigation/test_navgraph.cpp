@@ -131,11 +131,12 @@ TEST(NavGraph, JoinedToTheRoomsStageEveryDoorIsCrossedAndNoMarkedLinkCrossesAWal
         EXPECT_GE(m.precision, 0.8) << preset;
         EXPECT_EQ(m.links_below_radius, 0u) << preset;
         // Two points of the truth's walkable floor that the truth joins are joined by a route close to the
-        // shortest way (corner and lattice nodes, straight joins; the skeleton alone gave 1.7 on the
-        // apartment), and the graph passes within 1 m of nearly all the walkable floor.
+        // shortest way (corner and lattice nodes, straight joins, the way re-found on the raster; the
+        // skeleton alone gave 1.7 on the apartment), and the graph passes within 1 m of all but 1 % of the
+        // walkable floor (lattice nodes where it did not reach).
         EXPECT_EQ(m.routed_pairs, m.route_pairs) << preset;
-        EXPECT_LT(m.median_route_ratio, 1.12) << preset;
-        EXPECT_GE(m.coverage, 0.95) << preset;
+        EXPECT_LT(m.median_route_ratio, 1.03) << preset;
+        EXPECT_GE(m.coverage, 0.99) << preset;
         std::printf("%s: coverage %.3f, median route ratio %.3f over %zu pairs\n", preset, m.coverage, m.median_route_ratio, m.route_pairs);
     }
 }
