@@ -6,7 +6,7 @@
 #include <immintrin.h>
 #endif
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
+#include <cstdlib>
 
 #include <algorithm>
 #include <array>
@@ -457,10 +457,11 @@ void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress
 #endif
                         distances(cx.data(), cy.data(), cz.data(), nc, p, dd.data());
                     // The previous point's k neighbours are k points within t of this one: only candidates as
-                    // close compete (~55 of ~150). The previous point's k-th distance, a little enlarged, is a
-                    // tighter guess g that usually holds k too (~25 compete); both sets are gathered without
-                    // branches in one pass and the smaller one that holds k is selected by nth_element
-                    // (measured 1.7x faster than inserting each into a sorted list, and g 1.2x faster again).
+                    // close compete (~60 of ~180). The previous point's k-th distance, a little enlarged, is a
+                    // tighter guess g that usually holds k too (~34 compete); both sets are gathered without
+                    // branches in one pass and the k nearest of the smaller one that holds k are chosen
+                    // (smallest_sorted). Selecting among those within t alone by nth_element was 1.7x faster
+                    // than inserting each candidate into a sorted list; the guess g 1.2x faster again.
                     float t = std::numeric_limits<float>::max(), g = t;
                     if (prev_from_cand) {  // the previous neighbours' distances to this point are in dd
                         float m = 0;

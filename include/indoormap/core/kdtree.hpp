@@ -33,8 +33,8 @@ public:
     /// q is a point of the cloud. Returns how many were found (≤ k). Thread-safe.
     std::size_t knn(const float q[3], std::size_t k, std::uint32_t* indices, float* squared_distances) const;
 
-    /// For every point i of the cloud, its k nearest points (itself included) as knn() finds them, but in no
-    /// particular order: fn(i, indices, squared_distances, found). Computed a tree leaf at a time — one radius
+    /// For every point i of the cloud, its k nearest points (itself included) as knn() finds them, in no
+    /// order to rely on (docs/design/point-index.md): fn(i, indices, squared_distances, found). Computed a tree leaf at a time — one radius
     /// query gathers the candidates of the leaf's points, which are then compared by brute force; a point
     /// whose neighbours might lie outside the gathered ball gets a query of its own — in parallel; fn must be
     /// thread-safe.
