@@ -217,11 +217,11 @@ void distances(const float* cx, const float* cy, const float* cz, std::size_t nc
     }
 }
 
-// The keys (distance bits << 32 | position) of the candidates within t to `wide`, of those within g to
-// `tight`, in the candidates' order; the counts to nw, nt. Both arrays hold nc + 16.
-void gather_within(const float* dd, std::size_t nc, float t, float g, std::uint64_t* wide, std::size_t& nw, std::uint64_t* tight, std::size_t& nt) {
-    nw = nt = 0;
-    for (std::size_t j = 0; j < nc; ++j) {
+// The keys (distance bits << 32 | position) of the candidates from `first` on within t appended to `wide`,
+// of those within g to `tight`, in the candidates' order; nw, nt count them. Both arrays hold nc + 16.
+void append_within(const float* dd, std::size_t first, std::size_t nc, float t, float g, std::uint64_t* wide, std::size_t& nw, std::uint64_t* tight,
+                   std::size_t& nt) {
+    for (std::size_t j = first; j < nc; ++j) {
         std::uint32_t bits;
         std::memcpy(&bits, &dd[j], 4);
         const std::uint64_t key = std::uint64_t(bits) << 32 | j;
@@ -230,6 +230,11 @@ void gather_within(const float* dd, std::size_t nc, float t, float g, std::uint6
         nw += dd[j] <= t;
         nt += dd[j] <= g;
     }
+}
+
+void gather_within(const float* dd, std::size_t nc, float t, float g, std::uint64_t* wide, std::size_t& nw, std::uint64_t* tight, std::size_t& nt) {
+    nw = nt = 0;
+    append_within(dd, 0, nc, t, g, wide, nw, tight, nt);
 }
 
 // The candidates within r2: their distances and ids (ci) to d2 and idx, in the candidates' order; the count.
@@ -287,15 +292,7 @@ __attribute__((target("avx512f"))) void gather_within_avx512(const float* dd, st
         _mm512_storeu_si512(tight + nt, _mm512_maskz_compress_epi64(t1, hi));
         nt += std::size_t(__builtin_popcount(t1));
     }
-    for (; j < nc; ++j) {
-        std::uint32_t bits;
-        std::memcpy(&bits, &dd[j], 4);
-        const std::uint64_t key = std::uint64_t(bits) << 32 | j;
-        wide[nw] = key;
-        tight[nt] = key;
-        nw += dd[j] <= t;
-        nt += dd[j] <= g;
-    }
+    append_within(dd, j, nc, t, g, wide, nw, tight, nt);
 }
 
 __attribute__((target("avx512f"))) std::size_t select_within_avx512(const float* dd, const std::uint32_t* ci, std::size_t nc, float r2, float* d2,

@@ -10,21 +10,22 @@
 using namespace indoormap;
 
 namespace {
+void add(PointCloud& c, float x, float y, float z) {
+    c.x.push_back(x);
+    c.y.push_back(y);
+    c.z.push_back(z);
+}
+
 // Densities a scan mixes: a dense wall patch, sparse points in the room, exact duplicates, a lone cluster
 // smaller than k far away.
 PointCloud mixed_density_cloud() {
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> u(0, 1);
     PointCloud c;
-    auto add = [&](float x, float y, float z) {
-        c.x.push_back(x);
-        c.y.push_back(y);
-        c.z.push_back(z);
-    };
-    for (int i = 0; i < 4000; ++i) add(2 + 0.5f * u(rng), 1 + 0.3f * u(rng), 0.001f * u(rng));
-    for (int i = 0; i < 1500; ++i) add(10 * u(rng), 10 * u(rng), 3 * u(rng));
-    for (int i = 0; i < 40; ++i) add(5, 5, 1);
-    for (int i = 0; i < 5; ++i) add(100 + u(rng), 100, 0);
+    for (int i = 0; i < 4000; ++i) add(c, 2 + 0.5f * u(rng), 1 + 0.3f * u(rng), 0.001f * u(rng));
+    for (int i = 0; i < 1500; ++i) add(c, 10 * u(rng), 10 * u(rng), 3 * u(rng));
+    for (int i = 0; i < 40; ++i) add(c, 5, 5, 1);
+    for (int i = 0; i < 5; ++i) add(c, 100 + u(rng), 100, 0);
     return c;
 }
 }  // namespace
@@ -120,14 +121,9 @@ TEST(PointIndex, ExactOnACloudLargeEnoughToBeSplitInTwoParts) {
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(0, 1);
     PointCloud c;
-    auto add = [&](float x, float y, float z) {
-        c.x.push_back(x);
-        c.y.push_back(y);
-        c.z.push_back(z);
-    };
-    for (int i = 0; i < 60000; ++i) add(4 * u(rng), 3 * u(rng), 0.002f * u(rng));  // a floor
-    for (int i = 0; i < 20000; ++i) add(4 * u(rng), 0.002f * u(rng), 2.5f * u(rng));  // a wall
-    for (int i = 0; i < 2000; ++i) add(4 * u(rng), 3 * u(rng), 2.5f * u(rng));         // clutter
+    for (int i = 0; i < 60000; ++i) add(c, 4 * u(rng), 3 * u(rng), 0.002f * u(rng));  // a floor
+    for (int i = 0; i < 20000; ++i) add(c, 4 * u(rng), 0.002f * u(rng), 2.5f * u(rng));  // a wall
+    for (int i = 0; i < 2000; ++i) add(c, 4 * u(rng), 3 * u(rng), 2.5f * u(rng));         // clutter
     const std::size_t n = c.size();
     const PointIndex index(c);
     const std::size_t k = 21;
