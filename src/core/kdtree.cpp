@@ -210,7 +210,7 @@ std::size_t PointIndex::knn(const float q[3], std::size_t k, std::uint32_t* indi
 
 namespace {
 // Squared distances from p to the candidates (coordinates side by side).
-void distances(const float* cx, const float* cy, const float* cz, std::size_t nc, const float* p, float* dd) {
+void distances_plain(const float* cx, const float* cy, const float* cz, std::size_t nc, const float* p, float* dd) {
     for (std::size_t j = 0; j < nc; ++j) {
         const float dx = cx[j] - p[0], dy = cy[j] - p[1], dz = cz[j] - p[2];
         dd[j] = dx * dx + dy * dy + dz * dz;
@@ -232,14 +232,9 @@ void append_within(const float* dd, std::size_t first, std::size_t nc, float t, 
     }
 }
 
-void gather_within(const float* dd, std::size_t nc, float t, float g, std::uint64_t* wide, std::size_t& nw, std::uint64_t* tight, std::size_t& nt) {
-    nw = nt = 0;
-    append_within(dd, 0, nc, t, g, wide, nw, tight, nt);
-}
-
 // The candidates within r2: their distances and ids (ci) to d2 and idx, in the candidates' order; the count.
 // Both arrays hold nc + 16.
-std::size_t select_within(const float* dd, const std::uint32_t* ci, std::size_t nc, float r2, float* d2, std::uint32_t* idx) {
+std::size_t select_within_plain(const float* dd, const std::uint32_t* ci, std::size_t nc, float r2, float* d2, std::uint32_t* idx) {
     std::size_t n = 0;
     for (std::size_t j = 0; j < nc; ++j) {
         d2[n] = dd[j];
@@ -265,7 +260,7 @@ __attribute__((target("avx512f"))) void distances_avx512(const float* cx, const 
                      dz = _mm512_sub_ps(_mm512_loadu_ps(cz + j), pz);
         _mm512_storeu_ps(dd + j, _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz)));
     }
-    distances(cx + j, cy + j, cz + j, nc - j, p, dd + j);
+    distances_plain(cx + j, cy + j, cz + j, nc - j, p, dd + j);
 }
 
 __attribute__((target("avx512f"))) void gather_within_avx512(const float* dd, std::size_t nc, float t, float g, std::uint64_t* wide, std::size_t& nw,
@@ -306,7 +301,7 @@ __attribute__((target("avx512f"))) std::size_t select_within_avx512(const float*
         _mm512_storeu_si512(idx + n, _mm512_maskz_compress_epi32(in, _mm512_loadu_si512(ci + j)));
         n += std::size_t(__builtin_popcount(in));
     }
-    return n + select_within(dd + j, ci + j, nc - j, r2, d2 + n, idx + n);
+    return n + select_within_plain(dd + j, ci + j, nc - j, r2, d2 + n, idx + n);
 }
 
 // The k smallest of ns distinct keys by their ranks (how many are smaller: 8 compared a step), each put at
@@ -327,6 +322,29 @@ const bool has_avx512 = __builtin_cpu_supports("avx512f") && !std::getenv("INDOO
 #else
 const bool has_avx512 = false;
 #endif
+
+// The four steps as the search calls them: the AVX-512 path where the processor has it, else the plain one.
+void distances(const float* cx, const float* cy, const float* cz, std::size_t nc, const float* p, float* dd) {
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (has_avx512) return distances_avx512(cx, cy, cz, nc, p, dd);
+#endif
+    distances_plain(cx, cy, cz, nc, p, dd);
+}
+
+void gather_within(const float* dd, std::size_t nc, float t, float g, std::uint64_t* wide, std::size_t& nw, std::uint64_t* tight, std::size_t& nt) {
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (has_avx512) return gather_within_avx512(dd, nc, t, g, wide, nw, tight, nt);
+#endif
+    nw = nt = 0;
+    append_within(dd, 0, nc, t, g, wide, nw, tight, nt);
+}
+
+std::size_t select_within(const float* dd, const std::uint32_t* ci, std::size_t nc, float r2, float* d2, std::uint32_t* idx) {
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (has_avx512) return select_within_avx512(dd, ci, nc, r2, d2, idx);
+#endif
+    return select_within_plain(dd, ci, nc, r2, d2, idx);
+}
 
 // The k smallest of ns distinct keys, ascending, to out.
 void smallest_sorted(std::uint64_t* keys, std::size_t ns, std::size_t k, std::uint64_t* out) {
@@ -385,17 +403,8 @@ void PointIndex::all_radius(float r, const RadiusVisitor& fn, Progress* progress
             d2.resize(nc + 16);
             for (std::size_t i = first; i < last; ++i) {
                 const float* p = pts[order[i]].data();
-                std::size_t count = 0;
-#if defined(__x86_64__) && defined(__GNUC__)
-                if (has_avx512) {
-                    distances_avx512(cx.data(), cy.data(), cz.data(), nc, p, dd.data());
-                    count = select_within_avx512(dd.data(), ci.data(), nc, r2, d2.data(), idx.data());
-                } else
-#endif
-                {
-                    distances(cx.data(), cy.data(), cz.data(), nc, p, dd.data());
-                    count = select_within(dd.data(), ci.data(), nc, r2, d2.data(), idx.data());
-                }
+                distances(cx.data(), cy.data(), cz.data(), nc, p, dd.data());
+                const std::size_t count = select_within(dd.data(), ci.data(), nc, r2, d2.data(), idx.data());
                 fn(original[order[i]], idx.data(), d2.data(), count);
             }
             if (progress) progress->advance(last - first);
@@ -439,6 +448,7 @@ void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress
             }
             const std::size_t nc = cand.size();
             cx.resize(nc), cy.resize(nc), cz.resize(nc), dd.resize(nc);
+            keys.resize(nc + 16), near.resize(nc + 16);  // room for the AVX-512 path's full-vector stores
             for (std::size_t j = 0; j < nc; ++j) {
                 const auto& q = pts[cand[j].first];
                 cx[j] = q[0], cy[j] = q[1], cz[j] = q[2];
@@ -448,11 +458,7 @@ void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress
                 const float* p = pts[pi].data();
                 std::size_t found = 0;
                 if (nc >= k) {
-#if defined(__x86_64__) && defined(__GNUC__)
-                    if (has_avx512) distances_avx512(cx.data(), cy.data(), cz.data(), nc, p, dd.data());
-                    else
-#endif
-                        distances(cx.data(), cy.data(), cz.data(), nc, p, dd.data());
+                    distances(cx.data(), cy.data(), cz.data(), nc, p, dd.data());
                     // The previous point's k neighbours are k points within t of this one: only candidates as
                     // close compete (~60 of ~180). The previous point's k-th distance, a little enlarged, is a
                     // tighter guess g that usually holds k too (~34 compete); both sets are gathered without
@@ -474,14 +480,8 @@ void PointIndex::all_knn(std::size_t k, const KnnVisitor& fn, Progress* progress
                         t = m;
                     }
                     if (have_prev) g = std::min(t, d2[k - 1] * 1.21f);
-                    keys.resize(nc + 16);
-                    near.resize(nc + 16);
                     std::size_t nb = 0, ng = 0;
-#if defined(__x86_64__) && defined(__GNUC__)
-                    if (has_avx512) gather_within_avx512(dd.data(), nc, t, g, keys.data(), nb, near.data(), ng);
-                    else
-#endif
-                        gather_within(dd.data(), nc, t, g, keys.data(), nb, near.data(), ng);
+                    gather_within(dd.data(), nc, t, g, keys.data(), nb, near.data(), ng);
                     std::vector<std::uint64_t>& sel = ng >= k ? near : keys;
                     const std::size_t ns = ng >= k ? ng : nb;
                     if (ns >= k) {
