@@ -33,11 +33,6 @@ int room_at(const RoomVolume& V, const Eigen::Vector3d& p) {
     return best;
 }
 
-std::int64_t cell_of(const NavRaster& R, const Eigen::Vector3d& p) {
-    const int x = int(std::floor((p.x() - R.origin.x()) / R.cell)), y = int(std::floor((p.y() - R.origin.y()) / R.cell));
-    return x < 0 || y < 0 || x >= R.w || y >= R.h ? -1 : std::int64_t(y) * R.w + x;
-}
-
 // Cheapest path over non-wall cells from any source cell to any target cell, within `reach_m` of the first
 // source: floor costs 1 per cell, objects and unobserved cells 5 (a squeeze past clutter, not a wall).
 // Returns the cells from the source to the target reached, empty when none is.
@@ -129,17 +124,17 @@ void join_within_rooms(NavGraph& g) {
             const int main = cc[std::size_t(nodes.front())];
             std::vector<std::int64_t> src, dst;
             for (int i : comps[main])
-                if (auto c = cell_of(*R, g.nodes[std::size_t(i)].position); c >= 0) src.push_back(c);
+                if (auto c = R->cell_at(g.nodes[std::size_t(i)].position); c >= 0) src.push_back(c);
             std::map<std::int64_t, int> node_at;
             for (const auto& [root, members] : comps)
                 if (root != main)
                     for (int i : members)
-                        if (auto c = cell_of(*R, g.nodes[std::size_t(i)].position); c >= 0) dst.push_back(c), node_at[c] = i;
+                        if (auto c = R->cell_at(g.nodes[std::size_t(i)].position); c >= 0) dst.push_back(c), node_at[c] = i;
             const auto path = raster_path(*R, src, dst, 30.0);
             if (path.empty()) break;
             int from = -1;
             for (int i : comps[main])
-                if (cell_of(*R, g.nodes[std::size_t(i)].position) == path.front()) from = i;
+                if (R->cell_at(g.nodes[std::size_t(i)].position) == path.front()) from = i;
             if (from < 0) break;
             add_raster_link(g, *R, from, node_at[path.back()], path, "narrow");
         }
@@ -170,7 +165,7 @@ void reach_every_room(NavGraph& g, const RoomSegmentation& seg) {
             std::map<std::int64_t, int> node_at;
             for (std::size_t i = 0; i < g.nodes.size(); ++i)
                 if (g.nodes[i].storey == R.storey)
-                    if (auto c = cell_of(R, g.nodes[i].position); c >= 0) dst.push_back(c), node_at[c] = int(i);
+                    if (auto c = R.cell_at(g.nodes[i].position); c >= 0) dst.push_back(c), node_at[c] = int(i);
             const auto path = raster_path(R, {cell}, dst, 30.0);
             if (path.empty()) continue;
             NavNode n;
@@ -203,7 +198,7 @@ void join_through_door(NavGraph& g, const DoorInfo& d) {
     const int storey = g.nodes[std::size_t(in_a.front())].storey;
     const NavRaster* R = g.raster(storey);
     if (!R) return;
-    const std::int64_t start = cell_of(*R, d.centre);
+    const std::int64_t start = R->cell_at(d.centre);
     if (start < 0) return;
     NavNode door;
     door.id = int(g.nodes.size()) + 1;
@@ -217,7 +212,7 @@ void join_through_door(NavGraph& g, const DoorInfo& d) {
         std::vector<std::int64_t> dst;
         std::map<std::int64_t, int> node_at;
         for (int i : *side)
-            if (auto c = cell_of(*R, g.nodes[std::size_t(i)].position); c >= 0) dst.push_back(c), node_at[c] = i;
+            if (auto c = R->cell_at(g.nodes[std::size_t(i)].position); c >= 0) dst.push_back(c), node_at[c] = i;
         auto path = raster_path(*R, {start}, dst, 6.0);
         if (path.empty()) return;
         ends.push_back(node_at[path.back()]);
@@ -332,7 +327,7 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
         l.step_m = rise / std::max(1.0, std::round(rise / 0.175));  // risers of about 17.5 cm
         l.clearance_m = std::numeric_limits<double>::max();
         if (const NavRaster* R = g.raster(storey))
-            if (auto cell = cell_of(*R, l.polyline[0]); cell >= 0) l.clearance_m = R->clearance[std::size_t(cell)];
+            if (auto cell = R->cell_at(l.polyline[0]); cell >= 0) l.clearance_m = R->clearance[std::size_t(cell)];
         for (int e : {a, b})
             if (g.nodes[std::size_t(e)].kind != "junction" && g.nodes[std::size_t(e)].kind != "door") g.nodes[std::size_t(e)].kind = "stair";
         g.links.push_back(std::move(l));

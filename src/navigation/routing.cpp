@@ -164,14 +164,11 @@ void refine_on_raster(const NavGraph& g, Route& r, double radius, double band) {
         const NavRaster* R = raster_at(g, pl[i].z());
         if (R && j > i) {
             const double c = R->cell;
-            auto cell_of = [&](const Eigen::Vector3d& p) {
-                return std::pair<int, int>(int(std::floor((p.x() - R->origin.x()) / c)), int(std::floor((p.y() - R->origin.y()) / c)));
-            };
             // The crop: the way's box and the band, clipped to the raster.
             int x0 = R->w, y0 = R->h, x1 = -1, y1 = -1;
             const int bc = int(std::ceil(band / c));
             for (const auto& p : piece) {
-                const auto [x, y] = cell_of(p);
+                const auto [x, y] = R->cell_xy(p);
                 x0 = std::min(x0, x - bc), y0 = std::min(y0, y - bc), x1 = std::max(x1, x + bc), y1 = std::max(y1, y + bc);
             }
             x0 = std::max(x0, 0), y0 = std::max(y0, 0), x1 = std::min(x1, R->w - 1), y1 = std::min(y1, R->h - 1);
@@ -184,8 +181,8 @@ void refine_on_raster(const NavGraph& g, Route& r, double radius, double band) {
                 };
                 for (std::size_t s = 0; s + 1 < piece.size(); ++s) {
                     const Eigen::Vector2d a = piece[s].head<2>(), b = piece[s + 1].head<2>();
-                    const auto [ax, ay] = cell_of(piece[s]);
-                    const auto [bx, by] = cell_of(piece[s + 1]);
+                    const auto [ax, ay] = R->cell_xy(piece[s]);
+                    const auto [bx, by] = R->cell_xy(piece[s + 1]);
                     for (int y = std::max(y0, std::min(ay, by) - bc); y <= std::min(y1, std::max(ay, by) + bc); ++y)
                         for (int x = std::max(x0, std::min(ax, bx) - bc); x <= std::min(x1, std::max(ax, bx) + bc); ++x) {
                             std::uint8_t& m = allowed[std::size_t(y - y0) * std::size_t(cw) + std::size_t(x - x0)];
@@ -197,7 +194,7 @@ void refine_on_raster(const NavGraph& g, Route& r, double radius, double band) {
                         }
                 }
                 auto inside = [&](const Eigen::Vector3d& p) {
-                    const auto [x, y] = cell_of(p);
+                    const auto [x, y] = R->cell_xy(p);
                     return x >= x0 && y >= y0 && x <= x1 && y <= y1 && allowed[std::size_t(y - y0) * std::size_t(cw) + std::size_t(x - x0)];
                 };
                 // The way's ends may stand off the walkable area (a point next to a wall): the raster way runs
@@ -218,8 +215,8 @@ void refine_on_raster(const NavGraph& g, Route& r, double radius, double band) {
                 while (last > first && !inside(samples[last])) --last;
                 if (first < last) {
                     std::vector<std::pair<int, int>> way;
-                    const auto [sx, sy] = cell_of(samples[first]);
-                    const auto [gx, gy] = cell_of(samples[last]);
+                    const auto [sx, sy] = R->cell_xy(samples[first]);
+                    const auto [gx, gy] = R->cell_xy(samples[last]);
                     const double cells = grid_shortest_path(allowed, cw, ch, {sx - x0, sy - y0}, {gx - x0, gy - y0}, &way);
                     if (cells >= 0) {
                         std::vector<Eigen::Vector3d> np(piece.begin(), piece.begin() + std::ptrdiff_t(seg[first] + 1));

@@ -37,9 +37,9 @@ bool line_of_sight(const NavRaster& R, const Eigen::Vector3d& a, const Eigen::Ve
     if (clearance) *clearance = std::numeric_limits<double>::infinity();
     for (int s = 0; s <= steps; ++s) {
         const Eigen::Vector2d q = a.head<2>() + d * (double(s) / steps);
-        const int x = int(std::floor((q.x() - R.origin.x()) / R.cell)), y = int(std::floor((q.y() - R.origin.y()) / R.cell));
-        if (x < 0 || y < 0 || x >= R.w || y >= R.h) return false;
-        const std::size_t k = std::size_t(y) * std::size_t(R.w) + std::size_t(x);
+        const std::int64_t cell = R.cell_at(q.x(), q.y());
+        if (cell < 0) return false;
+        const std::size_t k = std::size_t(cell);
         if (!R.walkable[k]) return false;
         if (with_clearance) *clearance = std::min(*clearance, double(R.clearance[k]));
     }
@@ -212,8 +212,7 @@ void add_lattice(NavGraph& g, double spacing_m) {
             const std::size_t n = std::size_t(R.w) * std::size_t(R.h);
             std::vector<float> d2(n, 1e20f);
             auto mark = [&](const Eigen::Vector3d& q) {
-                const int x = int(std::floor((q.x() - R.origin.x()) / R.cell)), y = int(std::floor((q.y() - R.origin.y()) / R.cell));
-                if (x >= 0 && y >= 0 && x < R.w && y < R.h) d2[std::size_t(y) * std::size_t(R.w) + std::size_t(x)] = 0;
+                if (const std::int64_t cell = R.cell_at(q); cell >= 0) d2[std::size_t(cell)] = 0;
             };
             for (const auto& l : g.links) {
                 if (g.nodes[std::size_t(l.a)].storey != R.storey || g.nodes[std::size_t(l.b)].storey != R.storey) continue;

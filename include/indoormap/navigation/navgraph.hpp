@@ -26,10 +26,12 @@
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace indoormap {
@@ -89,6 +91,17 @@ struct NavRaster {
     Eigen::Vector3d cell_centre(std::int64_t cell, double z) const {
         return {origin.x() + (double(cell % w) + 0.5) * this->cell, origin.y() + (double(cell / w) + 0.5) * this->cell, z};
     }
+    /// Column and row of the cell holding world (x, y), outside the raster too.
+    std::pair<int, int> cell_xy(double x, double y) const {
+        return {int(std::floor((x - origin.x()) / cell)), int(std::floor((y - origin.y()) / cell))};
+    }
+    /// The cell (y * w + x) holding world (x, y); -1 outside the raster.
+    std::int64_t cell_at(double x, double y) const {
+        const auto [cx, cy] = cell_xy(x, y);
+        return cx < 0 || cy < 0 || cx >= w || cy >= h ? -1 : std::int64_t(cy) * w + cx;
+    }
+    std::pair<int, int> cell_xy(const Eigen::Vector3d& p) const { return cell_xy(p.x(), p.y()); }
+    std::int64_t cell_at(const Eigen::Vector3d& p) const { return cell_at(p.x(), p.y()); }
 };
 
 struct NavGraph {
