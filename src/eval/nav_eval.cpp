@@ -11,8 +11,6 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <numeric>
-#include <queue>
 #include <random>
 #include <set>
 #include <unordered_map>

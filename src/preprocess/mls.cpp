@@ -32,7 +32,7 @@ PointCloud mls_smooth(const PointCloud& c, const MlsParams& p, Context& ctx) {
             rx[j] = c.x[nb[j]] - qx, ry[j] = c.y[nb[j]] - qy, rz[j] = c.z[nb[j]] - qz;
             sx += rx[j], sy += ry[j], sz += rz[j];
         }
-        // Weighted plane through the centroid: the covariance's smallest axis.
+        // The plane through the neighbours' centroid: their covariance's smallest axis.
         const double inv_n = 1.0 / double(count);
         const Eigen::Vector3d mean(sx * inv_n, sy * inv_n, sz * inv_n);
         double cxx = 0, cxy = 0, cxz = 0, cyy = 0, cyz = 0, czz = 0;

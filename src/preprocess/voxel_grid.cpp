@@ -20,8 +20,8 @@ PointCloud voxel_downsample(const PointCloud& c, const VoxelGridParams& p, Conte
     // 32 bits per axis and the point's index in one 128-bit value: 4·10^9 voxels along each axis (4000 km at
     // 1 mm). One 16-byte value sorts faster than a (key, index) pair of 32 with padding: 0.036 -> 0.032 s
     // (median) on the 488,841 points the a1 scans keep after outlier removal; the same output.
-    if (ext.maxCoeff() >= 4e9 || n > std::numeric_limits<std::uint32_t>::max())
-        throw UsageError("voxel grid: the leaf is too small for the cloud's extent");
+    if (ext.maxCoeff() >= 4e9) throw UsageError("voxel grid: the leaf is too small for the cloud's extent");
+    if (n > std::numeric_limits<std::uint32_t>::max()) throw UsageError("voxel grid: more than 4,294,967,295 points");
     // The grid is aligned to multiples of the leaf in world coordinates (as PCL's VoxelGrid), so crops and
     // tiles of one cloud share their voxels.
     const Eigen::Vector3d lo = (b.min / p.leaf_m).array().floor().matrix() * p.leaf_m - c.origin;  // local

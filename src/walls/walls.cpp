@@ -391,6 +391,7 @@ struct Extractor {
     }
 
     std::vector<WallSegment> cluster(const std::vector<Piece>& pieces, std::vector<WallOpening>& openings) {
+        facet.clear();
         const std::size_t n = pieces.size();
         std::vector<int> parent(n);
         std::iota(parent.begin(), parent.end(), 0);
@@ -680,14 +681,13 @@ struct Extractor {
             if (!drop[i]) {
                 renumber[i] = int(kept.size());
                 kept.push_back(walls[i]);
-                kept_facet.push_back(facet[facet.size() - walls.size() + i]);
+                kept_facet.push_back(facet[i]);
             }
-        facet.resize(facet.size() - walls.size());
-        facet.insert(facet.end(), kept_facet.begin(), kept_facet.end());
-        std::vector<WallOpening> kept_openings;
+        facet = std::move(kept_facet);
+        std::vector<WallOpening> kept_openings;  // every opening is one of this storey's walls'
         for (auto op : openings)
-            if (op.wall < 0 || op.wall >= int(walls.size()) || renumber[std::size_t(op.wall)] >= 0) {
-                if (op.wall >= 0 && op.wall < int(walls.size())) op.wall = renumber[std::size_t(op.wall)];
+            if (renumber[std::size_t(op.wall)] >= 0) {
+                op.wall = renumber[std::size_t(op.wall)];
                 kept_openings.push_back(op);
             }
         openings = std::move(kept_openings);
