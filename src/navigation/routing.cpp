@@ -127,10 +127,15 @@ int split_at(NavGraph& g, const Snap& s) {
     return split_link(g, std::size_t(s.link), s.seg, s.at, n);
 }
 
-// The raster of the storey whose floor lies within 0.5 m of height z (nullptr: none).
-const NavRaster* raster_at(const NavGraph& g, double z) {
-    std::map<double, int> storey_at;  // floor height -> storey
+// The graph's floor heights, each with its storey (the nodes' heights).
+std::map<double, int> floor_heights(const NavGraph& g) {
+    std::map<double, int> storey_at;
     for (const auto& n : g.nodes) storey_at.emplace(n.position.z(), n.storey);
+    return storey_at;
+}
+
+// The raster of the storey whose floor lies within 0.5 m of height z (nullptr: none).
+const NavRaster* raster_at(const NavGraph& g, const std::map<double, int>& storey_at, double z) {
     const NavRaster* best = nullptr;
     double best_d = 0.5;
     for (const auto& [f, st] : storey_at)
@@ -154,6 +159,7 @@ double plan_length(const std::vector<Eigen::Vector3d>& pl, std::size_t first, st
 void refine_on_raster(const NavGraph& g, Route& r, double radius, double band) {
     const auto& pl = r.polyline;
     if (pl.size() < 3 || g.rasters.empty()) return;
+    const auto storey_at = floor_heights(g);
     std::vector<Eigen::Vector3d> out;
     double saved = 0;
     for (std::size_t i = 0; i < pl.size();) {
@@ -161,7 +167,7 @@ void refine_on_raster(const NavGraph& g, Route& r, double radius, double band) {
         while (j + 1 < pl.size() && std::abs(pl[j + 1].z() - pl[j].z()) < 0.5) ++j;
         // pl[i..j]: one floor's way.
         std::vector<Eigen::Vector3d> piece(pl.begin() + std::ptrdiff_t(i), pl.begin() + std::ptrdiff_t(j + 1));
-        const NavRaster* R = raster_at(g, pl[i].z());
+        const NavRaster* R = raster_at(g, storey_at, pl[i].z());
         if (R && j > i) {
             const double c = R->cell;
             // The crop: the way's box and the band, clipped to the raster.
@@ -249,6 +255,7 @@ void refine_on_raster(const NavGraph& g, Route& r, double radius, double band) {
 // length drops by what the straight runs save; a stair link (a change of floor height) is kept as it is.
 void pull_taut(const NavGraph& g, Route& r, double radius) {
     if (r.polyline.size() < 3 || g.rasters.empty()) return;
+    const auto storey_at = floor_heights(g);
     auto sees = [&](const NavRaster& R, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
         double c = 0;
         return line_of_sight(R, a, b, &c) && c + 1e-9 >= radius;
@@ -273,7 +280,7 @@ void pull_taut(const NavGraph& g, Route& r, double radius) {
     std::size_t i = 0;
     while (i + 1 < pts.size()) {
         std::size_t best = i + 1;
-        if (const NavRaster* R = flat[i + 1] ? raster_at(g, pts[i].z()) : nullptr) {
+        if (const NavRaster* R = flat[i + 1] ? raster_at(g, storey_at, pts[i].z()) : nullptr) {
             for (std::size_t j = i + 2; j < pts.size() && flat[j] && along[j] - along[best] <= 3.0; ++j)
                 if (sees(*R, pts[i], pts[j])) best = j;
             saved += along[best] - along[i] - (pts[best] - pts[i]).head<2>().norm();
