@@ -76,12 +76,23 @@ int run_eval_rooms(const EvalOptions& o) {
     }
     const RoomMetrics m = evaluate_rooms(found, truth, o.share);
     if (o.json) {
+        nlohmann::json rooms = nlohmann::json::array();
+        for (const auto& r : m.per_truth)
+            rooms.push_back({{"truth", r.truth_id}, {"found", r.found_id}, {"share_of_truth", r.share_of_truth},
+                             {"share_of_found", r.share_of_found}, {"matched", r.matched}});
         std::printf("%s\n", nlohmann::json{{"truth_rooms", m.truth}, {"found_rooms", m.found}, {"matched", m.matched},
-                                           {"precision", m.precision}, {"recall", m.recall}, {"mean_iou", m.mean_iou}}.dump(2).c_str());
+                                           {"precision", m.precision}, {"recall", m.recall}, {"mean_iou", m.mean_iou},
+                                           {"pixel_precision", m.pixel_precision}, {"pixel_recall", m.pixel_recall},
+                                           {"rooms", rooms}}.dump(2).c_str());
         return 0;
     }
-    std::printf("%-10s %6zu\n%-10s %6zu\n%-10s %6zu\n%-10s %5.1f%%\n%-10s %5.1f%%\n%-10s %6.3f\n", "truth", m.truth, "found", m.found,
-                "matched", m.matched, "precision", 100 * m.precision, "recall", 100 * m.recall, "mean IoU", m.mean_iou);
+    std::printf("%-16s %6zu\n%-16s %6zu\n%-16s %6zu\n%-16s %5.1f%%\n%-16s %5.1f%%\n%-16s %6.3f\n%-16s %5.1f%%\n%-16s %5.1f%%\n",
+                "truth", m.truth, "found", m.found, "matched", m.matched, "precision", 100 * m.precision, "recall", 100 * m.recall,
+                "mean IoU", m.mean_iou, "pixel precision", 100 * m.pixel_precision, "pixel recall", 100 * m.pixel_recall);
+    std::printf("\ntruth room  found room  of truth  of found  matched\n");
+    for (const auto& r : m.per_truth)
+        std::printf("%10d  %10d  %7.1f%%  %7.1f%%  %s\n", r.truth_id, r.found_id, 100 * r.share_of_truth, 100 * r.share_of_found,
+                    r.matched ? "yes" : "no");
     return 0;
 }
 

@@ -89,37 +89,60 @@ RoomMetrics evaluate_rooms(const std::vector<Footprint>& found, const std::vecto
     for (const auto& f : found) found_ids.insert(f.id);
     m.truth = truth_ids.size();
     m.found = found_ids.size();
-    // Areas (cells) per room over all its storeys, and intersections.
-    std::map<int, std::set<std::tuple<int, long, long>>> tc, fc;
+    // Cells per room over all its storeys, and the intersections of every found room with every truth room.
+    std::map<std::tuple<int, long, long>, int> truth_at;
+    std::map<int, std::size_t> tarea, farea;
     for (const auto& t : truth)
-        for (const auto& [x, y] : cells_of(t, cell)) tc[t.id].insert({t.storey, x, y});
-    for (const auto& f : found)
-        for (const auto& [x, y] : cells_of(f, cell)) fc[f.id].insert({f.storey, x, y});
+        for (const auto& [x, y] : cells_of(t, cell))
+            if (truth_at.emplace(std::tuple{t.storey, x, y}, t.id).second) ++tarea[t.id];
+    std::map<int, std::map<int, std::size_t>> inter;  // found id -> truth id -> cells
+    for (const auto& f : found) {
+        auto& row = inter[f.id];
+        for (const auto& [x, y] : cells_of(f, cell)) {
+            ++farea[f.id];
+            if (auto it = truth_at.find({f.storey, x, y}); it != truth_at.end()) ++row[it->second];
+        }
+    }
+    auto overlap = [&](int fid, int tid) -> std::size_t {
+        auto r = inter.find(fid);
+        if (r == inter.end()) return 0;
+        auto c = r->second.find(tid);
+        return c == r->second.end() ? 0 : c->second;
+    };
+    // Seed 001's rule: each truth room in turn takes the unused found room overlapping it most.
     std::set<int> used;
-    double iou = 0;
-    for (const auto& [tid, tcells] : tc) {
-        int best = 0;
-        double best_inter = 0;
-        for (const auto& [fid, fcells] : fc) {
-            if (used.count(fid)) continue;
-            std::size_t inter = 0;
-            for (const auto& c : fcells) inter += tcells.count(c);
-            if (double(inter) > best_inter) {
-                best_inter = double(inter);
-                best = fid;
+    double iou = 0, pixel_recall = 0, pixel_precision = 0;
+    for (const auto& [tid, ta] : tarea) {
+        int best = 0, best_any = 0;
+        std::size_t best_inter = 0, any_inter = 0;
+        for (const auto& [fid, fa] : farea) {
+            const std::size_t n = overlap(fid, tid);
+            if (n > any_inter) any_inter = n, best_any = fid;
+            if (!used.count(fid) && n > best_inter) best_inter = n, best = fid;
+        }
+        pixel_recall += double(any_inter) / double(ta);
+        RoomMatch rm{tid, best_any, double(any_inter) / double(ta), best_any ? double(any_inter) / double(farea[best_any]) : 0.0, false};
+        if (best) {
+            const double ft = double(best_inter) / double(ta), ff = double(best_inter) / double(farea[best]);
+            if (ft > share && ff > share) {
+                used.insert(best);
+                ++m.matched;
+                iou += double(best_inter) / double(ta + farea[best] - best_inter);
+                rm = {tid, best, ft, ff, true};
             }
         }
-        if (!best) continue;
-        const double ft = best_inter / double(tcells.size()), ff = best_inter / double(fc[best].size());
-        if (ft > share && ff > share) {
-            used.insert(best);
-            ++m.matched;
-            iou += best_inter / double(tcells.size() + fc[best].size() - std::size_t(best_inter));
-        }
+        m.per_truth.push_back(rm);
+    }
+    for (const auto& [fid, fa] : farea) {
+        std::size_t most = 0;
+        for (const auto& [tid, n] : inter[fid]) most = std::max(most, n);
+        pixel_precision += double(most) / double(fa);
     }
     m.precision = m.found ? double(m.matched) / double(m.found) : 0;
     m.recall = m.truth ? double(m.matched) / double(m.truth) : 0;
     m.mean_iou = m.matched ? iou / double(m.matched) : 0;
+    m.pixel_recall = tarea.empty() ? 0 : pixel_recall / double(tarea.size());
+    m.pixel_precision = farea.empty() ? 0 : pixel_precision / double(farea.size());
     return m;
 }
 
