@@ -61,6 +61,10 @@ void add_rooms(CLI::App& app, Runner* run) {
     cmd->add_option("--wall-door-max", o->p.wall_door_max_m, "With --use-walls: door openings up to this width, closed, cut rooms in two (0 = off) [m]")
         ->capture_default_str();
     cmd->add_option("--min-part", o->p.min_part_m2, "... into parts of at least this floor area [m2]")->capture_default_str();
+    cmd->add_option("--merge-contact", o->p.merge_contact_m2,
+                    "With --use-walls: rooms of one storey touching over more than this area are one room; 0 = no joining [m2]")
+        ->capture_default_str();
+    cmd->add_option("--min-room", o->p.min_room_m3, "A smaller room joins the room it touches most (0 = off) [m3]")->capture_default_str();
     cmd->add_option("--overlap", o->p.overlap, "Max overlap degree of two spheres")->capture_default_str();
     cmd->add_option("--min-volume", o->p.min_volume_m3, "Smaller seed rooms are dropped [m³]")->capture_default_str();
     cmd->add_flag("--use-walls", o->use_walls, "Refine the rooms by the walls stage's room faces, as indoormap run does");

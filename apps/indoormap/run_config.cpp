@@ -79,6 +79,8 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"rooms", "voxel_m", "occupancy voxel [m]", &r.voxel_m},
         {"rooms", "door_width_m", "door width: spheres start half of it from obstacles [m]", &r.door_width_m},
         {"rooms", "max_door_width_m", "rooms are also split at passages up to this width [m]", &r.max_door_width_m},
+        {"rooms", "merge_contact_m2", "with the walls, rooms of one storey touching over more than this area are one room; 0 = no joining [m2]", &r.merge_contact_m2},
+        {"rooms", "min_room_m3", "a smaller room joins the room it touches most; 0 = off [m3]", &r.min_room_m3},
         {"rooms", "wall_door_max_m", "with the walls: door openings up to this width, closed, cut rooms in two (0 = off) [m]", &r.wall_door_max_m},
         {"rooms", "min_part_m2", "... into parts of at least this floor area [m2]", &r.min_part_m2},
         {"rooms", "overlap", "max overlap degree of two spheres", &r.overlap},

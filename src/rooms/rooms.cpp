@@ -301,19 +301,55 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                     fn(V.index(X, Y, Z));
                 }
     };
-    // Breadth-first growth from the labelled voxels over free voxels (26-neighbourhood) for which `open`.
+    // Growth from the labelled voxels over free voxels (26-neighbourhood) for which `open`, by decreasing
+    // clearance: a priority flood over the distance transform (buckets of a quarter voxel, first in first out
+    // within one), each voxel entering at the lower of its own clearance and its finder's. Fronts then meet at
+    // the narrowest places between seeds — a door — not wherever breadth-first fronts happen to collide: a
+    // room's seed near its door no longer spills through it into a corridor whose own seeds lie far away.
+    const double level_scale = 4.0 / vox;
+    const std::size_t plane_size = std::size_t(V.nx) * std::size_t(V.ny);
     auto grow = [&](std::vector<std::int32_t>& label, auto&& open) {
-        std::deque<std::uint32_t> queue;
+        std::vector<std::vector<std::uint32_t>> bucket;
+        auto level = [&](std::size_t k) { return std::size_t(double(dist[k]) * level_scale); };
+        auto push = [&](std::size_t lv, std::size_t k) {
+            if (lv >= bucket.size()) bucket.resize(lv + 1);
+            bucket[lv].push_back(std::uint32_t(k));
+        };
         for (std::size_t k = 0; k < N; ++k)
-            if (label[k] > 0) queue.push_back(std::uint32_t(k));
-        while (!queue.empty()) {
-            const std::uint32_t k = queue.front();
-            queue.pop_front();
-            neighbours(k, 0, V.nz - 1, [&](std::size_t n) {
-                if (V.state[n] != 1 || label[n] != 0 || !open(n)) return;
-                label[n] = label[k];
-                queue.push_back(std::uint32_t(n));
-            });
+            if (label[k] > 0) push(level(k), k);
+        const std::ptrdiff_t step[3] = {1, std::ptrdiff_t(V.nx), std::ptrdiff_t(V.nx) * std::ptrdiff_t(V.ny)};
+        auto is_free = [&](std::size_t q) { return V.state[q] == 1; };
+        for (std::size_t b = bucket.size(); b-- > 0;) {
+            for (std::size_t i = 0; i < bucket[b].size(); ++i) {
+                const std::uint32_t k = bucket[b][i];
+                const int x = int(k % std::size_t(V.nx)), y = int((k / std::size_t(V.nx)) % std::size_t(V.ny)), z = int(k / plane_size);
+                for (int dz = -1; dz <= 1; ++dz)
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx) {
+                            if ((dx | dy | dz) == 0 || x + dx < 0 || y + dy < 0 || z + dz < 0 || x + dx >= V.nx || y + dy >= V.ny || z + dz >= V.nz)
+                                continue;
+                            const std::ptrdiff_t o[3] = {dx * step[0], dy * step[1], dz * step[2]};
+                            const std::size_t n = std::size_t(std::ptrdiff_t(k) + o[0] + o[1] + o[2]);
+                            if (V.state[n] != 1 || label[n] != 0 || !open(n)) continue;
+                            // No corner cutting: a diagonal step needs a path of face steps through free voxels
+                            // within its cube, or a wall seen as a staircase of voxels (a thin wall at an angle
+                            // to the grid) would let the front through its corners.
+                            const int m = (dx != 0) + (dy != 0) + (dz != 0);
+                            if (m >= 2) {
+                                bool through = false;
+                                for (int a = 0; a < 3 && !through; ++a) {
+                                    if (o[a] == 0 || !is_free(std::size_t(std::ptrdiff_t(k) + o[a]))) continue;
+                                    if (m == 2) through = true;
+                                    for (int c2 = 0; c2 < 3 && !through; ++c2)
+                                        through = c2 != a && o[c2] != 0 && is_free(std::size_t(std::ptrdiff_t(k) + o[a] + o[c2]));
+                                }
+                                if (!through) continue;
+                            }
+                            label[n] = label[k];
+                            push(std::min(b, level(n)), n);
+                        }
+            }
+            std::vector<std::uint32_t>().swap(bucket[b]);
         }
     };
     int next = seed_rooms(p.door_width_m, V.label, &out.spheres) + 1;
@@ -363,7 +399,11 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     };
     renumber([](int l) { return l; });
     struct Contact {
-        std::vector<Eigen::Vector3d> pts;
+        std::vector<Eigen::Vector3d> pts;  ///< centres of the voxel faces between the two rooms
+        double faces[3] = {0, 0, 0};       ///< ... counted by the axis they face
+        // Area of the contact: a plane with unit normal n shows area·|n_k| of faces along axis k, so the norm of
+        // the counts is its area whatever its orientation to the grid (their sum would be up to √3 times more).
+        double area(double voxel) const { return std::sqrt(faces[0] * faces[0] + faces[1] * faces[1] + faces[2] * faces[2]) * voxel * voxel; }
     };
     auto contacts = [&]() {
         std::map<std::pair<int, int>, Contact> m;
@@ -375,8 +415,9 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                         if (X >= V.nx || Y >= V.ny || Z >= V.nz) continue;
                         const int a = V.label[V.index(x, y, z)], b2 = V.label[V.index(X, Y, Z)];
                         if (a == 0 || b2 == 0 || a == b2) continue;
-                        m[{std::min(a, b2), std::max(a, b2)}].pts.push_back(
-                            lo + Eigen::Vector3d(x + 0.5 + 0.5 * (axis == 0), y + 0.5 + 0.5 * (axis == 1), z + 0.5 + 0.5 * (axis == 2)) * vox);
+                        Contact& ct = m[{std::min(a, b2), std::max(a, b2)}];
+                        ct.pts.push_back(lo + Eigen::Vector3d(x + 0.5 + 0.5 * (axis == 0), y + 0.5 + 0.5 * (axis == 1), z + 0.5 + 0.5 * (axis == 2)) * vox);
+                        ++ct.faces[axis];
                     }
         return m;
     };
@@ -421,6 +462,30 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         }
         return multi;
     };
+    // ---- 6b. rooms of one storey that touch over more than a door's area (merge_contact_m2) are one room:
+    // pieces of a corridor whose sphere chain broke at a pinch. The growth's fronts meet at the narrowest place
+    // between two seeds, so two real rooms meet at their door. A space spanning storeys and a room of one storey
+    // stay apart however widely they touch (a gallery beside a double-height room's void, a room whose thin wall
+    // to the void the rays carved); two spaces spanning storeys that touch over more than a square metre are one
+    // (a stair well whose chain broke under a flight: the halves meet along the flight, not at a door).
+    // Rooms of one storey are joined only with the walls stage's plans: a room whose seed reached through its
+    // door into a corridor piece without a seed of its own touches the next piece widely, and only the door
+    // cuts of step 8 part the two again.
+    const bool with_walls = plans && !plans->empty();
+    if (p.merge_contact_m2 > 0 && next > 2) {
+        const std::vector<char> multi = spanning_storeys();
+        std::vector<int> parent(static_cast<std::size_t>(next));
+        std::iota(parent.begin(), parent.end(), 0);
+        std::function<int(int)> find = [&](int a) { return parent[std::size_t(a)] == a ? a : parent[std::size_t(a)] = find(parent[std::size_t(a)]); };
+        bool merged = false;
+        for (const auto& [ab, ct] : contacts()) {
+            const bool ma = multi[std::size_t(ab.first)], mb = multi[std::size_t(ab.second)];
+            if (ma != mb || (!ma && !with_walls) || ct.area(vox) <= (ma ? 1.0 : p.merge_contact_m2)) continue;
+            const int ra = find(ab.first), rb = find(ab.second);
+            if (ra != rb) parent[std::size_t(std::max(ra, rb))] = std::min(ra, rb), merged = true;
+        }
+        if (merged) renumber(find);
+    }
     // ---- 7. the walls stage's room faces (see rooms.hpp) ------------------------------------------------------
     if (plans && !plans->empty() && next > 1) {
         const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
@@ -644,11 +709,35 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         if (next > uncut)
             for (const auto& [ab, ct] : contacts()) {
                 if (cut_from[std::size_t(ab.first)] != cut_from[std::size_t(ab.second)]) continue;
-                if (double(ct.pts.size()) * vox * vox <= p.wall_door_max_m * 2.2) continue;
+                if (ct.area(vox) <= p.wall_door_max_m * 2.2) continue;
                 const int ra = find(ab.first), rb = find(ab.second);
                 if (ra != rb) parent[std::size_t(std::max(ra, rb))] = std::min(ra, rb), merged = true;
             }
         if (merged) renumber(find);
+    }
+    // ---- 9. a room smaller than min_room_m3 (a pocket under a landing or a table that kept a seed) joins the
+    // room it touches over the largest area.
+    if (p.min_room_m3 > 0 && next > 2) {
+        std::vector<std::size_t> size(static_cast<std::size_t>(next), 0);
+        for (const auto l : V.label)
+            if (l > 0) ++size[std::size_t(l)];
+        std::map<int, std::pair<double, int>> best;  // small room -> (contact area, neighbour)
+        for (const auto& [ab, ct] : contacts())
+            for (const auto& [a, b2] : {ab, std::pair{ab.second, ab.first}}) {
+                if (double(size[std::size_t(a)]) * vox * vox * vox >= p.min_room_m3) continue;
+                auto& bst = best[a];
+                if (ct.area(vox) > bst.first) bst = {ct.area(vox), b2};
+            }
+        if (!best.empty()) {
+            std::vector<int> parent(static_cast<std::size_t>(next));
+            std::iota(parent.begin(), parent.end(), 0);
+            std::function<int(int)> find = [&](int a) { return parent[std::size_t(a)] == a ? a : parent[std::size_t(a)] = find(parent[std::size_t(a)]); };
+            for (const auto& [a, nb] : best) {
+                const int ra = find(a), rb = find(nb.second);
+                if (ra != rb) parent[std::size_t(ra)] = rb;
+            }
+            renumber(find);
+        }
     }
     out.times.growth = since(t0);
 

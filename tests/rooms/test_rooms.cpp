@@ -71,7 +71,10 @@ TEST(Rooms, ApartmentHasFiveRoomsForDoorWidthsFrom06To10) {
 }
 
 TEST(Rooms, SyntheticRoomsAreMatchedOneToOne) {
-    for (const auto& [preset, seed] : std::vector<std::pair<std::string, std::uint64_t>>{{"apartment", 3}, {"apartment", 4}, {"hall", 3}}) {
+    // Without the walls stage. (The hall is not here: its side rooms' doors open onto hall space seen only in
+    // thin fans of rays, and which front takes those depends on the seed; with the walls it is matched whole,
+    // see below.)
+    for (const auto& [preset, seed] : std::vector<std::pair<std::string, std::uint64_t>>{{"apartment", 3}, {"apartment", 4}, {"apartment", 5}}) {
         const synth::Building b = synth::generate_building({preset, seed, -1});
         synth::ScanParams sp;
         sp.points = 300000;
@@ -131,6 +134,24 @@ TEST(Rooms, TheWallsStagesDoorsCutRoomsTheSpheresJoined) {
     }
 }
 
+TEST(Rooms, AStairWellThroughThreeStoreysIsOneRoom) {
+    // The house's stair well: the sphere chain breaks under a flight, and the lower and upper halves, both
+    // spanning storeys, meet along the flight over metres. They are one room; the storeys' rooms and the
+    // double-height room beside them stay apart.
+    const synth::Building b = synth::generate_building({"house", 1, -1});
+    synth::ScanParams sp;
+    sp.points = 300000;
+    sp.seed = 1;
+    const ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+    const auto storeys = detect_storeys(s, {}, quiet());
+    RoomParams apart;
+    apart.merge_contact_m2 = 0;
+    EXPECT_LT(matched_rooms(b, segment_rooms(s, storeys, apart, quiet())), b.rooms.size());
+    const auto seg = segment_rooms(s, storeys, {}, quiet());
+    EXPECT_EQ(seg.rooms.size(), b.rooms.size());
+    EXPECT_EQ(matched_rooms(b, seg), b.rooms.size());
+}
+
 TEST(Rooms, WithoutViewpointsTheStoreysInteriorIsFreeSpace) {
     // The same scans with their viewpoints dropped (a merged cloud, as many users have): the documented
     // fallback still finds the apartment's rooms.
@@ -180,4 +201,12 @@ TEST(RoomsEval, OverlapRuleIsOneToOne) {
     EXPECT_DOUBLE_EQ(m.precision, 0.5);
     EXPECT_DOUBLE_EQ(m.recall, 0.5);
     EXPECT_NEAR(m.mean_iou, 3.9 / 4.0, 0.02);
+    // The ipa_room_segmentation per-pixel measures: truth rooms covered 97.5 % and 100 % by the found room
+    // overlapping each most; found rooms 100 % and 16/24 inside the truth room they overlap most.
+    EXPECT_NEAR(m.pixel_recall, (0.975 + 1.0) / 2, 0.01);
+    EXPECT_NEAR(m.pixel_precision, (1.0 + 16.0 / 24.0) / 2, 0.01);
+    ASSERT_EQ(m.per_truth.size(), 2u);
+    EXPECT_TRUE(m.per_truth[0].matched);
+    EXPECT_EQ(m.per_truth[1].found_id, 11);
+    EXPECT_FALSE(m.per_truth[1].matched);
 }

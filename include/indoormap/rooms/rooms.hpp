@@ -7,18 +7,25 @@
 //     a re-sort per sphere), skipping candidates that overlap a placed sphere by more than δ;
 //  4. sphere graph (an edge where two spheres overlap), connected components, components under τ dropped:
 //     the seed rooms;
-//  5. wavefront growth over the free voxels (26-neighbourhood, breadth-first from all seeds at once, in voxel
-//     order) so every reachable free voxel gets a room;
+//  5. wavefront growth over the free voxels (26-neighbourhood, from all seeds at once) so every reachable free
+//     voxel gets a room: a priority flood by decreasing clearance (the distance transform), first in first out
+//     within a quarter-voxel level, so that fronts meet at the narrowest place between two seeds (a door);
+//     a diagonal step needs a path of face steps through free voxels (no cutting through the corners of a
+//     thin wall drawn as a staircase of voxels);
 //  6. splitting: seeds found with wider door thresholds (in 0.1 m steps up to max_door_width_m) that fall
 //     into one room mean it holds a passage narrower than a door that the given width let the spheres
 //     through; the room is re-grown from those seeds. This keeps the result stable across door widths
 //     (the paper's method under-segments when the width is set below the real doors');
-//  7. doors: where two rooms' voxels touch (centre, width along the contact, height).
+//  6b. joining: two spaces spanning storeys that touch over more than 1 m² are one (a stair well cut under a
+//     flight); with the walls' plans, two rooms of one storey touching over more than merge_contact_m2 too
+//     (a corridor cut at a pinch);
 //  7. with the walls stage's plans: refinement by their closed room faces (see segment_rooms);
-//  8. ... and cuts at their door openings.
+//  8. ... and cuts at their door openings;
+//  9. a room smaller than min_room_m3 joins the room it touches most;
+//  10. doors: where two rooms' voxels touch (centre, width along the contact, height).
 // Known limit without plans: a long corridor whose width exceeds the door threshold gets several seeds and is
-// split into pieces (seed 001 §5 names it); their fronts do not meet at doors, so contact size cannot tell
-// them apart. The faces can: the pieces lie in one face and touch over the corridor's width.
+// split into pieces (seed 001 §5 names it), and a room whose seed reached into a piece through its door holds
+// it; contact size alone cannot part that room from the piece. The faces and door cuts can.
 #pragma once
 
 #include "indoormap/core/context.hpp"
@@ -42,6 +49,8 @@ struct RoomParams {
     double miss_log_odds = -0.4;    ///< free evidence of a ray passing
     double free_log_odds = -2.0;    ///< a voxel with returns is free only below this log-odds
     double max_door_width_m = 0.8;  ///< rooms are also split at passages up to this width (see 6.): an interior door leaf [m]
+    double merge_contact_m2 = 3.3;  ///< with the walls' plans, rooms of one storey touching over more than this are one (a door: ~1 m × 2.1 m); 0 = no joining (6b) [m²]
+    double min_room_m3 = 1.0;       ///< a smaller room joins the room it touches most; 0 = off [m³]
     double wall_door_max_m = 1.5;   ///< with the walls' plans: door openings up to this width cut rooms (see 8.); 0 = off [m]
     double min_part_m2 = 2.0;       ///< ... into parts of at least this floor area each [m²]
 };
