@@ -51,6 +51,14 @@ std::size_t matched_rooms(const synth::Building& b, const RoomSegmentation& seg)
     return matched;
 }
 
+// The building scanned by the static scanner: 300,000 points, the scan's seed `seed`.
+ScanSet scanned(const synth::Building& b, std::uint64_t seed) {
+    synth::ScanParams sp;
+    sp.points = 300000;
+    sp.seed = seed;
+    return synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+}
+
 }  // namespace
 
 TEST(Rooms, ApartmentHasFiveRoomsForDoorWidthsFrom06To10) {
@@ -76,10 +84,7 @@ TEST(Rooms, SyntheticRoomsAreMatchedOneToOne) {
     // see below.)
     for (const auto& [preset, seed] : std::vector<std::pair<std::string, std::uint64_t>>{{"apartment", 3}, {"apartment", 4}, {"apartment", 5}}) {
         const synth::Building b = synth::generate_building({preset, seed, -1});
-        synth::ScanParams sp;
-        sp.points = 300000;
-        sp.seed = seed;
-        const ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+        const ScanSet s = scanned(b, seed);
         const auto seg = segment_rooms(s, detect_storeys(s, {}, quiet()), {}, quiet());
         EXPECT_EQ(seg.rooms.size(), b.rooms.size()) << preset << " " << seed;
         EXPECT_EQ(matched_rooms(b, seg), b.rooms.size()) << preset << " " << seed;
@@ -95,10 +100,7 @@ TEST(Rooms, TheWallsStagesFacesJoinACorridorCutIntoPieces) {
     // whose pieces the rooms' fronts then take through their doors. The walls stage closes the plan into
     // one face per room; with it every room comes out whole.
     const synth::Building b = synth::generate_building({"office", 1, -1});
-    synth::ScanParams sp;
-    sp.points = 300000;
-    sp.seed = 1;
-    const ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+    const ScanSet s = scanned(b, 1);
     const auto storeys = detect_storeys(s, {}, quiet());
     PreprocessParams pp;
     pp.outliers = pp.mls = false;
@@ -117,10 +119,7 @@ TEST(Rooms, TheWallsStagesDoorsCutRoomsTheSpheresJoined) {
     // holds them (a wall elsewhere was not seen). The walls, their doors closed, cut them apart.
     for (const auto& [preset, seed] : std::vector<std::pair<std::string, std::uint64_t>>{{"hall", 1}, {"nonmanhattan", 1}}) {
         const synth::Building b = synth::generate_building({preset, seed, -1});
-        synth::ScanParams sp;
-        sp.points = 300000;
-        sp.seed = seed;
-        const ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+        const ScanSet s = scanned(b, seed);
         PreprocessParams pp;
         pp.outliers = pp.mls = false;
         const auto pre = preprocess(s, pp, quiet());
@@ -139,10 +138,7 @@ TEST(Rooms, AStairWellThroughThreeStoreysIsOneRoom) {
     // spanning storeys, meet along the flight over metres. They are one room; the storeys' rooms and the
     // double-height room beside them stay apart.
     const synth::Building b = synth::generate_building({"house", 1, -1});
-    synth::ScanParams sp;
-    sp.points = 300000;
-    sp.seed = 1;
-    const ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+    const ScanSet s = scanned(b, 1);
     const auto storeys = detect_storeys(s, {}, quiet());
     RoomParams apart;
     apart.merge_contact_m2 = 0;
@@ -157,10 +153,7 @@ TEST(Rooms, WithoutViewpointsTheStoreysInteriorIsFreeSpace) {
     // fallback still finds the apartment's rooms.
     for (std::uint64_t seed : {1, 3}) {
         const synth::Building b = synth::generate_building({"apartment", seed, -1});
-        synth::ScanParams sp;
-        sp.points = 300000;
-        sp.seed = seed;
-        ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+        ScanSet s = scanned(b, seed);
         const auto storeys = detect_storeys(s, {}, quiet());
         for (auto& scan : s.scans) scan.viewpoint.reset();
         ASSERT_FALSE(s.has_sensor_positions());
