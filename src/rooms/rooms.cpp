@@ -421,7 +421,10 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                     }
         return m;
     };
-    auto extent = [&](const Contact& ct, double& width, double& height, Eigen::Vector3d& centre) {
+    // Centre, height and width of a contact; the width over all its faces, or (`per_layer`, for a door's
+    // size) the median over the voxel layers of the extent in each, so that a few layers where the fronts
+    // also meet beside a jamb do not widen the door.
+    auto extent = [&](const Contact& ct, double& width, double& height, Eigen::Vector3d& centre, bool per_layer = false) {
         Eigen::Vector3d mean = Eigen::Vector3d::Zero();
         for (const auto& q : ct.pts) mean += q;
         mean /= double(ct.pts.size());
@@ -435,14 +438,52 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         }
         Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
         const Eigen::Vector2d axis = es.eigenvectors().col(1);
-        double lo2 = 1e300, hi2 = -1e300;
+        std::map<long, std::pair<double, double>> layer;  // extent along the axis per voxel layer (one layer if not per_layer)
         for (const auto& q : ct.pts) {
-            lo2 = std::min(lo2, (q - mean).head<2>().dot(axis));
-            hi2 = std::max(hi2, (q - mean).head<2>().dot(axis));
+            const double t = (q - mean).head<2>().dot(axis);
+            auto [it, fresh] = layer.try_emplace(per_layer ? long(std::floor(q.z() / vox)) : 0L, t, t);
+            it->second.first = std::min(it->second.first, t);
+            it->second.second = std::max(it->second.second, t);
         }
-        width = hi2 - lo2 + vox;
+        std::vector<double> widths;
+        for (const auto& [z, e] : layer) widths.push_back(e.second - e.first);
+        std::nth_element(widths.begin(), widths.begin() + std::ptrdiff_t(widths.size() / 2), widths.end());
+        // The faces' own size; per layer also the jambs' voxels, which hold returns and are on average half
+        // open on each side (a door's faces span only its wholly free voxels).
+        width = widths[widths.size() / 2] + (per_layer ? 2 : 1) * vox;
         height = zhi - zlo + vox;
         centre = mean;
+    };
+    // The largest connected patch of a contact (faces sharing an edge or side by side): the door, where two
+    // rooms also touch through gaps of a sparsely seen wall elsewhere along it.
+    auto largest_patch = [&](const Contact& ct) {
+        const std::size_t n = ct.pts.size();
+        std::vector<std::size_t> parent(n);
+        std::iota(parent.begin(), parent.end(), std::size_t(0));
+        std::function<std::size_t(std::size_t)> find = [&](std::size_t a) { return parent[a] == a ? a : parent[a] = find(parent[a]); };
+        std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells;  // face centres by voxel
+        auto key = [&](int x, int y, int z) { return (std::uint64_t(x + (1 << 20)) << 42) | (std::uint64_t(y + (1 << 20)) << 21) | std::uint64_t(z + (1 << 20)); };
+        auto at = [&](std::size_t i, int k) { return int(std::floor((ct.pts[i][k] - lo[k]) / vox)); };
+        for (std::size_t i = 0; i < n; ++i) cells[key(at(i, 0), at(i, 1), at(i, 2))].push_back(i);
+        for (std::size_t i = 0; i < n; ++i)
+            for (int dz = -1; dz <= 1; ++dz)
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        auto it = cells.find(key(at(i, 0) + dx, at(i, 1) + dy, at(i, 2) + dz));
+                        if (it == cells.end()) continue;
+                        for (std::size_t j : it->second)
+                            if (j > i && (ct.pts[i] - ct.pts[j]).norm() < 1.01 * vox) {
+                                const std::size_t ra = find(i), rb = find(j);
+                                if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+                            }
+                    }
+        std::vector<std::size_t> size(n, 0);
+        for (std::size_t i = 0; i < n; ++i) ++size[find(i)];
+        const std::size_t best = std::size_t(std::max_element(size.begin(), size.end()) - size.begin());
+        Contact patch;
+        for (std::size_t i = 0; i < n; ++i)
+            if (find(i) == best) patch.pts.push_back(ct.pts[i]);
+        return patch;
     };
     // Rooms (by label) that span storeys: more than one storey holds at least 10 % of their voxels.
     auto spanning_storeys = [&]() {
@@ -780,7 +821,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         d.id = door_id++;
         d.room_a = ab.first;
         d.room_b = ab.second;
-        extent(ct, d.width_m, d.height_m, d.centre);
+        extent(largest_patch(ct), d.width_m, d.height_m, d.centre, true);
         d.centre += c.origin;
         out.doors.push_back(d);
         for (int s : {0, 1}) {

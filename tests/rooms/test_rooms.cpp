@@ -113,6 +113,35 @@ TEST(Rooms, TheWallsStagesFacesJoinACorridorCutIntoPieces) {
     EXPECT_EQ(matched_rooms(b, with_walls), b.rooms.size());
 }
 
+TEST(Rooms, DoorsAreReportedWhereTheyAre) {
+    // The office scanned by the mobile mapper: rooms also touch their corridor through the gaps of sparsely
+    // seen walls, metres from the door. A door is the largest patch of the rooms' contact: every open door
+    // between two rooms is reported within 0.4 m of its centre and within 0.15 m of its width.
+    const synth::Building b = synth::generate_building({"office", 1, -1});
+    synth::ScanParams sp;
+    sp.sensor = "mobile";
+    sp.points = 300000;
+    sp.seed = 1;
+    const ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+    PreprocessParams pp;
+    pp.outliers = pp.mls = false;
+    const auto pre = preprocess(s, pp, quiet());
+    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
+    const auto seg = segment_rooms(s, pre.storeys, {}, quiet(), &plans);
+    std::size_t doors = 0, found = 0;
+    for (const auto& d : b.doors) {
+        if (!d.open || d.room_a == 0 || d.room_b == 0) continue;
+        ++doors;
+        for (const auto& f : seg.doors)
+            if ((f.centre.head<2>() - d.centre).norm() < 0.4 && std::abs(f.width_m - d.width) < 0.15) {
+                ++found;
+                break;
+            }
+    }
+    EXPECT_GT(doors, 10u);
+    EXPECT_EQ(found, doors);
+}
+
 TEST(Rooms, TheWallsStagesDoorsCutRoomsTheSpheresJoined) {
     // The hall's side room and the nonmanhattan plan's two rooms are joined by the spheres through an open
     // door (and, in the hall, where two walls' voxels meet only diagonally), and no closed face of the walls

@@ -22,7 +22,8 @@
 //  7. with the walls stage's plans: refinement by their closed room faces (see segment_rooms);
 //  8. ... and cuts at their door openings;
 //  9. a room smaller than min_room_m3 joins the room it touches most;
-//  10. doors: where two rooms' voxels touch (centre, width along the contact, height).
+//  10. doors: the largest connected patch of where two rooms' voxels touch (centre, width along it: the
+//     median over voxel layers, height).
 // Known limit without plans: a long corridor whose width exceeds the door threshold gets several seeds and is
 // split into pieces (seed 001 §5 names it), and a room whose seed reached into a piece through its door holds
 // it; contact size alone cannot part that room from the piece. The faces and door cuts can.
