@@ -317,37 +317,53 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         };
         for (std::size_t k = 0; k < N; ++k)
             if (label[k] > 0) push(level(k), k);
+        // The 26 moves, each with its offset per axis (0 where it does not move along that axis).
+        struct Move {
+            int d[3];
+            std::ptrdiff_t o[3], off;
+            int axes;
+        };
+        std::vector<Move> moves;
         const std::ptrdiff_t step[3] = {1, std::ptrdiff_t(V.nx), std::ptrdiff_t(V.nx) * std::ptrdiff_t(V.ny)};
-        auto is_free = [&](std::size_t q) { return V.state[q] == 1; };
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx)
+                    if (dx | dy | dz) {
+                        Move mv{{dx, dy, dz}, {dx * step[0], dy * step[1], dz * step[2]}, 0, (dx != 0) + (dy != 0) + (dz != 0)};
+                        mv.off = mv.o[0] + mv.o[1] + mv.o[2];
+                        moves.push_back(mv);
+                    }
+        auto is_free = [&](std::ptrdiff_t q) { return V.state[std::size_t(q)] == 1; };
+        const int dims[3] = {V.nx, V.ny, V.nz};
         for (std::size_t b = bucket.size(); b-- > 0;) {
             for (std::size_t i = 0; i < bucket[b].size(); ++i) {
                 const std::uint32_t k = bucket[b][i];
-                const int x = int(k % std::size_t(V.nx)), y = int((k / std::size_t(V.nx)) % std::size_t(V.ny)), z = int(k / plane_size);
-                for (int dz = -1; dz <= 1; ++dz)
-                    for (int dy = -1; dy <= 1; ++dy)
-                        for (int dx = -1; dx <= 1; ++dx) {
-                            if ((dx | dy | dz) == 0 || x + dx < 0 || y + dy < 0 || z + dz < 0 || x + dx >= V.nx || y + dy >= V.ny || z + dz >= V.nz)
-                                continue;
-                            const std::ptrdiff_t o[3] = {dx * step[0], dy * step[1], dz * step[2]};
-                            const std::size_t n = std::size_t(std::ptrdiff_t(k) + o[0] + o[1] + o[2]);
-                            if (V.state[n] != 1 || label[n] != 0 || !open(n)) continue;
-                            // No corner cutting: a diagonal step needs a path of face steps through free voxels
-                            // within its cube, or a wall seen as a staircase of voxels (a thin wall at an angle
-                            // to the grid) would let the front through its corners.
-                            const int m = (dx != 0) + (dy != 0) + (dz != 0);
-                            if (m >= 2) {
-                                bool through = false;
-                                for (int a = 0; a < 3 && !through; ++a) {
-                                    if (o[a] == 0 || !is_free(std::size_t(std::ptrdiff_t(k) + o[a]))) continue;
-                                    if (m == 2) through = true;
-                                    for (int c2 = 0; c2 < 3 && !through; ++c2)
-                                        through = c2 != a && o[c2] != 0 && is_free(std::size_t(std::ptrdiff_t(k) + o[a] + o[c2]));
-                                }
-                                if (!through) continue;
-                            }
-                            label[n] = label[k];
-                            push(std::min(b, level(n)), n);
+                const int c[3] = {int(k % std::size_t(V.nx)), int((k / std::size_t(V.nx)) % std::size_t(V.ny)), int(k / plane_size)};
+                const bool inner = c[0] > 0 && c[1] > 0 && c[2] > 0 && c[0] + 1 < V.nx && c[1] + 1 < V.ny && c[2] + 1 < V.nz;
+                for (const Move& mv : moves) {
+                    if (!inner && [&] {
+                            for (int a = 0; a < 3; ++a)
+                                if (c[a] + mv.d[a] < 0 || c[a] + mv.d[a] >= dims[a]) return true;
+                            return false;
+                        }())
+                        continue;
+                    const std::ptrdiff_t kk = std::ptrdiff_t(k), n = kk + mv.off;
+                    if (V.state[std::size_t(n)] != 1 || label[std::size_t(n)] != 0 || !open(std::size_t(n))) continue;
+                    // No corner cutting: a diagonal step needs a path of face steps through free voxels within
+                    // its cube, or a wall seen as a staircase of voxels (a thin wall at an angle to the grid)
+                    // would let the front through its corners.
+                    if (mv.axes >= 2) {
+                        bool through = false;
+                        for (int a = 0; a < 3 && !through; ++a) {
+                            if (mv.o[a] == 0 || !is_free(kk + mv.o[a])) continue;
+                            if (mv.axes == 2) through = true;
+                            for (int c2 = 0; c2 < 3 && !through; ++c2) through = c2 != a && mv.o[c2] != 0 && is_free(kk + mv.o[a] + mv.o[c2]);
                         }
+                        if (!through) continue;
+                    }
+                    label[std::size_t(n)] = label[k];
+                    push(std::min(b, level(std::size_t(n))), std::size_t(n));
+                }
             }
             std::vector<std::uint32_t>().swap(bucket[b]);
         }
@@ -629,6 +645,9 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         const int uncut = next;
         std::vector<int> cut_from(static_cast<std::size_t>(next));  // the room a label was cut from
         std::iota(cut_from.begin(), cut_from.end(), 0);
+        std::vector<std::int32_t> part_of(N, 0), owner_of(N, 0);  // step 8's parts, see below
+        std::vector<char> col_mark(plane, 0);
+        std::vector<std::size_t> touched;
         for (const auto& fp : *plans) {
             const StoreyInfo& st = storeys[std::size_t(fp.storey)];
             const int z0 = std::max(0, int((st.z_min - V.origin.z()) / vox)), z1 = std::min(V.nz - 1, int((st.z_max - V.origin.z()) / vox));
@@ -687,56 +706,60 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 // Parts: 26-connected components of the room's voxels off the barrier; their floor areas (the
                 // columns where the part holds free space within 0.4 m above one of the storey's floor levels:
                 // space over a cupboard or under a sloped ceiling is no floor to stand on).
-                std::unordered_map<std::size_t, int> part;
-                part.reserve(vs.size());
+                // part_of / owner_of: dense over the volume, allocated once and cleared over the room's voxels.
                 std::vector<std::size_t> area{0};
                 std::deque<std::size_t> queue;
                 for (std::size_t v0 : vs) {
-                    if (part.count(v0) || barrier[v0 % plane]) continue;
+                    if (part_of[v0] || barrier[v0 % plane]) continue;
                     const int id = int(area.size());
-                    std::unordered_set<std::size_t> cols;
-                    part[v0] = id;
+                    std::size_t cols = 0;
+                    part_of[v0] = id;
                     queue.push_back(v0);
                     while (!queue.empty()) {
                         const std::size_t k = queue.front();
                         queue.pop_front();
-                        if (standing[k / plane]) cols.insert(k % plane);
+                        if (standing[k / plane] && !col_mark[k % plane]) col_mark[k % plane] = 1, touched.push_back(k % plane), ++cols;
                         neighbours(k, z0, z1, [&](std::size_t n) {
-                            if (V.label[n] != l || barrier[n % plane] || part.count(n)) return;
-                            part[n] = id;
+                            if (V.label[n] != l || barrier[n % plane] || part_of[n]) return;
+                            part_of[n] = id;
                             queue.push_back(n);
                         });
                     }
-                    area.push_back(cols.size());
+                    for (std::size_t col : touched) col_mark[col] = 0;
+                    touched.clear();
+                    area.push_back(cols);
                 }
                 std::vector<int> big_parts;
                 for (std::size_t q = 1; q < area.size(); ++q)
                     if (double(area[q]) * vox * vox >= p.min_part_m2) big_parts.push_back(int(q));
-                if (big_parts.size() < 2) continue;
+                if (big_parts.size() < 2) {
+                    for (std::size_t v0 : vs) part_of[v0] = 0;
+                    continue;
+                }
                 // Every voxel of the room joins the big part it reaches first (the barrier, small parts).
                 std::map<int, int> new_label;
                 for (std::size_t q = 0; q < big_parts.size(); ++q) {
                     new_label[big_parts[q]] = q == 0 ? l : next++;
                     if (q > 0) cut_from.push_back(cut_from[std::size_t(l)]);
                 }
-                std::unordered_map<std::size_t, int> owner;
-                owner.reserve(vs.size());
                 for (std::size_t v0 : vs)
-                    if (auto it = part.find(v0); it != part.end() && new_label.count(it->second)) {
-                        owner[v0] = it->second;
+                    if (part_of[v0] && new_label.count(part_of[v0])) {
+                        owner_of[v0] = part_of[v0];
                         queue.push_back(v0);
                     }
                 while (!queue.empty()) {
                     const std::size_t k = queue.front();
                     queue.pop_front();
                     neighbours(k, z0, z1, [&](std::size_t n) {
-                        if (V.label[n] != l || owner.count(n)) return;
-                        owner[n] = owner[k];
+                        if (V.label[n] != l || owner_of[n]) return;
+                        owner_of[n] = owner_of[k];
                         queue.push_back(n);
                     });
                 }
-                for (std::size_t v0 : vs)
-                    if (auto it = owner.find(v0); it != owner.end()) V.label[v0] = new_label[it->second];
+                for (std::size_t v0 : vs) {
+                    if (owner_of[v0]) V.label[v0] = new_label[owner_of[v0]];
+                    part_of[v0] = owner_of[v0] = 0;
+                }
             }
         }
         // Parts of one room that touch over more than a door's area (wall_door_max_m by 2.2 m) were cut where no
