@@ -169,7 +169,7 @@ void add_eval(CLI::App& app, Runner* run) {
     w->callback([run, o] { *run = [o](const GlobalOptions&) { return run_eval_walls(*o); }; });
     auto r = std::make_shared<EvalOptions>();
     r->share = 0.85;
-    auto* rc = cmd->add_subcommand("rooms", "Precision, recall and mean IoU of rooms.geojson (> 85 % overlap, one-to-one)");
+    auto* rc = cmd->add_subcommand("rooms", "Precision, recall and mean IoU of rooms.geojson (> 85 % overlap, one-to-one), per-pixel recall and precision (ipa_room_segmentation), each truth room's best match");
     rc->add_option("--truth", r->truth, "truth.json written by indoormap synth")->required();
     rc->add_option("dir", r->dir, "Output folder of indoormap rooms")->required();
     rc->add_option("--share", r->share, "Overlap needed, of the truth room and of the found room")->capture_default_str();
