@@ -1,5 +1,6 @@
 #!/bin/bash
-# Room segmentation quality on synth scenes: `indoormap run` (or `indoormap rooms` with --rooms-only), then
+# Room segmentation quality on synth scenes: `indoormap run` (or `indoormap rooms` with --rooms-only; add
+# `-- --no-walls` for the seed's method without the walls stage), then
 # `indoormap eval rooms`; a row per scene (seed 001's one-to-one > 85 % rule and the ipa_room_segmentation
 # per-pixel measures) and the totals.
 #   bench/bench_rooms.sh [--seeds "1 2"] [--rooms-only] [--keep DIR] [-- extra options for run/rooms]

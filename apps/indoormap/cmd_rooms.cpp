@@ -19,7 +19,7 @@ namespace {
 struct RoomOptions {
     ScanInput in;
     std::string out;
-    bool overwrite = false, use_walls = false;
+    bool overwrite = false, use_walls = true;
     RoomParams p;
 };
 
@@ -58,16 +58,18 @@ void add_rooms(CLI::App& app, Runner* run) {
     cmd->add_option("--voxel", o->p.voxel_m, "Voxel size [m]")->capture_default_str();
     cmd->add_option("--door-width", o->p.door_width_m, "Door width: spheres start half of it from obstacles [m]")->capture_default_str();
     cmd->add_option("--max-door-width", o->p.max_door_width_m, "Rooms are also split at passages up to this width [m]")->capture_default_str();
-    cmd->add_option("--wall-door-max", o->p.wall_door_max_m, "With --use-walls: door openings up to this width, closed, cut rooms in two (0 = off) [m]")
+    cmd->add_option("--wall-door-max", o->p.wall_door_max_m, "With the walls: door openings up to this width, closed, cut rooms in two (0 = off) [m]")
         ->capture_default_str();
     cmd->add_option("--min-part", o->p.min_part_m2, "... into parts of at least this floor area [m2]")->capture_default_str();
     cmd->add_option("--merge-contact", o->p.merge_contact_m2,
-                    "With --use-walls: rooms of one storey touching over more than this area are one room; 0 = no joining [m2]")
+                    "With the walls: rooms of one storey touching over more than this area are one room; 0 = no joining [m2]")
         ->capture_default_str();
     cmd->add_option("--min-room", o->p.min_room_m3, "A smaller room joins the room it touches most (0 = off) [m3]")->capture_default_str();
     cmd->add_option("--overlap", o->p.overlap, "Max overlap degree of two spheres")->capture_default_str();
     cmd->add_option("--min-volume", o->p.min_volume_m3, "Smaller seed rooms are dropped [m³]")->capture_default_str();
-    cmd->add_flag("--use-walls", o->use_walls, "Refine the rooms by the walls stage's room faces, as indoormap run does");
+    cmd->add_flag("--use-walls,!--no-walls", o->use_walls,
+                  "Refine the rooms by the walls stage's room faces and door openings, as indoormap run does (the default); "
+                  "--no-walls: the seed's method alone");
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_rooms(*o, g); }; });
 }
 
