@@ -17,12 +17,10 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
-#include <functional>
 #include <map>
 #include <numeric>
 #include <tuple>
 #include <unordered_map>
-#include <unordered_set>
 
 namespace indoormap {
 
@@ -30,6 +28,34 @@ namespace {
 
 double since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Union-find over labels 0..n-1. A join keeps the smaller root, so a group is named by its smallest label.
+class LabelSets {
+public:
+    explicit LabelSets(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+    int find(int a) {
+        while (parent_[std::size_t(a)] != a) {
+            parent_[std::size_t(a)] = parent_[std::size_t(parent_[std::size_t(a)])];
+            a = parent_[std::size_t(a)];
+        }
+        return a;
+    }
+    /// False when a and b were one group already.
+    bool join(int a, int b) {
+        a = find(a), b = find(b);
+        if (a == b) return false;
+        parent_[std::size_t(std::max(a, b))] = std::min(a, b);
+        return true;
+    }
+
+private:
+    std::vector<int> parent_;
+};
+
+// Hash key of an integer cell (each coordinate within ±2^20).
+std::uint64_t cell_key(int x, int y, int z) {
+    return (std::uint64_t(x + (1 << 20)) << 42) | (std::uint64_t(y + (1 << 20)) << 21) | std::uint64_t(z + (1 << 20));
 }
 
 
@@ -214,13 +240,12 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         const double max_r = cand.empty() ? 0.0 : dist[cand.front()] - thr;
         const double hcell = std::max(2 * max_r, vox);
         std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> hash;
-        auto hkey = [&](int a, int b2, int c2) { return (std::uint64_t(a + (1 << 20)) << 42) | (std::uint64_t(b2 + (1 << 20)) << 21) | std::uint64_t(c2 + (1 << 20)); };
         auto near_spheres = [&](const Eigen::Vector3d& q, auto&& fn) {
             const int hx = int(std::floor(q.x() / hcell)), hy = int(std::floor(q.y() / hcell)), hz = int(std::floor(q.z() / hcell));
             for (int dx = -1; dx <= 1; ++dx)
                 for (int dy = -1; dy <= 1; ++dy)
                     for (int dz = -1; dz <= 1; ++dz) {
-                        auto it = hash.find(hkey(hx + dx, hy + dy, hz + dz));
+                        auto it = hash.find(cell_key(hx + dx, hy + dy, hz + dz));
                         if (it == hash.end()) continue;
                         for (auto j : it->second) fn(j);
                     }
@@ -241,7 +266,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             if (reject) continue;
             const std::uint32_t id = std::uint32_t(spheres.size());
             spheres.push_back({q, r});
-            hash[hkey(int(std::floor(q.x() / hcell)), int(std::floor(q.y() / hcell)), int(std::floor(q.z() / hcell)))].push_back(id);
+            hash[cell_key(int(std::floor(q.x() / hcell)), int(std::floor(q.y() / hcell)), int(std::floor(q.z() / hcell)))].push_back(id);
             int cx, cy, cz;
             cell(q, cx, cy, cz);
             const int R = int(std::ceil(r / vox));
@@ -474,31 +499,25 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     // rooms also touch through gaps of a sparsely seen wall elsewhere along it.
     auto largest_patch = [&](const Contact& ct) {
         const std::size_t n = ct.pts.size();
-        std::vector<std::size_t> parent(n);
-        std::iota(parent.begin(), parent.end(), std::size_t(0));
-        std::function<std::size_t(std::size_t)> find = [&](std::size_t a) { return parent[a] == a ? a : parent[a] = find(parent[a]); };
+        LabelSets sets(n);
         std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells;  // face centres by voxel
-        auto key = [&](int x, int y, int z) { return (std::uint64_t(x + (1 << 20)) << 42) | (std::uint64_t(y + (1 << 20)) << 21) | std::uint64_t(z + (1 << 20)); };
         auto at = [&](std::size_t i, int k) { return int(std::floor((ct.pts[i][k] - lo[k]) / vox)); };
-        for (std::size_t i = 0; i < n; ++i) cells[key(at(i, 0), at(i, 1), at(i, 2))].push_back(i);
+        for (std::size_t i = 0; i < n; ++i) cells[cell_key(at(i, 0), at(i, 1), at(i, 2))].push_back(i);
         for (std::size_t i = 0; i < n; ++i)
             for (int dz = -1; dz <= 1; ++dz)
                 for (int dy = -1; dy <= 1; ++dy)
                     for (int dx = -1; dx <= 1; ++dx) {
-                        auto it = cells.find(key(at(i, 0) + dx, at(i, 1) + dy, at(i, 2) + dz));
+                        auto it = cells.find(cell_key(at(i, 0) + dx, at(i, 1) + dy, at(i, 2) + dz));
                         if (it == cells.end()) continue;
                         for (std::size_t j : it->second)
-                            if (j > i && (ct.pts[i] - ct.pts[j]).norm() < 1.01 * vox) {
-                                const std::size_t ra = find(i), rb = find(j);
-                                if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
-                            }
+                            if (j > i && (ct.pts[i] - ct.pts[j]).norm() < 1.01 * vox) sets.join(int(i), int(j));
                     }
         std::vector<std::size_t> size(n, 0);
-        for (std::size_t i = 0; i < n; ++i) ++size[find(i)];
+        for (std::size_t i = 0; i < n; ++i) ++size[std::size_t(sets.find(int(i)))];
         const std::size_t best = std::size_t(std::max_element(size.begin(), size.end()) - size.begin());
         Contact patch;
         for (std::size_t i = 0; i < n; ++i)
-            if (find(i) == best) patch.pts.push_back(ct.pts[i]);
+            if (std::size_t(sets.find(int(i))) == best) patch.pts.push_back(ct.pts[i]);
         return patch;
     };
     // Rooms (by label) that span storeys: more than one storey holds at least 10 % of their voxels.
@@ -531,17 +550,14 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     const bool with_walls = plans && !plans->empty();
     if (p.merge_contact_m2 > 0 && next > 2) {
         const std::vector<char> multi = spanning_storeys();
-        std::vector<int> parent(static_cast<std::size_t>(next));
-        std::iota(parent.begin(), parent.end(), 0);
-        std::function<int(int)> find = [&](int a) { return parent[std::size_t(a)] == a ? a : parent[std::size_t(a)] = find(parent[std::size_t(a)]); };
+        LabelSets sets(static_cast<std::size_t>(next));
         bool merged = false;
         for (const auto& [ab, ct] : contacts()) {
             const bool ma = multi[std::size_t(ab.first)], mb = multi[std::size_t(ab.second)];
             if (ma != mb || (!ma && !with_walls) || ct.area(vox) <= (ma ? 1.0 : p.merge_contact_m2)) continue;
-            const int ra = find(ab.first), rb = find(ab.second);
-            if (ra != rb) parent[std::size_t(std::max(ra, rb))] = std::min(ra, rb), merged = true;
+            merged = sets.join(ab.first, ab.second) || merged;
         }
-        if (merged) renumber(find);
+        if (merged) renumber([&](int l) { return sets.find(l); });
     }
     // ---- 7. the walls stage's room faces (see rooms.hpp) ------------------------------------------------------
     if (plans && !plans->empty() && next > 1) {
@@ -616,11 +632,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 else V.label[k] = largest.count(l) ? largest[l] : base + l;
             }
             // Rooms of one face touching over more than a door's width are one room.
-            std::map<int, int> parent;
-            auto find = [&](int a) {
-                while (parent.count(a) && parent[a] != a) a = parent[a];
-                return a;
-            };
+            LabelSets sets(std::size_t(base + next));  // labels are parts (< base) and base + untouched rooms
             for (const auto& [ab, ct] : contacts()) {
                 const int a = ab.first, b2 = ab.second;
                 if (a >= base || b2 >= base) continue;
@@ -630,10 +642,9 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 Eigen::Vector3d centre;
                 extent(ct, width, height, centre);
                 if (width <= p.max_door_width_m) continue;
-                const int ra = find(a), rb = find(b2);
-                if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+                sets.join(a, b2);
             }
-            renumber(find);
+            renumber([&](int l) { return sets.find(l); });
         }
     }
     // ---- 8. the walls stage's walls, doors closed: a room that they cut into parts of at least min_part_m2
@@ -766,18 +777,15 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         // wall stands (a wall line through open floor: a balcony's edge, a wall extended too far): they are one
         // room again. The area, not the contact's extent: parts cut at a door may also touch at a corner far
         // from it, through a gap of a voxel or two.
-        std::vector<int> parent(static_cast<std::size_t>(next));
-        std::iota(parent.begin(), parent.end(), 0);
-        std::function<int(int)> find = [&](int a) { return parent[std::size_t(a)] == a ? a : parent[std::size_t(a)] = find(parent[std::size_t(a)]); };
+        LabelSets sets(static_cast<std::size_t>(next));
         bool merged = false;
         if (next > uncut)
             for (const auto& [ab, ct] : contacts()) {
                 if (cut_from[std::size_t(ab.first)] != cut_from[std::size_t(ab.second)]) continue;
                 if (ct.area(vox) <= p.wall_door_max_m * 2.2) continue;
-                const int ra = find(ab.first), rb = find(ab.second);
-                if (ra != rb) parent[std::size_t(std::max(ra, rb))] = std::min(ra, rb), merged = true;
+                merged = sets.join(ab.first, ab.second) || merged;
             }
-        if (merged) renumber(find);
+        if (merged) renumber([&](int l) { return sets.find(l); });
     }
     // ---- 9. a room smaller than min_room_m3 (a pocket under a landing or a table that kept a seed) joins the
     // room it touches over the largest area.
@@ -793,14 +801,9 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 if (ct.area(vox) > bst.first) bst = {ct.area(vox), b2};
             }
         if (!best.empty()) {
-            std::vector<int> parent(static_cast<std::size_t>(next));
-            std::iota(parent.begin(), parent.end(), 0);
-            std::function<int(int)> find = [&](int a) { return parent[std::size_t(a)] == a ? a : parent[std::size_t(a)] = find(parent[std::size_t(a)]); };
-            for (const auto& [a, nb] : best) {
-                const int ra = find(a), rb = find(nb.second);
-                if (ra != rb) parent[std::size_t(ra)] = rb;
-            }
-            renumber(find);
+            LabelSets sets(static_cast<std::size_t>(next));
+            for (const auto& [a, nb] : best) sets.join(a, nb.second);
+            renumber([&](int l) { return sets.find(l); });
         }
     }
     out.times.growth = since(t0);

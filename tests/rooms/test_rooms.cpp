@@ -51,9 +51,10 @@ std::size_t matched_rooms(const synth::Building& b, const RoomSegmentation& seg)
     return matched;
 }
 
-// The building scanned by the static scanner: 300,000 points, the scan's seed `seed`.
-ScanSet scanned(const synth::Building& b, std::uint64_t seed) {
+// The building scanned by `sensor` (the static scanner unless said): 300,000 points, the scan's seed `seed`.
+ScanSet scanned(const synth::Building& b, std::uint64_t seed, const std::string& sensor = "tls") {
     synth::ScanParams sp;
+    sp.sensor = sensor;
     sp.points = 300000;
     sp.seed = seed;
     return synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
@@ -118,11 +119,7 @@ TEST(Rooms, DoorsAreReportedWhereTheyAre) {
     // seen walls, metres from the door. A door is the largest patch of the rooms' contact: every open door
     // between two rooms is reported within 0.4 m of its centre and within 0.15 m of its width.
     const synth::Building b = synth::generate_building({"office", 1, -1});
-    synth::ScanParams sp;
-    sp.sensor = "mobile";
-    sp.points = 300000;
-    sp.seed = 1;
-    const ScanSet s = synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
+    const ScanSet s = scanned(b, 1, "mobile");
     PreprocessParams pp;
     pp.outliers = pp.mls = false;
     const auto pre = preprocess(s, pp, quiet());
