@@ -520,7 +520,11 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             if (std::size_t(sets.find(int(i))) == best) patch.pts.push_back(ct.pts[i]);
         return patch;
     };
-    // Rooms (by label) that span storeys: more than one storey holds at least 10 % of their voxels.
+    // A room is on a storey that holds 10 % of its voxels, or a stair well's share of one storey (20 m³, a 2 by
+    // 3.5 m well 3 m high): a well whose seed reached a corridor and its rooms is a tenth of them on the other
+    // storeys, and taken for a room of the corridor's storey it was cut into one room per storey.
+    auto on_storey = [&](std::size_t n, std::size_t total) { return double(n) >= 0.1 * double(total) || double(n) * vox * vox * vox >= 20.0; };
+    // Rooms (by label) that span storeys: they are on more than one.
     auto spanning_storeys = [&]() {
         const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
         std::vector<std::map<int, std::size_t>> by_storey(static_cast<std::size_t>(next));
@@ -533,7 +537,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         for (int l = 1; l < next; ++l) {
             std::size_t total = 0, big = 0;
             for (const auto& [st, n] : by_storey[std::size_t(l)]) total += n;
-            for (const auto& [st, n] : by_storey[std::size_t(l)]) big += double(n) >= 0.1 * double(total);
+            for (const auto& [st, n] : by_storey[std::size_t(l)]) big += on_storey(n, total);
             multi[std::size_t(l)] = big > 1;
         }
         return multi;
@@ -541,9 +545,13 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     // ---- 6b. rooms of one storey that touch over more than a door's area (merge_contact_m2) are one room:
     // pieces of a corridor whose sphere chain broke at a pinch. The growth's fronts meet at the narrowest place
     // between two seeds, so two real rooms meet at their door. A space spanning storeys and a room of one storey
-    // stay apart however widely they touch (a gallery beside a double-height room's void, a room whose thin wall
-    // to the void the rays carved); two spaces spanning storeys that touch over more than a square metre are one
-    // (a stair well whose chain broke under a flight: the halves meet along the flight, not at a door).
+    // stay apart however widely they touch side by side (a gallery beside a double-height room's void, a room
+    // whose thin wall to the void the rays carved); two spaces spanning storeys that touch over more than a
+    // square metre are one
+    // (a stair well whose chain broke under a flight: the halves meet along the flight, not at a door). Two
+    // rooms of which one lies on the other over more than a square metre of horizontal faces are one, whatever
+    // their storeys: a well's pieces cut at a landing (a door's fronts meet horizontally under its lintel over a
+    // few tenths of a square metre; a floor slab parts the rooms of two storeys).
     // Rooms of one storey are joined only with the walls stage's plans: a room whose seed reached through its
     // door into a corridor piece without a seed of its own touches the next piece widely, and only the door
     // cuts of step 8 part the two again.
@@ -554,7 +562,8 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         bool merged = false;
         for (const auto& [ab, ct] : contacts()) {
             const bool ma = multi[std::size_t(ab.first)], mb = multi[std::size_t(ab.second)];
-            if (ma != mb || (!ma && !with_walls) || ct.area(vox) <= (ma ? 1.0 : p.merge_contact_m2)) continue;
+            const bool stacked = ct.faces[2] * vox * vox > 1.0;  // one above the other: a well, a void
+            if (!stacked && (ma != mb || (!ma && !with_walls) || ct.area(vox) <= (ma ? 1.0 : p.merge_contact_m2))) continue;
             merged = sets.join(ab.first, ab.second) || merged;
         }
         if (merged) renumber([&](int l) { return sets.find(l); });
@@ -701,7 +710,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 any = true;
             }
             if (!any) continue;
-            // Rooms of this storey by their voxels (rooms spanning storeys are left as they are). The cut is made
+            // Rooms of this storey by their voxels (of a room spanning storeys, those on this storey). The cut is made
             // in 3D: over a room's 2D columns a taller space above a lower room's ceiling would join its two sides.
             const std::vector<char> multi = spanning_storeys();
             std::map<int, std::vector<std::size_t>> voxels;
@@ -713,23 +722,35 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 for (int z = std::max(0, int(std::floor((f - V.origin.z()) / vox))); z < V.nz && V.origin.z() + z * vox < f + 0.4; ++z)
                     standing[std::size_t(z)] = 1;
             for (auto& [l, vs] : voxels) {
-                if (multi[std::size_t(l)] || std::none_of(vs.begin(), vs.end(), [&](std::size_t k) { return barrier[k % plane] != 0; })) continue;
+                if (std::none_of(vs.begin(), vs.end(), [&](std::size_t k) { return barrier[k % plane] != 0; })) continue;
+                // A space spanning storeys (a stair well) is cut only in what of it lies on this storey and is not
+                // joined to it on another: a corridor its seed reached through the well's door on this storey.
+                // Its parts that reach the storey's bottom or top layer and meet the space there stay the space
+                // whatever their size.
+                const bool spans = multi[std::size_t(l)] != 0;
                 // Parts: 26-connected components of the room's voxels off the barrier; their floor areas (the
                 // columns where the part holds free space within 0.4 m above one of the storey's floor levels:
                 // space over a cupboard or under a sloped ceiling is no floor to stand on).
                 // part_of / owner_of: dense over the volume, allocated once and cleared over the room's voxels.
                 std::vector<std::size_t> area{0};
+                std::vector<char> anchored{0};
                 std::deque<std::size_t> queue;
                 for (std::size_t v0 : vs) {
                     if (part_of[v0] || barrier[v0 % plane]) continue;
                     const int id = int(area.size());
                     std::size_t cols = 0;
+                    bool anchor = false;
                     part_of[v0] = id;
                     queue.push_back(v0);
                     while (!queue.empty()) {
                         const std::size_t k = queue.front();
                         queue.pop_front();
                         if (standing[k / plane] && !col_mark[k % plane]) col_mark[k % plane] = 1, touched.push_back(k % plane), ++cols;
+                        if (const int z = int(k / plane); spans && !anchor && (z == z0 || z == z1)) {
+                            const int beyond = z == z0 ? z0 - 1 : z1 + 1;  // the layer under or over the storey
+                            if (beyond >= 0 && beyond < V.nz)
+                                neighbours(k, beyond, beyond, [&](std::size_t n) { anchor = anchor || V.label[n] == l; });
+                        }
                         neighbours(k, z0, z1, [&](std::size_t n) {
                             if (V.label[n] != l || barrier[n % plane] || part_of[n]) return;
                             part_of[n] = id;
@@ -739,19 +760,25 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                     for (std::size_t col : touched) col_mark[col] = 0;
                     touched.clear();
                     area.push_back(cols);
+                    anchored.push_back(anchor);
                 }
+                // Big parts: the space's anchored parts first (one label, the room's), then those of min_part_m2.
                 std::vector<int> big_parts;
                 for (std::size_t q = 1; q < area.size(); ++q)
-                    if (double(area[q]) * vox * vox >= p.min_part_m2) big_parts.push_back(int(q));
-                if (big_parts.size() < 2) {
+                    if (anchored[q]) big_parts.push_back(int(q));
+                const std::size_t kept = big_parts.size();
+                for (std::size_t q = 1; q < area.size(); ++q)
+                    if (!anchored[q] && double(area[q]) * vox * vox >= p.min_part_m2) big_parts.push_back(int(q));
+                if (big_parts.size() < 2 || (spans && (kept == 0 || kept == big_parts.size()))) {
                     for (std::size_t v0 : vs) part_of[v0] = 0;
                     continue;
                 }
                 // Every voxel of the room joins the big part it reaches first (the barrier, small parts).
                 std::map<int, int> new_label;
                 for (std::size_t q = 0; q < big_parts.size(); ++q) {
-                    new_label[big_parts[q]] = q == 0 ? l : next++;
-                    if (q > 0) cut_from.push_back(cut_from[std::size_t(l)]);
+                    const bool same = q == 0 || q < kept;
+                    new_label[big_parts[q]] = same ? l : next++;
+                    if (!same) cut_from.push_back(cut_from[std::size_t(l)]);
                 }
                 for (std::size_t v0 : vs)
                     if (part_of[v0] && new_label.count(part_of[v0])) {
@@ -839,7 +866,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         r.volume_m3 = double(count[std::size_t(l)]) * vox * vox * vox;
         r.floor_area_m2 = double(std::count(column[std::size_t(l)].begin(), column[std::size_t(l)].end(), 1)) * vox * vox;
         for (const auto& [s, n] : per_storey[std::size_t(l)])
-            if (s >= 0 && double(n) >= 0.1 * double(count[std::size_t(l)])) r.storeys.push_back(s);
+            if (s >= 0 && on_storey(n, count[std::size_t(l)])) r.storeys.push_back(s);
     }
     int door_id = 1;
     for (const auto& [ab, ct] : contacts()) {

@@ -174,6 +174,23 @@ TEST(Rooms, AStairWellThroughThreeStoreysIsOneRoom) {
     EXPECT_EQ(matched_rooms(b, seg), b.rooms.size());
 }
 
+TEST(Rooms, AStairWellsPiecesOneAboveTheOtherAreOneRoom) {
+    // The house scanned with seed 4: the stair well's chain breaks at a landing, and its top storey's piece,
+    // a room of one storey, lies on the lower piece over square metres of horizontal faces (a door's fronts
+    // meet in horizontal faces under its lintel over a few tenths of one). The well is one room through the
+    // three storeys, and every room is matched.
+    const synth::Building b = synth::generate_building({"house", 4, -1});
+    const ScanSet s = scanned(b, 4);
+    PreprocessParams pp;
+    pp.outliers = pp.mls = false;
+    const auto pre = preprocess(s, pp, quiet());
+    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
+    const auto seg = segment_rooms(s, pre.storeys, {}, quiet(), &plans);
+    EXPECT_EQ(seg.rooms.size(), b.rooms.size());
+    EXPECT_EQ(matched_rooms(b, seg), b.rooms.size());
+    EXPECT_TRUE(std::any_of(seg.rooms.begin(), seg.rooms.end(), [](const RoomInfo& r) { return r.storeys.size() == 3; }));
+}
+
 TEST(Rooms, WithoutViewpointsTheStoreysInteriorIsFreeSpace) {
     // The same scans with their viewpoints dropped (a merged cloud, as many users have): the documented
     // fallback still finds the apartment's rooms.

@@ -17,8 +17,9 @@
 //     through; the room is re-grown from those seeds. This keeps the result stable across door widths
 //     (the paper's method under-segments when the width is set below the real doors');
 //  6b. joining: two spaces spanning storeys that touch over more than 1 m² are one (a stair well cut under a
-//     flight); with the walls' plans, two rooms of one storey touching over more than merge_contact_m2 too
-//     (a corridor cut at a pinch);
+//     flight), and so are two rooms one of which lies on the other over more than 1 m² of horizontal faces
+//     (a well cut at a landing); with the walls' plans, two rooms of one storey touching over more than
+//     merge_contact_m2 too (a corridor cut at a pinch);
 //  7. with the walls stage's plans: refinement by their closed room faces (see segment_rooms);
 //  8. ... and cuts at their door openings;
 //  9. a room smaller than min_room_m3 joins the room it touches most;
@@ -101,8 +102,9 @@ struct RoomSegmentation {
 /// evidence the spheres can miss at an open door), and rooms of one face that touch over more than
 /// max_door_width_m are one room (a long corridor that packing cut into pieces). Then each door opening of
 /// the walls (up to wall_door_max_m wide), closed, cuts a room it separates into parts of min_part_m2 or more:
-/// the spheres passed the open door and no closed face holds the room. Rooms spanning storeys are left as
-/// they are.
+/// the spheres passed the open door and no closed face holds the room. Rooms spanning storeys are not split
+/// by faces, and cut only on one storey: what of them lies there apart from where they continue to the next
+/// storey (a corridor a stair well's seed reached through the well's door) becomes rooms of its own.
 RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInfo>& storeys, const RoomParams& params,
                                Context& ctx, const std::vector<FloorPlan>* plans = nullptr);
 
