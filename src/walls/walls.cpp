@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -458,9 +459,13 @@ struct Extractor {
         }
         std::map<int, std::vector<std::size_t>> groups;
         for (std::size_t i = 0; i < n; ++i) groups[find(int(i))].push_back(i);
+        // Groups to make walls of: the clusters, then what each left of its pieces as no face of its wall.
+        std::deque<std::vector<std::size_t>> work;
+        for (auto& [root, members] : groups) work.push_back(std::move(members));
         std::vector<WallSegment> walls;
         std::vector<std::vector<V2>> wall_points;  // per wall: its points (thinned slice)
-        for (auto& [root, members] : groups) {
+        for (std::size_t group = 0; group < work.size(); ++group) {
+            const std::vector<std::size_t> members = work[group];
             // Reference direction: the piece with most points; normals oriented alike.
             std::size_t ref = members[0];
             for (auto m : members)
@@ -548,12 +553,42 @@ struct Extractor {
                 if (keep)
                     for (auto m : faces[f].pieces) use[m] = 1;
             }
+            // Extent of pieces along the wall; the faces' so far.
+            auto extent = [&](std::size_t m) {
+                double a = 1e300, b = -1e300;
+                for (auto k : pieces[m].points) a = std::min(a, dir.dot(pts[k])), b = std::max(b, dir.dot(pts[k]));
+                return std::pair{a, b};
+            };
+            double u0 = 1e300, u1 = -1e300;
+            for (auto m : members)
+                if (use[m]) {
+                    const auto [a, b] = extent(m);
+                    u0 = std::min(u0, a), u1 = std::max(u1, b);
+                }
+            // Most of a piece beyond the faces' ends (four fifths of its length).
+            auto beyond = [&](std::size_t m) {
+                const auto [a, b] = extent(m);
+                return std::max(0.0, std::min(b, u1) - std::max(a, u0)) <= 0.2 * (b - a);
+            };
             // Small faces that reach the top (pieces of this wall seen at a slightly different offset) belong
             // to it where they lie at its faces; one further off is something else in line with the wall and
-            // must not stretch it.
+            // must not stretch it, nor one more than 5 cm off beyond the wall's ends (the next wall's face, as
+            // below).
             for (std::size_t f = 0; f < faces.size(); ++f)
                 if (double(faces[f].weight) < 0.1 * double(total) && reaches_top(f) && faces[f].offset > lo - 0.1 && faces[f].offset < hi + 0.1)
-                    for (auto m : faces[f].pieces) use[m] = 1;
+                    for (auto m : faces[f].pieces)
+                        if ((faces[f].offset > lo - 0.05 && faces[f].offset < hi + 0.05) || !beyond(m)) use[m] = 1;
+            // Pieces that are no face of this wall and lie beyond its ends are another wall's: a partition that
+            // meets a cross wall staggered by its thickness, one face in line with a face of the partition
+            // beyond the cross wall, by which the clustering chained the two. They are grouped again on their
+            // own. What lies along the wall (a window's frame seen through it, a door's leaf, a cupboard's
+            // front) is not.
+            {
+                std::vector<std::size_t> rest;
+                for (auto m : members)
+                    if (!use[m] && beyond(m)) rest.push_back(m);
+                if (!rest.empty()) work.push_back(std::move(rest));
+            }
             const bool two = hi - lo >= 0.05;
             const double centre = two ? (lo + hi) / 2 : lo;
             // A band point belongs to this wall when it lies between its faces, give or take 5 cm.

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 using namespace indoormap;
 
 namespace {
@@ -116,6 +118,37 @@ TEST(Walls, WallsInLineAcrossACorridorAreTwoWalls) {
     ASSERT_GT(samples, 0u);
     const std::size_t best = *std::max_element(in_face.begin(), in_face.end() - 1);
     EXPECT_GE(double(best), 0.85 * double(samples)) << "the corridor's largest share in one face";
+}
+
+TEST(Walls, APartitionStaggeredAtACrossWallIsAWallOfItsOwn) {
+    // The house of seed 6: on the first floor two partitions meet a cross wall from its two sides, offset by
+    // about a wall's thickness, so that a face of one runs in line with a face of the other. The clustering
+    // chains them by those faces; the second partition had been left out of the first as no face of it, or
+    // had stretched it by a small face. Both are found, and the storey's walls stay correct.
+    const WallRun r = run_walls("house", "tls", 6);
+    std::set<int> ids;  // parallel walls of storey 1, 0.1-0.5 m apart, end to end
+    for (const auto& a : r.building.walls)
+        for (const auto& b : r.building.walls) {
+            if (a.storey != 1 || b.storey != 1 || a.id >= b.id) continue;
+            const Eigen::Vector2d d = (a.b - a.a).normalized(), n(-d.y(), d.x());
+            if (std::abs(d.dot((b.b - b.a).normalized())) < std::cos(2 * M_PI / 180)) continue;
+            const double off = std::abs(n.dot((b.a + b.b) / 2 - a.a));
+            double s0 = d.dot(b.a - a.a), s1 = d.dot(b.b - a.a);
+            if (s0 > s1) std::swap(s0, s1);
+            const double gap = std::max(s0 - (a.b - a.a).norm(), -s1);
+            if (off < 0.1 || off > 0.5 || gap < 0 || gap > 0.5) continue;
+            ids.insert(a.id);
+            ids.insert(b.id);
+        }
+    std::vector<TruthWall> staggered, storey;
+    for (const auto& w : r.building.walls) {
+        if (w.storey == 1) storey.push_back({w.id, w.storey, w.a, w.b, w.thickness});
+        if (ids.count(w.id)) staggered.push_back(storey.back());
+    }
+    ASSERT_GE(staggered.size(), 2u);
+    const std::vector<WallSegment>& found = r.plans.at(1).walls;
+    EXPECT_EQ(evaluate_walls(found, staggered).detected, staggered.size());
+    EXPECT_GE(evaluate_walls(found, storey).correctness, 0.95);
 }
 
 TEST(Walls, LeaningAndCurvedWallsAreFoundWhereTheyStand) {
