@@ -333,15 +333,21 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     // room's seed near its door no longer spills through it into a corridor whose own seeds lie far away.
     const double level_scale = 4.0 / vox;
     const std::size_t plane_size = std::size_t(V.nx) * std::size_t(V.ny);
-    auto grow = [&](std::vector<std::int32_t>& label, auto&& open) {
+    // The seeds are the labelled voxels of `within` (in increasing order), or of the whole volume.
+    auto grow = [&](std::vector<std::int32_t>& label, auto&& open, const std::vector<std::uint32_t>* within = nullptr) {
         std::vector<std::vector<std::uint32_t>> bucket;
         auto level = [&](std::size_t k) { return std::size_t(double(dist[k]) * level_scale); };
         auto push = [&](std::size_t lv, std::size_t k) {
             if (lv >= bucket.size()) bucket.resize(lv + 1);
             bucket[lv].push_back(std::uint32_t(k));
         };
-        for (std::size_t k = 0; k < N; ++k)
-            if (label[k] > 0) push(level(k), k);
+        if (within) {
+            for (const std::uint32_t k : *within)
+                if (label[k] > 0) push(level(k), k);
+        } else {
+            for (std::size_t k = 0; k < N; ++k)
+                if (label[k] > 0) push(level(k), k);
+        }
         // The 26 moves, each with its offset per axis (0 where it does not move along that axis).
         struct Move {
             int d[3];
@@ -402,6 +408,9 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     grow(V.label, [](std::size_t) { return true; });
     // ---- 6. split rooms at passages up to the widest door: seeds at wider door thresholds that fall in one
     // room mean it holds a door-narrow passage the given width let the spheres through.
+    // Each room to split is re-grown over its own voxels only (a list, in increasing order, and one scratch
+    // label volume cleared over them after each).
+    std::vector<std::int32_t> sub;
     for (double w = p.door_width_m + 0.1; w <= p.max_door_width_m + 1e-9; w += 0.1) {
         std::vector<std::int32_t> seed;
         const int n = seed_rooms(w, seed, nullptr);
@@ -416,16 +425,26 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                                          [](const auto& a, const auto& b2) { return a.second < b2.second; });
             seeds_of_room[best->first].push_back(sd);
         }
+        std::vector<int> slot(static_cast<std::size_t>(next), -1);  // room -> its voxel list below
+        std::vector<std::vector<std::uint32_t>> voxels_of;
+        for (const auto& [room, sds] : seeds_of_room)
+            if (sds.size() >= 2) slot[std::size_t(room)] = int(voxels_of.size()), voxels_of.emplace_back();
+        if (voxels_of.empty()) continue;
+        for (std::size_t k = 0; k < N; ++k)
+            if (V.label[k] > 0 && slot[std::size_t(V.label[k])] >= 0) voxels_of[std::size_t(slot[std::size_t(V.label[k])])].push_back(std::uint32_t(k));
+        if (sub.empty()) sub.assign(N, 0);
         for (const auto& [room, sds] : seeds_of_room) {
             if (sds.size() < 2) continue;
-            std::vector<std::int32_t> sub(N, 0);
+            const std::vector<std::uint32_t>& vs = voxels_of[std::size_t(slot[std::size_t(room)])];
             std::map<int, int> id;
             for (std::size_t i = 0; i < sds.size(); ++i) id[sds[i]] = i == 0 ? room : next++;
-            for (std::size_t k = 0; k < N; ++k)
-                if (V.label[k] == room && seed[k] > 0 && id.count(seed[k])) sub[k] = id[seed[k]];
-            grow(sub, [&](std::size_t k) { return V.label[k] == room; });
-            for (std::size_t k = 0; k < N; ++k)
-                if (V.label[k] == room && sub[k] > 0) V.label[k] = sub[k];
+            for (const std::uint32_t k : vs)
+                if (seed[k] > 0 && id.count(seed[k])) sub[k] = id[seed[k]];
+            grow(sub, [&](std::size_t k) { return V.label[k] == room; }, &vs);
+            for (const std::uint32_t k : vs) {
+                if (sub[k] > 0) V.label[k] = sub[k];
+                sub[k] = 0;
+            }
         }
     }
     // Rooms numbered 1.. in order of their first voxel, each label first mapped to its room by `room_of`.
