@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
                     const synth::Simulation sim = synth::simulate_scans(b, sp, ctx);
                     const ScanSet set = synth::to_scan_set(sim);
                     const auto pre = preprocess(set, pp, ctx);
-                    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, ctx);
+                    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, ctx, set.sensor_stations());
                     const RoomSegmentation seg = segment_rooms(set, pre.storeys, RoomParams{}, ctx, &plans);
                     NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, ctx, barriers_from_walls(plans, seg));
                     attach_rooms(g, seg);

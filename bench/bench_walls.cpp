@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
                 PreprocessParams pp;
                 pp.outliers = pp.mls = false;
                 const auto pre = preprocess(set, pp, ctx);
-                const auto plans = extract_walls(pre.cloud, pre.storeys, {}, ctx);
+                const auto plans = extract_walls(pre.cloud, pre.storeys, {}, ctx, set.sensor_stations());
                 t += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
                 std::vector<WallSegment> found;
                 for (const auto& fp : plans) found.insert(found.end(), fp.walls.begin(), fp.walls.end());

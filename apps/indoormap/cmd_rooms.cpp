@@ -34,7 +34,7 @@ int run_rooms(const RoomOptions& o, const GlobalOptions& g) {
         // As indoormap run does: walls on the cleaned cloud (dynamic objects, voxel grid).
         PreprocessParams pp;
         pp.outliers = pp.mls = false;
-        plans = extract_walls(preprocess(scans, pp, *ctx).cloud, storeys, WallParams{}, *ctx);
+        plans = extract_walls(preprocess(scans, pp, *ctx).cloud, storeys, WallParams{}, *ctx, scans.sensor_stations());
     }
     const RoomSegmentation seg = segment_rooms(scans, storeys, o.p, *ctx, o.use_walls ? &plans : nullptr);
     std::filesystem::create_directories(dir);

@@ -72,7 +72,7 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     if (pre.storeys.empty()) throw InputError(o.in.files.front(), "no storey found (no floor in the points)");
     lap("preprocess");
     bar.advance();
-    const auto plans = extract_walls(pre.cloud, pre.storeys, cfg.walls, *ctx);
+    const auto plans = extract_walls(pre.cloud, pre.storeys, cfg.walls, *ctx, scans.sensor_stations());
     lap("walls");
     bar.advance();
     const RoomSegmentation seg = segment_rooms(scans, pre.storeys, cfg.rooms, *ctx, cfg.rooms_use_walls ? &plans : nullptr);

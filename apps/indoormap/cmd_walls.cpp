@@ -36,7 +36,7 @@ int run_walls(WallOptions& o, const GlobalOptions& g) {
     if (o.raw) pp.dynamic_objects = pp.outliers = pp.voxel = false;
     const PreprocessResult pre = preprocess(scans, pp, *ctx);
     if (pre.storeys.empty()) throw InputError(o.in.files.front(), "no storey found (no floor in the points)");
-    const auto plans = extract_walls(pre.cloud, pre.storeys, o.p, *ctx);
+    const auto plans = extract_walls(pre.cloud, pre.storeys, o.p, *ctx, scans.sensor_stations());
     std::filesystem::create_directories(dir);
     outputs::write_walls(dir, plans);
     std::string t;

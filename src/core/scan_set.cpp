@@ -31,6 +31,15 @@ std::size_t ScanSet::viewpoint_count() const {
     return std::size_t(std::count_if(scans.begin(), scans.end(), [](const Scan& s) { return s.viewpoint.has_value(); }));
 }
 
+std::vector<Eigen::Vector3d> ScanSet::sensor_stations(double spacing) const {
+    std::vector<Eigen::Vector3d> out;
+    for (const auto& s : scans)
+        if (s.viewpoint) out.push_back(s.viewpoint->position);
+    for (const auto& pose : trajectory.poses)
+        if (out.size() == viewpoint_count() || (pose.position - out.back()).norm() >= spacing) out.push_back(pose.position);
+    return out;
+}
+
 std::optional<Eigen::Vector3d> ScanSet::sensor_position(std::size_t i) const {
     if (points.has_scan_id()) {
         const auto s = points.scan_id[i];

@@ -767,7 +767,7 @@ void snap_junctions(std::vector<WallSegment>& walls, double snap) {
 }  // namespace
 
 std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const WallParams& p,
-                                     Context& ctx) {
+                                     Context& ctx, const std::vector<Eigen::Vector3d>& stations) {
     if (!(p.slice_to_m > p.slice_from_m)) throw UsageError("walls: the slice top must lie above its bottom");
     if (!(p.inlier_m > 0) || !(p.grid_m > 0) || p.ransac_iterations < 1 || !(p.max_beside_share > 0)) throw UsageError("walls: thresholds must be positive");
     auto timer = ctx.timer("walls");
@@ -806,6 +806,19 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
             } else if (h >= 1.0 && h <= 1.6) {
                 ex.mid.push_back(q);
             }
+        }
+        // A sensor stands on floor: under each station of this storey 0.2-2.5 m above its floor, the disc a
+        // scanner's blind cone hides (30° about the vertical, 0.2-1.0 m) is floor. A static scan set up in a
+        // corridor in line with the partitions on both sides left the corridor's floor unseen there, and the
+        // two partitions were one wall across it.
+        for (const auto& s : stations) {
+            const double h = s.z() - st.floor_z;
+            if (s.z() < st.z_min || s.z() >= st.z_max || h < 0.2 || h > 2.5) continue;
+            const double r = std::clamp(h * std::tan(30 * M_PI / 180), 0.2, 1.0);
+            const V2 c = (s - cloud.origin).head<2>();
+            for (double dy = -r; dy <= r + 1e-9; dy += 0.05)
+                for (double dx = -r; dx <= r + 1e-9; dx += 0.05)
+                    if (dx * dx + dy * dy <= r * r) ex.floor_cells.insert(Extractor::floor_cell(c + V2(dx, dy)));
         }
         for (auto k : order) {
             const V3 c = thin[k].first / double(thin[k].second);

@@ -264,7 +264,7 @@ TEST(NavGraph, HouseStoreysAreJoinedByStairLinks) {
 
 // The graph as `indoormap run` builds it: the walls stage's walls as barriers, joined to the rooms stage.
 NavGraph graph_as_run(const Scanned& sc) {
-    const auto plans = extract_walls(sc.pre.cloud, sc.pre.storeys, WallParams{}, quiet());
+    const auto plans = extract_walls(sc.pre.cloud, sc.pre.storeys, WallParams{}, quiet(), sc.s.sensor_stations());
     const RoomSegmentation seg = segment_rooms(sc.s, sc.pre.storeys, RoomParams{}, quiet());
     NavGraph g = build_navgraph(sc.pre.cloud, sc.pre.storeys, NavParams{}, quiet(), barriers_from_walls(plans, seg));
     attach_rooms(g, seg);
@@ -326,7 +326,7 @@ TEST(NavGraph, WallsOfTheWallsStageKeepTheGraphOutOfNeighbouringRooms) {
     const Scanned sc = scan("office", 1);
     const ScanSet& s = sc.s;
     const auto& pre = sc.pre;
-    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
+    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet(), s.sensor_stations());
     const RoomSegmentation seg = segment_rooms(s, pre.storeys, RoomParams{}, quiet());
     const auto& truth = sc.truth;
     NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, quiet(), barriers_from_walls(plans, seg));

@@ -106,7 +106,7 @@ TEST(Rooms, TheWallsStagesFacesJoinACorridorCutIntoPieces) {
     PreprocessParams pp;
     pp.outliers = pp.mls = false;
     const auto pre = preprocess(s, pp, quiet());
-    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
+    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet(), s.sensor_stations());
     const auto alone = segment_rooms(s, pre.storeys, {}, quiet());
     const auto with_walls = segment_rooms(s, pre.storeys, {}, quiet(), &plans);
     EXPECT_LT(matched_rooms(b, alone), b.rooms.size());  // what the faces are for
@@ -123,7 +123,7 @@ TEST(Rooms, DoorsAreReportedWhereTheyAre) {
     PreprocessParams pp;
     pp.outliers = pp.mls = false;
     const auto pre = preprocess(s, pp, quiet());
-    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
+    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet(), s.sensor_stations());
     const auto seg = segment_rooms(s, pre.storeys, {}, quiet(), &plans);
     std::size_t doors = 0, found = 0;
     for (const auto& d : b.doors) {
@@ -149,7 +149,7 @@ TEST(Rooms, TheWallsStagesDoorsCutRoomsTheSpheresJoined) {
         PreprocessParams pp;
         pp.outliers = pp.mls = false;
         const auto pre = preprocess(s, pp, quiet());
-        const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
+        const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet(), s.sensor_stations());
         RoomParams no_cuts;
         no_cuts.wall_door_max_m = 0;
         EXPECT_LT(matched_rooms(b, segment_rooms(s, pre.storeys, no_cuts, quiet(), &plans)), b.rooms.size()) << preset;
@@ -184,7 +184,7 @@ TEST(Rooms, AStairWellsPiecesOneAboveTheOtherAreOneRoom) {
     PreprocessParams pp;
     pp.outliers = pp.mls = false;
     const auto pre = preprocess(s, pp, quiet());
-    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet());
+    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet(), s.sensor_stations());
     const auto seg = segment_rooms(s, pre.storeys, {}, quiet(), &plans);
     EXPECT_EQ(seg.rooms.size(), b.rooms.size());
     EXPECT_EQ(matched_rooms(b, seg), b.rooms.size());

@@ -35,7 +35,7 @@ WallRun run_walls(const std::string& preset, const std::string& sensor, std::uin
     PreprocessParams pp;
     pp.outliers = pp.mls = false;
     const auto pre = preprocess(set, pp, quiet());
-    r.plans = extract_walls(pre.cloud, pre.storeys, {}, quiet());
+    r.plans = extract_walls(pre.cloud, pre.storeys, {}, quiet(), set.sensor_stations());
     std::vector<WallSegment> found;
     for (const auto& fp : r.plans) found.insert(found.end(), fp.walls.begin(), fp.walls.end());
     std::vector<TruthWall> truth;
@@ -82,42 +82,46 @@ TEST(Walls, OpenDoorsAreDoorOpeningsOfTheirWall) {
 }
 
 TEST(Walls, WallsInLineAcrossACorridorAreTwoWalls) {
-    // Office seed 2 has its partition walls in line on the two sides of the corridor. Each door opening a
-    // wall reports is a door of the building (within 0.3 m): none runs the corridor's width across it, no
-    // window is taken for a door; and one room face holds the whole corridor.
-    const WallRun r = run_walls("office", "tls", 2);
-    const FloorPlan& fp = r.plans.at(0);
-    std::size_t doors = 0;
-    for (const auto& op : fp.openings) {
-        if (!op.door) continue;
-        ++doors;
-        const WallSegment& w = fp.walls.at(std::size_t(op.wall - 1));
-        const Eigen::Vector2d c = w.a + (w.b - w.a).normalized() * (0.5 * (op.s0 + op.s1));
-        double nearest = 1e9;
-        for (const auto& d : r.building.doors) nearest = std::min(nearest, (c - d.centre).norm());
-        EXPECT_LT(nearest, 0.3) << "door opening of wall " << op.wall << " at " << c.transpose() << ", " << op.s1 - op.s0 << " m wide";
-    }
-    EXPECT_GT(doors, 0u);
-    EXPECT_GE(r.metrics.completeness, 0.95);
-    EXPECT_GE(r.metrics.correctness, 0.95);
-    const auto corridor = std::find_if(r.building.rooms.begin(), r.building.rooms.end(), [](const auto& room) { return room.kind == "corridor"; });
-    ASSERT_NE(corridor, r.building.rooms.end());
-    Eigen::AlignedBox2d box;
-    for (const auto& q : corridor->polygon) box.extend(q);
-    std::vector<std::size_t> in_face(fp.faces.size() + 1, 0);
-    std::size_t samples = 0;
-    for (double x = box.min().x(); x < box.max().x(); x += 0.1)
-        for (double y = box.min().y(); y < box.max().y(); y += 0.1) {
-            const Eigen::Vector2d q(x, y);
-            if (!point_in_ring(corridor->polygon, q)) continue;
-            ++samples;
-            std::size_t f = 0;
-            while (f < fp.faces.size() && !point_in_ring(fp.faces[f], q)) ++f;
-            ++in_face[f];
+    // Office seeds 2 and 7 have their partition walls in line on the two sides of the corridor; in seed 7 a
+    // scan stands in the corridor on that line, so the floor there is in the scanner's blind cone and known
+    // only as where the scanner stood. Each door opening a wall reports is a door of the building (within
+    // 0.3 m): none runs the corridor's width across it, no window is taken for a door; and one room face
+    // holds the whole corridor.
+    for (std::uint64_t seed : {2, 7}) {
+        const WallRun r = run_walls("office", "tls", seed);
+        const FloorPlan& fp = r.plans.at(0);
+        std::size_t doors = 0;
+        for (const auto& op : fp.openings) {
+            if (!op.door) continue;
+            ++doors;
+            const WallSegment& w = fp.walls.at(std::size_t(op.wall - 1));
+            const Eigen::Vector2d c = w.a + (w.b - w.a).normalized() * (0.5 * (op.s0 + op.s1));
+            double nearest = 1e9;
+            for (const auto& d : r.building.doors) nearest = std::min(nearest, (c - d.centre).norm());
+            EXPECT_LT(nearest, 0.3) << "seed " << seed << ": door opening of wall " << op.wall << " at " << c.transpose() << ", " << op.s1 - op.s0 << " m wide";
         }
-    ASSERT_GT(samples, 0u);
-    const std::size_t best = *std::max_element(in_face.begin(), in_face.end() - 1);
-    EXPECT_GE(double(best), 0.85 * double(samples)) << "the corridor's largest share in one face";
+        EXPECT_GT(doors, 0u) << "seed " << seed;
+        EXPECT_GE(r.metrics.completeness, 0.95) << "seed " << seed;
+        EXPECT_GE(r.metrics.correctness, 0.95) << "seed " << seed;
+        const auto corridor = std::find_if(r.building.rooms.begin(), r.building.rooms.end(), [](const auto& room) { return room.kind == "corridor"; });
+        ASSERT_NE(corridor, r.building.rooms.end());
+        Eigen::AlignedBox2d box;
+        for (const auto& q : corridor->polygon) box.extend(q);
+        std::vector<std::size_t> in_face(fp.faces.size() + 1, 0);
+        std::size_t samples = 0;
+        for (double x = box.min().x(); x < box.max().x(); x += 0.1)
+            for (double y = box.min().y(); y < box.max().y(); y += 0.1) {
+                const Eigen::Vector2d q(x, y);
+                if (!point_in_ring(corridor->polygon, q)) continue;
+                ++samples;
+                std::size_t f = 0;
+                while (f < fp.faces.size() && !point_in_ring(fp.faces[f], q)) ++f;
+                ++in_face[f];
+            }
+        ASSERT_GT(samples, 0u);
+        const std::size_t best = *std::max_element(in_face.begin(), in_face.end() - 1);
+        EXPECT_GE(double(best), 0.85 * double(samples)) << "seed " << seed << ": the corridor's largest share in one face";
+    }
 }
 
 TEST(Walls, APartitionStaggeredAtACrossWallIsAWallOfItsOwn) {

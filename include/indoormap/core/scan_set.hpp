@@ -58,6 +58,8 @@ struct ScanSet {
     /// Where the sensor was when point i was measured: its scan's viewpoint, else the trajectory at the
     /// point's time. std::nullopt when neither is known.
     std::optional<Eigen::Vector3d> sensor_position(std::size_t i) const;
+    /// Where sensors stood: every scan's viewpoint, and the trajectory's positions at least `spacing` apart.
+    std::vector<Eigen::Vector3d> sensor_stations(double spacing = 0.25) const;
 };
 
 }  // namespace indoormap

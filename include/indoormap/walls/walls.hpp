@@ -77,7 +77,10 @@ struct FloorPlan {
     PointCloud slice;                                  ///< the points the walls were found in
 };
 
+/// `stations`: where sensors stood (ScanSet::sensor_stations, world coordinates). The floor under each, which
+/// a scanner on a tripod or a walker's sensor does not see (the blind cone below it), is taken as floor when
+/// deciding whether a gap in a wall is open to the floor (a door, a passage between two walls in line).
 std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys,
-                                     const WallParams& params, Context& ctx);
+                                     const WallParams& params, Context& ctx, const std::vector<Eigen::Vector3d>& stations = {});
 
 }  // namespace indoormap
