@@ -72,6 +72,7 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"walls", "max_lean_deg", "steeper leans are sloped ceilings met by the slice, not walls (dropped) [deg]", &w.max_lean_deg},
         {"walls", "max_beside_share", "a wall's emptier side (0.1-0.3 m off its faces) holds at most this share of its faces' points per area", &w.max_beside_share},
         {"walls", "snap_m", "ends are extended or trimmed to junctions within this distance [m]", &w.snap_m},
+        {"walls", "extend_m", "... and extended this far onto a wall they point at where the wall is seen on the way [m]", &w.extend_m},
         {"walls", "opening_band_from_m", "band that tells doors (open) from windows (sill), bottom [m above the floor]", &w.opening_band_from_m},
         {"walls", "opening_band_to_m", "... and top [m above the floor]", &w.opening_band_to_m},
         {"walls", "seed", "RANSAC seed", &w.seed},

@@ -109,6 +109,7 @@ struct Extractor {
     std::vector<V3> top;     // the slice's top 10 cm: walls reach it, cupboards and shelves do not
     std::vector<V3> bottom;  // the slice's bottom 10 cm: what the top is compared with
     std::vector<V3> mid;     // 1.0-1.6 m: doors and windows leave gaps here (the slice runs over their lintels)
+    std::vector<V3> above;   // up to 0.6 m above the slice: the wall over a tall door or window
     std::unordered_set<std::uint64_t> floor_cells;  // 10 cm plan cells where the floor was seen
     std::mt19937_64 rng;
     std::vector<char> facet;  // per wall of cluster(): made of facets of a bent run
@@ -730,14 +731,16 @@ struct Extractor {
     }
 };
 
-// Move wall ends onto the intersections with the walls they meet (L, T and X junctions).
-void snap_junctions(std::vector<WallSegment>& walls, double snap) {
+// Move wall ends onto the intersections with the walls they meet (L, T and X junctions): within `snap` of
+// the end, or within `extend` where `seen(i, from, to)` says wall i is seen along the way.
+template <class Seen>
+void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend, const Seen& seen) {
     const std::size_t n = walls.size();
     for (std::size_t i = 0; i < n; ++i) {
         for (int end = 0; end < 2; ++end) {
             V2& E = end ? walls[i].b : walls[i].a;
             const V2 d = (walls[i].b - walls[i].a).normalized();
-            double best = snap;
+            double best = std::max(snap, extend);
             V2 best_x = E;
             for (std::size_t j = 0; j < n; ++j) {
                 if (j == i) continue;
@@ -754,10 +757,16 @@ void snap_junctions(std::vector<WallSegment>& walls, double snap) {
                 if (std::abs(den) < std::sin(20 * M_PI / 180) && std::min((X - walls[j].a).norm(), (X - walls[j].b).norm()) > snap)
                     continue;
                 const double dist = (X - E).norm();
-                if (dist < best) {
-                    best = dist;
-                    best_x = X;
+                if (dist >= best) continue;
+                if (dist > snap) {
+                    // Further than the snap distance only outwards, and where wall i is seen
+                    // on the way up to wall j's face (a window's sill, a lintel, the stub beyond an opening).
+                    const double outwards = (X - E).dot(end ? d : V2(-d));
+                    const double before_j = walls[j].thickness_m / 2 + 0.05;
+                    if (outwards <= 0 || !seen(i, E, X - (X - E).normalized() * before_j)) continue;
                 }
+                best = dist;
+                best_x = X;
             }
             E = best_x;
         }
@@ -776,7 +785,7 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
         FloorPlan fp;
         fp.storey = st.index;
         fp.floor_z = st.floor_z;
-        Extractor ex{p, {}, {}, {}, {}, {}, {}, {}, std::mt19937_64(p.seed * 7919 + std::uint64_t(st.index)), {}};
+        Extractor ex{p, {}, {}, {}, {}, {}, {}, {}, {}, std::mt19937_64(p.seed * 7919 + std::uint64_t(st.index)), {}};
         // Slice, thinned to one point (the centroid) per 5 cm cube so that dense patches near a scanner do not
         // dominate; a wall's support is then its seen area, whatever the density.
         std::unordered_map<std::uint64_t, std::pair<V3, int>> thin;
@@ -805,6 +814,8 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
                 ex.floor_cells.insert(Extractor::floor_cell(q.head<2>()));
             } else if (h >= 1.0 && h <= 1.6) {
                 ex.mid.push_back(q);
+            } else if (h > p.slice_to_m && h <= p.slice_to_m + 0.6) {
+                ex.above.push_back(q);
             }
         }
         // A sensor stands on floor: under each station of this storey 0.2-2.5 m above its floor, the disc a
@@ -829,9 +840,61 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
         fp.slice.filter(keep);
         const auto pieces = ex.ransac();
         fp.walls = ex.cluster(pieces, fp.openings);
-        std::vector<V2> starts;
-        for (const auto& w : fp.walls) starts.push_back(w.a);
-        snap_junctions(fp.walls, p.snap_m);
+        std::vector<V2> starts, ends;
+        for (const auto& w : fp.walls) starts.push_back(w.a), ends.push_back(w.b);
+        // A wall is seen along a stretch when over half of its 25 cm bins hold points within the wall's
+        // thickness (5 cm beyond its faces) in the slice, in the bands below it, or above it over at least
+        // 15 cm of height (the wall over a door or window; a ceiling is flat). Where the stretch is a passage
+        // (floor under it and on both sides), what stands in it below the slice's top (a person, a plant in a
+        // corridor) is no wall: there the wall must be seen over the passage, in the slice's top 10 cm or
+        // above it. And the points along the stretch must be a sharp band, as a wall's are (see cluster()).
+        const auto seen = [&](std::size_t i, const V2& from, const V2& to) {
+            const WallSegment& w = fp.walls[i];
+            const V2 d = (to - from).normalized(), nrm(-d.y(), d.x());
+            const double len = (to - from).norm(), half = w.thickness_m / 2 + 0.05;
+            const std::size_t bins = std::size_t(std::ceil(len / 0.25));
+            if (bins < 2) return true;
+            std::vector<char> hit(bins, 0), over(bins, 0);
+            auto bin = [&](const V2& q) -> long {
+                const double u = d.dot(q - from);
+                if (u < 0 || u >= len || std::abs(nrm.dot(q - from)) > half) return -1;
+                return long(std::min(bins - 1, std::size_t(u / 0.25)));
+            };
+            std::size_t on = 0, left = 0, right = 0;
+            auto add = [&](const V2& q) {
+                if (const long k = bin(q); k >= 0) {
+                    hit[std::size_t(k)] = 1;
+                    ++on;
+                    return;
+                }
+                const double u = d.dot(q - from), o = nrm.dot(q - from);
+                if (u < 0 || u >= len) return;
+                if (o > half + 0.1 && o < half + 0.3) ++left;
+                else if (o < -half - 0.1 && o > -half - 0.3) ++right;
+            };
+            for (const auto& q : ex.pts) add(q);
+            for (const auto* band : {&ex.mid, &ex.low})
+                for (const auto& q : *band) add(q.head<2>());
+            // A wall is a sharp band: the steps of a stair or a shelf's contents fill both sides as well.
+            if (double(std::min(left, right)) / 0.2 > p.max_beside_share * double(on) / (2 * half)) return false;
+            for (const auto& q : ex.top)
+                if (const long k = bin(q.head<2>()); k >= 0) over[std::size_t(k)] = 1;
+            std::vector<double> h0(bins, 1e9), h1(bins, -1e9);
+            for (const auto& q : ex.above)
+                if (const long k = bin(q.head<2>()); k >= 0) h0[std::size_t(k)] = std::min(h0[std::size_t(k)], q.z()), h1[std::size_t(k)] = std::max(h1[std::size_t(k)], q.z());
+            for (std::size_t k = 0; k < bins; ++k) {
+                over[k] |= h1[k] - h0[k] >= 0.15;
+                hit[k] |= over[k];
+            }
+            if (2 * std::size_t(std::count(hit.begin(), hit.end(), 1)) <= bins) return false;
+            Line line;  // along d
+            line.n = V2(d.y(), -d.x());
+            line.c = line.n.dot(from);
+            const double u0 = d.dot(from);
+            return !ex.open_to_floor(line, u0, u0 + len, true, -w.thickness_m / 2, w.thickness_m / 2) ||
+                   2 * std::size_t(std::count(over.begin(), over.end(), 1)) > bins;
+        };
+        snap_junctions(fp.walls, p.snap_m, p.extend_m, seen);
         // Openings are measured from a wall's start: follow it where snapping moved it.
         for (auto& op : fp.openings) {
             const auto& w = fp.walls[std::size_t(op.wall)];
@@ -839,6 +902,35 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
             op.s0 -= moved;
             op.s1 -= moved;
         }
+        // Where an end was extended, the stretch added may hold an opening (the door or window the wall ran
+        // on over): gaps of at least 0.5 m in the wall's points 1.0-1.6 m above the floor, as in cluster().
+        for (std::size_t i = 0; i < fp.walls.size(); ++i) {
+            const WallSegment& w = fp.walls[i];
+            const V2 d = (w.b - w.a).normalized();
+            const double len = w.length(), half = w.thickness_m / 2 + 0.05;
+            const double was0 = d.dot(starts[i] - w.a), was1 = d.dot(ends[i] - w.a);
+            for (const auto& [g0, g1] : {std::pair{0.0, was0}, std::pair{was1, len}}) {
+                if (g1 - g0 < 0.5) continue;
+                std::vector<double> um{g0, g1};
+                for (const auto& q : ex.mid) {
+                    const double u = d.dot(q.head<2>() - w.a);
+                    if (u >= g0 && u <= g1 && std::abs(V2(-d.y(), d.x()).dot(q.head<2>() - w.a)) <= half) um.push_back(u);
+                }
+                const auto runs = occupied_runs(um, p.grid_m, 0.1);
+                for (std::size_t r = 0; r + 1 < runs.size(); ++r) {
+                    if (runs[r + 1].first - runs[r].second < 0.5) continue;
+                    Line line;  // along the wall
+                    line.n = V2(d.y(), -d.x());
+                    line.c = line.n.dot(w.a);
+                    const double base = d.dot(w.a);
+                    fp.openings.push_back({int(i), runs[r].second, runs[r + 1].first,
+                                           ex.open_to_floor(line, base + runs[r].second, base + runs[r + 1].first, false,
+                                                            -w.thickness_m / 2, w.thickness_m / 2)});
+                }
+            }
+        }
+        std::sort(fp.openings.begin(), fp.openings.end(),
+                  [](const WallOpening& x, const WallOpening& y) { return std::tie(x.wall, x.s0) < std::tie(y.wall, y.s0); });
         // Drop walls that snapping shrank below the minimum length (half of it for the facets of a bent wall,
         // which is longer as a whole); renumber.
         std::vector<WallSegment> kept;

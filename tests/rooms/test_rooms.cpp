@@ -142,14 +142,17 @@ TEST(Rooms, DoorsAreReportedWhereTheyAre) {
 TEST(Rooms, TheWallsStagesDoorsCutRoomsTheSpheresJoined) {
     // The hall's side room and the nonmanhattan plan's two rooms are joined by the spheres through an open
     // door (and, in the hall, where two walls' voxels meet only diagonally), and no closed face of the walls
-    // holds them (a wall elsewhere was not seen). The walls, their doors closed, cut them apart.
+    // holds them (a wall elsewhere was not seen, and the walls are not extended to close it: extend_m 0). The
+    // walls, their doors closed, cut them apart.
     for (const auto& [preset, seed] : std::vector<std::pair<std::string, std::uint64_t>>{{"hall", 1}, {"nonmanhattan", 1}}) {
         const synth::Building b = synth::generate_building({preset, seed, -1});
         const ScanSet s = scanned(b, seed);
         PreprocessParams pp;
         pp.outliers = pp.mls = false;
         const auto pre = preprocess(s, pp, quiet());
-        const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet(), s.sensor_stations());
+        WallParams wp;
+        wp.extend_m = 0;
+        const auto plans = extract_walls(pre.cloud, pre.storeys, wp, quiet(), s.sensor_stations());
         RoomParams no_cuts;
         no_cuts.wall_door_max_m = 0;
         EXPECT_LT(matched_rooms(b, segment_rooms(s, pre.storeys, no_cuts, quiet(), &plans)), b.rooms.size()) << preset;

@@ -1,5 +1,6 @@
 #include "indoormap/core/error.hpp"
 #include "indoormap/core/geometry2d.hpp"
+#include "indoormap/eval/rooms_eval.hpp"
 #include "indoormap/eval/walls_eval.hpp"
 #include "indoormap/preprocess/pipeline.hpp"
 #include "indoormap/synth/scanner.hpp"
@@ -153,6 +154,42 @@ TEST(Walls, APartitionStaggeredAtACrossWallIsAWallOfItsOwn) {
     const std::vector<WallSegment>& found = r.plans.at(1).walls;
     EXPECT_EQ(evaluate_walls(found, staggered).detected, staggered.size());
     EXPECT_GE(evaluate_walls(found, storey).correctness, 0.95);
+}
+
+// The room faces of a run against the truth rooms (seed 001's 85 % rule, one room per storey).
+static RoomMetrics face_metrics(const WallRun& r) {
+    std::vector<Footprint> faces, rooms;
+    for (const auto& fp : r.plans)
+        for (const auto& f : fp.faces) faces.push_back({int(faces.size()) + 1, fp.storey, {{f}}});
+    for (const auto& room : r.building.rooms)
+        for (int st : room.storeys) {
+            Footprint f{room.id * 100 + st, st, {{room.polygon}}};
+            for (const auto& h : room.holes) f.polygons[0].push_back(h);
+            rooms.push_back(f);
+        }
+    return evaluate_rooms(faces, rooms);
+}
+
+TEST(Walls, AWallEndsAtTheCornerItIsSeenTo) {
+    // Office seed 2: outer walls are seen up to a tall opening near a corner, then only over the opening (the
+    // wall above it, higher than the slice) and in a stub at the corner. They reach the corner, so every room
+    // is a face of its own (12 of 15 rooms were, the rest joined with the corridor). Office mobile seed 4: a
+    // partition stops in the corridor at a person standing in line with it; the corridor is floor on both
+    // sides and nothing of a wall stands over it, so it is not extended across: no face joins two rooms.
+    {
+        const WallRun r = run_walls("office", "tls", 2);
+        const RoomMetrics m = face_metrics(r);
+        EXPECT_EQ(m.matched, r.building.rooms.size());
+        EXPECT_EQ(m.found, r.building.rooms.size());
+        EXPECT_GE(r.metrics.correctness, 0.95);
+    }
+    {
+        const WallRun r = run_walls("office", "mobile", 4);
+        const RoomMetrics m = face_metrics(r);
+        EXPECT_EQ(m.matched, m.found);
+        EXPECT_GE(m.matched + 1, r.building.rooms.size());
+        EXPECT_GE(r.metrics.correctness, 0.95);
+    }
 }
 
 TEST(Walls, LeaningAndCurvedWallsAreFoundWhereTheyStand) {

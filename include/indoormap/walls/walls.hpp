@@ -43,6 +43,7 @@ struct WallParams {
     double max_lean_deg = 15.0;        ///< steeper leans are sloped ceilings met by the slice: dropped [deg]
     double max_beside_share = 0.25;    ///< a wall's emptier side (0.1-0.3 m off its faces) holds at most this share of its faces' points per area
     double snap_m = 0.6;               ///< walls are extended or trimmed to junctions within this distance [m]
+    double extend_m = 2.0;             ///< ... and extended this far onto a wall they point at where they are seen on the way [m]
     double opening_band_from_m = 0.3;  ///< band that tells doors (open) from windows (sill) [m above floor]
     double opening_band_to_m = 0.8;
     std::uint64_t seed = 1;
