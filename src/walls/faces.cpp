@@ -6,7 +6,9 @@
 #include <CGAL/Arrangement_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 
+#include <algorithm>
 #include <cmath>
+#include <array>
 
 namespace indoormap {
 
@@ -18,12 +20,36 @@ std::vector<std::vector<Eigen::Vector2d>> wall_faces(const std::vector<WallSegme
     std::vector<Traits::X_monotone_curve_2> segs;
     // Junction ends were snapped onto their neighbours' lines in floating point: lengthen every wall by 2 cm
     // at both ends so that the junctions really cross in exact arithmetic and the faces close.
+    std::vector<std::array<Eigen::Vector2d, 2>> ends;  // the lengthened ends, as inserted
     for (const auto& w : walls) {
         if ((w.b - w.a).norm() < 1e-6) continue;
         const Eigen::Vector2d d = (w.b - w.a).normalized() * 0.02;
-        const Eigen::Vector2d a = w.a - d, b = w.b + d;
-        segs.emplace_back(K::Point_2(a.x(), a.y()), K::Point_2(b.x(), b.y()));
+        ends.push_back({w.a - d, w.b + d});
+        segs.emplace_back(K::Point_2(ends.back()[0].x(), ends.back()[0].y()), K::Point_2(ends.back()[1].x(), ends.back()[1].y()));
     }
+    // Where three walls meet at one point, each end moved onto one neighbour's line, and an end can be left a
+    // few centimetres off the wall it met (the neighbour's end moved on to the third wall): an end within
+    // `weld_m` of another wall is joined to it, for the faces only, from the end's inserted point (an exact
+    // vertex) across the other wall.
+    const double weld_m = 0.2;
+    for (std::size_t i = 0; i < ends.size(); ++i)
+        for (const Eigen::Vector2d& E : ends[i]) {
+            double best = weld_m;
+            Eigen::Vector2d to = E;
+            for (std::size_t j = 0; j < ends.size(); ++j) {
+                if (j == i) continue;
+                const Eigen::Vector2d a = ends[j][0], d = ends[j][1] - ends[j][0];
+                const double t = (E - a).dot(d) / d.squaredNorm();
+                const Eigen::Vector2d q = a + std::clamp(t, 0.0, 1.0) * d;
+                const double dist = (q - E).norm();
+                if (dist >= best) continue;
+                best = dist;
+                // To the other wall's end vertex itself, or across its middle.
+                to = t <= 0 ? ends[j][0] : t >= 1 ? ends[j][1] : Eigen::Vector2d(q + (q - E).normalized() * 0.02);
+            }
+            if (best <= 1e-6 || best >= weld_m) continue;
+            segs.emplace_back(K::Point_2(E.x(), E.y()), K::Point_2(to.x(), to.y()));
+        }
     CGAL::insert(arr, segs.begin(), segs.end());
     std::vector<std::vector<Eigen::Vector2d>> out;
     for (auto f = arr.faces_begin(); f != arr.faces_end(); ++f) {

@@ -732,43 +732,46 @@ struct Extractor {
 };
 
 // Move wall ends onto the intersections with the walls they meet (L, T and X junctions): within `snap` of
-// the end, or within `extend` where `seen(i, from, to)` says wall i is seen along the way.
+// the end, or within `extend` where `seen(i, from, to)` says wall i is seen along the way. Two passes: an
+// end may meet a wall only once that wall's own end has been extended (an L corner both walls stop short of).
 template <class Seen>
 void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend, const Seen& seen) {
     const std::size_t n = walls.size();
-    for (std::size_t i = 0; i < n; ++i) {
-        for (int end = 0; end < 2; ++end) {
-            V2& E = end ? walls[i].b : walls[i].a;
-            const V2 d = (walls[i].b - walls[i].a).normalized();
-            double best = std::max(snap, extend);
-            V2 best_x = E;
-            for (std::size_t j = 0; j < n; ++j) {
-                if (j == i) continue;
-                const V2 e = (walls[j].b - walls[j].a).normalized();
-                const double den = d.x() * e.y() - d.y() * e.x();
-                if (std::abs(den) < std::sin(1 * M_PI / 180)) continue;  // parallel: no junction
-                const V2 w0 = walls[j].a - walls[i].a;
-                const double t = (w0.x() * e.y() - w0.y() * e.x()) / den;
-                const V2 X = walls[i].a + d * t;
-                // X must lie on wall j (or within the snap distance of its ends). Walls meeting at a shallow
-                // angle (facets of a curved wall) meet end to end only.
-                const double s = (X - walls[j].a).dot(e), len_j = (walls[j].b - walls[j].a).norm();
-                if (s < -snap || s > len_j + snap) continue;
-                if (std::abs(den) < std::sin(20 * M_PI / 180) && std::min((X - walls[j].a).norm(), (X - walls[j].b).norm()) > snap)
-                    continue;
-                const double dist = (X - E).norm();
-                if (dist >= best) continue;
-                if (dist > snap) {
-                    // Further than the snap distance only outwards, and where wall i is seen
-                    // on the way up to wall j's face (a window's sill, a lintel, the stub beyond an opening).
-                    const double outwards = (X - E).dot(end ? d : V2(-d));
-                    const double before_j = walls[j].thickness_m / 2 + 0.05;
-                    if (outwards <= 0 || !seen(i, E, X - (X - E).normalized() * before_j)) continue;
+    for (int pass = 0; pass < 2; ++pass) {
+        for (std::size_t i = 0; i < n; ++i) {
+            for (int end = 0; end < 2; ++end) {
+                V2& E = end ? walls[i].b : walls[i].a;
+                const V2 d = (walls[i].b - walls[i].a).normalized();
+                double best = std::max(snap, extend);
+                V2 best_x = E;
+                for (std::size_t j = 0; j < n; ++j) {
+                    if (j == i) continue;
+                    const V2 e = (walls[j].b - walls[j].a).normalized();
+                    const double den = d.x() * e.y() - d.y() * e.x();
+                    if (std::abs(den) < std::sin(1 * M_PI / 180)) continue;  // parallel: no junction
+                    const V2 w0 = walls[j].a - walls[i].a;
+                    const double t = (w0.x() * e.y() - w0.y() * e.x()) / den;
+                    const V2 X = walls[i].a + d * t;
+                    // X must lie on wall j (or within the snap distance of its ends). Walls meeting at a shallow
+                    // angle (facets of a curved wall) meet end to end only.
+                    const double s = (X - walls[j].a).dot(e), len_j = (walls[j].b - walls[j].a).norm();
+                    if (s < -snap || s > len_j + snap) continue;
+                    if (std::abs(den) < std::sin(20 * M_PI / 180) && std::min((X - walls[j].a).norm(), (X - walls[j].b).norm()) > snap)
+                        continue;
+                    const double dist = (X - E).norm();
+                    if (dist >= best) continue;
+                    if (dist > snap) {
+                        // Further than the snap distance only outwards, and where wall i is seen
+                        // on the way up to wall j's face (a window's sill, a lintel, the stub beyond an opening).
+                        const double outwards = (X - E).dot(end ? d : V2(-d));
+                        const double before_j = walls[j].thickness_m / 2 + 0.05;
+                        if (outwards <= 0 || !seen(i, E, X - (X - E).normalized() * before_j)) continue;
+                    }
+                    best = dist;
+                    best_x = X;
                 }
-                best = dist;
-                best_x = X;
+                E = best_x;
             }
-            E = best_x;
         }
     }
 }

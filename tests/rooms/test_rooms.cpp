@@ -141,24 +141,33 @@ TEST(Rooms, DoorsAreReportedWhereTheyAre) {
 
 TEST(Rooms, TheWallsStagesDoorsCutRoomsTheSpheresJoined) {
     // The hall's side room and the nonmanhattan plan's two rooms are joined by the spheres through an open
-    // door (and, in the hall, where two walls' voxels meet only diagonally), and no closed face of the walls
-    // holds them (a wall elsewhere was not seen, and the walls are not extended to close it: extend_m 0). The
-    // walls, their doors closed, cut them apart.
-    for (const auto& [preset, seed] : std::vector<std::pair<std::string, std::uint64_t>>{{"hall", 1}, {"nonmanhattan", 1}}) {
-        const synth::Building b = synth::generate_building({preset, seed, -1});
-        const ScanSet s = scanned(b, seed);
+    // door (and, in the hall, where two walls' voxels meet only diagonally). When the walls do not close every
+    // face (as when a wall was not seen), the walls, their doors closed, cut them apart. Here: the hall's walls
+    // not extended onto the walls they reach (extend_m 0: one corner stays open), the nonmanhattan plan's
+    // faces taken away.
+    struct Case {
+        std::string preset;
+        std::uint64_t seed;
+        double extend_m;
+        bool faces;
+    };
+    for (const auto& c : std::vector<Case>{{"hall", 1, 0.0, true}, {"nonmanhattan", 1, WallParams{}.extend_m, false}}) {
+        const synth::Building b = synth::generate_building({c.preset, c.seed, -1});
+        const ScanSet s = scanned(b, c.seed);
         PreprocessParams pp;
         pp.outliers = pp.mls = false;
         const auto pre = preprocess(s, pp, quiet());
         WallParams wp;
-        wp.extend_m = 0;
-        const auto plans = extract_walls(pre.cloud, pre.storeys, wp, quiet(), s.sensor_stations());
+        wp.extend_m = c.extend_m;
+        auto plans = extract_walls(pre.cloud, pre.storeys, wp, quiet(), s.sensor_stations());
+        if (!c.faces)
+            for (auto& fp : plans) fp.faces.clear();
         RoomParams no_cuts;
         no_cuts.wall_door_max_m = 0;
-        EXPECT_LT(matched_rooms(b, segment_rooms(s, pre.storeys, no_cuts, quiet(), &plans)), b.rooms.size()) << preset;
+        EXPECT_LT(matched_rooms(b, segment_rooms(s, pre.storeys, no_cuts, quiet(), &plans)), b.rooms.size()) << c.preset;
         const auto cut = segment_rooms(s, pre.storeys, {}, quiet(), &plans);
-        EXPECT_EQ(cut.rooms.size(), b.rooms.size()) << preset;
-        EXPECT_EQ(matched_rooms(b, cut), b.rooms.size()) << preset;
+        EXPECT_EQ(cut.rooms.size(), b.rooms.size()) << c.preset;
+        EXPECT_EQ(matched_rooms(b, cut), b.rooms.size()) << c.preset;
     }
 }
 

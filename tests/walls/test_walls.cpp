@@ -192,6 +192,16 @@ TEST(Walls, AWallEndsAtTheCornerItIsSeenTo) {
     }
 }
 
+TEST(Walls, ThreeWallsMeetingAtOnePointCloseTheirFaces) {
+    // Nonmanhattan seed 5: at the plan's south-east corner an outer wall, a diagonal partition and a facet of
+    // the curved wall meet at one point; each end moved onto one neighbour's line and one was left 7 cm off
+    // the others, and at the curved wall's last joint 9 cm. Every room is a face of its own.
+    const WallRun r = run_walls("nonmanhattan", "tls", 5);
+    const RoomMetrics m = face_metrics(r);
+    EXPECT_EQ(m.matched, r.building.rooms.size());
+    EXPECT_EQ(m.found, r.building.rooms.size());
+}
+
 TEST(Walls, LeaningAndCurvedWallsAreFoundWhereTheyStand) {
     // The nonmanhattan scene has an exterior wall leaning 10° inwards (its slice points lie ~0.35 m inside
     // its foot) and a curved wall of 1.2-1.3 m chords (adjacent chords 3-6° apart, two of them fit one 3 cm
