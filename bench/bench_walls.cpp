@@ -59,7 +59,10 @@ int main(int argc, char** argv) {
                 ep20 += m.endpoints[2].precision, er20 += m.endpoints[2].recall;
                 std::vector<Footprint> faces, rooms;
                 for (const auto& fp : plans)
-                    for (const auto& f : fp.faces) faces.push_back({int(faces.size()) + 1, fp.storey, {{f}}});
+                    for (const auto& f : fp.faces) {
+                        faces.push_back({int(faces.size()) + 1, fp.storey, {{f.ring}}});
+                        for (const auto& h : f.holes) faces.back().polygons[0].push_back(h);
+                    }
                 for (const auto& room : b.rooms)
                     for (int st : room.storeys) {
                         Footprint f{room.id * 100 + st, st, {{room.polygon}}};  // a room per storey: faces are per storey

@@ -53,9 +53,12 @@ void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans) {
             walls.push_back(io::geojson_feature({{"type", "LineString"}, {"coordinates", {xy(w.a), xy(w.b)}}}, props));
         }
         int fid = 1;
-        for (const auto& f : fp.faces)
-            faces.push_back(io::geojson_feature({{"type", "Polygon"}, {"coordinates", {ring_json(f)}}},
-                                                {{"id", fid++}, {"storey", fp.storey}, {"area_m2", std::abs(signed_area(f))}}));
+        for (const auto& f : fp.faces) {
+            nlohmann::json rings = nlohmann::json::array({ring_json(f.ring)});
+            for (const auto& h : f.holes) rings.push_back(ring_json(h));
+            faces.push_back(io::geojson_feature({{"type", "Polygon"}, {"coordinates", rings}},
+                                                {{"id", fid++}, {"storey", fp.storey}, {"area_m2", f.area()}}));
+        }
         for (const auto& o : fp.openings) {
             const auto& w = fp.walls[std::size_t(o.wall - 1)];
             const Eigen::Vector2d d = (w.b - w.a).normalized();
@@ -71,7 +74,8 @@ void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans) {
                                                            fp.storey, fp.floor_z, fp.walls.size(), fp.faces.size(),
                                                            fp.walls.empty() ? 0.0 : fp.walls[0].z_min - fp.floor_z,
                                                            fp.walls.empty() ? 0.0 : fp.walls[0].z_max - fp.floor_z));
-        for (std::size_t i = 0; i < fp.faces.size(); ++i) canvas.polygon(fp.faces[i], report::palette(int(i) + 1, 0.15), {0, 0, 0, 0}, 0);
+        for (std::size_t i = 0; i < fp.faces.size(); ++i)
+            canvas.polygon(fp.faces[i].ring, report::palette(int(i) + 1, 0.15), {0, 0, 0, 0}, 0, fp.faces[i].holes);
         canvas.points(fp.slice);
         for (const auto& w : fp.walls) {
             canvas.polyline({w.a, w.b}, report::palette(w.id), 3);

@@ -102,20 +102,31 @@ void PlanCanvas::image(std::shared_ptr<const std::vector<std::uint32_t>> argb) {
     });
 }
 
-void PlanCanvas::polygon(const std::vector<Eigen::Vector2d>& ring, Colour fill, Colour stroke, double width_px) {
-    std::vector<Eigen::Vector2d> px;
-    for (const auto& p : ring) px.push_back(to_px(p));
-    ops_.push_back([px, fill, stroke, width_px](cairo_t* cr) {
-        if (px.empty()) return;
+void PlanCanvas::polygon(const std::vector<Eigen::Vector2d>& ring, Colour fill, Colour stroke, double width_px,
+                         const std::vector<std::vector<Eigen::Vector2d>>& holes) {
+    std::vector<std::vector<Eigen::Vector2d>> rings(1);
+    for (const auto& p : ring) rings[0].push_back(to_px(p));
+    for (const auto& h : holes) {
+        auto& r = rings.emplace_back();
+        for (const auto& p : h) r.push_back(to_px(p));
+    }
+    ops_.push_back([rings, fill, stroke, width_px](cairo_t* cr) {
+        if (rings[0].empty()) return;
+        cairo_save(cr);
         cairo_new_path(cr);
-        cairo_move_to(cr, px[0].x(), px[0].y());
-        for (std::size_t i = 1; i < px.size(); ++i) cairo_line_to(cr, px[i].x(), px[i].y());
-        cairo_close_path(cr);
+        for (const auto& px : rings) {
+            if (px.empty()) continue;
+            cairo_move_to(cr, px[0].x(), px[0].y());
+            for (std::size_t i = 1; i < px.size(); ++i) cairo_line_to(cr, px[i].x(), px[i].y());
+            cairo_close_path(cr);
+        }
+        cairo_set_fill_rule(cr, CAIRO_FILL_RULE_EVEN_ODD);
         cairo_set_source_rgba(cr, fill.r, fill.g, fill.b, fill.a);
         cairo_fill_preserve(cr);
         cairo_set_source_rgba(cr, stroke.r, stroke.g, stroke.b, stroke.a);
         cairo_set_line_width(cr, width_px);
         cairo_stroke(cr);
+        cairo_restore(cr);
     });
 }
 

@@ -600,15 +600,15 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             const StoreyInfo& st = storeys[std::size_t(fp.storey)];
             std::vector<std::int32_t> face(plane, 0);
             for (std::size_t f = 0; f < fp.faces.size(); ++f) {
-                Eigen::Vector2d fmin = fp.faces[f][0], fmax = fmin;
-                for (const auto& q : fp.faces[f]) fmin = fmin.cwiseMin(q), fmax = fmax.cwiseMax(q);
+                Eigen::Vector2d fmin = fp.faces[f].ring[0], fmax = fmin;
+                for (const auto& q : fp.faces[f].ring) fmin = fmin.cwiseMin(q), fmax = fmax.cwiseMax(q);
                 const int x0 = std::max(0, int((fmin.x() - V.origin.x()) / vox)), x1 = std::min(V.nx - 1, int((fmax.x() - V.origin.x()) / vox));
                 const int y0 = std::max(0, int((fmin.y() - V.origin.y()) / vox)), y1 = std::min(V.ny - 1, int((fmax.y() - V.origin.y()) / vox));
                 for (int y = y0; y <= y1; ++y)
                     for (int x = x0; x <= x1; ++x) {
                         const Eigen::Vector2d q = V.origin.head<2>() + Eigen::Vector2d(x + 0.5, y + 0.5) * vox;
                         auto& cellf = face[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)];
-                        if (!cellf && point_in_ring(fp.faces[f], q)) cellf = int(f) + 1;
+                        if (!cellf && fp.faces[f].contains(q)) cellf = int(f) + 1;
                     }
             }
             const int z0 = std::max(0, int((st.z_min - V.origin.z()) / vox)), z1 = std::min(V.nz - 1, int((st.z_max - V.origin.z()) / vox));

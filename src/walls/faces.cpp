@@ -2,6 +2,8 @@
 // constructions), its bounded faces as polygons.
 #include "indoormap/walls/walls.hpp"
 
+#include "indoormap/core/geometry2d.hpp"
+
 #include <CGAL/Arr_segment_traits_2.h>
 #include <CGAL/Arrangement_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
@@ -12,7 +14,26 @@
 
 namespace indoormap {
 
-std::vector<std::vector<Eigen::Vector2d>> wall_faces(const std::vector<WallSegment>& walls, double min_area_m2) {
+namespace {
+double ring_area(const std::vector<Eigen::Vector2d>& r) {
+    double a = 0;
+    for (std::size_t i = 0; i < r.size(); ++i) a += r[i].x() * r[(i + 1) % r.size()].y() - r[i].y() * r[(i + 1) % r.size()].x();
+    return a / 2;
+}
+}  // namespace
+
+bool RoomFace::contains(const Eigen::Vector2d& q) const {
+    if (!point_in_ring(ring, q)) return false;
+    return std::none_of(holes.begin(), holes.end(), [&](const auto& h) { return point_in_ring(h, q); });
+}
+
+double RoomFace::area() const {
+    double a = std::abs(ring_area(ring));
+    for (const auto& h : holes) a -= std::abs(ring_area(h));
+    return a;
+}
+
+std::vector<RoomFace> wall_faces(const std::vector<WallSegment>& walls, double min_area_m2) {
     using K = CGAL::Exact_predicates_exact_constructions_kernel;
     using Traits = CGAL::Arr_segment_traits_2<K>;
     using Arrangement = CGAL::Arrangement_2<Traits>;
@@ -51,23 +72,24 @@ std::vector<std::vector<Eigen::Vector2d>> wall_faces(const std::vector<WallSegme
             segs.emplace_back(K::Point_2(E.x(), E.y()), K::Point_2(to.x(), to.y()));
         }
     CGAL::insert(arr, segs.begin(), segs.end());
-    std::vector<std::vector<Eigen::Vector2d>> out;
-    for (auto f = arr.faces_begin(); f != arr.faces_end(); ++f) {
-        if (f->is_unbounded()) continue;
+    std::vector<RoomFace> out;
+    const auto trace = [](auto e) {
         std::vector<Eigen::Vector2d> ring;
-        auto e = f->outer_ccb();
         const auto first = e;
         do {
             const auto& p = e->source()->point();
             ring.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()));
         } while (++e != first);
-        double a = 0;
-        for (std::size_t i = 0; i < ring.size(); ++i) {
-            const auto& p = ring[i];
-            const auto& q = ring[(i + 1) % ring.size()];
-            a += p.x() * q.y() - p.y() * q.x();
-        }
-        if (std::abs(a) / 2 >= min_area_m2) out.push_back(ring);
+        return ring;
+    };
+    for (auto f = arr.faces_begin(); f != arr.faces_end(); ++f) {
+        if (f->is_unbounded()) continue;
+        RoomFace face;
+        face.ring = trace(f->outer_ccb());
+        // Walls inside the face that enclose an area (a nested room's); a wall standing free encloses none.
+        for (auto h = f->inner_ccbs_begin(); h != f->inner_ccbs_end(); ++h)
+            if (auto ring = trace(*h); std::abs(ring_area(ring)) >= 0.01) face.holes.push_back(std::move(ring));
+        if (face.area() >= min_area_m2) out.push_back(std::move(face));
     }
     return out;
 }

@@ -19,7 +19,7 @@
 
 namespace indoormap {
 
-std::vector<std::vector<Eigen::Vector2d>> wall_faces(const std::vector<WallSegment>& walls, double min_area_m2);
+std::vector<RoomFace> wall_faces(const std::vector<WallSegment>& walls, double min_area_m2);
 
 namespace {
 

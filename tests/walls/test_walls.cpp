@@ -116,7 +116,7 @@ TEST(Walls, WallsInLineAcrossACorridorAreTwoWalls) {
                 if (!point_in_ring(corridor->polygon, q)) continue;
                 ++samples;
                 std::size_t f = 0;
-                while (f < fp.faces.size() && !point_in_ring(fp.faces[f], q)) ++f;
+                while (f < fp.faces.size() && !fp.faces[f].contains(q)) ++f;
                 ++in_face[f];
             }
         ASSERT_GT(samples, 0u);
@@ -160,7 +160,10 @@ TEST(Walls, APartitionStaggeredAtACrossWallIsAWallOfItsOwn) {
 static RoomMetrics face_metrics(const WallRun& r) {
     std::vector<Footprint> faces, rooms;
     for (const auto& fp : r.plans)
-        for (const auto& f : fp.faces) faces.push_back({int(faces.size()) + 1, fp.storey, {{f}}});
+        for (const auto& f : fp.faces) {
+            faces.push_back({int(faces.size()) + 1, fp.storey, {{f.ring}}});
+            for (const auto& h : f.holes) faces.back().polygons[0].push_back(h);
+        }
     for (const auto& room : r.building.rooms)
         for (int st : room.storeys) {
             Footprint f{room.id * 100 + st, st, {{room.polygon}}};
@@ -200,6 +203,29 @@ TEST(Walls, ThreeWallsMeetingAtOnePointCloseTheirFaces) {
     const RoomMetrics m = face_metrics(r);
     EXPECT_EQ(m.matched, r.building.rooms.size());
     EXPECT_EQ(m.found, r.building.rooms.size());
+}
+
+TEST(Walls, ANestedRoomIsAHoleOfTheFaceAroundIt) {
+    // The hall's nested room stands free of the hall's walls: the hall's face has it as a hole, so no place of
+    // the plan lies in two faces, and the faces are the rooms.
+    const WallRun r = run_walls("hall", "tls", 1);
+    const FloorPlan& fp = r.plans.at(0);
+    const RoomMetrics m = face_metrics(r);
+    EXPECT_EQ(m.matched, r.building.rooms.size());
+    std::size_t holes = 0;
+    for (const auto& f : fp.faces) holes += f.holes.size();
+    EXPECT_EQ(holes, 1u);
+    Eigen::AlignedBox2d box;
+    for (const auto& w : fp.walls) box.extend(w.a), box.extend(w.b);
+    std::size_t twice = 0, inside = 0;
+    for (double x = box.min().x(); x < box.max().x(); x += 0.2)
+        for (double y = box.min().y(); y < box.max().y(); y += 0.2) {
+            const auto n = std::count_if(fp.faces.begin(), fp.faces.end(), [&](const RoomFace& f) { return f.contains({x, y}); });
+            inside += n > 0;
+            twice += n > 1;
+        }
+    EXPECT_GT(inside, 1000u);
+    EXPECT_EQ(twice, 0u);
 }
 
 TEST(Walls, LeaningAndCurvedWallsAreFoundWhereTheyStand) {

@@ -41,7 +41,9 @@ public:
     void points(const PointCloud& cloud, double z_min = -1e300, double z_max = 1e300);
     /// Points coloured by a value (blue at v_min through green to red at v_max), drawn in order.
     void coloured_points(const PointCloud& cloud, const std::vector<float>& values, double v_min, double v_max);
-    void polygon(const std::vector<Eigen::Vector2d>& ring, Colour fill, Colour stroke, double width_px = 1.0);
+    /// A filled ring, minus its holes (even-odd).
+    void polygon(const std::vector<Eigen::Vector2d>& ring, Colour fill, Colour stroke, double width_px = 1.0,
+                 const std::vector<std::vector<Eigen::Vector2d>>& holes = {});
     void polyline(const std::vector<Eigen::Vector2d>& line, Colour stroke, double width_px);
     void circle(const Eigen::Vector2d& c, double radius_px, Colour fill);
     void text(const Eigen::Vector2d& at, const std::string& s, double size_px, Colour c);

@@ -69,12 +69,21 @@ struct WallSegment {
     double length() const { return (b - a).norm(); }
 };
 
+/// A closed region bounded by walls: a room of the plan. Walls standing free inside it (a nested room's)
+/// are its holes.
+struct RoomFace {
+    std::vector<Eigen::Vector2d> ring;                ///< outer boundary, counter-clockwise
+    std::vector<std::vector<Eigen::Vector2d>> holes;  ///< inner boundaries
+    bool contains(const Eigen::Vector2d& q) const;    ///< inside the ring and in no hole
+    double area() const;                              ///< ring minus holes [m²]
+};
+
 struct FloorPlan {
     int storey = 0;
     double floor_z = 0;
     std::vector<WallSegment> walls;
     std::vector<WallOpening> openings;
-    std::vector<std::vector<Eigen::Vector2d>> faces;  ///< closed regions bounded by walls (rooms)
+    std::vector<RoomFace> faces;                       ///< closed regions bounded by walls (rooms)
     PointCloud slice;                                  ///< the points the walls were found in
 };
 
