@@ -119,7 +119,42 @@ std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, doub
                 if (n > best_n || (n == best_n && l < best)) best = l, best_n = n;
             col[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)] = best;
         }
-    return label_outlines(col, V.nx, V.ny, V.origin.head<2>(), V.voxel);
+    // Gaps between ray fans: far from a scanner, free space is known only along its rays, and columns between
+    // them stay unknown inside the room. A column with no room and nothing occupied in the band that lies
+    // between two columns of one room, within 0.5 m on each side along a row, a column or a diagonal with
+    // only such columns between, is that room's (the lowest such id; one pass, so the order does not matter).
+    // A room's edge at a window or at the unseen outside has no room beyond it and stays where it is. Without
+    // the occupancy (a label grid alone) nothing is filled.
+    if (V.state.size() != V.label.size()) return label_outlines(col, V.nx, V.ny, V.origin.head<2>(), V.voxel);
+    std::vector<char> blocked(col.size(), 0);
+    for (int y = 0; y < V.ny; ++y)
+        for (int x = 0; x < V.nx; ++x)
+            for (int z = k0; z <= k1 && !blocked[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)]; ++z)
+                blocked[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)] = V.state[V.index(x, y, z)] == 2;
+    const int reach = std::max(1, int(0.5 / V.voxel));
+    std::vector<std::int32_t> filled = col;
+    for (int y = 0; y < V.ny; ++y)
+        for (int x = 0; x < V.nx; ++x) {
+            const std::size_t c = std::size_t(y) * std::size_t(V.nx) + std::size_t(x);
+            if (col[c] != 0 || blocked[c]) continue;
+            const auto first = [&](int dx, int dy) -> std::int32_t {
+                for (int k = 1; k <= reach; ++k) {
+                    const int u = x + k * dx, v = y + k * dy;
+                    if (u < 0 || v < 0 || u >= V.nx || v >= V.ny) return 0;
+                    const std::size_t e = std::size_t(v) * std::size_t(V.nx) + std::size_t(u);
+                    if (blocked[e]) return 0;
+                    if (col[e] != 0) return col[e];
+                }
+                return 0;
+            };
+            std::int32_t best = 0;
+            for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}, std::pair{1, 1}, std::pair{1, -1}}) {
+                const std::int32_t a = first(dx, dy);
+                if (a > 0 && a == first(-dx, -dy) && (best == 0 || a < best)) best = a;
+            }
+            filled[c] = best;
+        }
+    return label_outlines(filled, V.nx, V.ny, V.origin.head<2>(), V.voxel);
 }
 
 void write_rooms(const fs::path& dir, const PointCloud& points, const std::vector<StoreyInfo>& storeys, const RoomSegmentation& seg) {

@@ -141,6 +141,34 @@ TEST(Outputs, RoomFootprintsFollowTheLabelVolume) {
     EXPECT_NEAR(signed_area(fp.at(2)[0].outer), 3.8 * 3.8, 1e-6);
 }
 
+TEST(Outputs, RoomFootprintsSpanGapsBetweenRayFans) {
+    // A 6 m x 3 m room far from its scanner: free space known in fans, with an unknown stripe 0.4 m wide
+    // between two of them and one 1.2 m wide further on, and an occupied pillar. The narrow stripe lies
+    // between columns of the room and is the room's; the wide one, the pillar and the unseen outside are not.
+    RoomVolume V;
+    V.voxel = 0.1;
+    V.nx = 70, V.ny = 40, V.nz = 25;
+    V.label.assign(std::size_t(V.nx) * V.ny * V.nz, 0);
+    V.state.assign(V.label.size(), 0);
+    for (int z = 0; z < V.nz; ++z)
+        for (int y = 0; y < 30; ++y)
+            for (int x = 0; x < 60; ++x) {
+                const bool narrow = x >= 20 && x < 24, wide = x >= 36 && x < 48, pillar = x >= 10 && x < 13 && y >= 10 && y < 13;
+                if (pillar) V.state[V.index(x, y, z)] = 2;
+                else if (!narrow && !wide) V.label[V.index(x, y, z)] = 1, V.state[V.index(x, y, z)] = 1;
+            }
+    const auto fp = room_footprints(V, 0.2, 2.0);
+    ASSERT_EQ(fp.at(1).size(), 2u);  // the wide stripe still parts it
+    double area = 0;
+    std::size_t holes = 0;
+    for (const auto& poly : fp.at(1)) {
+        area += signed_area(poly.outer);
+        for (const auto& h : poly.holes) area += signed_area(h), ++holes;
+    }
+    EXPECT_EQ(holes, 1u);                                        // the pillar
+    EXPECT_NEAR(area, (3.6 + 1.2) * 3.0 - 0.09, 1e-6);           // the narrow stripe filled, not the wide one
+}
+
 TEST(Outputs, DxfOpensInGdalWithLayersPerStorey) {
     if (!have("ogrinfo")) GTEST_SKIP() << "ogrinfo (gdal-bin) not installed";
     test::TempDir d;
