@@ -30,6 +30,13 @@ struct Line {
     double c = 0;     // n·p = c
     V2 dir() const { return {-n.y(), n.x()}; }
     double dist(const V2& p) const { return n.dot(p) - c; }
+    /// The line through p whose dir() is the unit vector d.
+    static Line along(const V2& p, const V2& d) {
+        Line l;
+        l.n = V2(d.y(), -d.x());
+        l.c = l.n.dot(p);
+        return l;
+    }
 };
 
 Line fit_line(const std::vector<V2>& pts, const std::vector<std::uint32_t>& idx) {
@@ -890,11 +897,8 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
                 hit[k] |= over[k];
             }
             if (2 * std::size_t(std::count(hit.begin(), hit.end(), 1)) <= bins) return false;
-            Line line;  // along d
-            line.n = V2(d.y(), -d.x());
-            line.c = line.n.dot(from);
             const double u0 = d.dot(from);
-            return !ex.open_to_floor(line, u0, u0 + len, true, -w.thickness_m / 2, w.thickness_m / 2) ||
+            return !ex.open_to_floor(Line::along(from, d), u0, u0 + len, true, -w.thickness_m / 2, w.thickness_m / 2) ||
                    2 * std::size_t(std::count(over.begin(), over.end(), 1)) > bins;
         };
         snap_junctions(fp.walls, p.snap_m, p.extend_m, seen);
@@ -922,12 +926,9 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
                 const auto runs = occupied_runs(um, p.grid_m, 0.1);
                 for (std::size_t r = 0; r + 1 < runs.size(); ++r) {
                     if (runs[r + 1].first - runs[r].second < 0.5) continue;
-                    Line line;  // along the wall
-                    line.n = V2(d.y(), -d.x());
-                    line.c = line.n.dot(w.a);
                     const double base = d.dot(w.a);
                     fp.openings.push_back({int(i), runs[r].second, runs[r + 1].first,
-                                           ex.open_to_floor(line, base + runs[r].second, base + runs[r + 1].first, false,
+                                           ex.open_to_floor(Line::along(w.a, d), base + runs[r].second, base + runs[r + 1].first, false,
                                                             -w.thickness_m / 2, w.thickness_m / 2)});
                 }
             }
