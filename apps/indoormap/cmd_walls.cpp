@@ -84,7 +84,7 @@ void add_walls(CLI::App& app, Runner* run) {
     cmd->add_option("--snap", o->p.snap_m, "Ends are extended or trimmed to junctions within this distance [m]")->capture_default_str();
     cmd->add_option("--extend", o->p.extend_m,
                     "... and extended this far onto a wall they point at where the wall is seen on the way "
-                    "(sill, lintel, a stub beyond an opening) [m]")
+                    "(sill, lintel, a stub beyond an opening); two ends that stop short of each other meet within it plus --snap [m]")
         ->capture_default_str();
     cmd->add_option("--seed", o->p.seed, "RANSAC seed")->capture_default_str();
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_walls(*o, g); }; });

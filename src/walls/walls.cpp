@@ -739,7 +739,7 @@ struct Extractor {
 };
 
 // Move wall ends onto the intersections with the walls they meet (L, T and X junctions): within `snap` of
-// the end, or within `extend` where `seen(i, from, to)` says wall i is seen along the way. Two passes: an
+// the end, or within `extend` where `seen(thickness, from, to)` says wall i is seen along the way. Two passes: an
 // end may meet a wall only once that wall's own end has been extended (an L corner both walls stop short of).
 template <class Seen>
 void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend, const Seen& seen) {
@@ -772,7 +772,7 @@ void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend,
                         // on the way up to wall j's face (a window's sill, a lintel, the stub beyond an opening).
                         const double outwards = (X - E).dot(end ? d : V2(-d));
                         const double before_j = walls[j].thickness_m / 2 + 0.05;
-                        if (outwards <= 0 || !seen(i, E, X - (X - E).normalized() * before_j)) continue;
+                        if (outwards <= 0 || !seen(walls[i].thickness_m, E, X - (X - E).normalized() * before_j)) continue;
                     }
                     best = dist;
                     best_x = X;
@@ -780,6 +780,112 @@ void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend,
                 E = best_x;
             }
         }
+    }
+}
+
+// An end that meets no wall (more than 10 cm from every other wall).
+bool dangling(const std::vector<WallSegment>& walls, std::size_t i, const V2& E) {
+    for (std::size_t j = 0; j < walls.size(); ++j) {
+        if (j == i) continue;
+        const V2 a = walls[j].a, d = walls[j].b - walls[j].a;
+        const double t = std::clamp((E - a).dot(d) / std::max(1e-12, d.squaredNorm()), 0.0, 1.0);
+        if ((a + t * d - E).norm() <= 0.1) return false;
+    }
+    return true;
+}
+
+// Does segment p0-p1 cross wall w (away from the segment's ends)?
+bool crosses(const V2& p0, const V2& p1, const WallSegment& w) {
+    const V2 r = p1 - p0, s = w.b - w.a;
+    const double den = r.x() * s.y() - r.y() * s.x();
+    if (std::abs(den) < 1e-12) return false;
+    const V2 q = w.a - p0;
+    const double t = (q.x() * s.y() - q.y() * s.x()) / den, u = (q.x() * r.y() - q.y() * r.x()) / den;
+    return t > 0.02 && t < 0.98 && u >= 0 && u <= 1;
+}
+
+// Two walls that both stop short of one another (ends within `reach` of each other, each meeting no
+// wall) close the room between them, which the snap distance and the seen extension left open:
+//  - at the corner where their lines cross, when each end reaches it within `reach` (trimmed back by at
+//    most `snap`): the corner was hidden (a cupboard, the scanner's shadow) or is a door next to the
+//    corner. Nothing need be seen on the way, but `refuted(thickness, from, to)` must not say a stretch
+//    added is a passage (floor seen under it and on both sides, and no wall over it), and no other wall may
+//    stand in the way;
+//  - by a jog, a new short wall from one end to the other, where the walls are offset in parallel (a niche,
+//    a chimney breast, a pillar in the wall, shorter than the minimum length) and the slice's points run
+//    along the jog: `backed(from, to)`. A jog in line with one of the walls is a gap in it, not a jog.
+// Closest pairs first; each end closes once. Only the walls marked in `take_part` close (not those the
+// junctions shrank below the minimum length, which go). The jogs are appended to `walls`.
+template <class Refuted, class Backed>
+void close_pairs(std::vector<WallSegment>& walls, const std::vector<char>& take_part, double snap, double reach,
+                        const Refuted& refuted, const Backed& backed) {
+    struct End {
+        std::size_t wall;
+        int end;
+    };
+    std::vector<End> ends;
+    const std::size_t n = walls.size();
+    for (std::size_t i = 0; i < n; ++i)
+        for (int e = 0; e < 2; ++e)
+            if (take_part[i] && dangling(walls, i, e ? walls[i].b : walls[i].a)) ends.push_back({i, e});
+    auto pos = [&](const End& x) -> V2& { return x.end ? walls[x.wall].b : walls[x.wall].a; };
+    auto out = [&](const End& x) {  // outward unit direction at the end
+        const V2 d = (walls[x.wall].b - walls[x.wall].a).normalized();
+        return x.end ? d : V2(-d);
+    };
+    struct Closure {
+        double cost;
+        std::size_t x, y;
+        bool jog;
+        V2 X;
+    };
+    std::vector<Closure> cand;
+    for (std::size_t x = 0; x < ends.size(); ++x)
+        for (std::size_t y = x + 1; y < ends.size(); ++y) {
+            const End &ex = ends[x], &ey = ends[y];
+            if (ex.wall == ey.wall) continue;
+            const V2 P = pos(ex), Q = pos(ey), dp = out(ex), dq = out(ey);
+            if ((P - Q).norm() > reach) continue;
+            auto clear = [&](const V2& a, const V2& b) {
+                for (std::size_t k = 0; k < walls.size(); ++k)
+                    if (k != ex.wall && k != ey.wall && crosses(a, b, walls[k])) return false;
+                return true;
+            };
+            const double den = dp.x() * dq.y() - dp.y() * dq.x();
+            if (std::abs(den) >= std::sin(20 * M_PI / 180)) {
+                const V2 w = Q - P;
+                const double tp = (w.x() * dq.y() - w.y() * dq.x()) / den, tq = (w.x() * dp.y() - w.y() * dp.x()) / den;
+                if (tp >= -snap && tq >= -snap && std::max(tp, tq) <= reach && std::max(tp, tq) > 0) {
+                    const V2 X = P + dp * tp;
+                    auto ok = [&](const End& e, double t) {
+                        return t <= 0.05 || (clear(pos(e), X) && !refuted(walls[e.wall].thickness_m, pos(e), X));
+                    };
+                    if (ok(ex, tp) && ok(ey, tq)) {
+                        cand.push_back({std::max(0.0, tp) + std::max(0.0, tq), x, y, false, X});
+                        continue;
+                    }
+                }
+            }
+            const V2 j = (Q - P).normalized();
+            const double in_line = std::sin(30 * M_PI / 180);
+            if (std::abs(j.x() * dp.y() - j.y() * dp.x()) < in_line || std::abs(j.x() * dq.y() - j.y() * dq.x()) < in_line) continue;
+            if (!clear(P, Q) || !backed(P, Q)) continue;
+            cand.push_back({(Q - P).norm(), x, y, true, V2::Zero()});
+        }
+    std::sort(cand.begin(), cand.end(), [](const Closure& a, const Closure& b) { return std::tie(a.cost, a.x, a.y) < std::tie(b.cost, b.x, b.y); });
+    std::vector<char> used(ends.size(), 0);
+    for (const auto& c : cand) {
+        if (used[c.x] || used[c.y]) continue;
+        used[c.x] = used[c.y] = 1;
+        if (!c.jog) {
+            pos(ends[c.x]) = c.X;
+            pos(ends[c.y]) = c.X;
+            continue;
+        }
+        WallSegment jog;
+        jog.a = pos(ends[c.x]);
+        jog.b = pos(ends[c.y]);
+        walls.push_back(jog);
     }
 }
 
@@ -858,12 +964,17 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
         // (floor under it and on both sides), what stands in it below the slice's top (a person, a plant in a
         // corridor) is no wall: there the wall must be seen over the passage, in the slice's top 10 cm or
         // above it. And the points along the stretch must be a sharp band, as a wall's are (see cluster()).
-        const auto seen = [&](std::size_t i, const V2& from, const V2& to) {
-            const WallSegment& w = fp.walls[i];
+        struct Evidence {
+            bool sharp = true;     // no even fill on both sides
+            bool backed = true;    // points along over half of the stretch
+            bool passage = false;  // open to the floor through it, and no wall seen over it
+        };
+        const auto look = [&](double thickness, const V2& from, const V2& to) {
+            Evidence ev;
             const V2 d = (to - from).normalized(), nrm(-d.y(), d.x());
-            const double len = (to - from).norm(), half = w.thickness_m / 2 + 0.05;
+            const double len = (to - from).norm(), half = thickness / 2 + 0.05;
             const std::size_t bins = std::size_t(std::ceil(len / 0.25));
-            if (bins < 2) return true;
+            if (bins < 2) return ev;
             std::vector<char> hit(bins, 0), over(bins, 0);
             auto bin = [&](const V2& q) -> long {
                 const double u = d.dot(q - from);
@@ -886,7 +997,7 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
             for (const auto* band : {&ex.mid, &ex.low})
                 for (const auto& q : *band) add(q.head<2>());
             // A wall is a sharp band: the steps of a stair or a shelf's contents fill both sides as well.
-            if (double(std::min(left, right)) / 0.2 > p.max_beside_share * double(on) / (2 * half)) return false;
+            ev.sharp = double(std::min(left, right)) / 0.2 <= p.max_beside_share * double(on) / (2 * half);
             for (const auto& q : ex.top)
                 if (const long k = bin(q.head<2>()); k >= 0) over[std::size_t(k)] = 1;
             std::vector<double> h0(bins, 1e9), h1(bins, -1e9);
@@ -896,12 +1007,41 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
                 over[k] |= h1[k] - h0[k] >= 0.15;
                 hit[k] |= over[k];
             }
-            if (2 * std::size_t(std::count(hit.begin(), hit.end(), 1)) <= bins) return false;
+            ev.backed = 2 * std::size_t(std::count(hit.begin(), hit.end(), 1)) > bins;
             const double u0 = d.dot(from);
-            return !ex.open_to_floor(Line::along(from, d), u0, u0 + len, true, -w.thickness_m / 2, w.thickness_m / 2) ||
-                   2 * std::size_t(std::count(over.begin(), over.end(), 1)) > bins;
+            ev.passage = 2 * std::size_t(std::count(over.begin(), over.end(), 1)) <= bins &&
+                         ex.open_to_floor(Line::along(from, d), u0, u0 + len, true, -thickness / 2, thickness / 2);
+            return ev;
         };
+        const auto seen = [&](double thickness, const V2& from, const V2& to) {
+            const Evidence ev = look(thickness, from, to);
+            return ev.sharp && ev.backed && !ev.passage;
+        };
+        const auto refuted = [&](double thickness, const V2& from, const V2& to) { return look(thickness, from, to).passage; };
         snap_junctions(fp.walls, p.snap_m, p.extend_m, seen);
+        const std::size_t found = fp.walls.size();
+        const auto long_enough = [&](std::size_t i) { return fp.walls[i].length() >= (ex.facet[i] ? p.min_length_m / 2 : p.min_length_m); };
+        std::vector<char> take_part(found);
+        for (std::size_t i = 0; i < found; ++i) take_part[i] = long_enough(i);
+        close_pairs(fp.walls, take_part, p.snap_m, p.extend_m + p.snap_m, refuted, [&](const V2& from, const V2& to) { return seen(0.0, from, to); });
+        for (std::size_t i = found; i < fp.walls.size(); ++i) {
+            // A jog's quality, from the slice's points along it.
+            auto& w = fp.walls[i];
+            starts.push_back(w.a), ends.push_back(w.b);
+            const V2 d = (w.b - w.a).normalized();
+            std::vector<double> u;
+            double ss = 0;
+            for (const V2& q : ex.pts) {
+                const double v = d.dot(q - w.a), o = V2(-d.y(), d.x()).dot(q - w.a);
+                if (v < 0 || v > w.length() || std::abs(o) > 0.05) continue;
+                u.push_back(v);
+                ss += o * o;
+            }
+            std::sort(u.begin(), u.end());
+            w.inliers = u.size();
+            w.rms_m = std::sqrt(ss / double(std::max<std::size_t>(1, u.size())));
+            w.coverage = covered(u, 0, w.length(), p.grid_m);
+        }
         // Openings are measured from a wall's start: follow it where snapping moved it.
         for (auto& op : fp.openings) {
             const auto& w = fp.walls[std::size_t(op.wall)];
@@ -940,7 +1080,7 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
         std::vector<WallSegment> kept;
         std::vector<int> new_id(fp.walls.size(), -1);
         for (std::size_t i = 0; i < fp.walls.size(); ++i)
-            if (fp.walls[i].length() >= (ex.facet[i] ? p.min_length_m / 2 : p.min_length_m)) {
+            if (i >= found || long_enough(i)) {
                 new_id[i] = int(kept.size());
                 kept.push_back(fp.walls[i]);
             }

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <set>
 
 using namespace indoormap;
@@ -226,6 +227,103 @@ TEST(Walls, ANestedRoomIsAHoleOfTheFaceAroundIt) {
         }
     EXPECT_GT(inside, 1000u);
     EXPECT_EQ(twice, 0u);
+}
+
+namespace {
+
+// A storey built by hand: vertical walls 2.6 m tall (one face each) and a floor, on a 2 cm grid.
+struct HandScene {
+    PointCloud cloud;
+    void wall(Eigen::Vector2d a, Eigen::Vector2d b, const std::function<bool(const Eigen::Vector2d&)>& hidden = {}) {
+        const double len = (b - a).norm();
+        for (double s = 0; s <= len; s += 0.02) {
+            const Eigen::Vector2d q = a + (b - a) * (s / len);
+            if (hidden && hidden(q)) continue;
+            for (double z = 0.02; z <= 2.6; z += 0.02) add(q, z);
+        }
+    }
+    void floor(Eigen::Vector2d lo, Eigen::Vector2d hi) {
+        for (double x = lo.x(); x <= hi.x(); x += 0.05)
+            for (double y = lo.y(); y <= hi.y(); y += 0.05) add({x, y}, 0);
+    }
+    void add(const Eigen::Vector2d& q, double z) {
+        cloud.x.push_back(float(q.x()));
+        cloud.y.push_back(float(q.y()));
+        cloud.z.push_back(float(z));
+    }
+    FloorPlan plan() const {
+        StoreyInfo st;
+        st.floor_z = 0;
+        st.ceiling_z = 2.6;
+        st.floors = {0};
+        st.ceilings = {2.6};
+        st.z_min = -0.3;
+        st.z_max = 3.0;
+        return extract_walls(cloud, {st}, {}, quiet()).at(0);
+    }
+};
+
+double faces_area(const FloorPlan& fp) {
+    double a = 0;
+    for (const auto& f : fp.faces) a += f.area();
+    return a;
+}
+
+}  // namespace
+
+TEST(Walls, TwoWallsStoppingShortOfTheirCornerMeetThere) {
+    // A 6 x 4 m room whose north-east corner is hidden (a wardrobe, the scanner's shadow): both walls stop
+    // 1.2 m short of it, beyond the snap distance, and neither is seen on the way. Both ends point at the
+    // corner and nothing says it is open: they meet there and the room is a face.
+    const auto near_corner = [](const Eigen::Vector2d& q) { return (q - Eigen::Vector2d(6, 4)).norm() < 1.2; };
+    {
+        HandScene s;
+        s.wall({0, 0}, {6, 0});
+        s.wall({6, 0}, {6, 4}, near_corner);
+        s.wall({6, 4}, {0, 4}, near_corner);
+        s.wall({0, 4}, {0, 0});
+        s.floor({0.05, 0.05}, {5.95, 3.95});
+        const FloorPlan fp = s.plan();
+        EXPECT_EQ(fp.walls.size(), 4u);
+        ASSERT_EQ(fp.faces.size(), 1u);
+        EXPECT_NEAR(faces_area(fp), 24.0, 0.3);
+    }
+    // The same walls at an opening: the floor runs on out of the room through the gap and past the corner,
+    // and nothing stands over the gap. That is a passage, not a hidden corner: the walls stay as they are.
+    {
+        HandScene s;
+        s.wall({0, 0}, {6, 0});
+        s.wall({6, 0}, {6, 4}, near_corner);
+        s.wall({6, 4}, {0, 4}, near_corner);
+        s.wall({0, 4}, {0, 0});
+        s.floor({0.05, 0.05}, {5.95, 3.95});
+        s.floor({4.5, 3.95}, {7.5, 5.5});
+        s.floor({5.95, 2.5}, {7.5, 3.95});
+        const FloorPlan fp = s.plan();
+        EXPECT_EQ(fp.faces.size(), 0u);
+    }
+}
+
+TEST(Walls, AJogShorterThanAWallJoinsTheWallsItOffsets) {
+    // The south wall steps in by 0.7 m halfway (a chimney breast, a niche): the step is shorter than the
+    // minimum length of a wall, but it joins two walls' free ends and the slice's points run along it.
+    HandScene s;
+    s.wall({0, 0}, {3, 0});
+    s.wall({3, 0}, {3, 0.7});
+    s.wall({3, 0.7}, {6, 0.7});
+    s.wall({6, 0.7}, {6, 4});
+    s.wall({6, 4}, {0, 4});
+    s.wall({0, 4}, {0, 0});
+    s.floor({0.05, 0.05}, {5.95, 3.95});
+    const FloorPlan fp = s.plan();
+    ASSERT_EQ(fp.walls.size(), 6u);
+    const auto jog = std::find_if(fp.walls.begin(), fp.walls.end(), [](const WallSegment& w) { return w.length() < 1.0; });
+    ASSERT_NE(jog, fp.walls.end());
+    EXPECT_NEAR(jog->length(), 0.7, 0.05);
+    EXPECT_NEAR((jog->a + jog->b).x() / 2, 3.0, 0.03);
+    EXPECT_GT(jog->inliers, 0u);
+    ASSERT_EQ(fp.faces.size(), 1u);
+    EXPECT_NEAR(faces_area(fp), 24.0 - 3 * 0.7, 0.3);
 }
 
 TEST(Walls, LeaningAndCurvedWallsAreFoundWhereTheyStand) {

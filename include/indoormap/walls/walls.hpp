@@ -8,7 +8,8 @@
 //     mis-registered scans) become one wall, whose thickness is the faces' distance;
 //  6. fit one segment per cluster (total least squares); a wall that leans (its slice points lie further
 //     in the higher they are) gets its lean, and its line is where it stands on the floor;
-//  7. extend or trim walls to meet their neighbours at L, T and X junctions;
+//  7. extend or trim walls to meet their neighbours at L, T and X junctions; two walls that stop short of
+//     each other meet at their corner, or are joined by a short jog where they are offset in parallel;
 //  8. report openings (gaps along a wall: doors when the wall is also missing near the floor, windows when
 //     a sill is there) and per-wall quality.
 // Walls may have any direction: nothing assumes right angles.
@@ -43,7 +44,7 @@ struct WallParams {
     double max_lean_deg = 15.0;        ///< steeper leans are sloped ceilings met by the slice: dropped [deg]
     double max_beside_share = 0.25;    ///< a wall's emptier side (0.1-0.3 m off its faces) holds at most this share of its faces' points per area
     double snap_m = 0.6;               ///< walls are extended or trimmed to junctions within this distance [m]
-    double extend_m = 2.0;             ///< ... and extended this far onto a wall they point at where they are seen on the way [m]
+    double extend_m = 2.0;             ///< ... and extended this far onto a wall they point at where they are seen on the way; two ends stopping short of each other meet within extend_m + snap_m [m]
     double opening_band_from_m = 0.3;  ///< band that tells doors (open) from windows (sill) [m above floor]
     double opening_band_to_m = 0.8;
     std::uint64_t seed = 1;
