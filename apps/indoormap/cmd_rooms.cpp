@@ -57,7 +57,7 @@ void add_rooms(CLI::App& app, Runner* run) {
     cmd->add_flag("--overwrite", o->overwrite, "Write into a non-empty --out folder");
     cmd->add_option("--voxel", o->p.voxel_m, "Voxel size [m]")->capture_default_str();
     cmd->add_option("--door-width", o->p.door_width_m, "Door width: spheres start half of it from obstacles [m]")->capture_default_str();
-    cmd->add_option("--max-door-width", o->p.max_door_width_m, "Rooms are also split at passages up to this width [m]")->capture_default_str();
+    cmd->add_option("--max-door-width", o->p.max_door_width_m, "Rooms are also split at passages up to this width; with the walls and a wider --door-width, rooms a seed at this width spans are joined [m]")->capture_default_str();
     cmd->add_option("--wall-door-max", o->p.wall_door_max_m, "With the walls: door openings up to this width, closed, cut rooms in two (0 = off) [m]")
         ->capture_default_str();
     cmd->add_option("--min-part", o->p.min_part_m2, "... into parts of at least this floor area [m2]")->capture_default_str();

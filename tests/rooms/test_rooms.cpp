@@ -70,13 +70,20 @@ TEST(Rooms, ApartmentHasFiveRoomsForDoorWidthsFrom06To10) {
     std::sort(files.begin(), files.end());
     const ScanSet s = io::read_scan_set(files, {}, quiet());
     const auto storeys = detect_storeys(s, {}, quiet());
-    for (double w : {0.6, 0.7, 0.8, 1.0}) {
-        RoomParams p;
-        p.door_width_m = w;
-        const auto seg = segment_rooms(s, storeys, p, quiet());
-        EXPECT_EQ(seg.rooms.size(), 5u) << "door width " << w;
-        EXPECT_GE(seg.doors.size(), 4u) << "door width " << w;  // five rooms are joined by four doors at least
-    }
+    // Alone and with the walls stage's plans (as indoormap rooms and run do). Above a door leaf's width
+    // (1.0 m) the spheres no longer pass the opening between the hall and the living room; at 0.8 m they do,
+    // so the two stay one room, as at every narrower width.
+    PreprocessParams pp;
+    pp.outliers = pp.mls = false;
+    const auto plans = extract_walls(preprocess(s, pp, quiet()).cloud, storeys, WallParams{}, quiet(), s.sensor_stations());
+    for (const bool with_walls : {false, true})
+        for (double w : {0.6, 0.7, 0.8, 1.0}) {
+            RoomParams p;
+            p.door_width_m = w;
+            const auto seg = segment_rooms(s, storeys, p, quiet(), with_walls ? &plans : nullptr);
+            EXPECT_EQ(seg.rooms.size(), 5u) << "door width " << w << (with_walls ? ", with the walls" : "");
+            EXPECT_GE(seg.doors.size(), 4u) << "door width " << w;  // five rooms are joined by four doors at least
+        }
 }
 
 TEST(Rooms, SyntheticRoomsAreMatchedOneToOne) {

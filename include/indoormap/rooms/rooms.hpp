@@ -16,6 +16,8 @@
 //     into one room mean it holds a passage narrower than a door that the given width let the spheres
 //     through; the room is re-grown from those seeds. This keeps the result stable across door widths
 //     (the paper's method under-segments when the width is set below the real doors');
+//  6a. with the walls' plans and a door width above max_door_width_m: rooms that one seed found at
+//     max_door_width_m reaches into by τ each are one (a passage wider than a door leaf);
 //  6b. joining: two spaces spanning storeys that touch over more than 1 m² are one (a stair well cut under a
 //     flight), and so are two rooms one of which lies on the other over more than 1 m² of horizontal faces
 //     (a well cut at a landing); with the walls' plans, two rooms of one storey touching over more than
