@@ -275,15 +275,18 @@ TEST(Walls, TwoWallsStoppingShortOfTheirCornerMeetThere) {
     // A 6 x 4 m room whose north-east corner is hidden (a wardrobe, the scanner's shadow): both walls stop
     // 1.2 m short of it, beyond the snap distance, and neither is seen on the way. Both ends point at the
     // corner and nothing says it is open: they meet there and the room is a face.
-    const auto near_corner = [](const Eigen::Vector2d& q) { return (q - Eigen::Vector2d(6, 4)).norm() < 1.2; };
-    {
+    const auto room = [] {
+        const auto near_corner = [](const Eigen::Vector2d& q) { return (q - Eigen::Vector2d(6, 4)).norm() < 1.2; };
         HandScene s;
         s.wall({0, 0}, {6, 0});
         s.wall({6, 0}, {6, 4}, near_corner);
         s.wall({6, 4}, {0, 4}, near_corner);
         s.wall({0, 4}, {0, 0});
         s.floor({0.05, 0.05}, {5.95, 3.95});
-        const FloorPlan fp = s.plan();
+        return s;
+    };
+    {
+        const FloorPlan fp = room().plan();
         EXPECT_EQ(fp.walls.size(), 4u);
         ASSERT_EQ(fp.faces.size(), 1u);
         EXPECT_NEAR(faces_area(fp), 24.0, 0.3);
@@ -291,12 +294,7 @@ TEST(Walls, TwoWallsStoppingShortOfTheirCornerMeetThere) {
     // The same walls at an opening: the floor runs on out of the room through the gap and past the corner,
     // and nothing stands over the gap. That is a passage, not a hidden corner: the walls stay as they are.
     {
-        HandScene s;
-        s.wall({0, 0}, {6, 0});
-        s.wall({6, 0}, {6, 4}, near_corner);
-        s.wall({6, 4}, {0, 4}, near_corner);
-        s.wall({0, 4}, {0, 0});
-        s.floor({0.05, 0.05}, {5.95, 3.95});
+        HandScene s = room();
         s.floor({4.5, 3.95}, {7.5, 5.5});
         s.floor({5.95, 2.5}, {7.5, 3.95});
         const FloorPlan fp = s.plan();
