@@ -67,12 +67,6 @@ std::optional<Vec2> intersect_lines(const Vec2& p, const Vec2& d, const Vec2& q,
     return Vec2(p + t * d);
 }
 
-double distance_to_segment(const Vec2& q, const Vec2& a, const Vec2& b) {
-    const Vec2 ab = b - a;
-    const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-18), 0.0, 1.0);
-    return (a + t * ab - q).norm();
-}
-
 Polygon2 inset_convex(const Polygon2& poly, const std::vector<double>& inset) {
     const std::size_t m = poly.size();
     std::vector<Vec2> p(m), d(m);

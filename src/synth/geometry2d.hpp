@@ -22,9 +22,6 @@ Vec2 centroid(const Polygon2& poly);
 /// Intersection of lines p + t·d and q + s·e; nullopt when parallel.
 std::optional<Vec2> intersect_lines(const Vec2& p, const Vec2& d, const Vec2& q, const Vec2& e);
 
-/// Distance from q to segment ab.
-double distance_to_segment(const Vec2& q, const Vec2& a, const Vec2& b);
-
 /// Shrink a convex CCW polygon: edge i moves inward by inset[i].
 Polygon2 inset_convex(const Polygon2& poly, const std::vector<double>& inset);
 

@@ -260,8 +260,8 @@ std::vector<Vec3> tablet_positions(const Building& b) {
                 if (!point_in_ring(r.polygon, p)) continue;
                 bool ok = true;
                 for (std::size_t i = 0; i < r.polygon.size(); ++i)
-                    ok = ok && detail::distance_to_segment(p, r.polygon[i], r.polygon[(i + 1) % r.polygon.size()]) > 0.6;
-                for (const auto& h : r.holes) ok = ok && !point_in_ring(h, p) && detail::distance_to_segment(p, h[0], h[2]) > 0.0;
+                    ok = ok && distance_to_segment(p, r.polygon[i], r.polygon[(i + 1) % r.polygon.size()]) > 0.6;
+                for (const auto& h : r.holes) ok = ok && !point_in_ring(h, p) && distance_to_segment(p, h[0], h[2]) > 0.0;
                 for (const auto& o : b.objects)
                     ok = ok && !(std::abs(o.centre.z() - r.z0) < 2.5 && (o.centre.head<2>() - p).norm() < o.half.head<2>().norm() + 0.4);
                 for (const auto& q : out) ok = ok && (q.head<2>() - p).norm() > 1.2;

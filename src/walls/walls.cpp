@@ -1,6 +1,7 @@
 #include "indoormap/walls/walls.hpp"
 
 #include "indoormap/core/error.hpp"
+#include "indoormap/core/geometry2d.hpp"
 
 #include <Eigen/Dense>
 #include <fmt/format.h>
@@ -785,12 +786,8 @@ void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend,
 
 // An end that meets no wall (more than 10 cm from every other wall).
 bool dangling(const std::vector<WallSegment>& walls, std::size_t i, const V2& E) {
-    for (std::size_t j = 0; j < walls.size(); ++j) {
-        if (j == i) continue;
-        const V2 a = walls[j].a, d = walls[j].b - walls[j].a;
-        const double t = std::clamp((E - a).dot(d) / std::max(1e-12, d.squaredNorm()), 0.0, 1.0);
-        if ((a + t * d - E).norm() <= 0.1) return false;
-    }
+    for (std::size_t j = 0; j < walls.size(); ++j)
+        if (j != i && distance_to_segment(E, walls[j].a, walls[j].b) <= 0.1) return false;
     return true;
 }
 

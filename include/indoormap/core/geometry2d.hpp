@@ -18,15 +18,18 @@ inline bool point_in_ring(const std::vector<Eigen::Vector2d>& r, const Eigen::Ve
     return in;
 }
 
+/// Distance from q to segment ab (to a when a and b coincide).
+inline double distance_to_segment(const Eigen::Vector2d& q, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const Eigen::Vector2d ab = b - a;
+    const double t = ab.squaredNorm() > 0 ? std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+    return (a + t * ab - q).norm();
+}
+
 /// Plan distance from q to a ring's area: 0 inside, else to its nearest edge.
 inline double distance_to_ring(const std::vector<Eigen::Vector2d>& r, const Eigen::Vector2d& q) {
     if (point_in_ring(r, q)) return 0.0;
     double best = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) {
-        const Eigen::Vector2d a = r[j], d = r[i] - r[j];
-        const double t = d.squaredNorm() > 0 ? std::clamp((q - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-        best = std::min(best, (a + t * d - q).norm());
-    }
+    for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) best = std::min(best, distance_to_segment(q, r[j], r[i]));
     return best;
 }
 
