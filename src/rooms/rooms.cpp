@@ -454,7 +454,6 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     // door width above the leaf's. Only with the plans: a seed at the leaf width also spills past doors of
     // the rooms the given width grew, and the walls' door cuts (8.) part what that joins at a wall; without
     // them nothing would.
-    std::vector<std::pair<int, int>> leaf_joins;
     if (plans && !plans->empty() && p.door_width_m > p.max_door_width_m + 1e-9 && next > 2) {
         std::vector<std::int32_t> seed;
         const int n = seed_rooms(p.max_door_width_m, seed, nullptr);
@@ -462,15 +461,14 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         for (std::size_t k = 0; k < N; ++k)
             if (seed[k] > 0 && V.label[k] > 0) ++in_room[{seed[k], V.label[k]}];
         const double min_voxels = p.min_volume_m3 / (vox * vox * vox);
-        std::vector<std::vector<int>> rooms_of(static_cast<std::size_t>(n) + 1);
-        for (const auto& [sr, count] : in_room)
-            if (double(count) >= min_voxels) rooms_of[std::size_t(sr.first)].push_back(sr.second);
-        for (const auto& rs : rooms_of)
-            for (std::size_t i = 1; i < rs.size(); ++i) leaf_joins.emplace_back(rs[0], rs[i]);
-    }
-    if (!leaf_joins.empty()) {
+        std::vector<int> first(static_cast<std::size_t>(n) + 1, 0);  // per seed: the first room it holds τ of
         LabelSets sets(static_cast<std::size_t>(next));
-        for (const auto& [a, b] : leaf_joins) sets.join(a, b);
+        for (const auto& [sr, count] : in_room) {
+            if (double(count) < min_voxels) continue;
+            int& f = first[std::size_t(sr.first)];
+            if (f == 0) f = sr.second;
+            else sets.join(f, sr.second);
+        }
         for (auto& l : V.label)
             if (l > 0) l = sets.find(l);
     }

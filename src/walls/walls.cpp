@@ -740,8 +740,9 @@ struct Extractor {
 };
 
 // Move wall ends onto the intersections with the walls they meet (L, T and X junctions): within `snap` of
-// the end, or within `extend` where `seen(thickness, from, to)` says wall i is seen along the way. Two passes: an
-// end may meet a wall only once that wall's own end has been extended (an L corner both walls stop short of).
+// the end, or within `extend` where `seen(thickness, from, to)` says wall i (of that thickness) is seen along
+// the way. Two passes: an end may meet a wall only once that wall's own end has been extended (an L corner
+// both walls stop short of).
 template <class Seen>
 void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend, const Seen& seen) {
     const std::size_t n = walls.size();
@@ -815,7 +816,7 @@ bool crosses(const V2& p0, const V2& p1, const WallSegment& w) {
 // junctions shrank below the minimum length, which go). The jogs are appended to `walls`.
 template <class Refuted, class Backed>
 void close_pairs(std::vector<WallSegment>& walls, const std::vector<char>& take_part, double snap, double reach,
-                        const Refuted& refuted, const Backed& backed) {
+                 const Refuted& refuted, const Backed& backed) {
     struct End {
         std::size_t wall;
         int end;
