@@ -86,6 +86,10 @@ void add_walls(CLI::App& app, Runner* run) {
                     "... and extended this far onto a wall they point at where the wall is seen on the way "
                     "(sill, lintel, a stub beyond an opening); two ends that stop short of each other meet within it plus --snap [m]")
         ->capture_default_str();
+    cmd->add_option("--max-door", o->p.max_door_m,
+                    "An end this short of a corner (where the wall it points at meets a third wall) runs on to it whatever is "
+                    "seen on the way: a door beside the corner whose lintel went unseen [m]")
+        ->capture_default_str();
     cmd->add_option("--seed", o->p.seed, "RANSAC seed")->capture_default_str();
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_walls(*o, g); }; });
 }

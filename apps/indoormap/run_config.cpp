@@ -73,6 +73,7 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"walls", "max_beside_share", "a wall's emptier side (0.1-0.3 m off its faces) holds at most this share of its faces' points per area", &w.max_beside_share},
         {"walls", "snap_m", "ends are extended or trimmed to junctions within this distance [m]", &w.snap_m},
         {"walls", "extend_m", "... and extended this far onto a wall they point at where the wall is seen on the way [m]", &w.extend_m},
+        {"walls", "max_door_m", "an end this short of a corner (the wall it points at meets a third there) runs on to it: a door beside the corner, its lintel unseen [m]", &w.max_door_m},
         {"walls", "opening_band_from_m", "band that tells doors (open) from windows (sill), bottom [m above the floor]", &w.opening_band_from_m},
         {"walls", "opening_band_to_m", "... and top [m above the floor]", &w.opening_band_to_m},
         {"walls", "seed", "RANSAC seed", &w.seed},

@@ -741,10 +741,10 @@ struct Extractor {
 
 // Move wall ends onto the intersections with the walls they meet (L, T and X junctions): within `snap` of
 // the end, or within `extend` where `seen(thickness, from, to)` says wall i (of that thickness) is seen along
-// the way. Two passes: an end may meet a wall only once that wall's own end has been extended (an L corner
+// the way, or within `door` of a corner where the other wall meets a third. Two passes: an end may meet a wall only once that wall's own end has been extended (an L corner
 // both walls stop short of).
 template <class Seen>
-void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend, const Seen& seen) {
+void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend, double door, const Seen& seen) {
     const std::size_t n = walls.size();
     for (int pass = 0; pass < 2; ++pass) {
         for (std::size_t i = 0; i < n; ++i) {
@@ -770,11 +770,25 @@ void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend,
                     const double dist = (X - E).norm();
                     if (dist >= best) continue;
                     if (dist > snap) {
-                        // Further than the snap distance only outwards, and where wall i is seen
-                        // on the way up to wall j's face (a window's sill, a lintel, the stub beyond an opening).
+                        // Further than the snap distance only outwards, and where wall i is seen on the way up to
+                        // wall j's face (a window's sill, a lintel, the stub beyond an opening), or across a door's
+                        // width to a corner where wall j ends at a third wall: a door beside the corner, its lintel
+                        // unseen. (Across a door's width to the middle of a wall it may as well be a wardrobe's
+                        // front; to a wall's free end, past a wall that went unseen.)
                         const double outwards = (X - E).dot(end ? d : V2(-d));
                         const double before_j = walls[j].thickness_m / 2 + 0.05;
-                        if (outwards <= 0 || !seen(walls[i].thickness_m, E, X - (X - E).normalized() * before_j)) continue;
+                        if (outwards <= 0) continue;
+                        bool at_corner = false;
+                        for (const V2& C : {walls[j].a, walls[j].b})
+                            if ((X - C).norm() <= 0.2)
+                                for (std::size_t k = 0; k < n && !at_corner; ++k)
+                                    at_corner = k != i && k != j && distance_to_segment(C, walls[k].a, walls[k].b) <= 0.1;
+                        // ... and the door's stretch is open: no other wall runs along it (the chords of a curved
+                        // wall seen twice, side by side).
+                        for (std::size_t k = 0; k < n && at_corner; ++k)
+                            at_corner = k == i || k == j || distance_to_segment((E + X) / 2, walls[k].a, walls[k].b) > 0.3;
+                        if (!(at_corner && outwards - before_j <= door) && !seen(walls[i].thickness_m, E, X - (X - E).normalized() * before_j))
+                            continue;
                     }
                     best = dist;
                     best_x = X;
@@ -892,7 +906,7 @@ void close_pairs(std::vector<WallSegment>& walls, const std::vector<char>& take_
 std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const WallParams& p,
                                      Context& ctx, const std::vector<Eigen::Vector3d>& stations) {
     if (!(p.slice_to_m > p.slice_from_m)) throw UsageError("walls: the slice top must lie above its bottom");
-    if (!(p.inlier_m > 0) || !(p.grid_m > 0) || p.ransac_iterations < 1 || !(p.max_beside_share > 0)) throw UsageError("walls: thresholds must be positive");
+    if (!(p.inlier_m > 0) || !(p.grid_m > 0) || p.ransac_iterations < 1 || !(p.max_beside_share > 0) || !(p.max_door_m >= 0)) throw UsageError("walls: thresholds must be positive");
     auto timer = ctx.timer("walls");
     std::vector<FloorPlan> plans;
     for (const auto& st : storeys) {
@@ -1016,7 +1030,7 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
             return ev.sharp && ev.backed && !ev.passage;
         };
         const auto refuted = [&](double thickness, const V2& from, const V2& to) { return look(thickness, from, to).passage; };
-        snap_junctions(fp.walls, p.snap_m, p.extend_m, seen);
+        snap_junctions(fp.walls, p.snap_m, p.extend_m, p.max_door_m, seen);
         const std::size_t found = fp.walls.size();
         const auto long_enough = [&](std::size_t i) { return fp.walls[i].length() >= (ex.facet[i] ? p.min_length_m / 2 : p.min_length_m); };
         std::vector<char> take_part(found);

@@ -324,6 +324,51 @@ TEST(Walls, AJogShorterThanAWallJoinsTheWallsItOffsets) {
     EXPECT_NEAR(faces_area(fp), 24.0 - 3 * 0.7, 0.3);
 }
 
+TEST(Walls, AWallEndingADoorsWidthShortOfACornerHasItsDoorThere) {
+    // Two rooms side by side above a hall; the left room's door to the hall is 1 m wide, beside the corner
+    // where the rooms' partition meets the right room's south wall, and open up to the ceiling: no lintel
+    // in the slice, floor through it. The south wall runs on to the corner with a door opening, and the left
+    // room is a face apart from the hall.
+    HandScene s;
+    s.wall({0, -2}, {8, -2});
+    s.wall({8, -2}, {8, 4});
+    s.wall({8, 4}, {0, 4});
+    s.wall({0, 4}, {0, -2});
+    s.wall({4, 4}, {4, 0});
+    s.wall({8, 0}, {4, 0});
+    s.wall({0, 0}, {3, 0});
+    s.floor({0.05, -1.95}, {7.95, 3.95});
+    const FloorPlan fp = s.plan();
+    ASSERT_EQ(fp.faces.size(), 3u);
+    EXPECT_NEAR(faces_area(fp), 48.0, 0.5);
+    std::size_t doors = 0;
+    for (const auto& op : fp.openings) {
+        const WallSegment& w = fp.walls.at(std::size_t(op.wall - 1));
+        const Eigen::Vector2d c = w.a + (w.b - w.a).normalized() * (0.5 * (op.s0 + op.s1));
+        if (op.door && (c - Eigen::Vector2d(3.5, 0)).norm() < 0.15) ++doors;
+    }
+    EXPECT_EQ(doors, 1u);
+}
+
+TEST(Walls, AFreeStandingWallADoorsWidthFromAWallStaysFree) {
+    // A wardrobe's front or a room divider ending 1 m short of the middle of a wall: nothing says a door
+    // stands there; the divider keeps its free end and the room stays one face.
+    HandScene s;
+    s.wall({0, 0}, {6, 0});
+    s.wall({6, 0}, {6, 4});
+    s.wall({6, 4}, {0, 4});
+    s.wall({0, 4}, {0, 0});
+    s.wall({2, 2}, {5, 2});
+    s.floor({0.05, 0.05}, {5.95, 3.95});
+    const FloorPlan fp = s.plan();
+    ASSERT_EQ(fp.walls.size(), 5u);
+    const auto divider = std::find_if(fp.walls.begin(), fp.walls.end(), [](const WallSegment& w) { return std::abs(w.a.y() - 2) < 0.1 && std::abs(w.b.y() - 2) < 0.1; });
+    ASSERT_NE(divider, fp.walls.end());
+    EXPECT_NEAR(std::max(divider->a.x(), divider->b.x()), 5.0, 0.1);
+    ASSERT_EQ(fp.faces.size(), 1u);
+    EXPECT_NEAR(faces_area(fp), 24.0, 0.3);
+}
+
 TEST(Walls, LeaningAndCurvedWallsAreFoundWhereTheyStand) {
     // The nonmanhattan scene has an exterior wall leaning 10° inwards (its slice points lie ~0.35 m inside
     // its foot) and a curved wall of 1.2-1.3 m chords (adjacent chords 3-6° apart, two of them fit one 3 cm

@@ -45,6 +45,8 @@ struct WallParams {
     double max_beside_share = 0.25;    ///< a wall's emptier side (0.1-0.3 m off its faces) holds at most this share of its faces' points per area
     double snap_m = 0.6;               ///< walls are extended or trimmed to junctions within this distance [m]
     double extend_m = 2.0;             ///< ... and extended this far onto a wall they point at where they are seen on the way; two ends stopping short of each other meet within extend_m + snap_m [m]
+    double max_door_m = 1.1;           ///< an end this short of a corner (the wall it points at meets a third wall there) runs on
+                                       ///< to it whatever is seen on the way: a door beside the corner, its lintel unseen [m]
     double opening_band_from_m = 0.3;  ///< band that tells doors (open) from windows (sill) [m above floor]
     double opening_band_to_m = 0.8;
     std::uint64_t seed = 1;
