@@ -64,6 +64,10 @@ void add_rooms(CLI::App& app, Runner* run) {
     cmd->add_option("--merge-contact", o->p.merge_contact_m2,
                     "With the walls: rooms of one storey touching over more than this area are one room; 0 = no joining [m2]")
         ->capture_default_str();
+    cmd->add_option("--face-join", o->p.face_join_m,
+                    "With the walls: rooms of one closed face touching over wider than this are one (a corridor cut into pieces); "
+                    "a narrower contact may be a doorway without a leaf [m]")
+        ->capture_default_str();
     cmd->add_option("--min-room", o->p.min_room_m3, "A smaller room joins the room it touches most (0 = off) [m3]")->capture_default_str();
     cmd->add_option("--overlap", o->p.overlap, "Max overlap degree of two spheres")->capture_default_str();
     cmd->add_option("--min-volume", o->p.min_volume_m3, "Smaller seed rooms are dropped [m³]")->capture_default_str();

@@ -82,6 +82,7 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"rooms", "door_width_m", "door width: spheres start half of it from obstacles [m]", &r.door_width_m},
         {"rooms", "max_door_width_m", "rooms are also split at passages up to this width [m]", &r.max_door_width_m},
         {"rooms", "merge_contact_m2", "with the walls, rooms of one storey touching over more than this area are one room; 0 = no joining [m2]", &r.merge_contact_m2},
+        {"rooms", "face_join_m", "with the walls, rooms of one closed face touching over wider than this are one; a narrower contact may be a doorway [m]", &r.face_join_m},
         {"rooms", "min_room_m3", "a smaller room joins the room it touches most; 0 = off [m3]", &r.min_room_m3},
         {"rooms", "wall_door_max_m", "with the walls: door openings up to this width, closed, cut rooms in two (0 = off) [m]", &r.wall_door_max_m},
         {"rooms", "min_part_m2", "... into parts of at least this floor area [m2]", &r.min_part_m2},

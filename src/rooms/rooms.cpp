@@ -133,7 +133,8 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     if (!(p.voxel_m > 0)) throw UsageError("rooms: voxel must be positive");
     if (!(p.door_width_m > 0)) throw UsageError("rooms: door width must be positive");
     if (!(p.overlap >= 0)) throw UsageError("rooms: overlap must not be negative");
-    if (!(p.wall_door_max_m >= 0) || !(p.min_part_m2 >= 0)) throw UsageError("rooms: wall door width and part area must not be negative");
+    if (!(p.wall_door_max_m >= 0) || !(p.min_part_m2 >= 0) || !(p.face_join_m >= 0))
+        throw UsageError("rooms: wall door width, face join width and part area must not be negative");
     const PointCloud& c = scans.points;
     const bool rays = scans.has_sensor_positions();
     if (!rays)
@@ -684,7 +685,10 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 if (relabel[k] > 0) V.label[k] = target[std::size_t(relabel[k])];
                 else V.label[k] = largest.count(l) ? largest[l] : base + l;
             }
-            // Rooms of one face touching over more than a door's width are one room.
+            // Rooms of one face touching over more than a doorway's width (face_join_m) are one room: a corridor
+            // that packing cut into pieces. A narrower contact may be a doorway without a leaf between two
+            // rooms of an open plan, in a face that no wall closes (the apartment's hall and the room it opens
+            // into, 0.93 m).
             LabelSets sets(std::size_t(base + next));  // labels are parts (< base) and base + untouched rooms
             for (const auto& [ab, ct] : contacts()) {
                 const int a = ab.first, b2 = ab.second;
@@ -694,7 +698,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 double width = 0, height = 0;
                 Eigen::Vector3d centre;
                 extent(ct, width, height, centre);
-                if (width <= p.max_door_width_m) continue;
+                if (width <= std::max(p.max_door_width_m, p.face_join_m)) continue;
                 sets.join(a, b2);
             }
             renumber([&](int l) { return sets.find(l); });

@@ -22,7 +22,8 @@
 //     flight), and so are two rooms one of which lies on the other over more than 1 m² of horizontal faces
 //     (a well cut at a landing); with the walls' plans, two rooms of one storey touching over more than
 //     merge_contact_m2 too (a corridor cut at a pinch);
-//  7. with the walls stage's plans: refinement by their closed room faces (see segment_rooms);
+//  7. with the walls stage's plans: refinement by their closed room faces (see segment_rooms): a room over two
+//     faces is split, rooms of one face touching over more than face_join_m are one;
 //  8. ... and cuts at their door openings;
 //  9. a room smaller than min_room_m3 joins the room it touches most;
 //  10. doors: the largest connected patch of where two rooms' voxels touch (centre, width along it: the
@@ -54,6 +55,7 @@ struct RoomParams {
     double free_log_odds = -2.0;    ///< a voxel with returns is free only below this log-odds
     double max_door_width_m = 0.8;  ///< rooms are also split at passages up to this width (see 6.): an interior door leaf [m]
     double merge_contact_m2 = 3.3;  ///< with the walls' plans, rooms of one storey touching over more than this are one (a door: ~1 m × 2.1 m); 0 = no joining (6b) [m²]
+    double face_join_m = 1.1;       ///< with the walls' plans, rooms of one face touching over wider than this are one (see 7.): a doorway's rough opening [m]
     double min_room_m3 = 1.0;       ///< a smaller room joins the room it touches most; 0 = off [m³]
     double wall_door_max_m = 1.5;   ///< with the walls' plans: door openings up to this width cut rooms (see 8.); 0 = off [m]
     double min_part_m2 = 2.0;       ///< ... into parts of at least this floor area each [m²]
