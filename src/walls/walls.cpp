@@ -325,8 +325,48 @@ struct Extractor {
                 pieces.push_back(std::move(pc));
                 any = true;
             };
+            // A longer gap is bridged where it is a window in a glass front: the wall is seen under it in the
+            // band below the slice (the sill; over two thirds of the gap's 10 cm bins hold points of that band
+            // within twice the inlier distance of the line) and the slice sees nothing there within 0.15 m of
+            // the line (glass returns nothing; its piers and frames are what the slice sees) over two thirds
+            // of them. A door is open down to the floor; a wall seen twice (doubled tablet scans) or hidden by a
+            // cupboard has points in the slice beside the line.
+            std::vector<double> sill, slice_near;  // positions along the line of points on or near it; on demand
+            bool near_ready = false;
+            auto window_at = [&](double g0, double g1) {
+                if (!near_ready) {
+                    for (const auto& q : low)
+                        if (std::abs(best.dist(q.head<2>())) < 2 * p.inlier_m) sill.push_back(dir.dot(q.head<2>()));
+                    for (const auto& q : pts)
+                        if (std::abs(best.dist(q)) < 0.15) slice_near.push_back(dir.dot(q));
+                    std::sort(sill.begin(), sill.end());
+                    std::sort(slice_near.begin(), slice_near.end());
+                    near_ready = true;
+                }
+                const std::size_t bins = std::size_t(std::ceil((g1 - g0) / 0.1));
+                auto bins_hit = [&](const std::vector<double>& u) {
+                    std::vector<char> hit(bins, 0);
+                    for (auto it = std::upper_bound(u.begin(), u.end(), g0); it != u.end() && *it < g1; ++it)
+                        hit[std::min(bins - 1, std::size_t((*it - g0) / 0.1))] = 1;
+                    return std::size_t(std::count(hit.begin(), hit.end(), 1));
+                };
+                return 3 * bins_hit(sill) >= 2 * bins && 3 * bins_hit(slice_near) <= bins;
+            };
+            // The piers on both sides of a window are stretches of wall: 0.2 m and 5 points at least.
+            const double bridged = std::max(p.max_gap_m, p.grid_m);
+            auto pier = [&](std::size_t from, std::size_t to) { return to - from >= 5; };
+            std::size_t pier_start = 0;
             for (std::size_t k = 1; k <= along.size(); ++k) {
-                if (k < along.size() && along[k].first - along[k - 1].first <= std::max(p.max_gap_m, p.grid_m)) continue;
+                if (k < along.size() && along[k].first - along[k - 1].first <= bridged) continue;
+                if (k < along.size() && pier(pier_start, k)) {
+                    std::size_t next = k + 1;
+                    while (next < along.size() && along[next].first - along[next - 1].first <= bridged) ++next;
+                    if (pier(k, next) && window_at(along[k - 1].first, along[k].first)) {
+                        pier_start = k;
+                        continue;
+                    }
+                }
+                pier_start = k;
                 const double u0 = along[s].first, u1 = along[k - 1].first;
                 if (u1 - u0 < p.min_length_m && u1 - u0 >= p.min_length_m / 2 && k - s >= 10) {
                     // A fragment: sparse returns (far from an RGB-D sensor, along a walk) break a wall into
@@ -778,16 +818,16 @@ void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend,
                         const double outwards = (X - E).dot(end ? d : V2(-d));
                         const double before_j = walls[j].thickness_m / 2 + 0.05;
                         if (outwards <= 0) continue;
-                        bool at_corner = false;
+                        bool doorway = false;
                         for (const V2& C : {walls[j].a, walls[j].b})
                             if ((X - C).norm() <= 0.2)
-                                for (std::size_t k = 0; k < n && !at_corner; ++k)
-                                    at_corner = k != i && k != j && distance_to_segment(C, walls[k].a, walls[k].b) <= 0.1;
+                                for (std::size_t k = 0; k < n && !doorway; ++k)
+                                    doorway = k != i && k != j && distance_to_segment(C, walls[k].a, walls[k].b) <= 0.1;
                         // ... and the door's stretch is open: no other wall runs along it (the chords of a curved
                         // wall seen twice, side by side).
-                        for (std::size_t k = 0; k < n && at_corner; ++k)
-                            at_corner = k == i || k == j || distance_to_segment((E + X) / 2, walls[k].a, walls[k].b) > 0.3;
-                        if (!(at_corner && outwards - before_j <= door) && !seen(walls[i].thickness_m, E, X - (X - E).normalized() * before_j))
+                        for (std::size_t k = 0; k < n && doorway; ++k)
+                            doorway = k == i || k == j || distance_to_segment((E + X) / 2, walls[k].a, walls[k].b) > 0.3;
+                        if (!(doorway && outwards - before_j <= door) && !seen(walls[i].thickness_m, E, X - (X - E).normalized() * before_j))
                             continue;
                     }
                     best = dist;

@@ -369,6 +369,38 @@ TEST(Walls, AFreeStandingWallADoorsWidthFromAWallStaysFree) {
     EXPECT_NEAR(faces_area(fp), 24.0, 0.3);
 }
 
+TEST(Walls, AGlassFrontIsFoundByItsPiersAndSills) {
+    // The south wall is mostly glass: two windows of 2.4 m from 0.9 m up to 2.45 m above the floor (the slice
+    // sees none of the wall there), between 0.3 m piers; glass returns nothing. What is seen of the wall in
+    // the slice is its piers and the windows' 5 cm frames; below, the sills. It is one wall from corner to
+    // corner with two windows, and the room is a face.
+    HandScene s;
+    const auto glass = [](const Eigen::Vector2d& q) {
+        for (double x0 : {0.3, 3.3})
+            if (q.x() > x0 + 0.05 && q.x() < x0 + 2.35) return true;
+        return false;
+    };
+    s.wall({0, 0}, {6, 0}, [&](const Eigen::Vector2d& q) { return glass(q); });
+    for (double x = 0.3; x < 6; x += 0.02)
+        if (glass({x, 0}))
+            for (double z = 0.02; z <= 2.6; z += 0.02)
+                if (z < 0.9 || z > 2.45) s.add({x, 0}, z);
+    s.wall({6, 0}, {6, 4});
+    s.wall({6, 4}, {0, 4});
+    s.wall({0, 4}, {0, 0});
+    s.floor({0.05, 0.05}, {5.95, 3.95});
+    const FloorPlan fp = s.plan();
+    ASSERT_EQ(fp.walls.size(), 4u);
+    const auto south = std::find_if(fp.walls.begin(), fp.walls.end(), [](const WallSegment& w) { return std::abs(w.a.y()) < 0.05 && std::abs(w.b.y()) < 0.05; });
+    ASSERT_NE(south, fp.walls.end());
+    EXPECT_NEAR(south->length(), 6.0, 0.1);
+    std::size_t windows = 0;
+    for (const auto& op : fp.openings) windows += op.wall == south->id && !op.door && op.s1 - op.s0 > 2.0;
+    EXPECT_EQ(windows, 2u);
+    ASSERT_EQ(fp.faces.size(), 1u);
+    EXPECT_NEAR(faces_area(fp), 24.0, 0.3);
+}
+
 TEST(Walls, LeaningAndCurvedWallsAreFoundWhereTheyStand) {
     // The nonmanhattan scene has an exterior wall leaning 10° inwards (its slice points lie ~0.35 m inside
     // its foot) and a curved wall of 1.2-1.3 m chords (adjacent chords 3-6° apart, two of them fit one 3 cm
