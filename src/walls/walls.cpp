@@ -352,7 +352,8 @@ struct Extractor {
                 };
                 return 3 * bins_hit(sill) >= 2 * bins && 3 * bins_hit(slice_near) <= bins;
             };
-            // The piers on both sides of a window are stretches of wall: 0.2 m and 5 points at least.
+            // A window stands between two stretches of wall, a pier or a frame: five points each at least (one stray
+            // return beside a bed's side made a 2.9 m wall of 19 points).
             const double bridged = std::max(p.max_gap_m, p.grid_m);
             auto pier = [&](std::size_t from, std::size_t to) { return to - from >= 5; };
             std::size_t pier_start = 0;
@@ -781,8 +782,8 @@ struct Extractor {
 
 // Move wall ends onto the intersections with the walls they meet (L, T and X junctions): within `snap` of
 // the end, or within `extend` where `seen(thickness, from, to)` says wall i (of that thickness) is seen along
-// the way, or within `door` of a corner where the other wall meets a third. Two passes: an end may meet a wall only once that wall's own end has been extended (an L corner
-// both walls stop short of).
+// the way, or within `door` of a corner where the other wall meets a third. Two passes: an end may meet a
+// wall only once that wall's own end has been extended (an L corner both walls stop short of).
 template <class Seen>
 void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend, double door, const Seen& seen) {
     const std::size_t n = walls.size();
