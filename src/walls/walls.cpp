@@ -343,14 +343,9 @@ struct Extractor {
                     std::sort(slice_near.begin(), slice_near.end());
                     near_ready = true;
                 }
-                const std::size_t bins = std::size_t(std::ceil((g1 - g0) / 0.1));
-                auto bins_hit = [&](const std::vector<double>& u) {
-                    std::vector<char> hit(bins, 0);
-                    for (auto it = std::upper_bound(u.begin(), u.end(), g0); it != u.end() && *it < g1; ++it)
-                        hit[std::min(bins - 1, std::size_t((*it - g0) / 0.1))] = 1;
-                    return std::size_t(std::count(hit.begin(), hit.end(), 1));
-                };
-                return 3 * bins_hit(sill) >= 2 * bins && 3 * bins_hit(slice_near) <= bins;
+                // Strictly between the gap's two inliers (which lie near the line themselves).
+                const double from = std::nextafter(g0, g1);
+                return covered(sill, from, g1, 0.1) >= 2.0 / 3 && covered(slice_near, from, g1, 0.1) <= 1.0 / 3;
             };
             // A window stands between two stretches of wall, a pier or a frame: five points each at least (one stray
             // return beside a bed's side made a 2.9 m wall of 19 points).
@@ -780,6 +775,13 @@ struct Extractor {
     }
 };
 
+// Whether E meets a wall (lies within 10 cm of it) other than walls `skip` and `also_skip`.
+bool meets_wall(const std::vector<WallSegment>& walls, const V2& E, std::size_t skip, std::size_t also_skip = std::size_t(-1)) {
+    for (std::size_t k = 0; k < walls.size(); ++k)
+        if (k != skip && k != also_skip && distance_to_segment(E, walls[k].a, walls[k].b) <= 0.1) return true;
+    return false;
+}
+
 // Move wall ends onto the intersections with the walls they meet (L, T and X junctions): within `snap` of
 // the end, or within `extend` where `seen(thickness, from, to)` says wall i (of that thickness) is seen along
 // the way, or within `door` of a corner where the other wall meets a third. Two passes: an end may meet a
@@ -820,10 +822,7 @@ void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend,
                         const double before_j = walls[j].thickness_m / 2 + 0.05;
                         if (outwards <= 0) continue;
                         bool doorway = false;
-                        for (const V2& C : {walls[j].a, walls[j].b})
-                            if ((X - C).norm() <= 0.2)
-                                for (std::size_t k = 0; k < n && !doorway; ++k)
-                                    doorway = k != i && k != j && distance_to_segment(C, walls[k].a, walls[k].b) <= 0.1;
+                        for (const V2& C : {walls[j].a, walls[j].b}) doorway = doorway || ((X - C).norm() <= 0.2 && meets_wall(walls, C, j, i));
                         // ... and the door's stretch is open: no other wall runs along it (the chords of a curved
                         // wall seen twice, side by side).
                         for (std::size_t k = 0; k < n && doorway; ++k)
@@ -840,13 +839,6 @@ void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend,
     }
 }
 
-// An end that meets no wall (more than 10 cm from every other wall).
-bool dangling(const std::vector<WallSegment>& walls, std::size_t i, const V2& E) {
-    for (std::size_t j = 0; j < walls.size(); ++j)
-        if (j != i && distance_to_segment(E, walls[j].a, walls[j].b) <= 0.1) return false;
-    return true;
-}
-
 // Does segment p0-p1 cross wall w (away from the segment's ends)?
 bool crosses(const V2& p0, const V2& p1, const WallSegment& w) {
     const V2 r = p1 - p0, s = w.b - w.a;
@@ -857,8 +849,8 @@ bool crosses(const V2& p0, const V2& p1, const WallSegment& w) {
     return t > 0.02 && t < 0.98 && u >= 0 && u <= 1;
 }
 
-// Two walls that both stop short of one another (ends within `reach` of each other, each meeting no
-// wall) close the room between them, which the snap distance and the seen extension left open:
+// Two walls that both stop short of one another (ends within `reach` of each other, each dangling: more than
+// 10 cm from every other wall) close the room between them, which the snap distance and the seen extension left open:
 //  - at the corner where their lines cross, when each end reaches it within `reach` (trimmed back by at
 //    most `snap`): the corner was hidden (a cupboard, the scanner's shadow) or is a door next to the
 //    corner. Nothing need be seen on the way, but `refuted(thickness, from, to)` must not say a stretch
@@ -880,7 +872,7 @@ void close_pairs(std::vector<WallSegment>& walls, const std::vector<char>& take_
     const std::size_t n = walls.size();
     for (std::size_t i = 0; i < n; ++i)
         for (int e = 0; e < 2; ++e)
-            if (take_part[i] && dangling(walls, i, e ? walls[i].b : walls[i].a)) ends.push_back({i, e});
+            if (take_part[i] && !meets_wall(walls, e ? walls[i].b : walls[i].a, i)) ends.push_back({i, e});  // a dangling end
     auto pos = [&](const End& x) -> V2& { return x.end ? walls[x.wall].b : walls[x.wall].a; };
     auto out = [&](const End& x) {  // outward unit direction at the end
         const V2 d = (walls[x.wall].b - walls[x.wall].a).normalized();
