@@ -70,6 +70,7 @@ void add_rooms(CLI::App& app, Runner* run) {
         ->capture_default_str();
     cmd->add_option("--min-room", o->p.min_room_m3, "A smaller room joins the room it touches most (0 = off) [m3]")->capture_default_str();
     cmd->add_option("--overlap", o->p.overlap, "Max overlap degree of two spheres")->capture_default_str();
+    cmd->add_option("--min-sphere", o->p.min_sphere_m, "Packing stops at spheres this small, or a voxel if larger [m]")->capture_default_str();
     cmd->add_option("--min-volume", o->p.min_volume_m3, "Smaller seed rooms are dropped [m³]")->capture_default_str();
     cmd->add_flag("--use-walls,!--no-walls", o->use_walls,
                   "Refine the rooms by the walls stage's room faces and door openings, as indoormap run does (the default); "

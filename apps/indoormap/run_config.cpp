@@ -87,6 +87,7 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"rooms", "wall_door_max_m", "with the walls: door openings up to this width, closed, cut rooms in two (0 = off) [m]", &r.wall_door_max_m},
         {"rooms", "min_part_m2", "... into parts of at least this floor area [m2]", &r.min_part_m2},
         {"rooms", "overlap", "max overlap degree of two spheres", &r.overlap},
+        {"rooms", "min_sphere_m", "packing stops at spheres this small, or a voxel if larger [m]", &r.min_sphere_m},
         {"rooms", "min_volume_m3", "smaller seed rooms are dropped [m3]", &r.min_volume_m3},
         {"rooms", "hit_log_odds", "occupancy evidence of a return", &r.hit_log_odds},
         {"rooms", "miss_log_odds", "free evidence of a ray passing", &r.miss_log_odds},

@@ -133,6 +133,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     if (!(p.voxel_m > 0)) throw UsageError("rooms: voxel must be positive");
     if (!(p.door_width_m > 0)) throw UsageError("rooms: door width must be positive");
     if (!(p.overlap >= 0)) throw UsageError("rooms: overlap must not be negative");
+    if (!(p.min_sphere_m >= 0)) throw UsageError("rooms: min sphere must not be negative");
     if (!(p.wall_door_max_m >= 0) || !(p.min_part_m2 >= 0) || !(p.face_join_m >= 0))
         throw UsageError("rooms: wall door width, face join width and part area must not be negative");
     const PointCloud& c = scans.points;
@@ -228,11 +229,12 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         double r;
     };
     // Seed labels (1..n, 0 = none) for door width w; returns n.
+    const double r_min = std::max(vox, p.min_sphere_m);
     auto seed_rooms = [&](double w, std::vector<std::int32_t>& seed, std::size_t* sphere_count) {
         const double thr = w / 2;
         std::vector<std::uint32_t> cand;
         for (std::size_t i = 0; i < N; ++i)
-            if (V.state[i] == 1 && dist[i] > thr + vox) cand.push_back(std::uint32_t(i));
+            if (V.state[i] == 1 && dist[i] > thr + r_min) cand.push_back(std::uint32_t(i));
         tbb::parallel_sort(cand.begin(), cand.end(), [&](std::uint32_t a, std::uint32_t b2) {
             return dist[a] != dist[b2] ? dist[a] > dist[b2] : a < b2;
         });
@@ -256,7 +258,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         for (std::uint32_t v : cand) {
             if (covered[v]) continue;
             const double r = dist[v] - thr;
-            if (r <= vox) break;
+            if (r <= r_min) break;
             const Eigen::Vector3d q = centre_of(v);
             bool reject = false;
             near_spheres(q, [&](std::uint32_t j) {

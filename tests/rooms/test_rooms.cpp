@@ -103,6 +103,21 @@ TEST(Rooms, SyntheticRoomsAreMatchedOneToOne) {
     }
 }
 
+TEST(Rooms, AFinerVoxelFindsTheSameRooms) {
+    // The door width means the same passage at every voxel size: packing stops at spheres of min_sphere_m, not
+    // of one voxel. Stopping at the voxel, 0.05 m voxels let chains of 0.05 m spheres through doors that a
+    // 0.08 m grid closes, and the rooms they joined were parted again only where a wider threshold closed them.
+    for (const std::uint64_t seed : {3u, 4u}) {
+        const synth::Building b = synth::generate_building({"apartment", seed, -1});
+        const ScanSet s = scanned(b, seed);
+        RoomParams p;
+        p.voxel_m = 0.05;
+        const auto seg = segment_rooms(s, detect_storeys(s, {}, quiet()), p, quiet());
+        EXPECT_EQ(seg.rooms.size(), b.rooms.size()) << "seed " << seed;
+        EXPECT_EQ(matched_rooms(b, seg), b.rooms.size()) << "seed " << seed;
+    }
+}
+
 TEST(Rooms, TheWallsStagesFacesJoinACorridorCutIntoPieces) {
     // An office: a long corridor with a door every few metres, which sphere packing cuts into pieces and
     // whose pieces the rooms' fronts then take through their doors. The walls stage closes the plan into

@@ -4,7 +4,10 @@
 //  2. exact Euclidean distance transform of free space to the nearest non-free voxel (separable, parallel);
 //  3. inner-sphere packing above the door threshold: with door width w, voxels farther than w/2 from any
 //     obstacle hold spheres of radius distance − w/2, placed greedily largest first (a priority queue, not
-//     a re-sort per sphere), skipping candidates that overlap a placed sphere by more than δ;
+//     a re-sort per sphere), skipping candidates that overlap a placed sphere by more than δ, until the
+//     radius falls to min_sphere_m or the voxel, whichever is larger. The seed stops at the voxel; at its
+//     0.08 m the two agree, and a fixed floor keeps a passage of a given width closed or open to the chain of
+//     spheres whatever the voxel (at 0.05 m, spheres of 0.05 m threaded 0.8 m doors a 0.08 m grid closes);
 //  4. sphere graph (an edge where two spheres overlap), connected components, components under τ dropped:
 //     the seed rooms;
 //  5. wavefront growth over the free voxels (26-neighbourhood, from all seeds at once) so every reachable free
@@ -49,6 +52,7 @@ struct RoomParams {
     double voxel_m = 0.08;          ///< voxel edge [m]
     double door_width_m = 0.7;      ///< widest door: spheres start w/2 from obstacles [m]
     double overlap = 0.8;           ///< δ: max overlap degree (ri + rj − d) / min(ri, rj) of two spheres
+    double min_sphere_m = 0.08;     ///< packing stops at spheres this small, or a voxel if larger (see 3.) [m]
     double min_volume_m3 = 0.3;     ///< τ: smaller seed rooms are dropped [m³]
     double hit_log_odds = 0.85;     ///< occupancy evidence of a return
     double miss_log_odds = -0.4;    ///< free evidence of a ray passing
