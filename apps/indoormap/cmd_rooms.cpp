@@ -42,6 +42,9 @@ int run_rooms(const RoomOptions& o, const GlobalOptions& g) {
     std::printf("%zu rooms, %zu doors (%zu spheres, %zu seeds); occupancy %.2f s, EDT %.2f s, packing %.2f s, growth %.2f s\n",
                 seg.rooms.size(), seg.doors.size(), seg.spheres, seg.seeds, seg.times.occupancy, seg.times.edt, seg.times.packing,
                 seg.times.growth);
+    const RoomVolume& V = seg.volume;
+    std::printf("voxel %g m: %zu of %zu voxels of the bounding box stored\n", V.voxel, V.label.size(),
+                std::size_t(V.nx) * std::size_t(V.ny) * std::size_t(V.nz));
     for (const auto& r : seg.rooms)
         std::printf("room %2d: %6.1f m³, %5.1f m² floor, z %.2f..%.2f\n", r.id, r.volume_m3, r.floor_area_m2, r.z_min, r.z_max);
     return 0;

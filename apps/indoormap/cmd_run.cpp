@@ -54,8 +54,9 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     lap("read");
     if (o.memory_limit_gb > 0) {
         // Peak memory of a run, measured (docs/benchmarks.md): about 90 bytes per point (the scans, the
-        // cleaned cloud, labels and the export copies) plus the dense room volume (16 bytes per voxel) and a
-        // fixed 300 MB. Refuse up front rather than be killed half-way.
+        // cleaned cloud, labels and the export copies) plus the room volume (16 bytes per voxel of the bounding
+        // box: an upper bound, as only the columns rays cross are stored) and a fixed 300 MB. Refuse up front
+        // rather than be killed half-way.
         const Bounds b = scans.points.bounds();
         const Eigen::Vector3d ext = b.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(b.max - b.min);
         const double voxels = (ext.x() / cfg.rooms.voxel_m + 3) * (ext.y() / cfg.rooms.voxel_m + 3) * (ext.z() / cfg.rooms.voxel_m + 3);

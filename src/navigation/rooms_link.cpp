@@ -25,7 +25,7 @@ int room_at(const RoomVolume& V, const Eigen::Vector3d& p) {
         for (int dx = -r; dx <= r; ++dx) {
             const int x = x0 + dx, y = y0 + dy, d = dx * dx + dy * dy;
             if (x < 0 || y < 0 || x >= V.nx || y >= V.ny || d > r * r || d >= best_d) continue;
-            if (const int l = V.label[V.index(x, y, z)]; l > 0) {
+            if (const int l = V.label_at(x, y, z); l > 0) {
                 best = l;
                 best_d = d;
             }
@@ -286,7 +286,7 @@ std::vector<Flight> flights(const NavGraph& g, const RoomVolume& V, const std::m
                 const int x = int(std::floor((c.x() - V.origin.x()) / V.voxel)), y = int(std::floor((c.y() - V.origin.y()) / V.voxel)),
                           z = int(std::floor((c.z() - V.origin.z()) / V.voxel));
                 if (x < 0 || y < 0 || z < 0 || x >= V.nx || y >= V.ny || z >= V.nz) continue;
-                if (const int l = V.label[V.index(x, y, z)]; l > 0) ++rooms[l];
+                if (const int l = V.label_at(x, y, z); l > 0) ++rooms[l];
             }
             fl.foot /= double(n_foot);
             fl.top /= double(n_top);

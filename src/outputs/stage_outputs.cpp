@@ -107,7 +107,7 @@ std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, doub
         for (int x = 0; x < V.nx; ++x) {
             counts.clear();
             for (int z = k0; z <= k1; ++z) {
-                const int l = V.label[V.index(x, y, z)];
+                const int l = V.label_at(x, y, z);
                 if (l <= 0) continue;
                 auto it = std::find_if(counts.begin(), counts.end(), [&](const auto& c) { return c.first == l; });
                 if (it == counts.end()) counts.push_back({l, 1});
@@ -130,7 +130,7 @@ std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, doub
     for (int y = 0; y < V.ny; ++y)
         for (int x = 0; x < V.nx; ++x)
             for (int z = k0; z <= k1 && !blocked[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)]; ++z)
-                blocked[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)] = V.state[V.index(x, y, z)] == 2;
+                blocked[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)] = V.state_at(x, y, z) == 2;
     const int reach = std::max(1, int(0.5 / V.voxel));
     std::vector<std::int32_t> filled = col;
     for (int y = 0; y < V.ny; ++y)
@@ -214,7 +214,7 @@ void write_rooms(const fs::path& dir, const PointCloud& points, const std::vecto
     for (int z = 0; z < V.nz; ++z)
         for (int y = 0; y < V.ny; ++y)
             for (int x = 0; x < V.nx; ++x)
-                if (const int l = V.label[V.index(x, y, z)]; l > 0) acc.setValue(openvdb::Coord(x, y, z), l);
+                if (const int l = V.label_at(x, y, z); l > 0) acc.setValue(openvdb::Coord(x, y, z), l);
     // OpenVDB writes the file itself: to a temporary name, renamed when complete, removed on failure.
     const auto tmp = dir / "rooms.vdb.tmp";
     try {
@@ -235,7 +235,7 @@ void write_rooms(const fs::path& dir, const PointCloud& points, const std::vecto
         const int kz = std::clamp(int((st.floor_z + 1.0 - V.origin.z()) / V.voxel), 0, V.nz - 1);
         for (int y = 0; y < V.ny; ++y)
             for (int x = 0; x < V.nx; ++x) {
-                const int l = V.label[V.index(x, y, kz)];
+                const int l = V.label_at(x, y, kz);
                 if (l <= 0) continue;
                 const Eigen::Vector2d a = V.origin.head<2>() + Eigen::Vector2d(x, y) * V.voxel;
                 canvas.polygon({a, a + Eigen::Vector2d(V.voxel, 0), a + Eigen::Vector2d(V.voxel, V.voxel), a + Eigen::Vector2d(0, V.voxel)},

@@ -157,14 +157,65 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     V.nx = int((b.max.x() - b.min.x()) / vox) + 5;
     V.ny = int((b.max.y() - b.min.y()) / vox) + 5;
     V.nz = int((b.max.z() - b.min.z()) / vox) + 5;
-    const std::size_t N = std::size_t(V.nx) * std::size_t(V.ny) * std::size_t(V.nz);
-    if (N > 1'500'000'000ull) throw UsageError(fmt::format("rooms: {} voxels at {} m; use a larger --voxel", N, vox));
+    const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);  // columns of the bounding box
+    if (plane * std::size_t(V.nz) > 40'000'000'000ull)
+        throw UsageError(fmt::format("rooms: a {} by {} by {} voxel grid at {} m; use a larger --voxel", V.nx, V.ny, V.nz, vox));
     auto cell = [&](const Eigen::Vector3d& q, int& x, int& y, int& z) {
         x = int(std::floor((q.x() - lo.x()) / vox));
         y = int(std::floor((q.y() - lo.y()) / vox));
         z = int(std::floor((q.z() - lo.z()) / vox));
         return x >= 0 && y >= 0 && z >= 0 && x < V.nx && y < V.ny && z < V.nz;
     };
+    // The columns stored (RoomVolume): with rays, those the rays cross, found on a grid F voxels coarse and
+    // dilated by one coarse cell (a voxel the fine traversal visits lies on the ray, whose projection the coarse
+    // traversal follows up to rounding; a fine voxel outside the stored columns is skipped all the same).
+    // Without rays, every column: the fallback fills each storey's footprint.
+    V.column.assign(plane, -1);
+    V.xy.clear();
+    if (rays) {
+        constexpr int F = 4;
+        const int gx = (V.nx + F - 1) / F, gy = (V.ny + F - 1) / F;
+        std::vector<std::atomic<std::uint8_t>> crossed(std::size_t(gx) * std::size_t(gy));
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, c.size(), 4096), [&](const auto& r) {
+            for (std::size_t i = r.begin(); i < r.end(); ++i) {
+                const auto sp = scans.sensor_position(i);
+                if (!sp) continue;
+                const Eigen::Vector3d a = *sp - c.origin, e(c.x[i], c.y[i], c.z[i]);
+                auto coarse = [&](const Eigen::Vector3d& q) {
+                    return std::array<int, 3>{std::clamp(int(std::floor((q.x() - lo.x()) / (F * vox))), 0, gx - 1),
+                                              std::clamp(int(std::floor((q.y() - lo.y()) / (F * vox))), 0, gy - 1), 0};
+                };
+                const Eigen::Vector3d a2(a.x(), a.y(), lo.z() + 0.5 * F * vox), e2(e.x(), e.y(), a2.z());
+                const auto ca = coarse(a2), ce = coarse(e2);
+                crossed[std::size_t(ce[1]) * std::size_t(gx) + std::size_t(ce[0])].store(1, std::memory_order_relaxed);
+                traverse_voxels(a2, e2, lo, F * vox, {gx, gy, 1}, ca, ce, [&](int qx, int qy, int) {
+                    crossed[std::size_t(qy) * std::size_t(gx) + std::size_t(qx)].store(1, std::memory_order_relaxed);
+                });
+            }
+            ctx.check_cancelled();
+        });
+        auto near_crossed = [&](int x, int y) {
+            const int X = x / F, Y = y / F;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx)
+                    if (X + dx >= 0 && Y + dy >= 0 && X + dx < gx && Y + dy < gy &&
+                        crossed[std::size_t(Y + dy) * std::size_t(gx) + std::size_t(X + dx)].load(std::memory_order_relaxed))
+                        return true;
+            return false;
+        };
+        for (int y = 0; y < V.ny; ++y)
+            for (int x = 0; x < V.nx; ++x)
+                if (near_crossed(x, y)) {
+                    V.column[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)] = std::int32_t(V.xy.size());
+                    V.xy.push_back(std::int32_t(std::size_t(y) * std::size_t(V.nx) + std::size_t(x)));
+                }
+    } else {
+        for (std::size_t k = 0; k < plane; ++k) V.column[k] = std::int32_t(k), V.xy.push_back(std::int32_t(k));
+    }
+    const std::size_t C = V.xy.size(), N = C * std::size_t(V.nz);  // stored columns, voxels
+    if (N > 1'500'000'000ull) throw UsageError(fmt::format("rooms: {} voxels at {} m; use a larger --voxel", N, vox));
+    auto x_of = [&](std::size_t col) { return int(std::size_t(V.xy[col]) % std::size_t(V.nx)); };
+    auto y_of = [&](std::size_t col) { return int(std::size_t(V.xy[col]) / std::size_t(V.nx)); };
     if (rays) {
         std::vector<std::atomic<std::uint32_t>> hits(N), misses(N);
         {
@@ -176,11 +227,11 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                     const Eigen::Vector3d a = *sp - c.origin, e(c.x[i], c.y[i], c.z[i]);
                     int x, y, z, ex, ey, ez;
                     if (!cell(e, ex, ey, ez)) continue;
-                    hits[V.index(ex, ey, ez)].fetch_add(1, std::memory_order_relaxed);
+                    if (V.stored(ex, ey)) hits[V.index(ex, ey, ez)].fetch_add(1, std::memory_order_relaxed);
                     if (!cell(a, x, y, z)) continue;
                     // Free evidence along the ray, from the sensor to the voxel before the hit.
                     traverse_voxels(a, e, lo, vox, {V.nx, V.ny, V.nz}, {x, y, z}, {ex, ey, ez}, [&](int qx, int qy, int qz) {
-                        misses[V.index(qx, qy, qz)].fetch_add(1, std::memory_order_relaxed);
+                        if (V.stored(qx, qy)) misses[V.index(qx, qy, qz)].fetch_add(1, std::memory_order_relaxed);
                     });
                 }
                 progress.advance(r.size());
@@ -205,23 +256,52 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     t0 = std::chrono::steady_clock::now();
     std::vector<float> dist(N);
     for (std::size_t i = 0; i < N; ++i) dist[i] = V.state[i] == 1 ? 1e20f : 0.0f;
-    const std::size_t sx = 1, sy = std::size_t(V.nx), sz = std::size_t(V.nx) * std::size_t(V.ny);
-    auto pass = [&](std::size_t lines_a, std::size_t lines_b, std::size_t stride_a, std::size_t stride_b, std::size_t n, std::size_t stride) {
-        tbb::parallel_for(std::size_t(0), lines_b, [&](std::size_t j) {
-            EdtScratch scratch;
-            for (std::size_t i = 0; i < lines_a; ++i) squared_edt_1d(dist.data() + i * stride_a + j * stride_b, n, stride, scratch);
-        });
-    };
-    pass(std::size_t(V.ny), std::size_t(V.nz), sy, sz, std::size_t(V.nx), sx);
-    pass(std::size_t(V.nx), std::size_t(V.nz), sx, sz, std::size_t(V.ny), sy);
-    pass(std::size_t(V.nx), std::size_t(V.ny), sx, sy, std::size_t(V.nz), sz);
+    // Lines along x and y are gathered from the stored columns, a column not stored being 0 (unknown); a run of
+    // them ends a line's lower envelope, so a line needs only its stored span and a 0 on each side.
+    std::vector<std::size_t> row_begin(std::size_t(V.ny) + 1, 0);  // stored columns of row y: [row_begin[y], row_begin[y+1])
+    for (std::size_t col = 0; col < C; ++col) ++row_begin[std::size_t(y_of(col)) + 1];
+    for (int y = 0; y < V.ny; ++y) row_begin[std::size_t(y) + 1] += row_begin[std::size_t(y)];
+    std::vector<std::pair<int, int>> y_span(std::size_t(V.nx), {V.ny, -1});  // stored rows of column x
+    for (std::size_t col = 0; col < C; ++col) {
+        auto& sp = y_span[std::size_t(x_of(col))];
+        sp = {std::min(sp.first, y_of(col)), std::max(sp.second, y_of(col))};
+    }
+    tbb::parallel_for(0, V.nz, [&](int z) {
+        EdtScratch scratch;
+        std::vector<float> line;
+        const std::size_t zc = std::size_t(z) * C;
+        for (int y = 0; y < V.ny; ++y) {
+            const std::size_t b0 = row_begin[std::size_t(y)], b1 = row_begin[std::size_t(y) + 1];
+            if (b0 == b1) continue;
+            const int x0 = std::max(0, x_of(b0) - 1), x1 = std::min(V.nx - 1, x_of(b1 - 1) + 1);
+            line.assign(std::size_t(x1 - x0 + 1), 0.0f);
+            for (std::size_t col = b0; col < b1; ++col) line[std::size_t(x_of(col) - x0)] = dist[zc + col];
+            squared_edt_1d(line.data(), line.size(), 1, scratch);
+            for (std::size_t col = b0; col < b1; ++col) dist[zc + col] = line[std::size_t(x_of(col) - x0)];
+        }
+        for (int x = 0; x < V.nx; ++x) {
+            const auto [y0s, y1s] = y_span[std::size_t(x)];
+            if (y1s < y0s) continue;
+            const int y0 = std::max(0, y0s - 1), y1 = std::min(V.ny - 1, y1s + 1);
+            line.assign(std::size_t(y1 - y0 + 1), 0.0f);
+            for (int y = y0; y <= y1; ++y)
+                if (const int col = V.column[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)]; col >= 0) line[std::size_t(y - y0)] = dist[zc + std::size_t(col)];
+            squared_edt_1d(line.data(), line.size(), 1, scratch);
+            for (int y = y0; y <= y1; ++y)
+                if (const int col = V.column[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)]; col >= 0) dist[zc + std::size_t(col)] = line[std::size_t(y - y0)];
+        }
+    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, C, 1024), [&](const auto& r) {
+        EdtScratch scratch;
+        for (std::size_t col = r.begin(); col < r.end(); ++col) squared_edt_1d(dist.data() + col, std::size_t(V.nz), C, scratch);
+    });
     tbb::parallel_for(std::size_t(0), N, [&](std::size_t i) { dist[i] = std::sqrt(dist[i]) * float(vox); });
     out.times.edt = since(t0);
 
     // ---- 3.-4. sphere packing and seed rooms, for a door threshold ---------------------------------------
     t0 = std::chrono::steady_clock::now();
     auto centre_of = [&](std::uint32_t i) {
-        const int x = int(i % std::uint32_t(V.nx)), y = int((i / std::uint32_t(V.nx)) % std::uint32_t(V.ny)), z = int(i / std::uint32_t(V.nx * V.ny));
+        const int x = x_of(i % C), y = y_of(i % C), z = int(i / C);
         return Eigen::Vector3d(lo.x() + (x + 0.5) * vox, lo.y() + (y + 0.5) * vox, lo.z() + (z + 0.5) * vox);
     };
     struct Sphere {
@@ -276,7 +356,8 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             for (int z = std::max(0, cz - R); z <= std::min(V.nz - 1, cz + R); ++z)
                 for (int y = std::max(0, cy - R); y <= std::min(V.ny - 1, cy + R); ++y)
                     for (int x = std::max(0, cx - R); x <= std::min(V.nx - 1, cx + R); ++x)
-                        if (double((x - cx) * (x - cx) + (y - cy) * (y - cy) + (z - cz) * (z - cz)) * vox * vox <= r * r) covered[V.index(x, y, z)] = 1;
+                        if (double((x - cx) * (x - cx) + (y - cy) * (y - cy) + (z - cz) * (z - cz)) * vox * vox <= r * r && V.stored(x, y))
+                            covered[V.index(x, y, z)] = 1;
         }
         if (sphere_count) *sphere_count = spheres.size();
         // Sphere graph: an edge where two spheres overlap; its connected components are the seed rooms.
@@ -298,6 +379,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             for (int z = std::max(0, cz - R); z <= std::min(V.nz - 1, cz + R); ++z)
                 for (int y = std::max(0, cy - R); y <= std::min(V.ny - 1, cy + R); ++y)
                     for (int x = std::max(0, cx - R); x <= std::min(V.nx - 1, cx + R); ++x) {
+                        if (!V.stored(x, y)) continue;
                         const std::size_t k = V.index(x, y, z);
                         if (V.state[k] == 1 && seed[k] == 0 &&
                             double((x - cx) * (x - cx) + (y - cy) * (y - cy) + (z - cz) * (z - cz)) * vox * vox <= r * r) {
@@ -318,15 +400,31 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         }
         return n;
     };
+    // The stored columns around each stored column: nb[9 · col + 3 · (dy + 1) + dx + 1], −1 where none.
+    std::vector<std::int32_t> nb(9 * C, -1);
+    tbb::parallel_for(std::size_t(0), C, [&](std::size_t col) {
+        const int x = x_of(col), y = y_of(col);
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+                if (x + dx >= 0 && y + dy >= 0 && x + dx < V.nx && y + dy < V.ny)
+                    nb[9 * col + std::size_t(3 * (dy + 1) + dx + 1)] = V.column[std::size_t(y + dy) * std::size_t(V.nx) + std::size_t(x + dx)];
+    });
+    // The voxel (dx, dy, dz) from the voxel of column `col` in layer z, or −1 where it is not stored.
+    auto step_at = [&](std::size_t col, int z, int dx, int dy, int dz) -> std::ptrdiff_t {
+        const int Z = z + dz;
+        if (Z < 0 || Z >= V.nz) return -1;
+        const std::int32_t n = nb[9 * col + std::size_t(3 * (dy + 1) + dx + 1)];
+        return n < 0 ? -1 : std::ptrdiff_t(std::size_t(Z) * C + std::size_t(n));
+    };
     // The 26 neighbours of voxel k with z in [z_lo, z_hi].
     auto neighbours = [&](std::size_t k, int z_lo, int z_hi, auto&& fn) {
-        const int x = int(k % std::size_t(V.nx)), y = int((k / std::size_t(V.nx)) % std::size_t(V.ny)), z = int(k / (std::size_t(V.nx) * std::size_t(V.ny)));
+        const std::size_t col = k % C;
+        const int z = int(k / C);
         for (int dz = -1; dz <= 1; ++dz)
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dx = -1; dx <= 1; ++dx) {
-                    const int X = x + dx, Y = y + dy, Z = z + dz;
-                    if ((dx | dy | dz) == 0 || X < 0 || Y < 0 || Z < z_lo || X >= V.nx || Y >= V.ny || Z > z_hi) continue;
-                    fn(V.index(X, Y, Z));
+                    if ((dx | dy | dz) == 0 || z + dz < z_lo || z + dz > z_hi) continue;
+                    if (const std::ptrdiff_t n = step_at(col, z, dx, dy, dz); n >= 0) fn(std::size_t(n));
                 }
     };
     // Growth from the labelled voxels over free voxels (26-neighbourhood) for which `open`, by decreasing
@@ -335,7 +433,6 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     // the narrowest places between seeds — a door — not wherever breadth-first fronts happen to collide: a
     // room's seed near its door no longer spills through it into a corridor whose own seeds lie far away.
     const double level_scale = 4.0 / vox;
-    const std::size_t plane_size = std::size_t(V.nx) * std::size_t(V.ny);
     // The seeds are the labelled voxels of `within` (in increasing order), or of the whole volume.
     auto grow = [&](std::vector<std::int32_t>& label, auto&& open, const std::vector<std::uint32_t>* within = nullptr) {
         std::vector<std::vector<std::uint32_t>> bucket;
@@ -351,47 +448,44 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             for (std::size_t k = 0; k < N; ++k)
                 if (label[k] > 0) push(level(k), k);
         }
-        // The 26 moves, each with its offset per axis (0 where it does not move along that axis).
+        // The 26 moves.
         struct Move {
             int d[3];
-            std::ptrdiff_t o[3], off;
             int axes;
         };
         std::vector<Move> moves;
-        const std::ptrdiff_t step[3] = {1, std::ptrdiff_t(V.nx), std::ptrdiff_t(V.nx) * std::ptrdiff_t(V.ny)};
         for (int dz = -1; dz <= 1; ++dz)
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dx = -1; dx <= 1; ++dx)
-                    if (dx | dy | dz) {
-                        Move mv{{dx, dy, dz}, {dx * step[0], dy * step[1], dz * step[2]}, 0, (dx != 0) + (dy != 0) + (dz != 0)};
-                        mv.off = mv.o[0] + mv.o[1] + mv.o[2];
-                        moves.push_back(mv);
-                    }
-        auto is_free = [&](std::ptrdiff_t q) { return V.state[std::size_t(q)] == 1; };
-        const int dims[3] = {V.nx, V.ny, V.nz};
+                    if (dx | dy | dz) moves.push_back({{dx, dy, dz}, (dx != 0) + (dy != 0) + (dz != 0)});
+        auto is_free = [&](std::ptrdiff_t q) { return q >= 0 && V.state[std::size_t(q)] == 1; };
         for (std::size_t b = bucket.size(); b-- > 0;) {
             for (std::size_t i = 0; i < bucket[b].size(); ++i) {
                 const std::uint32_t k = bucket[b][i];
-                const int c[3] = {int(k % std::size_t(V.nx)), int((k / std::size_t(V.nx)) % std::size_t(V.ny)), int(k / plane_size)};
-                const bool inner = c[0] > 0 && c[1] > 0 && c[2] > 0 && c[0] + 1 < V.nx && c[1] + 1 < V.ny && c[2] + 1 < V.nz;
+                const std::size_t col = k % C;
+                const int z = int(k / C);
+                std::ptrdiff_t around[27];  // the 3 × 3 × 3 voxels around k, −1 where not stored
+                for (int dz = -1; dz <= 1; ++dz)
+                    for (int j = 0; j < 9; ++j) {
+                        const std::int32_t n = nb[9 * col + std::size_t(j)];
+                        around[9 * (dz + 1) + j] = n < 0 || z + dz < 0 || z + dz >= V.nz ? -1 : std::ptrdiff_t(std::size_t(z + dz) * C + std::size_t(n));
+                    }
+                auto at = [&](int dx, int dy, int dz) { return around[9 * (dz + 1) + 3 * (dy + 1) + dx + 1]; };
                 for (const Move& mv : moves) {
-                    if (!inner && [&] {
-                            for (int a = 0; a < 3; ++a)
-                                if (c[a] + mv.d[a] < 0 || c[a] + mv.d[a] >= dims[a]) return true;
-                            return false;
-                        }())
-                        continue;
-                    const std::ptrdiff_t kk = std::ptrdiff_t(k), n = kk + mv.off;
-                    if (V.state[std::size_t(n)] != 1 || label[std::size_t(n)] != 0 || !open(std::size_t(n))) continue;
+                    const std::ptrdiff_t n = at(mv.d[0], mv.d[1], mv.d[2]);
+                    if (n < 0 || V.state[std::size_t(n)] != 1 || label[std::size_t(n)] != 0 || !open(std::size_t(n))) continue;
                     // No corner cutting: a diagonal step needs a path of face steps through free voxels within
                     // its cube, or a wall seen as a staircase of voxels (a thin wall at an angle to the grid)
                     // would let the front through its corners.
                     if (mv.axes >= 2) {
+                        auto part = [&](int a, int a2) {  // the step's components along axes a and a2 (a2 = a: one)
+                            return at(a == 0 || a2 == 0 ? mv.d[0] : 0, a == 1 || a2 == 1 ? mv.d[1] : 0, a == 2 || a2 == 2 ? mv.d[2] : 0);
+                        };
                         bool through = false;
                         for (int a = 0; a < 3 && !through; ++a) {
-                            if (mv.o[a] == 0 || !is_free(kk + mv.o[a])) continue;
+                            if (mv.d[a] == 0 || !is_free(part(a, a))) continue;
                             if (mv.axes == 2) through = true;
-                            for (int c2 = 0; c2 < 3 && !through; ++c2) through = c2 != a && mv.o[c2] != 0 && is_free(kk + mv.o[a] + mv.o[c2]);
+                            for (int c2 = 0; c2 < 3 && !through; ++c2) through = c2 != a && mv.d[c2] != 0 && is_free(part(a, c2));
                         }
                         if (!through) continue;
                     }
@@ -495,18 +589,22 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     };
     auto contacts = [&]() {
         std::map<std::pair<int, int>, Contact> m;
-        for (int z = 0; z < V.nz; ++z)
-            for (int y = 0; y < V.ny; ++y)
-                for (int x = 0; x < V.nx; ++x)
-                    for (int axis = 0; axis < 3; ++axis) {
-                        const int X = x + (axis == 0), Y = y + (axis == 1), Z = z + (axis == 2);
-                        if (X >= V.nx || Y >= V.ny || Z >= V.nz) continue;
-                        const int a = V.label[V.index(x, y, z)], b2 = V.label[V.index(X, Y, Z)];
-                        if (a == 0 || b2 == 0 || a == b2) continue;
-                        Contact& ct = m[{std::min(a, b2), std::max(a, b2)}];
-                        ct.pts.push_back(lo + Eigen::Vector3d(x + 0.5 + 0.5 * (axis == 0), y + 0.5 + 0.5 * (axis == 1), z + 0.5 + 0.5 * (axis == 2)) * vox);
-                        ++ct.faces[axis];
-                    }
+        for (std::size_t k = 0; k < N; ++k) {
+            const int a = V.label[k];
+            if (a == 0) continue;
+            const std::size_t col = k % C;
+            const int z = int(k / C);
+            for (int axis = 0; axis < 3; ++axis) {
+                const std::ptrdiff_t n = step_at(col, z, axis == 0, axis == 1, axis == 2);
+                if (n < 0) continue;
+                const int b2 = V.label[std::size_t(n)];
+                if (b2 == 0 || a == b2) continue;
+                Contact& ct = m[{std::min(a, b2), std::max(a, b2)}];
+                const int x = x_of(col), y = y_of(col);
+                ct.pts.push_back(lo + Eigen::Vector3d(x + 0.5 + 0.5 * (axis == 0), y + 0.5 + 0.5 * (axis == 1), z + 0.5 + 0.5 * (axis == 2)) * vox);
+                ++ct.faces[axis];
+            }
+        }
         return m;
     };
     // Centre, height and width of a contact; the width over all its faces, or (`per_layer`, for a door's
@@ -573,11 +671,10 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     auto on_storey = [&](std::size_t n, std::size_t total) { return double(n) >= 0.1 * double(total) || double(n) * vox * vox * vox >= 20.0; };
     // Rooms (by label) that span storeys: they are on more than one.
     auto spanning_storeys = [&]() {
-        const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
         std::vector<std::map<int, std::size_t>> by_storey(static_cast<std::size_t>(next));
         for (int z = 0; z < V.nz; ++z) {
             const int st = storey_of(storeys, V.origin.z() + (z + 0.5) * vox);
-            for (std::size_t k = std::size_t(z) * plane; k < std::size_t(z + 1) * plane; ++k)
+            for (std::size_t k = std::size_t(z) * C; k < std::size_t(z + 1) * C; ++k)
                 if (V.label[k] > 0) ++by_storey[std::size_t(V.label[k])][st];
         }
         std::vector<char> multi(static_cast<std::size_t>(next), 0);
@@ -617,7 +714,6 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     }
     // ---- 7. the walls stage's room faces (see rooms.hpp) ------------------------------------------------------
     if (plans && !plans->empty() && next > 1) {
-        const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
         const std::vector<char> multi = spanning_storeys();
         // Parts: (room, storey, face) -> new label; the face of a column from the storey's plan.
         std::map<std::tuple<int, int, int>, int> part_id;
@@ -626,7 +722,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         for (const auto& fp : *plans) {
             if (fp.faces.empty()) continue;
             const StoreyInfo& st = storeys[std::size_t(fp.storey)];
-            std::vector<std::int32_t> face(plane, 0);
+            std::vector<std::int32_t> face(plane, 0);  // over the bounding box's columns
             for (std::size_t f = 0; f < fp.faces.size(); ++f) {
                 Eigen::Vector2d fmin = fp.faces[f].ring[0], fmax = fmin;
                 for (const auto& q : fp.faces[f].ring) fmin = fmin.cwiseMin(q), fmax = fmax.cwiseMax(q);
@@ -643,20 +739,20 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             // The faces must cover the storey's rooms: most of their voxels lie inside a face.
             std::size_t in = 0, all = 0;
             for (int z = z0; z <= z1; ++z)
-                for (std::size_t c2 = 0; c2 < plane; ++c2) {
-                    const int l = V.label[std::size_t(z) * plane + c2];
+                for (std::size_t c2 = 0; c2 < C; ++c2) {
+                    const int l = V.label[std::size_t(z) * C + c2];
                     if (l <= 0 || multi[std::size_t(l)]) continue;
                     ++all;
-                    in += face[c2] > 0;
+                    in += face[std::size_t(V.xy[c2])] > 0;
                 }
             if (all == 0 || double(in) < 0.7 * double(all)) continue;
             for (int z = z0; z <= z1; ++z)
-                for (std::size_t c2 = 0; c2 < plane; ++c2) {
-                    const std::size_t k = std::size_t(z) * plane + c2;
-                    const int l = V.label[k];
-                    if (l <= 0 || multi[std::size_t(l)] || face[c2] == 0) continue;
-                    auto [it, fresh] = part_id.try_emplace({l, fp.storey, face[c2]}, int(part_key.size()));
-                    if (fresh) part_key.push_back({l, fp.storey, face[c2]});
+                for (std::size_t c2 = 0; c2 < C; ++c2) {
+                    const std::size_t k = std::size_t(z) * C + c2;
+                    const int l = V.label[k], f = face[std::size_t(V.xy[c2])];
+                    if (l <= 0 || multi[std::size_t(l)] || f == 0) continue;
+                    auto [it, fresh] = part_id.try_emplace({l, fp.storey, f}, int(part_key.size()));
+                    if (fresh) part_key.push_back({l, fp.storey, f});
                     relabel[k] = it->second;
                 }
         }
@@ -664,10 +760,10 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             // Parts smaller than a room (under 1 m² of floor), and a room's voxels outside every face, go to
             // the room's largest part.
             std::vector<std::size_t> part_voxels(part_key.size(), 0), part_columns(part_key.size(), 0);
-            std::vector<std::size_t> last_column(part_key.size(), plane);  // a part's columns counted once each
-            for (std::size_t col = 0; col < plane; ++col)
+            std::vector<std::size_t> last_column(part_key.size(), C);  // a part's columns counted once each
+            for (std::size_t col = 0; col < C; ++col)
                 for (int z = 0; z < V.nz; ++z) {
-                    const int q = relabel[std::size_t(z) * plane + col];
+                    const int q = relabel[std::size_t(z) * C + col];
                     if (q <= 0) continue;
                     ++part_voxels[std::size_t(q)];
                     if (last_column[std::size_t(q)] != col) last_column[std::size_t(q)] = col, ++part_columns[std::size_t(q)];
@@ -711,12 +807,11 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     // wall elsewhere was not seen; the room's own occupancy closes the plan there). A cut along a wall the
     // room does not cross changes nothing.
     if (plans && !plans->empty() && next > 1 && p.wall_door_max_m > 0) {
-        const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);
         const int uncut = next;
         std::vector<int> cut_from(static_cast<std::size_t>(next));  // the room a label was cut from
         std::iota(cut_from.begin(), cut_from.end(), 0);
         std::vector<std::int32_t> part_of(N, 0), owner_of(N, 0);  // step 8's parts, see below
-        std::vector<char> col_mark(plane, 0);
+        std::vector<char> col_mark(C, 0);
         std::vector<std::size_t> touched;
         for (const auto& fp : *plans) {
             const StoreyInfo& st = storeys[std::size_t(fp.storey)];
@@ -726,7 +821,8 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             // walls seal what the occupancy leaves open along them: where two walls' voxels meet at a corner
             // only diagonally, a wall seen in the slice but not below it. (Drawing only the doors and the walls'
             // ends found 139 of 168 synth rooms, whole walls 157.)
-            std::vector<char> barrier(plane, 0);
+            std::vector<char> barrier(plane, 0);  // over the bounding box's columns
+            auto on_barrier = [&](std::size_t k) { return barrier[std::size_t(V.xy[k % C])] != 0; };
             auto draw = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
                 const Eigen::Vector2d A = (a - V.origin.head<2>()) / vox, B = (b - V.origin.head<2>()) / vox;
                 const int steps = std::max(1, int(std::ceil((B - A).norm() * 4)));
@@ -765,14 +861,14 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             const std::vector<char> multi = spanning_storeys();
             std::map<int, std::vector<std::size_t>> voxels;
             for (int z = z0; z <= z1; ++z)
-                for (std::size_t c2 = 0; c2 < plane; ++c2)
-                    if (const int l = V.label[std::size_t(z) * plane + c2]; l > 0) voxels[l].push_back(std::size_t(z) * plane + c2);
+                for (std::size_t c2 = 0; c2 < C; ++c2)
+                    if (const int l = V.label[std::size_t(z) * C + c2]; l > 0) voxels[l].push_back(std::size_t(z) * C + c2);
             std::vector<char> standing(std::size_t(V.nz), 0);  // voxel layers within 0.4 m above a floor level
             for (double f : st.floors.empty() ? std::vector<double>{st.floor_z} : st.floors)
                 for (int z = std::max(0, int(std::floor((f - V.origin.z()) / vox))); z < V.nz && V.origin.z() + z * vox < f + 0.4; ++z)
                     standing[std::size_t(z)] = 1;
             for (auto& [l, vs] : voxels) {
-                if (std::none_of(vs.begin(), vs.end(), [&](std::size_t k) { return barrier[k % plane] != 0; })) continue;
+                if (std::none_of(vs.begin(), vs.end(), on_barrier)) continue;
                 // A space spanning storeys (a stair well) is cut only in what of it lies on this storey and is not
                 // joined to it on another: a corridor its seed reached through the well's door on this storey.
                 // Its parts that reach the storey's bottom or top layer and meet the space there stay the space
@@ -786,7 +882,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 std::vector<char> anchored{0};
                 std::deque<std::size_t> queue;
                 for (std::size_t v0 : vs) {
-                    if (part_of[v0] || barrier[v0 % plane]) continue;
+                    if (part_of[v0] || on_barrier(v0)) continue;
                     const int id = int(area.size());
                     std::size_t cols = 0;
                     bool anchor = false;
@@ -795,14 +891,14 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                     while (!queue.empty()) {
                         const std::size_t k = queue.front();
                         queue.pop_front();
-                        if (standing[k / plane] && !col_mark[k % plane]) col_mark[k % plane] = 1, touched.push_back(k % plane), ++cols;
-                        if (const int z = int(k / plane); spans && !anchor && (z == z0 || z == z1)) {
+                        if (standing[k / C] && !col_mark[k % C]) col_mark[k % C] = 1, touched.push_back(k % C), ++cols;
+                        if (const int z = int(k / C); spans && !anchor && (z == z0 || z == z1)) {
                             const int beyond = z == z0 ? z0 - 1 : z1 + 1;  // the layer under or over the storey
                             if (beyond >= 0 && beyond < V.nz)
                                 neighbours(k, beyond, beyond, [&](std::size_t n) { anchor = anchor || V.label[n] == l; });
                         }
                         neighbours(k, z0, z1, [&](std::size_t n) {
-                            if (V.label[n] != l || barrier[n % plane] || part_of[n]) return;
+                            if (V.label[n] != l || on_barrier(n) || part_of[n]) return;
                             part_of[n] = id;
                             queue.push_back(n);
                         });
@@ -893,23 +989,22 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         out.rooms[std::size_t(l - 1)].id = l;
         out.rooms[std::size_t(l - 1)].z_min = 1e300;
         out.rooms[std::size_t(l - 1)].z_max = -1e300;
-        column[std::size_t(l)].assign(std::size_t(V.nx) * std::size_t(V.ny), 0);
+        column[std::size_t(l)].assign(C, 0);
     }
     std::vector<std::map<int, std::size_t>> per_storey(static_cast<std::size_t>(next));
-    for (int z = 0; z < V.nz; ++z)
-        for (int y = 0; y < V.ny; ++y)
-            for (int x = 0; x < V.nx; ++x) {
-                const int l = V.label[V.index(x, y, z)];
-                if (l <= 0) continue;
-                RoomInfo& r = out.rooms[std::size_t(l - 1)];
-                const Eigen::Vector3d q = V.origin + Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5) * vox;
-                r.centroid += q;
-                r.z_min = std::min(r.z_min, q.z() - vox / 2);
-                r.z_max = std::max(r.z_max, q.z() + vox / 2);
-                ++count[std::size_t(l)];
-                column[std::size_t(l)][std::size_t(y) * std::size_t(V.nx) + std::size_t(x)] = 1;
-                ++per_storey[std::size_t(l)][storey_of(storeys, q.z())];
-            }
+    for (std::size_t k = 0; k < N; ++k) {
+        const int l = V.label[k];
+        if (l <= 0) continue;
+        RoomInfo& r = out.rooms[std::size_t(l - 1)];
+        const std::size_t col = k % C;
+        const Eigen::Vector3d q = V.origin + Eigen::Vector3d(x_of(col) + 0.5, y_of(col) + 0.5, double(k / C) + 0.5) * vox;
+        r.centroid += q;
+        r.z_min = std::min(r.z_min, q.z() - vox / 2);
+        r.z_max = std::max(r.z_max, q.z() + vox / 2);
+        ++count[std::size_t(l)];
+        column[std::size_t(l)][col] = 1;
+        ++per_storey[std::size_t(l)][storey_of(storeys, q.z())];
+    }
     for (int l = 1; l < next; ++l) {
         RoomInfo& r = out.rooms[std::size_t(l - 1)];
         r.centroid /= double(std::max<std::size_t>(1, count[std::size_t(l)]));
@@ -946,7 +1041,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                     for (int dy = -1; dy <= 1 && !out.point_room[i]; ++dy)
                         for (int dx = -1; dx <= 1 && !out.point_room[i]; ++dx) {
                             const int X = x + dx, Y = y + dy, Z = z + dz;
-                            if (X >= 0 && Y >= 0 && Z >= 0 && X < V.nx && Y < V.ny && Z < V.nz) out.point_room[i] = std::max(0, V.label[V.index(X, Y, Z)]);
+                            if (X >= 0 && Y >= 0 && Z >= 0 && X < V.nx && Y < V.ny && Z < V.nz) out.point_room[i] = std::max(0, V.label_at(X, Y, Z));
                         }
                 continue;
             }
@@ -955,7 +1050,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             for (double back : {1.0, 2.0}) {
                 int x, y, z;
                 if (!cell(e + toward * (back * vox), x, y, z)) continue;
-                const int l = V.label[V.index(x, y, z)];
+                const int l = V.label_at(x, y, z);
                 if (l > 0) {
                     out.point_room[i] = l;
                     break;

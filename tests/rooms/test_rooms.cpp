@@ -29,11 +29,11 @@ std::size_t matched_rooms(const synth::Building& b, const RoomSegmentation& seg)
     for (int z = 0; z < V.nz; ++z)
         for (int y = 0; y < V.ny; ++y)
             for (int x = 0; x < V.nx; ++x) {
-                const int l = V.label[V.index(x, y, z)];
+                const int l = V.label_at(x, y, z);
                 const Eigen::Vector3d q = V.origin + Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5) * V.voxel;
                 if (l > 0) ++label_total[l];
                 const int t = b.room_at(q);
-                if (t > 0 && V.state[V.index(x, y, z)] == 1) ++in_truth[t][l];
+                if (t > 0 && V.state_at(x, y, z) == 1) ++in_truth[t][l];
             }
     std::size_t matched = 0;
     for (const auto& [t, hist] : in_truth) {
@@ -116,6 +116,20 @@ TEST(Rooms, AFinerVoxelFindsTheSameRooms) {
         EXPECT_EQ(seg.rooms.size(), b.rooms.size()) << "seed " << seed;
         EXPECT_EQ(matched_rooms(b, seg), b.rooms.size()) << "seed " << seed;
     }
+}
+
+TEST(Rooms, TheVolumeIsStoredOverTheColumnsRaysCross) {
+    // A plan at 45° to the axes fills about half of its bounding box: the corners outside no ray crosses are not
+    // stored, and the rooms are the same as ever.
+    const synth::Building b = synth::generate_building({"apartment", 3, 45.0});
+    const ScanSet s = scanned(b, 3);
+    const auto seg = segment_rooms(s, detect_storeys(s, {}, quiet()), {}, quiet());
+    const RoomVolume& V = seg.volume;
+    const double box = double(V.nx) * double(V.ny) * double(V.nz);
+    EXPECT_LT(double(V.label.size()), 0.75 * box);
+    EXPECT_EQ(V.label.size(), V.state.size());
+    EXPECT_EQ(seg.rooms.size(), b.rooms.size());
+    EXPECT_EQ(matched_rooms(b, seg), b.rooms.size());
 }
 
 TEST(Rooms, TheWallsStagesFacesJoinACorridorCutIntoPieces) {

@@ -81,14 +81,33 @@ struct DoorInfo {
     double width_m = 0, height_m = 0;
 };
 
-/// Dense label volume: label 0 = not a room (occupied, unknown or unreached free space).
+/// Label volume over the columns (x, y) that rays crossed: label 0 = not a room (occupied, unknown or unreached
+/// free space). Voxel (x, y, z) is at z · columns + column[y · nx + x]; a column no ray crossed (column −1) holds
+/// only unknown space and is not stored, so memory grows with the building's footprint, not with its bounding
+/// box (a building at 45° to the axes fills half of it). Compact columns are numbered in (y, x) order, so voxel
+/// indices increase in (z, y, x) order as in a dense grid. An empty `column` means every column, densely.
 struct RoomVolume {
     Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< world position of voxel (0,0,0)'s corner
     double voxel = 0.08;
     int nx = 0, ny = 0, nz = 0;
+    std::vector<std::int32_t> column;  ///< compact column of (x, y) at y · nx + x, or −1; empty: dense
+    std::vector<std::int32_t> xy;      ///< y · nx + x of each compact column
     std::vector<std::int32_t> label;
     std::vector<std::uint8_t> state;  ///< 0 unknown, 1 free, 2 occupied
-    std::size_t index(int x, int y, int z) const { return (std::size_t(z) * std::size_t(ny) + std::size_t(y)) * std::size_t(nx) + std::size_t(x); }
+
+    /// Voxels per layer: the stride of z.
+    std::size_t layer() const { return column.empty() ? std::size_t(nx) * std::size_t(ny) : xy.size(); }
+    /// Whether column (x, y) is stored (x, y within the grid).
+    bool stored(int x, int y) const { return column.empty() || column[std::size_t(y) * std::size_t(nx) + std::size_t(x)] >= 0; }
+    /// Index of a voxel of a stored column.
+    std::size_t index(int x, int y, int z) const {
+        const std::size_t c = std::size_t(y) * std::size_t(nx) + std::size_t(x);
+        return std::size_t(z) * layer() + (column.empty() ? c : std::size_t(column[c]));
+    }
+    /// Label of any voxel within the grid (0 in a column not stored).
+    std::int32_t label_at(int x, int y, int z) const { return stored(x, y) ? label[index(x, y, z)] : 0; }
+    /// State of any voxel within the grid (unknown in a column not stored).
+    std::uint8_t state_at(int x, int y, int z) const { return stored(x, y) ? state[index(x, y, z)] : 0; }
 };
 
 struct RoomStepTimes {
