@@ -787,17 +787,26 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             // that packing cut into pieces. A narrower contact may be a doorway without a leaf between two
             // rooms of an open plan, in a face that no wall closes (the apartment's hall and the room it opens
             // into, 0.93 m).
+            // Joined parts are measured again as one: three pieces meeting at one cut of the corridor (two of
+            // them side by side, each touching the third over part of the corridor's width) touch the third over
+            // the whole width once the two are one. A group is named by its smallest part, of the same face.
             LabelSets sets(std::size_t(base + next));  // labels are parts (< base) and base + untouched rooms
-            for (const auto& [ab, ct] : contacts()) {
-                const int a = ab.first, b2 = ab.second;
-                if (a >= base || b2 >= base) continue;
-                const auto &ka = part_key[std::size_t(a)], &kb = part_key[std::size_t(b2)];
-                if (std::get<1>(ka) != std::get<1>(kb) || std::get<2>(ka) != std::get<2>(kb)) continue;
-                double width = 0, height = 0;
-                Eigen::Vector3d centre;
-                extent(ct, width, height, centre);
-                if (width <= std::max(p.max_door_width_m, p.face_join_m)) continue;
-                sets.join(a, b2);
+            for (bool joined = true; joined;) {
+                joined = false;
+                for (const auto& [ab, ct] : contacts()) {
+                    const int a = ab.first, b2 = ab.second;
+                    if (a >= base || b2 >= base) continue;
+                    const auto &ka = part_key[std::size_t(a)], &kb = part_key[std::size_t(b2)];
+                    if (std::get<1>(ka) != std::get<1>(kb) || std::get<2>(ka) != std::get<2>(kb)) continue;
+                    double width = 0, height = 0;
+                    Eigen::Vector3d centre;
+                    extent(ct, width, height, centre);
+                    if (width <= std::max(p.max_door_width_m, p.face_join_m)) continue;
+                    joined = sets.join(a, b2) || joined;
+                }
+                if (joined)
+                    for (auto& l : V.label)
+                        if (l > 0) l = sets.find(l);
             }
             renumber([&](int l) { return sets.find(l); });
         }

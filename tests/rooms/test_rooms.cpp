@@ -118,6 +118,23 @@ TEST(Rooms, AFinerVoxelFindsTheSameRooms) {
     }
 }
 
+TEST(Rooms, AtFinerVoxelsTheCorridorIsStillOneRoom) {
+    // The office at 0.05 m voxels with the walls: the static scans see the corridor in thin fans of rays, and
+    // where three of its pieces meet at one cut, each pair touches over only part of its width. Joined pieces
+    // are measured again as one, so the corridor and every room come out whole.
+    const synth::Building b = synth::generate_building({"office", 1, -1});
+    const ScanSet s = scanned(b, 1);
+    PreprocessParams pp;
+    pp.outliers = pp.mls = false;
+    const auto pre = preprocess(s, pp, quiet());
+    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet(), s.sensor_stations());
+    RoomParams p;
+    p.voxel_m = 0.05;
+    const auto seg = segment_rooms(s, pre.storeys, p, quiet(), &plans);
+    EXPECT_EQ(seg.rooms.size(), b.rooms.size());
+    EXPECT_EQ(matched_rooms(b, seg), b.rooms.size());
+}
+
 TEST(Rooms, TheVolumeIsStoredOverTheColumnsRaysCross) {
     // A plan at 45° to the axes fills about half of its bounding box: the corners outside no ray crosses are not
     // stored, and the rooms are the same as ever.
