@@ -669,8 +669,8 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     // 3.5 m well 3 m high): a well whose seed reached a corridor and its rooms is a tenth of them on the other
     // storeys, and taken for a room of the corridor's storey it was cut into one room per storey.
     auto on_storey = [&](std::size_t n, std::size_t total) { return double(n) >= 0.1 * double(total) || double(n) * vox * vox * vox >= 20.0; };
-    // Rooms (by label) that span storeys: they are on more than one.
-    auto spanning_storeys = [&]() {
+    // Rooms (by label) that span storeys: they are on more than one. `main`: each room's storey of most voxels.
+    auto spanning_storeys = [&](std::vector<int>* main = nullptr) {
         std::vector<std::map<int, std::size_t>> by_storey(static_cast<std::size_t>(next));
         for (int z = 0; z < V.nz; ++z) {
             const int st = storey_of(storeys, V.origin.z() + (z + 0.5) * vox);
@@ -683,6 +683,14 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             for (const auto& [st, n] : by_storey[std::size_t(l)]) total += n;
             for (const auto& [st, n] : by_storey[std::size_t(l)]) big += on_storey(n, total);
             multi[std::size_t(l)] = big > 1;
+        }
+        if (main) {
+            main->assign(static_cast<std::size_t>(next), -1);
+            for (int l = 1; l < next; ++l) {
+                std::size_t most = 0;
+                for (const auto& [st, n] : by_storey[std::size_t(l)])
+                    if (n > most) most = n, (*main)[std::size_t(l)] = st;
+            }
         }
         return multi;
     };
@@ -701,12 +709,19 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     // cuts of step 8 part the two again.
     const bool with_walls = plans && !plans->empty();
     if (p.merge_contact_m2 > 0 && next > 2) {
-        const std::vector<char> multi = spanning_storeys();
+        std::vector<int> main;
+        const std::vector<char> multi = spanning_storeys(&main);
         LabelSets sets(static_cast<std::size_t>(next));
         bool merged = false;
         for (const auto& [ab, ct] : contacts()) {
             const bool ma = multi[std::size_t(ab.first)], mb = multi[std::size_t(ab.second)];
-            const bool stacked = ct.faces[2] * vox * vox > 1.0;  // one above the other: a well, a void
+            // One above the other (a well, a void): over a square metre of horizontal faces, between rooms mostly
+            // on two storeys or, on one storey, with more horizontal faces than vertical ones. Fronts that meet at
+            // a door in sparsely seen space meet over a ragged surface whose steps are horizontal faces too: at
+            // 0.05 m voxels, a square metre of them beside two of vertical ones. (A well's pieces meet along its
+            // flight as much as at a landing, so between storeys the share is not asked.)
+            const bool stacked = ct.faces[2] * vox * vox > 1.0 &&
+                                 (main[std::size_t(ab.first)] != main[std::size_t(ab.second)] || ct.faces[2] > ct.faces[0] + ct.faces[1]);
             if (!stacked && (ma != mb || (!ma && !with_walls) || ct.area(vox) <= (ma ? 1.0 : p.merge_contact_m2))) continue;
             merged = sets.join(ab.first, ab.second) || merged;
         }

@@ -23,7 +23,8 @@
 //     max_door_width_m reaches into by τ each are one (a passage wider than a door leaf);
 //  6b. joining: two spaces spanning storeys that touch over more than 1 m² are one (a stair well cut under a
 //     flight), and so are two rooms one of which lies on the other over more than 1 m² of horizontal faces
-//     (a well cut at a landing); with the walls' plans, two rooms of one storey touching over more than
+//     (a well cut at a landing: rooms mostly on two storeys, or on one with more horizontal faces than
+//     vertical); with the walls' plans, two rooms of one storey touching over more than
 //     merge_contact_m2 too (a corridor cut at a pinch);
 //  7. with the walls stage's plans: refinement by their closed room faces (see segment_rooms): a room over two
 //     faces is split, rooms of one face touching over more than face_join_m are one;
