@@ -60,6 +60,20 @@ ScanSet scanned(const synth::Building& b, std::uint64_t seed, const std::string&
     return synth::to_scan_set(synth::simulate_scans(b, sp, quiet()));
 }
 
+// What indoormap rooms hands the rooms stage: the scans preprocessed (without outlier removal and MLS, as the
+// command does) and the walls stage's floor plans.
+struct Walled {
+    PreprocessResult pre;
+    std::vector<FloorPlan> plans;
+};
+Walled with_walls(const ScanSet& s, const WallParams& wp = {}) {
+    PreprocessParams pp;
+    pp.outliers = pp.mls = false;
+    Walled w{preprocess(s, pp, quiet()), {}};
+    w.plans = extract_walls(w.pre.cloud, w.pre.storeys, wp, quiet(), s.sensor_stations());
+    return w;
+}
+
 }  // namespace
 
 TEST(Rooms, ApartmentHasFiveRoomsForDoorWidthsFrom06To10) {
@@ -124,10 +138,7 @@ TEST(Rooms, AtFinerVoxelsTheCorridorIsStillOneRoom) {
     // are measured again as one, so the corridor and every room come out whole.
     const synth::Building b = synth::generate_building({"office", 1, -1});
     const ScanSet s = scanned(b, 1);
-    PreprocessParams pp;
-    pp.outliers = pp.mls = false;
-    const auto pre = preprocess(s, pp, quiet());
-    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet(), s.sensor_stations());
+    const auto [pre, plans] = with_walls(s);
     RoomParams p;
     p.voxel_m = 0.05;
     const auto seg = segment_rooms(s, pre.storeys, p, quiet(), &plans);
@@ -156,10 +167,7 @@ TEST(Rooms, TheWallsStagesFacesJoinACorridorCutIntoPieces) {
     const synth::Building b = synth::generate_building({"office", 1, -1});
     const ScanSet s = scanned(b, 1);
     const auto storeys = detect_storeys(s, {}, quiet());
-    PreprocessParams pp;
-    pp.outliers = pp.mls = false;
-    const auto pre = preprocess(s, pp, quiet());
-    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet(), s.sensor_stations());
+    const auto [pre, plans] = with_walls(s);
     const auto alone = segment_rooms(s, pre.storeys, {}, quiet());
     const auto with_walls = segment_rooms(s, pre.storeys, {}, quiet(), &plans);
     EXPECT_LT(matched_rooms(b, alone), b.rooms.size());  // what the faces are for
@@ -173,10 +181,7 @@ TEST(Rooms, DoorsAreReportedWhereTheyAre) {
     // between two rooms is reported within 0.4 m of its centre and within 0.15 m of its width.
     const synth::Building b = synth::generate_building({"office", 1, -1});
     const ScanSet s = scanned(b, 1, "mobile");
-    PreprocessParams pp;
-    pp.outliers = pp.mls = false;
-    const auto pre = preprocess(s, pp, quiet());
-    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet(), s.sensor_stations());
+    const auto [pre, plans] = with_walls(s);
     const auto seg = segment_rooms(s, pre.storeys, {}, quiet(), &plans);
     std::size_t doors = 0, found = 0;
     for (const auto& d : b.doors) {
@@ -207,12 +212,9 @@ TEST(Rooms, TheWallsStagesDoorsCutRoomsTheSpheresJoined) {
     for (const auto& c : std::vector<Case>{{"hall", 1, 0.0, true}, {"nonmanhattan", 1, WallParams{}.extend_m, false}}) {
         const synth::Building b = synth::generate_building({c.preset, c.seed, -1});
         const ScanSet s = scanned(b, c.seed);
-        PreprocessParams pp;
-        pp.outliers = pp.mls = false;
-        const auto pre = preprocess(s, pp, quiet());
         WallParams wp;
         wp.extend_m = c.extend_m;
-        auto plans = extract_walls(pre.cloud, pre.storeys, wp, quiet(), s.sensor_stations());
+        auto [pre, plans] = with_walls(s, wp);
         if (!c.faces)
             for (auto& fp : plans) fp.faces.clear();
         RoomParams no_cuts;
@@ -246,10 +248,7 @@ TEST(Rooms, AStairWellsPiecesOneAboveTheOtherAreOneRoom) {
     // three storeys, and every room is matched.
     const synth::Building b = synth::generate_building({"house", 4, -1});
     const ScanSet s = scanned(b, 4);
-    PreprocessParams pp;
-    pp.outliers = pp.mls = false;
-    const auto pre = preprocess(s, pp, quiet());
-    const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, quiet(), s.sensor_stations());
+    const auto [pre, plans] = with_walls(s);
     const auto seg = segment_rooms(s, pre.storeys, {}, quiet(), &plans);
     EXPECT_EQ(seg.rooms.size(), b.rooms.size());
     EXPECT_EQ(matched_rooms(b, seg), b.rooms.size());
