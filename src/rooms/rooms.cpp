@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <tuple>
@@ -158,7 +159,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     V.ny = int((b.max.y() - b.min.y()) / vox) + 5;
     V.nz = int((b.max.z() - b.min.z()) / vox) + 5;
     const std::size_t plane = std::size_t(V.nx) * std::size_t(V.ny);  // columns of the bounding box
-    if (plane * std::size_t(V.nz) > 40'000'000'000ull)
+    if (plane > std::size_t(std::numeric_limits<std::int32_t>::max()) || plane * std::size_t(V.nz) > 40'000'000'000ull)
         throw UsageError(fmt::format("rooms: a {} by {} by {} voxel grid at {} m; use a larger --voxel", V.nx, V.ny, V.nz, vox));
     auto cell = [&](const Eigen::Vector3d& q, int& x, int& y, int& z) {
         x = int(std::floor((q.x() - lo.x()) / vox));
@@ -466,10 +467,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
                 const int z = int(k / C);
                 std::ptrdiff_t around[27];  // the 3 × 3 × 3 voxels around k, −1 where not stored
                 for (int dz = -1; dz <= 1; ++dz)
-                    for (int j = 0; j < 9; ++j) {
-                        const std::int32_t n = nb[9 * col + std::size_t(j)];
-                        around[9 * (dz + 1) + j] = n < 0 || z + dz < 0 || z + dz >= V.nz ? -1 : std::ptrdiff_t(std::size_t(z + dz) * C + std::size_t(n));
-                    }
+                    for (int j = 0; j < 9; ++j) around[9 * (dz + 1) + j] = step_at(col, z, j % 3 - 1, j / 3 - 1, dz);
                 auto at = [&](int dx, int dy, int dz) { return around[9 * (dz + 1) + 3 * (dy + 1) + dx + 1]; };
                 for (const Move& mv : moves) {
                     const std::ptrdiff_t n = at(mv.d[0], mv.d[1], mv.d[2]);
