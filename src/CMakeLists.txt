@@ -6,6 +6,7 @@ add_library(indoormap_core STATIC
   core/distance_transform.cpp
   core/grid_path.cpp
   core/kdtree.cpp
+  core/outline.cpp
   core/point_cloud.cpp
   core/scan_set.cpp)
 target_include_directories(indoormap_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
@@ -43,8 +44,10 @@ if(NOT INDOORMAP_IO_ONLY)
     synth/dataset.cpp
     synth/generator.cpp
     synth/geometry2d.cpp
+    synth/plan.cpp
+    synth/png_grey.cpp
     synth/scanner.cpp)
-  target_link_libraries(indoormap_synth PUBLIC indoormap_io nlohmann_json::nlohmann_json PRIVATE embree)
+  target_link_libraries(indoormap_synth PUBLIC indoormap_io nlohmann_json::nlohmann_json PRIVATE embree PNG::PNG)
   add_library(indoormap::synth ALIAS indoormap_synth)
 
   add_library(indoormap_report STATIC
@@ -100,7 +103,6 @@ if(NOT INDOORMAP_IO_ONLY)
     outputs/dxf.cpp
     outputs/indoorgml.cpp
     outputs/labels.cpp
-    outputs/outline.cpp
     outputs/report_html.cpp
     outputs/stage_outputs.cpp
     ${REPORT_ASSETS})

@@ -6,6 +6,7 @@
 #include "indoormap/eval/rooms_eval.hpp"
 #include "indoormap/eval/walls_eval.hpp"
 #include "indoormap/io/json_io.hpp"
+#include "indoormap/synth/plan.hpp"
 
 #include <fmt/format.h>
 
@@ -22,6 +23,9 @@ struct EvalOptions {
     double agent_radius = 0.3;           // navgraph
     std::size_t route_pairs = 100;
     std::uint64_t seed = 1;
+    std::string rooms_file = "rooms.geojson";  // rooms: the file of DIR scored
+    std::string plan;                          // navgraph: occupancy image the links must not cross
+    double plan_resolution = 0.05;
 };
 
 std::vector<WallSegment> walls_from_geojson(const std::filesystem::path& path) {
@@ -67,7 +71,7 @@ int run_eval_walls(const EvalOptions& o) {
 
 int run_eval_rooms(const EvalOptions& o) {
     const auto truth = truth_rooms_from_json(io::read_json(o.truth));
-    const auto path = std::filesystem::path(o.dir) / "rooms.geojson";
+    const auto path = std::filesystem::path(o.dir) / o.rooms_file;
     std::vector<Footprint> found;
     try {
         found = rooms_from_geojson(io::read_json(path));
@@ -111,7 +115,7 @@ int run_eval_navgraph(const EvalOptions& o) {
     } catch (const nlohmann::json::exception& e) {
         throw InputError(o.truth, std::string("not a truth.json: ") + e.what());
     }
-    const nlohmann::json j{{"nodes", m.nodes},
+    nlohmann::json j{{"nodes", m.nodes},
                            {"links", m.links},
                            {"marked_links", m.marked_links},
                            {"truth_pairs", m.truth_pairs},
@@ -131,6 +135,15 @@ int run_eval_navgraph(const EvalOptions& o) {
                            {"stairs_joined", m.stairs_joined},
                            {"false_pairs", m.false_pairs},
                            {"missed_pairs", m.missed_pairs}};
+    long crossing = -1;
+    if (!o.plan.empty()) {
+        const auto im = synth::read_png_grey(o.plan);
+        std::vector<std::uint8_t> occupied(im.grey.size());
+        for (int y = 0; y < im.height; ++y)
+            for (int x = 0; x < im.width; ++x) occupied[std::size_t(y) * std::size_t(im.width) + std::size_t(x)] = im.at(x, im.height - 1 - y) <= 250;
+        crossing = long(links_crossing_plan(g, occupied, im.width, im.height, o.plan_resolution));
+        j["links_crossing_plan"] = crossing;
+    }
     if (o.json) {
         std::printf("%s\n", j.dump(2).c_str());
         return 0;
@@ -151,6 +164,7 @@ int run_eval_navgraph(const EvalOptions& o) {
     std::printf("%-20s median %.3f x the geodesic optimum over %zu random pairs (%zu routed)\n", "route length",
                 m.median_route_ratio, m.route_pairs, m.routed_pairs);
     std::printf("%-20s %zu of %zu climbed\n", "stairs", m.stairs_joined, m.stairs);
+    if (crossing >= 0) std::printf("%-20s %ld links pass an occupied pixel of %s\n", "plan crossings", crossing, o.plan.c_str());
     return 0;
 }
 
@@ -172,6 +186,7 @@ void add_eval(CLI::App& app, Runner* run) {
     auto* rc = cmd->add_subcommand("rooms", "Precision, recall and mean IoU of rooms.geojson (> 85 % overlap, one-to-one), per-pixel recall and precision (ipa_room_segmentation), each truth room's best match");
     rc->add_option("--truth", r->truth, "truth.json written by indoormap synth")->required();
     rc->add_option("dir", r->dir, "Output folder of indoormap rooms")->required();
+    rc->add_option("--file", r->rooms_file, "The file of DIR to score (rooms_from_walls.geojson: the walls stage's room faces)")->capture_default_str();
     rc->add_option("--share", r->share, "Overlap needed, of the truth room and of the found room")->capture_default_str();
     rc->add_flag("--json", r->json, "Print JSON");
     rc->callback([run, r] { *run = [r](const GlobalOptions&) { return run_eval_rooms(*r); }; });
@@ -182,6 +197,8 @@ void add_eval(CLI::App& app, Runner* run) {
     nc->add_option("--agent-radius", n->agent_radius, "Agent radius the clearance and the truth walkable area use [m]")->capture_default_str();
     nc->add_option("--route-pairs", n->route_pairs, "Random start/goal pairs for the route length ratio")->capture_default_str();
     nc->add_option("--seed", n->seed, "Seed of the random pairs")->capture_default_str();
+    nc->add_option("--plan", n->plan, "Occupancy image (synth --plan): count the links that pass an occupied pixel")->check(CLI::ExistingFile);
+    nc->add_option("--plan-resolution", n->plan_resolution, "--plan's pixel size [m]")->check(CLI::PositiveNumber)->capture_default_str();
     nc->add_flag("--json", n->json, "Print JSON");
     nc->callback([run, n] { *run = [n](const GlobalOptions&) { return run_eval_navgraph(*n); }; });
 }

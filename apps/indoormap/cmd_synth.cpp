@@ -4,6 +4,7 @@
 #include "indoormap/core/error.hpp"
 #include "indoormap/report/plan_canvas.hpp"
 #include "indoormap/synth/dataset.hpp"
+#include "indoormap/synth/plan.hpp"
 
 #include <fmt/format.h>
 
@@ -21,18 +22,29 @@ struct SynthOptions {
     double rotation_deg = -1;
     bool overwrite = false;
     bool no_render = false;
+    synth::PlanParams plan;  ///< --plan: a storey from an occupancy image instead of a preset
 };
+
+// The plan's extent: its walls, or its rooms where it has no walls (a plan given as an image).
+std::pair<Eigen::Vector2d, Eigen::Vector2d> plan_bounds(const synth::Building& b) {
+    Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+    for (const auto& w : b.walls) {
+        lo = lo.cwiseMin(w.a).cwiseMin(w.b);
+        hi = hi.cwiseMax(w.a).cwiseMax(w.b);
+    }
+    if (b.walls.empty())
+        for (const auto& r : b.rooms)
+            for (const auto& p : r.polygon) {
+                lo = lo.cwiseMin(p);
+                hi = hi.cwiseMax(p);
+            }
+    return {lo - Eigen::Vector2d(1, 1), hi + Eigen::Vector2d(1, 1)};
+}
 
 void render(const synth::Building& b, const synth::Simulation& sim, const std::filesystem::path& dir) {
     for (const auto& st : b.storeys) {
-        Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-        for (const auto& w : b.walls) {
-            lo = lo.cwiseMin(w.a).cwiseMin(w.b);
-            hi = hi.cwiseMax(w.a).cwiseMax(w.b);
-        }
-        lo -= Eigen::Vector2d(1, 1);
-        hi += Eigen::Vector2d(1, 1);
-        report::PlanCanvas canvas(lo, hi, 40, fmt::format("{} seed {} - storey {} (floor {:.2f} m) - points 1.0-2.0 m above the floor",
+        const auto [lo, hi] = plan_bounds(b);
+        report::PlanCanvas canvas(lo, hi, b.walls.empty() ? 20 : 40, fmt::format("{} seed {} - storey {} (floor {:.2f} m) - points 1.0-2.0 m above the floor",
                                                           b.preset, b.seed, st.index, st.floor_z));
         for (const auto& r : b.rooms) {
             if (std::find(r.storeys.begin(), r.storeys.end(), st.index) == r.storeys.end()) continue;
@@ -67,14 +79,15 @@ int run_synth(const SynthOptions& o, const GlobalOptions& g) {
     sp.sensor = o.sensor;
     sp.points = o.points;
     sp.seed = o.seed;
-    const synth::Building b = synth::generate_building(gp);
+    synth::Building b = o.plan.plan.empty() ? synth::generate_building(gp) : synth::building_from_plan(o.plan);
+    b.seed = o.seed;
     const synth::Simulation sim = synth::simulate_scans(b, sp, *ctx);
     std::filesystem::create_directories(dir);
     const auto files = synth::write_dataset(dir, b, sp, sim);
     if (!o.no_render) render(b, sim, dir);
     std::size_t points = 0;
     for (const auto& s : sim.scans) points += s.cloud.size();
-    std::printf("%s: %zu storeys, %zu rooms, %zu walls, %zu doors; %s: %zu scans, %zu points -> %s\n", o.preset.c_str(),
+    std::printf("%s: %zu storeys, %zu rooms, %zu walls, %zu doors; %s: %zu scans, %zu points -> %s\n", b.preset.c_str(),
                 b.storeys.size(), b.rooms.size(), b.walls.size(), b.doors.size(), o.sensor.c_str(), files.size(), points,
                 dir.string().c_str());
     return 0;
@@ -92,6 +105,16 @@ void add_synth(CLI::App& app, Runner* run) {
     cmd->add_option("--seed", o->seed, "Varies the building and the scan; same seed, same bytes")->capture_default_str();
     cmd->add_option("--points", o->points, "Approximate total number of points")->check(CLI::Range(1000ul, 200'000'000ul))->capture_default_str();
     cmd->add_option("--rotation", o->rotation_deg, "Plan rotation [deg]; default: random from the seed")->check(CLI::Range(0.0, 360.0));
+    cmd->add_option("--plan", o->plan.plan, "A storey from a 2D occupancy image (PNG; grey > 250 is free floor, darker is wall) instead of a preset")
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--plan-truth", o->plan.truth, "--plan's rooms: the plan with strokes across the doorways (rooms: free components over 100 pixels)")
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--furniture", o->plan.furniture, "--plan furnished: pixels occupied here and free in the plan are low columns")
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--resolution", o->plan.resolution_m, "--plan's pixel size [m]")->check(CLI::PositiveNumber)->capture_default_str();
+    cmd->add_option("--storey-height", o->plan.storey_height_m, "--plan's floor-to-ceiling height [m]")->check(CLI::Range(0.6, 50.0))->capture_default_str();
+    cmd->add_option("--lintel", o->plan.lintel_m, "--plan: a lintel over each door of --plan-truth from this height to the ceiling [m]; 0 = open doorways")
+        ->check(CLI::NonNegativeNumber)->capture_default_str();
     cmd->add_option("--out", o->out, "Output folder (created; must be empty unless --overwrite)")->required();
     cmd->add_flag("--overwrite", o->overwrite, "Write into a non-empty --out folder");
     cmd->add_flag("--no-render", o->no_render, "Skip the plan_<storey>.png pictures");

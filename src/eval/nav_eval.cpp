@@ -293,4 +293,22 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
     return m;
 }
 
+std::size_t links_crossing_plan(const NavGraph& graph, const std::vector<std::uint8_t>& occupied, int w, int h, double cell) {
+    auto blocked = [&](const Eigen::Vector3d& p) {
+        const long x = long(std::floor(p.x() / cell)), y = long(std::floor(p.y() / cell));
+        return x >= 0 && y >= 0 && x < w && y < h && occupied[std::size_t(y) * std::size_t(w) + std::size_t(x)];
+    };
+    std::size_t crossing = 0;
+    for (const auto& l : graph.links) {
+        bool hit = false;
+        for (std::size_t i = 0; i + 1 < l.polyline.size() && !hit; ++i) {
+            const Eigen::Vector3d a = l.polyline[i], b = l.polyline[i + 1];
+            const int steps = std::max(1, int(std::ceil((b - a).head<2>().norm() / (cell / 4))));
+            for (int k = 0; k <= steps && !hit; ++k) hit = blocked(a + (b - a) * (double(k) / steps));
+        }
+        crossing += hit;
+    }
+    return crossing;
+}
+
 }  // namespace indoormap

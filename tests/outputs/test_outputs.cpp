@@ -1,5 +1,5 @@
 // Outlines, and the exports read back by the tools users open them with (GDAL/OGR as in QGIS, xmllint).
-#include "indoormap/outputs/outline.hpp"
+#include "indoormap/core/outline.hpp"
 #include "indoormap/outputs/outputs.hpp"
 
 #include "test_util.hpp"

@@ -3,6 +3,7 @@
 #include "indoormap/io/cloud_io.hpp"
 #include "indoormap/io/json_io.hpp"
 #include "indoormap/synth/dataset.hpp"
+#include "indoormap/synth/plan.hpp"
 
 #include "test_util.hpp"
 
@@ -244,3 +245,113 @@ TEST(Synth, BadParameters) {
 }
 
 }  // namespace
+
+// ---- a storey from a plan image (synth --plan) ----
+
+namespace {
+
+// A plan of w × h pixels, all free, with walls drawn as occupied rectangles [c0, c1) × [r0, r1) (image rows).
+struct HandPlan {
+    GreyImage im;
+    HandPlan(int w, int h) { im = {w, h, std::vector<std::uint8_t>(std::size_t(w) * std::size_t(h), 255)}; }
+    void fill(int c0, int r0, int c1, int r1, std::uint8_t v) {
+        for (int r = r0; r < r1; ++r)
+            for (int c = c0; c < c1; ++c) im.grey[std::size_t(r) * std::size_t(im.width) + std::size_t(c)] = v;
+    }
+};
+
+// Two rooms of 3 × 3 m (60 × 60 pixels of 5 cm) side by side, walls 0.2 m thick, a 1.0 m doorway in the wall
+// between them; the truth image strokes the doorway.
+HandPlan two_rooms() {
+    HandPlan p(128, 68);
+    p.fill(0, 0, 128, 4, 0);
+    p.fill(0, 64, 128, 68, 0);
+    p.fill(0, 0, 4, 68, 0);
+    p.fill(124, 0, 128, 68, 0);
+    p.fill(62, 0, 66, 24, 0);   // partition, above the doorway (rows 24-43 open: 1.0 m)
+    p.fill(62, 44, 66, 68, 0);
+    return p;
+}
+
+}  // namespace
+
+TEST(SynthPlan, RoomsDoorsAndStationsComeFromTheImages) {
+    test::TempDir dir;
+    HandPlan plan = two_rooms();
+    HandPlan truth = plan;
+    truth.fill(63, 24, 65, 44, 0);  // the stroke across the doorway
+    HandPlan furnished = plan;
+    furnished.fill(20, 20, 22, 22, 0);  // a table leg in the left room
+    write_png_grey(dir.path() / "plan.png", plan.im);
+    write_png_grey(dir.path() / "gt.png", truth.im);
+    write_png_grey(dir.path() / "furn.png", furnished.im);
+    PlanParams pp;
+    pp.plan = dir.path() / "plan.png";
+    pp.truth = dir.path() / "gt.png";
+    pp.furniture = dir.path() / "furn.png";
+    pp.lintel_m = 2.0;
+    const Building b = building_from_plan(pp);
+    ASSERT_EQ(b.rooms.size(), 2u);
+    // Left room: pixels 4-61 by 60 rows, and the doorway column beside the stroke.
+    EXPECT_NEAR(b.rooms[0].area(), (58 * 60 + 20) * 0.0025, 0.01);
+    ASSERT_EQ(b.doors.size(), 1u);
+    EXPECT_EQ(b.doors[0].room_a, 1);
+    EXPECT_EQ(b.doors[0].room_b, 2);
+    EXPECT_NEAR(b.doors[0].width, 1.0, 0.051);
+    EXPECT_NEAR(b.doors[0].centre.x(), 3.2, 0.03);
+    EXPECT_NEAR(b.doors[0].centre.y(), 1.7, 0.03);  // rows 24-43 of 68: y from 1.2 to 2.2 m
+    ASSERT_EQ(b.scan_positions.size(), 2u);
+    EXPECT_EQ(b.room_at(b.scan_positions[0] + Vec3(0, 0, 1)), 1);
+    EXPECT_EQ(b.room_at(b.scan_positions[1] + Vec3(0, 0, 1)), 2);
+    ASSERT_EQ(b.objects.size(), 1u);
+    EXPECT_EQ(b.objects[0].room, 1);
+    EXPECT_NEAR(b.objects[0].centre.x(), 1.05, 1e-9);
+    // The walk goes from one station to the other through the doorway, never through a wall.
+    ASSERT_GE(b.walk.size(), 3u);
+    for (const auto& q : b.walk) {
+        const int c = int(q.x() / 0.05), r = 67 - int(q.y() / 0.05);
+        EXPECT_GT(plan.im.at(c, r), 250) << q.transpose();
+    }
+    // A lintel spans the doorway from 2.0 m; the walls reach the ceiling.
+    bool lintel = false;
+    for (const auto& s : b.solids) lintel = lintel || (std::abs(s.corners[0].z() - 2.0) < 1e-9 && std::abs(s.corners[4].z() - 2.6) < 1e-9);
+    EXPECT_TRUE(lintel);
+    // Scanned, every floor point carries the room it lies in.
+    ScanParams sp;
+    sp.points = 20000;
+    const Simulation sim = simulate_scans(b, sp, quiet());
+    std::size_t floor_points = 0;
+    for (const auto& sc : sim.scans) {
+        const auto& room = sc.cloud.find_field("room")->values;
+        for (std::size_t i = 0; i < sc.cloud.size(); ++i) {
+            if (sc.cloud.classification[i] != std::uint8_t(Label::Floor) || room[i] == 0) continue;
+            ++floor_points;
+            EXPECT_EQ(int(room[i]), b.room_at(Vec3(sc.cloud.x[i], sc.cloud.y[i], 0.5)));
+        }
+    }
+    EXPECT_GT(floor_points, 1000u);
+}
+
+TEST(SynthPlan, BadImagesAreRefusedWithTheirName) {
+    test::TempDir dir;
+    write_png_grey(dir.path() / "plan.png", two_rooms().im);
+    write_png_grey(dir.path() / "small.png", HandPlan(10, 10).im);
+    {
+        std::ofstream f(dir.path() / "not.png");
+        f << "this is not a PNG";
+    }
+    PlanParams pp;
+    pp.plan = dir.path() / "not.png";
+    try {
+        building_from_plan(pp);
+        FAIL() << "a text file was read as a plan";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("not.png"), std::string::npos) << e.what();
+    }
+    pp.plan = dir.path() / "plan.png";
+    pp.truth = dir.path() / "small.png";
+    EXPECT_THROW(building_from_plan(pp), InputError);
+    pp.truth.clear();
+    pp.lintel_m = 3.0;  // above the ceiling
+    EXPECT_THROW(building_from_plan(pp), UsageError);
+}

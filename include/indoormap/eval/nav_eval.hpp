@@ -40,6 +40,10 @@ struct NavMetrics {
     std::vector<std::pair<int, int>> false_pairs, missed_pairs;  ///< truth room ids
 };
 
+/// Links of storey 0 whose polyline passes an occupied cell of a plan (row-major w × h, y up, cell (0, 0)'s
+/// corner at the origin): a way through a wall. Sampled every quarter cell.
+std::size_t links_crossing_plan(const NavGraph& graph, const std::vector<std::uint8_t>& occupied, int w, int h, double cell_m);
+
 NavMetrics evaluate_navgraph(const NavGraph& graph, const nlohmann::json& truth, double agent_radius_m, std::size_t route_pairs = 100,
                              std::uint64_t seed = 1);
 

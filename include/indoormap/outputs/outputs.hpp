@@ -4,7 +4,7 @@
 #pragma once
 
 #include "indoormap/navigation/navgraph.hpp"
-#include "indoormap/outputs/outline.hpp"
+#include "indoormap/core/outline.hpp"
 #include "indoormap/preprocess/storeys.hpp"
 #include "indoormap/rooms/rooms.hpp"
 #include "indoormap/walls/walls.hpp"

@@ -1,4 +1,4 @@
-#include "indoormap/outputs/outline.hpp"
+#include "indoormap/core/outline.hpp"
 
 #include "indoormap/core/geometry2d.hpp"
 
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <unordered_map>
 
-namespace indoormap::outputs {
+namespace indoormap {
 
 double signed_area(const Ring& r) {
     double a = 0;
@@ -91,4 +91,4 @@ std::map<int, MultiPolygon> label_outlines(const std::vector<std::int32_t>& L, i
     return out;
 }
 
-}  // namespace indoormap::outputs
+}  // namespace indoormap

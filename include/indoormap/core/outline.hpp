@@ -1,4 +1,5 @@
-// Outlines of regions of a label raster as polygons with holes (for GeoJSON, DXF, IndoorGML and the report):
+// Outlines of regions of a label raster as polygons with holes (room footprints for GeoJSON, DXF, IndoorGML
+// and the report; truth rooms of a synth plan):
 // cell boundaries are chained into rings with the region on their left, so outer rings run counter-clockwise
 // and holes clockwise; where two cells of a region touch only at a corner the rings are kept apart (regions
 // are 4-connected), so every ring is simple. Collinear vertices are dropped.
@@ -10,7 +11,7 @@
 #include <map>
 #include <vector>
 
-namespace indoormap::outputs {
+namespace indoormap {
 
 using Ring = std::vector<Eigen::Vector2d>;  ///< open ring (the first vertex is not repeated)
 struct Polygon {
@@ -25,4 +26,4 @@ std::map<int, MultiPolygon> label_outlines(const std::vector<std::int32_t>& labe
 
 double signed_area(const Ring& r);
 
-}  // namespace indoormap::outputs
+}  // namespace indoormap
