@@ -70,7 +70,9 @@ if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap::eval ALIAS indoormap_eval)
 
   add_library(indoormap_rooms STATIC
-    rooms/rooms.cpp)
+    rooms/passages.cpp
+    rooms/rooms.cpp
+    rooms/station_rooms.cpp)
   target_link_libraries(indoormap_rooms PUBLIC indoormap_preprocess indoormap_walls PRIVATE Boost::graph)
   add_library(indoormap::rooms ALIAS indoormap_rooms)
 

@@ -71,6 +71,11 @@ void add_rooms(CLI::App& app, Runner* run) {
                     "With the walls: rooms of one closed face touching over wider than this are one (a corridor cut into pieces); "
                     "a narrower contact may be a doorway without a leaf [m]")
         ->capture_default_str();
+    cmd->add_option("--passage-ratio", o->p.passage_ratio,
+                    "A passage narrower than this share of the clearance of both spaces it joins is a doorway: rooms split there "
+                    "whatever its width (0 = off)")
+        ->capture_default_str();
+    cmd->add_option("--passage-min-peak", o->p.passage_min_peak_m, "A space of smaller clearance is no room of its own [m]")->capture_default_str();
     cmd->add_option("--min-room", o->p.min_room_m3, "A smaller room joins the room it touches most (0 = off) [m3]")->capture_default_str();
     cmd->add_option("--overlap", o->p.overlap, "Max overlap degree of two spheres")->capture_default_str();
     cmd->add_option("--min-sphere", o->p.min_sphere_m, "Packing stops at spheres this small, or a voxel if larger [m]")->capture_default_str();

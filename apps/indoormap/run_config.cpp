@@ -86,6 +86,8 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"rooms", "min_room_m3", "a smaller room joins the room it touches most; 0 = off [m3]", &r.min_room_m3},
         {"rooms", "wall_door_max_m", "with the walls: door openings up to this width, closed, cut rooms in two (0 = off) [m]", &r.wall_door_max_m},
         {"rooms", "min_part_m2", "... into parts of at least this floor area [m2]", &r.min_part_m2},
+        {"rooms", "passage_ratio", "a passage narrower than this share of the clearance of both spaces it joins is a doorway; 0 = off [1]", &r.passage_ratio},
+        {"rooms", "passage_min_peak_m", "a space of smaller clearance is no room of its own [m]", &r.passage_min_peak_m},
         {"rooms", "overlap", "max overlap degree of two spheres", &r.overlap},
         {"rooms", "min_sphere_m", "packing stops at spheres this small, or a voxel if larger [m]", &r.min_sphere_m},
         {"rooms", "min_volume_m3", "smaller seed rooms are dropped [m3]", &r.min_volume_m3},

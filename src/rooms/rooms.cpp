@@ -1,5 +1,8 @@
 #include "indoormap/rooms/rooms.hpp"
 
+#include "indoormap/rooms/passages.hpp"
+#include "indoormap/rooms/station_rooms.hpp"
+
 #include "indoormap/core/distance_transform.hpp"
 #include "indoormap/core/error.hpp"
 #include "indoormap/core/geometry2d.hpp"
@@ -982,6 +985,10 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             }
         if (merged) renumber([&](int l) { return sets.find(l); });
     }
+    // ---- 8b. doorways of any width: saddles of the plan's clearance (rooms/passages.hpp) ---------------------
+    next = split_at_passages(V, storeys, p, next);
+    // ---- 8c. a room for every station in free space no room holds (rooms/station_rooms.hpp) --------------------
+    next = station_rooms(V, scans, p, next);
     // ---- 9. a room smaller than min_room_m3 (a pocket under a landing or a table that kept a seed) joins the
     // room it touches over the largest area.
     if (p.min_room_m3 > 0 && next > 2) {

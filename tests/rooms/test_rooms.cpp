@@ -2,6 +2,7 @@
 #include "indoormap/io/scan_set_io.hpp"
 #include "indoormap/preprocess/pipeline.hpp"
 #include "indoormap/rooms/rooms.hpp"
+#include "indoormap/synth/plan.hpp"
 #include "indoormap/synth/scanner.hpp"
 
 #include "test_util.hpp"
@@ -309,4 +310,71 @@ TEST(RoomsEval, OverlapRuleIsOneToOne) {
     EXPECT_TRUE(m.per_truth[0].matched);
     EXPECT_EQ(m.per_truth[1].found_id, 11);
     EXPECT_FALSE(m.per_truth[1].matched);
+}
+
+// ---- 8b. doorways of any width (rooms/passages.hpp), on hand-drawn plans (synth --plan) ----
+
+namespace {
+
+// A plan image of free pixels (5 cm) with occupied rectangles [c0, c1) × [r0, r1) (image rows), built into a
+// 2.6 m storey with open doorways (no lintel) and scanned with a station per room.
+struct DrawnPlan {
+    synth::GreyImage im;
+    DrawnPlan(int w, int h) : im{w, h, std::vector<std::uint8_t>(std::size_t(w) * std::size_t(h), 255)} { wall(0, 0, w, 4), wall(0, h - 4, w, h), wall(0, 0, 4, h), wall(w - 4, 0, w, h); }
+    DrawnPlan& wall(int c0, int r0, int c1, int r1) {
+        for (int r = r0; r < r1; ++r)
+            for (int c = c0; c < c1; ++c) im.grey[std::size_t(r) * std::size_t(im.width) + std::size_t(c)] = 0;
+        return *this;
+    }
+    synth::Building building(const test::TempDir& dir, const DrawnPlan* truth = nullptr) const {
+        synth::write_png_grey(dir / "plan.png", im);
+        synth::PlanParams pp;
+        pp.plan = dir / "plan.png";
+        if (truth) {
+            synth::write_png_grey(dir / "truth.png", truth->im);
+            pp.truth = dir / "truth.png";
+        }
+        return synth::building_from_plan(pp);
+    }
+};
+
+}  // namespace
+
+TEST(Rooms, AnOpenDoorwayWiderThanADoorLeafPartsTwoRooms) {
+    // Two rooms of 4.0 × 3.6 m, a 1.6 m doorway with no lintel between them (twice the widest door leaf that
+    // the spheres and step 6 know): seed 001 alone finds one room; the plan's clearance saddle parts them.
+    test::TempDir dir;
+    DrawnPlan plan(170, 80);
+    plan.wall(83, 0, 87, 24).wall(83, 56, 87, 80);  // rows 24-55 open: 1.6 m
+    DrawnPlan truth = plan;
+    truth.wall(84, 24, 86, 56);
+    const synth::Building b = plan.building(dir, &truth);
+    ASSERT_EQ(b.rooms.size(), 2u);
+    const ScanSet s = scanned(b, 1);
+    const auto storeys = detect_storeys(s, {}, quiet());
+    RoomParams p;
+    EXPECT_EQ(segment_rooms(s, storeys, p, quiet()).rooms.size(), 1u);  // the step is off by default
+    p.passage_ratio = 0.8;
+    const auto seg = segment_rooms(s, storeys, p, quiet());
+    EXPECT_EQ(seg.rooms.size(), 2u);
+    EXPECT_EQ(matched_rooms(b, seg), 2u);
+}
+
+TEST(Rooms, ARoomWithANicheAndAWideJointStaysOneRoom) {
+    // An L of a 4 m wide room and a 2.8 m wide, 2.4 m long arm, and a niche 2.4 m wide and 1.2 m deep in the
+    // room's left wall: where the spaces join, the clearance is that of the narrower one, no saddle: one room.
+    // (The station sees the whole arm: an arm seen only in part, its far walls unseen, shows a clearance
+    // maximum of its own; docs/rooms.md.)
+    test::TempDir dir;
+    DrawnPlan plan(160, 150);
+    plan.wall(108, 60, 160, 150);                  // the arm: rows 4-59 right of the room
+    plan.wall(0, 0, 28, 60).wall(0, 108, 28, 150);  // the left wall 1.4 m thick, but for the niche (rows 60-107)
+    const synth::Building b = plan.building(dir);
+    ASSERT_EQ(b.rooms.size(), 1u);
+    const ScanSet s = scanned(b, 2);
+    RoomParams p;
+    p.passage_ratio = 0.8;
+    const auto seg = segment_rooms(s, detect_storeys(s, {}, quiet()), p, quiet());
+    EXPECT_EQ(seg.rooms.size(), 1u);
+    EXPECT_EQ(matched_rooms(b, seg), 1u);
 }

@@ -1,0 +1,28 @@
+// Step 8b of the rooms stage: rooms split at the doorways of their plan, whatever the doorways' width.
+//
+// A doorway is where free space narrows between two larger spaces: a saddle of the clearance. Per storey, the
+// plan at shoulder height (1.0–1.8 m above the floor: above furniture, below lintels; a column is free when
+// the band holds a free voxel and no occupied one) gets its 2D distance transform; each room's cells are
+// flooded from their clearance maxima down (a watershed). Where two floods meet at a clearance below
+// `passage_ratio` of the lower of their two peaks, the meeting place is a doorway and they stay two rooms;
+// at or above it (a bump in a wall, a corridor's joint, a niche open over its width) they are one. The rule
+// compares the passage with the spaces it joins, not with a door width: a 2 m double door between two halls
+// and a 0.8 m door between a closet and a corridor are both doorways, a 2.4 m opening into a 2.6 m wide
+// niche is not. Regions whose peak is under passage_min_peak_m (narrower than a person) never stand alone,
+// and regions under min_part_m2 of floor join the region they share the longest border with. Columns of the
+// room outside the band's cells take the region of the nearest band cell. Rooms that span storeys are left
+// alone. Cost: a sort of the room's band cells and a union-find over them.
+#pragma once
+
+#include "indoormap/preprocess/storeys.hpp"
+#include "indoormap/rooms/rooms.hpp"
+
+#include <vector>
+
+namespace indoormap {
+
+/// Splits rooms of V.label (1 .. next−1) at doorways; new rooms get labels from `next` on. Returns the next
+/// free label.
+int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, const RoomParams& params, int next);
+
+}  // namespace indoormap
