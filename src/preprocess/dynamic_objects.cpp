@@ -124,133 +124,167 @@ std::vector<bool> seen_through_static(const ScanSet& s, const DynamicParams& p, 
     return keep;
 }
 
-}  // namespace
-
-std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, Context& ctx) {
-    if (!(p.voxel_m > 0)) throw UsageError("dynamic objects: voxel must be positive");
-    if (!(p.object_link_m > 0) || !(p.object_time_s > 0) || !(p.object_share > 0 && p.object_share <= 1))
-        throw UsageError("dynamic objects: the object vote needs a positive link distance and time, and a share in (0, 1]");
-    const PointCloud& c = s.points;
-    const std::size_t n = c.size();
-    std::vector<bool> keep(n, true);
-    if (n == 0 || !s.has_sensor_positions()) return keep;
-    auto timer = ctx.timer("dynamic objects");
-    const bool static_scans = s.viewpoint_count() == s.scans.size() && s.scans.size() > 1;
-    if (!static_scans && (s.trajectory.empty() || !c.has_time())) return keep;
-    // Static scans have two kinds of evidence: the range images of the other scans (dense where a scan
-    // sees well) and the rays themselves; a point either finds seen through is dynamic.
-    if (static_scans) keep = seen_through_static(s, p, ctx);
-
-    // The tested points: all, or a uniform sample of at most max_tested (the others then take the decision of
-    // their nearest tested point).
-    const std::size_t t_stride = std::max<std::size_t>(1, (n + p.max_tested - 1) / std::max<std::size_t>(1, p.max_tested));
-    PointCloud sample;
+// The points the rays test: all, or a uniform sample of at most max_tested (the others then take the decision of
+// their nearest tested point).
+struct Tested {
+    std::size_t stride = 1;
+    PointCloud sample;              // when stride > 1
     std::vector<std::uint32_t> of;  // tested point -> cloud index
-    if (t_stride > 1) {
-        sample.origin = c.origin;
-        for (std::size_t i = 0; i < n; i += t_stride) {
-            of.push_back(std::uint32_t(i));
-            sample.x.push_back(c.x[i]);
-            sample.y.push_back(c.y[i]);
-            sample.z.push_back(c.z[i]);
+    std::size_t original(std::size_t i) const { return stride > 1 ? std::size_t(of[i]) : i; }
+};
+
+// Every stride-th point of c, the stride such that at most max_tested are taken.
+Tested tested_points(const PointCloud& c, std::size_t max_tested) {
+    const std::size_t n = c.size();
+    Tested t;
+    t.stride = std::max<std::size_t>(1, (n + max_tested - 1) / std::max<std::size_t>(1, max_tested));
+    if (t.stride > 1) {
+        t.sample.origin = c.origin;
+        for (std::size_t i = 0; i < n; i += t.stride) {
+            t.of.push_back(std::uint32_t(i));
+            t.sample.x.push_back(c.x[i]);
+            t.sample.y.push_back(c.y[i]);
+            t.sample.z.push_back(c.z[i]);
         }
     }
-    const PointCloud& T = t_stride > 1 ? sample : c;
-    const std::size_t nt = T.size();
-    auto orig = [&](std::size_t i) { return t_stride > 1 ? std::size_t(of[i]) : i; };
+    return t;
+}
 
-    // Every tested point's local surface, from its k nearest points of all times: the plane through their
-    // mean and the ellipse of their spread in it (1 σ along each in-plane axis).
-    // When a point was measured: its scan, or its time along the walk (from the walk's start, in float).
-    auto when = [&](std::size_t i) {
-        return static_scans ? float(c.scan_id[i]) : float(c.time[i] - s.trajectory.poses.front().time);
-    };
-    const std::size_t k = std::max<std::size_t>(4, p.neighbours);
-    const PointIndex index(T);
-    struct Patch {
-        Eigen::Vector3f mean, normal, u;
-        float inv_su = 0, inv_sv = 0;  // 0: no surface here
-    };
-    std::vector<Patch> patch(nt);
-    // Where the k points are no surface (a corner, an object's edge), their nearest half may be.
-    auto fit = [&](const std::uint32_t* idx, std::size_t found, Patch& f, std::uint8_t* horizontal = nullptr) {
-        const LocalShape sh = local_shape(T, idx, found);
-        const bool level = std::abs(sh.axes.col(0).z()) > std::cos(25.0 * M_PI / 180.0);
-        if (horizontal) *horizontal = level;
-        // A surface only where the neighbourhood is one: not a line (a scan line of sparse data gives no
-        // plane) and thin across.
-        const Eigen::Vector3d& ev = sh.eigenvalues;
-        if (!(ev(1) > 0.05 * ev(2)) || !(ev(0) < 0.25 * ev(1))) return false;
-        // Horizontal surfaces are floors, ceilings, table tops: seen at grazing angles through the noise of
-        // far returns, and what a pedestrian shows of them is little.
-        if (level) return false;
-        f.mean = sh.mean.cast<float>();
-        f.normal = sh.axes.col(0).cast<float>();
-        f.u = sh.axes.col(2).cast<float>();
-        f.inv_su = float(1.0 / std::sqrt(ev(2)));
-        f.inv_sv = float(1.0 / std::sqrt(ev(1)));
-        return true;
-    };
-    // For the object vote below: whether a point was seen at one observation only (no point of another scan,
-    // or of a time object_time_s apart, within object_link_m) and is no horizontal surface (the floor a
-    // pedestrian stands on, seen at that time too, would join it to the room); and how far it links
-    // (object_link_m; sparse points, far from the sensor, as far as twice their 4th neighbour's distance).
-    const bool vote = p.object_share < 1;
+// When a point was measured: its scan, or its time along the walk (from the walk's start, in float).
+struct Clock {
+    const ScanSet& s;
+    bool static_scans;
+    float operator()(std::size_t i) const {
+        return static_scans ? float(s.points.scan_id[i]) : float(s.points.time[i] - s.trajectory.poses.front().time);
+    }
+};
+
+// A tested point's local surface: the plane through the mean of its k nearest points of all times and the
+// ellipse of their spread in it (1 σ along each in-plane axis).
+struct Patch {
+    Eigen::Vector3f mean, normal, u;
+    float inv_su = 0, inv_sv = 0;  // 0: no surface here
+};
+
+// The surface of the points idx[0, found) of T into f; false (f untouched) where they are none. *horizontal,
+// when given, says whether their plane is level.
+bool fit_patch(const PointCloud& T, const std::uint32_t* idx, std::size_t found, Patch& f, std::uint8_t* horizontal = nullptr) {
+    const LocalShape sh = local_shape(T, idx, found);
+    const bool level = std::abs(sh.axes.col(0).z()) > std::cos(25.0 * M_PI / 180.0);
+    if (horizontal) *horizontal = level;
+    // A surface only where the neighbourhood is one: not a line (a scan line of sparse data gives no
+    // plane) and thin across.
+    const Eigen::Vector3d& ev = sh.eigenvalues;
+    if (!(ev(1) > 0.05 * ev(2)) || !(ev(0) < 0.25 * ev(1))) return false;
+    // Horizontal surfaces are floors, ceilings, table tops: seen at grazing angles through the noise of
+    // far returns, and what a pedestrian shows of them is little.
+    if (level) return false;
+    f.mean = sh.mean.cast<float>();
+    f.normal = sh.axes.col(0).cast<float>();
+    f.u = sh.axes.col(2).cast<float>();
+    f.inv_su = float(1.0 / std::sqrt(ev(2)));
+    f.inv_sv = float(1.0 / std::sqrt(ev(1)));
+    return true;
+}
+
+// Where the k points are no surface (a corner, an object's edge), their nearest half may be: fitted into f.
+void fit_nearest_half(const PointCloud& T, const std::uint32_t* idx, const float* d2, std::size_t found, Patch& f) {
+    std::pair<float, std::uint32_t> by_distance[64];
+    const std::size_t m = std::min<std::size_t>(64, found);
+    for (std::size_t j = 0; j < m; ++j) by_distance[j] = {d2[j], idx[j]};
+    const std::size_t h = std::max<std::size_t>(4, m / 2);
+    std::partial_sort(by_distance, by_distance + h, by_distance + m);
+    std::uint32_t half[64];
+    for (std::size_t j = 0; j < h; ++j) half[j] = by_distance[j].second;
+    fit_patch(T, half, h, f);
+}
+
+// Whether tested point i, with its k nearest points idx and squared distances d2, was seen at one observation
+// only (no point of another observation within link2); reach2[i] becomes how far it links (link2; sparse
+// points, far from the sensor, as far as twice their 4th neighbour's distance).
+bool observed_once(std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found, const Clock& when, const Tested& tested,
+                   float link2, float object_time, std::vector<float>& reach2) {
+    const float wi = when(tested.original(i));
+    float nearest[4] = {1e30f, 1e30f, 1e30f, 1e30f};
+    bool once = true;
+    for (std::size_t j = 0; j < found; ++j) {
+        if (idx[j] == i) continue;
+        if (d2[j] <= link2) once = once && std::abs(when(tested.original(idx[j])) - wi) < object_time;
+        if (d2[j] < nearest[3]) {
+            std::size_t q = 3;
+            while (q > 0 && nearest[q - 1] > d2[j]) nearest[q] = nearest[q - 1], --q;
+            nearest[q] = d2[j];
+        }
+    }
+    reach2[i] = std::max(link2, nearest[3] < 1e30f ? 4.0f * nearest[3] : 0.0f);
+    return once;
+}
+
+// Per tested point: its surface; and for the object vote, whether it was seen at one observation only and is no
+// horizontal surface, and how far it links (the vectors of the vote empty without one).
+struct Surfaces {
+    std::vector<Patch> patch;
+    std::vector<std::uint8_t> one_time;
+    std::vector<std::uint8_t> flat;  // the k nearest points spread horizontally (floors, table tops)
+    std::vector<float> reach2;
+};
+
+// The surfaces of the tested points T from their k nearest points (index over T). For the object vote: whether a
+// point was seen at one observation only (no point of another scan, or of a time object_time_s apart, within
+// object_link_m) and is no horizontal surface (the floor a pedestrian stands on, seen at that time too, would
+// join it to the room); and how far it links.
+Surfaces local_surfaces(const PointCloud& T, const PointIndex& index, std::size_t k, const Tested& tested, const Clock& when,
+                        const DynamicParams& p, bool static_scans, bool vote) {
+    const std::size_t nt = T.size();
+    Surfaces sf;
+    sf.patch.resize(nt);
     const float object_time = static_scans ? 0.5f : float(p.object_time_s);
     const float link2 = float(p.object_link_m * p.object_link_m);
-    std::vector<std::uint8_t> one_time(vote ? nt : 0, 0);
-    std::vector<std::uint8_t> flat(vote ? nt : 0, 0);  // the k nearest points spread horizontally (floors, table tops)
-    std::vector<float> reach2(vote ? nt : 0, 0.0f);
-    auto observed_once = [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
-        const float wi = when(orig(i));
-        float nearest[4] = {1e30f, 1e30f, 1e30f, 1e30f};
-        bool once = true;
-        for (std::size_t j = 0; j < found; ++j) {
-            if (idx[j] == i) continue;
-            if (d2[j] <= link2) once = once && std::abs(when(orig(idx[j])) - wi) < object_time;
-            if (d2[j] < nearest[3]) {
-                std::size_t q = 3;
-                while (q > 0 && nearest[q - 1] > d2[j]) nearest[q] = nearest[q - 1], --q;
-                nearest[q] = d2[j];
-            }
-        }
-        reach2[i] = std::max(link2, nearest[3] < 1e30f ? 4.0f * nearest[3] : 0.0f);
-        return once;
-    };
+    sf.one_time.assign(vote ? nt : 0, 0);
+    sf.flat.assign(vote ? nt : 0, 0);
+    sf.reach2.assign(vote ? nt : 0, 0.0f);
     index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
-        const bool once = vote && observed_once(i, idx, d2, found);
-        const bool surface = found >= 4 && fit(idx, found, patch[i], vote ? &flat[i] : nullptr);
-        if (vote) one_time[i] = once && !flat[i];
+        const bool once = vote && observed_once(i, idx, d2, found, when, tested, link2, object_time, sf.reach2);
+        const bool surface = found >= 4 && fit_patch(T, idx, found, sf.patch[i], vote ? &sf.flat[i] : nullptr);
+        if (vote) sf.one_time[i] = once && !sf.flat[i];
         if (found < 4 || surface) return;
-        std::pair<float, std::uint32_t> by_distance[64];
-        const std::size_t m = std::min<std::size_t>(64, found);
-        for (std::size_t j = 0; j < m; ++j) by_distance[j] = {d2[j], idx[j]};
-        const std::size_t h = std::max<std::size_t>(4, m / 2);
-        std::partial_sort(by_distance, by_distance + h, by_distance + m);
-        std::uint32_t half[64];
-        for (std::size_t j = 0; j < h; ++j) half[j] = by_distance[j].second;
-        fit(half, h, patch[i]);
+        fit_nearest_half(T, idx, d2, found, sf.patch[i]);
     });
-    ctx.check_cancelled();
+    return sf;
+}
 
-    // Points binned by traversal voxel (local coordinates), coarsened if the grid would be huge.
+// The traversal voxels over c's bounds (local coordinates), coarsened if the grid would be huge.
+Grid traversal_grid(const PointCloud& c, double voxel_m) {
     const Bounds b = c.bounds();
     Grid g;
-    g.voxel = p.voxel_m;
+    g.voxel = voxel_m;
     const Eigen::Vector3d ext = b.size();
     while ((ext.x() / g.voxel + 3) * (ext.y() / g.voxel + 3) * (ext.z() / g.voxel + 3) > 1e8) g.voxel *= 1.5;
     g.lo = b.min - c.origin - Eigen::Vector3d::Constant(g.voxel);
     g.nx = int(ext.x() / g.voxel) + 3;
     g.ny = int(ext.y() / g.voxel) + 3;
     g.nz = int(ext.z() / g.voxel) + 3;
-    // The surfaces binned by voxel, stored in voxel order (a voxel's records sit together in memory), in float:
-    // pu and pv are the in-plane offsets in units of σ.
-    struct Record {
-        float mx, my, mz, nx, ny, nz, ux, uy, uz, vx, vy, vz;
-        float when;
-        std::uint32_t point;
-    };
-    std::vector<std::uint32_t> start(g.size() + 1, 0);
+    return g;
+}
+
+// The surfaces binned by voxel, stored in voxel order (a voxel's records sit together in memory), in float:
+// pu and pv are the in-plane offsets in units of σ.
+struct Record {
+    float mx, my, mz, nx, ny, nz, ux, uy, uz, vx, vy, vz;
+    float when;
+    std::uint32_t point;
+};
+struct Bins {
+    std::vector<std::uint32_t> start;  // voxel v's records: [start[v], start[v + 1])
+    std::vector<Record> records;
+};
+
+// The tested points' surfaces (patch, for the points T) binned by the voxel of g their point lies in.
+Bins bin_surfaces(const Grid& g, const PointCloud& T, const std::vector<Patch>& patch, const Clock& when, const Tested& tested) {
+    const std::size_t nt = T.size();
+    Bins bins;
+    std::vector<std::uint32_t>& start = bins.start;
+    start.assign(g.size() + 1, 0);
     std::vector<std::size_t> cell_of(nt, SIZE_MAX);
     for (std::size_t i = 0; i < nt; ++i) {
         if (patch[i].inv_su == 0.0f) continue;
@@ -260,23 +294,30 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
         ++start[cell_of[i] + 1];
     }
     for (std::size_t v = 0; v < g.size(); ++v) start[v + 1] += start[v];
-    std::vector<Record> records(start.back());
-    {
-        std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-        for (std::size_t i = 0; i < nt; ++i) {
-            if (cell_of[i] == SIZE_MAX) continue;
-            const Patch& f = patch[i];
-            const Eigen::Vector3f u = f.u * f.inv_su, v = f.normal.cross(f.u) * f.inv_sv;
-            records[fill[cell_of[i]]++] = {f.mean.x(), f.mean.y(), f.mean.z(), f.normal.x(), f.normal.y(), f.normal.z(),
-                                           u.x(), u.y(), u.z(), v.x(), v.y(), v.z(), when(orig(i)), std::uint32_t(i)};
-        }
+    std::vector<Record>& records = bins.records;
+    records.resize(start.back());
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < nt; ++i) {
+        if (cell_of[i] == SIZE_MAX) continue;
+        const Patch& f = patch[i];
+        const Eigen::Vector3f u = f.u * f.inv_su, v = f.normal.cross(f.u) * f.inv_sv;
+        records[fill[cell_of[i]]++] = {f.mean.x(), f.mean.y(), f.mean.z(), f.normal.x(), f.normal.y(), f.normal.z(),
+                                       u.x(), u.y(), u.z(), v.x(), v.y(), v.z(), when(tested.original(i)), std::uint32_t(i)};
     }
-    const float same_time = static_scans ? 0.5f : float(p.same_time_s);
+    return bins;
+}
 
-    // Rays: a uniform sample of the points, each from its sensor position. A ray crosses point i when it
-    // passes through the plane of i's surface inside its 1 σ ellipse (at an edge that ellipse stays inside the
-    // surface, so rays passing a door jamb do not count), steeper than 10°, clearly before its own end, at
-    // another time than i was measured.
+// Rays: a uniform sample of the points, each from its sensor position. A ray crosses point i when it
+// passes through the plane of i's surface inside its 1 σ ellipse (at an edge that ellipse stays inside the
+// surface, so rays passing a door jamb do not count), steeper than 10°, clearly before its own end, at
+// another time than i was measured (same_time apart at least). Returns the crossings of each of the nt
+// tested points.
+std::vector<std::atomic<std::uint16_t>> count_crossings(const ScanSet& s, const DynamicParams& p, const Grid& g, const Bins& bins,
+                                                        const Clock& when, float same_time, std::size_t nt, Context& ctx) {
+    const PointCloud& c = s.points;
+    const std::size_t n = c.size();
+    const std::vector<std::uint32_t>& start = bins.start;
+    const std::vector<Record>& records = bins.records;
     const std::size_t stride = std::max<std::size_t>(1, (n + p.max_rays - 1) / p.max_rays);
     std::vector<std::atomic<std::uint16_t>> crossed(nt);
     const Eigen::Vector3d origin = c.origin;
@@ -318,14 +359,17 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
         progress.advance(r.size());
         ctx.check_cancelled();
     });
-    // A point is dynamic when its neighbourhood was crossed: enough crossings in all, and a share of its
-    // neighbours crossed at least once (a lone crossing near a door jamb or a grazed edge is not enough).
-    std::vector<std::uint8_t> dynamic(nt, 0);
-    // Objects for the vote: points seen once, linked within their reach, joined as the pass goes (a
-    // lock-free union-find, the smaller index the root: the components do not depend on the order).
-    std::vector<std::atomic<std::uint32_t>> parent(vote ? nt : 0);
-    for (std::size_t i = 0; i < parent.size(); ++i) parent[i].store(std::uint32_t(i), std::memory_order_relaxed);
-    auto find = [&](std::uint32_t x) {
+    return crossed;
+}
+
+// Objects for the vote: points seen once, joined as a pass goes (a lock-free union-find, the smaller index the
+// root: the components do not depend on the order).
+struct Objects {
+    std::vector<std::atomic<std::uint32_t>> parent;
+    explicit Objects(std::size_t n) : parent(n) {
+        for (std::size_t i = 0; i < parent.size(); ++i) parent[i].store(std::uint32_t(i), std::memory_order_relaxed);
+    }
+    std::uint32_t find(std::uint32_t x) {
         for (;;) {
             std::uint32_t up = parent[x].load(std::memory_order_relaxed);
             if (up == x) return x;
@@ -333,8 +377,8 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
             if (upup != up) parent[x].compare_exchange_weak(up, upup, std::memory_order_relaxed);
             x = upup;
         }
-    };
-    auto unite = [&](std::uint32_t a, std::uint32_t b) {
+    }
+    void unite(std::uint32_t a, std::uint32_t b) {
         for (;;) {
             a = find(a), b = find(b);
             if (a == b) return;
@@ -342,46 +386,61 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
             std::uint32_t expected = a;
             if (parent[a].compare_exchange_strong(expected, b, std::memory_order_relaxed)) return;
         }
-    };
+    }
+};
+
+// A point is dynamic when its neighbourhood (its k nearest tested points) was crossed: enough crossings in all,
+// and a share of its neighbours crossed at least once (a lone crossing near a door jamb or a grazed edge is not
+// enough). In the same pass, with a vote, the points seen once are joined within their reach into objects.
+std::vector<std::uint8_t> crossed_neighbourhoods(const PointIndex& index, std::size_t k, const DynamicParams& p, const Surfaces& sf,
+                                                 const std::vector<std::atomic<std::uint16_t>>& crossed, bool vote, Objects& objects) {
+    std::vector<std::uint8_t> dynamic(sf.patch.size(), 0);
     index.all_knn(k, [&](std::size_t i, const std::uint32_t* idx, const float* d2, std::size_t found) {
-        if (vote && one_time[i])
+        if (vote && sf.one_time[i])
             for (std::size_t j = 0; j < found; ++j)
-                if (idx[j] != i && one_time[idx[j]] && d2[j] <= reach2[i]) unite(std::uint32_t(i), idx[j]);
+                if (idx[j] != i && sf.one_time[idx[j]] && d2[j] <= sf.reach2[i]) objects.unite(std::uint32_t(i), idx[j]);
         // The share counts the neighbours a ray could cross (those with a surface).
         std::size_t total = 0, hit = 0, testable = 0;
         for (std::size_t j = 0; j < found; ++j) {
             const std::uint16_t x = crossed[idx[j]].load(std::memory_order_relaxed);
             total += x;
             hit += x > 0;
-            testable += patch[idx[j]].inv_su != 0.0f;
+            testable += sf.patch[idx[j]].inv_su != 0.0f;
         }
         dynamic[i] = total >= std::size_t(p.min_crossings) && double(hit) >= p.min_crossed_share * double(testable);
     });
-    if (static_scans)  // the range images' decisions count too
-        for (std::size_t i = 0; i < nt; ++i) dynamic[i] = dynamic[i] || !keep[orig(i)];
-    // Object vote. A pedestrian or a moved object is a surface seen at one observation only, apart from
-    // anything seen at other times: the points of such a patch, linked within object_link_m, form one
-    // object. Where the rays show part of it seen through (at least object_share of its points), all of it
-    // goes: the rest had no ray of another time near it (a walk leaves the room soon after passing) or no
-    // surface of its own, not evidence of being static. A floor, wall or piece of furniture seen at other
-    // times too is no part of such an object, so the vote never reaches it.
-    if (vote) {
-        std::vector<std::uint32_t> size(nt, 0), moving(nt, 0);
-        for (std::size_t i = 0; i < nt; ++i)
-            if (one_time[i]) {
-                const std::uint32_t r = find(std::uint32_t(i));
-                ++size[r];
-                moving[r] += dynamic[i];
-            }
-        for (std::size_t i = 0; i < nt; ++i)
-            if (one_time[i]) {
-                const std::uint32_t r = find(std::uint32_t(i));
-                if (double(moving[r]) >= p.object_share * double(size[r])) dynamic[i] = 1;
-            }
-    }
-    if (t_stride == 1) {
+    return dynamic;
+}
+
+// Object vote. A pedestrian or a moved object is a surface seen at one observation only, apart from
+// anything seen at other times: the points of such a patch, linked within object_link_m, form one
+// object. Where the rays show part of it seen through (at least object_share of its points), all of it
+// goes: the rest had no ray of another time near it (a walk leaves the room soon after passing) or no
+// surface of its own, not evidence of being static. A floor, wall or piece of furniture seen at other
+// times too is no part of such an object, so the vote never reaches it.
+void vote_objects(const std::vector<std::uint8_t>& one_time, Objects& objects, double object_share, std::vector<std::uint8_t>& dynamic) {
+    const std::size_t nt = one_time.size();
+    std::vector<std::uint32_t> size(nt, 0), moving(nt, 0);
+    for (std::size_t i = 0; i < nt; ++i)
+        if (one_time[i]) {
+            const std::uint32_t r = objects.find(std::uint32_t(i));
+            ++size[r];
+            moving[r] += dynamic[i];
+        }
+    for (std::size_t i = 0; i < nt; ++i)
+        if (one_time[i]) {
+            const std::uint32_t r = objects.find(std::uint32_t(i));
+            if (double(moving[r]) >= object_share * double(size[r])) dynamic[i] = 1;
+        }
+}
+
+// keep, less the dynamic points: the tested ones' own decisions, the others' their nearest tested point's.
+void drop_dynamic(const PointCloud& c, const Tested& tested, const PointIndex& index, const std::vector<std::uint8_t>& dynamic,
+                  std::vector<bool>& keep) {
+    const std::size_t n = c.size();
+    if (tested.stride == 1) {
         for (std::size_t i = 0; i < n; ++i) keep[i] = keep[i] && !dynamic[i];
-        return keep;
+        return;
     }
     std::vector<std::uint8_t> nearest_dynamic(n, 0);
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
@@ -391,6 +450,46 @@ std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, 
         nearest_dynamic[i] = index.knn(q, 1, &nearest, &d2) == 1 && dynamic[nearest];
     });
     for (std::size_t i = 0; i < n; ++i) keep[i] = keep[i] && !nearest_dynamic[i];
+}
+
+}  // namespace
+
+std::vector<bool> dynamic_object_mask(const ScanSet& s, const DynamicParams& p, Context& ctx) {
+    if (!(p.voxel_m > 0)) throw UsageError("dynamic objects: voxel must be positive");
+    if (!(p.object_link_m > 0) || !(p.object_time_s > 0) || !(p.object_share > 0 && p.object_share <= 1))
+        throw UsageError("dynamic objects: the object vote needs a positive link distance and time, and a share in (0, 1]");
+    const PointCloud& c = s.points;
+    const std::size_t n = c.size();
+    std::vector<bool> keep(n, true);
+    if (n == 0 || !s.has_sensor_positions()) return keep;
+    auto timer = ctx.timer("dynamic objects");
+    const bool static_scans = s.viewpoint_count() == s.scans.size() && s.scans.size() > 1;
+    if (!static_scans && (s.trajectory.empty() || !c.has_time())) return keep;
+    // Static scans have two kinds of evidence: the range images of the other scans (dense where a scan
+    // sees well) and the rays themselves; a point either finds seen through is dynamic.
+    if (static_scans) keep = seen_through_static(s, p, ctx);
+
+    const Tested tested = tested_points(c, p.max_tested);
+    const PointCloud& T = tested.stride > 1 ? tested.sample : c;
+    const std::size_t nt = T.size();
+    const Clock when{s, static_scans};
+    const std::size_t k = std::max<std::size_t>(4, p.neighbours);
+    const PointIndex index(T);
+    const bool vote = p.object_share < 1;
+    const Surfaces sf = local_surfaces(T, index, k, tested, when, p, static_scans, vote);
+    ctx.check_cancelled();
+
+    const Grid g = traversal_grid(c, p.voxel_m);
+    const Bins bins = bin_surfaces(g, T, sf.patch, when, tested);
+    const float same_time = static_scans ? 0.5f : float(p.same_time_s);
+    const auto crossed = count_crossings(s, p, g, bins, when, same_time, nt, ctx);
+
+    Objects objects(vote ? nt : 0);
+    std::vector<std::uint8_t> dynamic = crossed_neighbourhoods(index, k, p, sf, crossed, vote, objects);
+    if (static_scans)  // the range images' decisions count too
+        for (std::size_t i = 0; i < nt; ++i) dynamic[i] = dynamic[i] || !keep[tested.original(i)];
+    if (vote) vote_objects(sf.one_time, objects, p.object_share, dynamic);
+    drop_dynamic(c, tested, index, dynamic, keep);
     return keep;
 }
 
