@@ -36,21 +36,23 @@ std::optional<ScalarType> pcd_scalar(char type, std::size_t size) {
     return std::nullopt;
 }
 
-}  // namespace
-
-CloudFile read_pcd(const std::filesystem::path& fspath, const ReadOptions& options) {
-    MappedFile file(fspath);
-    const std::string& path = file.path();
-    const std::string_view text = file.text();
-
+// What a PCD header says.
+struct PcdHeader {
     std::vector<PcdField> fields;
     std::size_t width = 0, height = 1, points = 0;
-    bool have_points = false, have_width = false;
     std::string data_kind;
     std::optional<Viewpoint> viewpoint;
+    std::size_t data_offset = 0;  // just past the DATA line
+};
+
+// The header at the start of text (the file at path), up to its DATA line, checked for consistency.
+PcdHeader read_pcd_header(std::string_view text, const std::string& path) {
+    PcdHeader hd;
+    std::vector<PcdField>& fields = hd.fields;
+    bool have_points = false, have_width = false;
     std::size_t pos = 0;
     int line_no = 0;
-    while (data_kind.empty()) {
+    while (hd.data_kind.empty()) {
         if (pos >= text.size() || pos > (1u << 20)) throw InputError(path, "PCD header has no DATA line");
         std::size_t nl = text.find('\n', pos);
         if (nl == std::string_view::npos) nl = text.size();
@@ -80,14 +82,14 @@ CloudFile read_pcd(const std::filesystem::path& fspath, const ReadOptions& optio
             }
         } else if (key == "WIDTH") {
             if (tok.size() != 2) throw bad("malformed WIDTH");
-            width = count_of(tok[1]);
+            hd.width = count_of(tok[1]);
             have_width = true;
         } else if (key == "HEIGHT") {
             if (tok.size() != 2) throw bad("malformed HEIGHT");
-            height = count_of(tok[1]);
+            hd.height = count_of(tok[1]);
         } else if (key == "POINTS") {
             if (tok.size() != 2) throw bad("malformed POINTS");
-            points = count_of(tok[1]);
+            hd.points = count_of(tok[1]);
             have_points = true;
         } else if (key == "VIEWPOINT") {
             if (tok.size() != 8) throw bad("VIEWPOINT needs 7 numbers (tx ty tz qw qx qy qz)");
@@ -98,26 +100,31 @@ CloudFile read_pcd(const std::filesystem::path& fspath, const ReadOptions& optio
             vp.position = {v[0], v[1], v[2]};
             Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
             vp.orientation = q.norm() > 0 ? q.normalized() : Eigen::Quaterniond::Identity();
-            viewpoint = vp;
+            hd.viewpoint = vp;
         } else if (key == "DATA") {
             if (tok.size() != 2) throw bad("malformed DATA");
-            data_kind = std::string(tok[1]);
-            if (data_kind != "ascii" && data_kind != "binary" && data_kind != "binary_compressed")
-                throw bad("unknown DATA kind '" + data_kind + "'");
+            hd.data_kind = std::string(tok[1]);
+            if (hd.data_kind != "ascii" && hd.data_kind != "binary" && hd.data_kind != "binary_compressed")
+                throw bad("unknown DATA kind '" + hd.data_kind + "'");
         } else {
             if (line_no == 1) throw InputError(path, "not a PCD file (no PCD header)");
             throw bad("unexpected keyword '" + std::string(key) + "'");
         }
     }
     if (fields.empty()) throw InputError(path, "PCD header has no FIELDS line");
-    if (!have_width) width = points;
-    if (!have_points) points = width * height;
-    if (points != width * height)
+    if (!have_width) hd.width = hd.points;
+    if (!have_points) hd.points = hd.width * hd.height;
+    if (hd.points != hd.width * hd.height)
         throw InputError(path, fmt::format("the header is inconsistent: POINTS {} but WIDTH x HEIGHT = {} x {} = {}",
-                                           points, width, height, width * height));
+                                           hd.points, hd.width, hd.height, hd.width * hd.height));
+    hd.data_offset = pos;
+    return hd;
+}
 
+// The columns of a record of these fields (name_0, name_1, ... for a COUNT > 1), and in stride its size.
+std::vector<Column> pcd_columns(const std::vector<PcdField>& fields, const std::string& path, std::size_t& stride) {
     std::vector<Column> cols;
-    std::size_t stride = 0;
+    stride = 0;
     bool has[3] = {false, false, false};
     for (const auto& f : fields) {
         auto t = pcd_scalar(f.type, f.size);
@@ -135,95 +142,118 @@ CloudFile read_pcd(const std::filesystem::path& fspath, const ReadOptions& optio
         }
     }
     if (!has[0] || !has[1] || !has[2]) throw InputError(path, "PCD file lacks an x, y or z field");
+    return cols;
+}
+
+// DATA binary: n records of stride bytes at data, with `available` bytes from there to the file's end.
+void decode_pcd_binary(const MappedFile& file, const std::byte* data, std::size_t available, std::size_t n, std::size_t stride,
+                       std::vector<Column>& cols, PointCloud& cloud) {
+    const std::string& path = file.path();
+    if (n * stride > available)
+        throw InputError(path, fmt::format("truncated: the header declares {} points ({} bytes) but only {} bytes "
+                                           "of point data follow",
+                                           n, n * stride, available));
+    if (available - n * stride >= stride)
+        throw InputError(path, fmt::format("the header declares {} points but the file holds {} bytes more "
+                                           "than that ({} points)",
+                                           n, available - n * stride, n + (available - n * stride) / stride));
+    prepare_cloud(cloud, cols, n);
+    decode_binary_body(file, std::size_t(data - file.data()), stride, n, cols, false, cloud);
+}
+
+// DATA binary_compressed: an LZF block (after its compressed and uncompressed sizes) holding the n points.
+void decode_pcd_compressed(const std::string& path, const std::byte* data, std::size_t available, std::size_t n, std::size_t stride,
+                           std::vector<Column>& cols, PointCloud& cloud) {
+    if (available < 8) throw InputError(path, "truncated: no compressed block follows the header");
+    const auto csize = load<std::uint32_t>(data, false);
+    const auto usize = load<std::uint32_t>(data + 4, false);
+    if (std::size_t(usize) != n * stride)
+        throw InputError(path, fmt::format("compressed block holds {} bytes but {} points of {} bytes need {}",
+                                           usize, n, stride, n * stride));
+    if (std::size_t(csize) > available - 8)
+        throw InputError(path, fmt::format("truncated: compressed block of {} bytes, only {} follow", csize,
+                                           available - 8));
+    std::vector<std::byte> columns(usize);
+    if (usize > 0) {
+        const unsigned got = lzf_decompress(data + 8, csize, columns.data(), usize);
+        if (got != usize) throw InputError(path, "corrupt compressed point data (LZF decompression failed)");
+    }
+    // Column-major: all values of field 0, then field 1, ...: each column is a run of records of one value.
+    prepare_cloud(cloud, cols, n);
+    std::vector<std::size_t> col_start(cols.size(), 0);
+    for (std::size_t k = 1; k < cols.size(); ++k) col_start[k] = col_start[k - 1] + size_of(cols[k - 1].type) * n;
+    if (n > 0) {
+        double first[3] = {0, 0, 0};
+        for (std::size_t k = 0; k < cols.size(); ++k) {
+            const int a = cols[k].target == Target::X ? 0 : cols[k].target == Target::Y ? 1 : cols[k].target == Target::Z ? 2 : -1;
+            if (a >= 0) first[a] = value_as_double(columns.data() + col_start[k], cols[k].type, false);
+        }
+        cloud.origin = pick_origin(first[0], first[1], first[2]);
+    }
+    for (std::size_t k = 0; k < cols.size(); ++k) {
+        std::vector<Column> one{cols[k]};
+        one[0].offset = 0;
+        decode_records(columns.data() + col_start[k], size_of(cols[k].type), 0, n, one, false, cloud);
+    }
+}
+
+// DATA ascii: n lines of one value per column in body (blank lines skipped), and nothing after them.
+void decode_pcd_ascii(const std::string& path, std::string_view body, std::size_t n, std::vector<Column>& cols, PointCloud& cloud) {
+    std::size_t p = 0, i = 0;
+    prepare_cloud(cloud, cols, n);
+    bool origin_set = false;
+    std::vector<double> vals(cols.size());
+    while (i < n) {
+        if (p >= body.size())
+            throw InputError(path, fmt::format("the header declares {} points but the file ends after {}", n, i));
+        std::size_t nl = body.find('\n', p);
+        if (nl == std::string_view::npos) nl = body.size();
+        const std::string_view line = body.substr(p, nl - p);
+        p = nl + 1;
+        const auto tok = split_ws(line);
+        if (tok.empty()) continue;
+        if (tok.size() != cols.size())
+            throw InputError(path, fmt::format("point {}: expected {} values, found {}", i, cols.size(), tok.size()));
+        for (std::size_t c = 0; c < cols.size(); ++c)
+            if (!parse_number(tok[c], vals[c]))
+                throw InputError(path, fmt::format("point {}: cannot read '{}' as a number", i, tok[c]));
+        if (!origin_set) {
+            double f[3] = {0, 0, 0};
+            for (std::size_t c = 0; c < cols.size(); ++c)
+                if (cols[c].target == Target::X) f[0] = vals[c];
+                else if (cols[c].target == Target::Y) f[1] = vals[c];
+                else if (cols[c].target == Target::Z) f[2] = vals[c];
+            cloud.origin = pick_origin(f[0], f[1], f[2]);
+            origin_set = true;
+        }
+        for (std::size_t c = 0; c < cols.size(); ++c) set_value(cloud, cols[c], i, vals[c]);
+        ++i;
+    }
+    if (body.substr(std::min(p, body.size())).find_first_not_of(" \t\r\n") != std::string_view::npos)
+        throw InputError(path, fmt::format("the header declares {} points but more data lines follow", n));
+}
+
+}  // namespace
+
+CloudFile read_pcd(const std::filesystem::path& fspath, const ReadOptions& options) {
+    MappedFile file(fspath);
+    const std::string& path = file.path();
+    const PcdHeader hd = read_pcd_header(file.text(), path);
+    std::size_t stride = 0;
+    std::vector<Column> cols = pcd_columns(hd.fields, path, stride);
 
     CloudFile out;
-    out.viewpoint = viewpoint;
-    out.encoding = data_kind;
+    out.viewpoint = hd.viewpoint;
+    out.encoding = hd.data_kind;
     PointCloud& cloud = out.cloud;
-    const std::byte* data = file.data() + std::min(pos, file.size());
-    const std::size_t available = file.size() - std::min(pos, file.size());
-    const std::size_t n = points;
-
-    if (data_kind == "binary") {
-        if (n * stride > available)
-            throw InputError(path, fmt::format("truncated: the header declares {} points ({} bytes) but only {} bytes "
-                                               "of point data follow",
-                                               n, n * stride, available));
-        if (available - n * stride >= stride)
-            throw InputError(path, fmt::format("the header declares {} points but the file holds {} bytes more "
-                                               "than that ({} points)",
-                                               n, available - n * stride, n + (available - n * stride) / stride));
-        prepare_cloud(cloud, cols, n);
-        decode_binary_body(file, std::size_t(data - file.data()), stride, n, cols, false, cloud);
-    } else if (data_kind == "binary_compressed") {
-        if (available < 8) throw InputError(path, "truncated: no compressed block follows the header");
-        const auto csize = load<std::uint32_t>(data, false);
-        const auto usize = load<std::uint32_t>(data + 4, false);
-        if (std::size_t(usize) != n * stride)
-            throw InputError(path, fmt::format("compressed block holds {} bytes but {} points of {} bytes need {}",
-                                               usize, n, stride, n * stride));
-        if (std::size_t(csize) > available - 8)
-            throw InputError(path, fmt::format("truncated: compressed block of {} bytes, only {} follow", csize,
-                                               available - 8));
-        std::vector<std::byte> columns(usize);
-        if (usize > 0) {
-            const unsigned got = lzf_decompress(data + 8, csize, columns.data(), usize);
-            if (got != usize) throw InputError(path, "corrupt compressed point data (LZF decompression failed)");
-        }
-        // Column-major: all values of field 0, then field 1, ...: each column is a run of records of one value.
-        prepare_cloud(cloud, cols, n);
-        std::vector<std::size_t> col_start(cols.size(), 0);
-        for (std::size_t k = 1; k < cols.size(); ++k) col_start[k] = col_start[k - 1] + size_of(cols[k - 1].type) * n;
-        if (n > 0) {
-            double first[3] = {0, 0, 0};
-            for (std::size_t k = 0; k < cols.size(); ++k) {
-                const int a = cols[k].target == Target::X ? 0 : cols[k].target == Target::Y ? 1 : cols[k].target == Target::Z ? 2 : -1;
-                if (a >= 0) first[a] = value_as_double(columns.data() + col_start[k], cols[k].type, false);
-            }
-            cloud.origin = pick_origin(first[0], first[1], first[2]);
-        }
-        for (std::size_t k = 0; k < cols.size(); ++k) {
-            std::vector<Column> one{cols[k]};
-            one[0].offset = 0;
-            decode_records(columns.data() + col_start[k], size_of(cols[k].type), 0, n, one, false, cloud);
-        }
-    } else {
-        std::string_view body(reinterpret_cast<const char*>(data), available);
-        std::size_t p = 0, i = 0;
-        prepare_cloud(cloud, cols, n);
-        bool origin_set = false;
-        std::vector<double> vals(cols.size());
-        while (i < n) {
-            if (p >= body.size())
-                throw InputError(path, fmt::format("the header declares {} points but the file ends after {}", n, i));
-            std::size_t nl = body.find('\n', p);
-            if (nl == std::string_view::npos) nl = body.size();
-            const std::string_view line = body.substr(p, nl - p);
-            p = nl + 1;
-            const auto tok = split_ws(line);
-            if (tok.empty()) continue;
-            if (tok.size() != cols.size())
-                throw InputError(path, fmt::format("point {}: expected {} values, found {}", i, cols.size(), tok.size()));
-            for (std::size_t c = 0; c < cols.size(); ++c)
-                if (!parse_number(tok[c], vals[c]))
-                    throw InputError(path, fmt::format("point {}: cannot read '{}' as a number", i, tok[c]));
-            if (!origin_set) {
-                double f[3] = {0, 0, 0};
-                for (std::size_t c = 0; c < cols.size(); ++c)
-                    if (cols[c].target == Target::X) f[0] = vals[c];
-                    else if (cols[c].target == Target::Y) f[1] = vals[c];
-                    else if (cols[c].target == Target::Z) f[2] = vals[c];
-                cloud.origin = pick_origin(f[0], f[1], f[2]);
-                origin_set = true;
-            }
-            for (std::size_t c = 0; c < cols.size(); ++c) set_value(cloud, cols[c], i, vals[c]);
-            ++i;
-        }
-        if (body.substr(std::min(p, body.size())).find_first_not_of(" \t\r\n") != std::string_view::npos)
-            throw InputError(path, fmt::format("the header declares {} points but more data lines follow", n));
-    }
+    const std::byte* data = file.data() + std::min(hd.data_offset, file.size());
+    const std::size_t available = file.size() - std::min(hd.data_offset, file.size());
+    const std::size_t n = hd.points;
+    if (hd.data_kind == "binary") decode_pcd_binary(file, data, available, n, stride, cols, cloud);
+    else if (hd.data_kind == "binary_compressed") decode_pcd_compressed(path, data, available, n, stride, cols, cloud);
+    else decode_pcd_ascii(path, std::string_view(reinterpret_cast<const char*>(data), available), n, cols, cloud);
     // Organised clouds mark pixels without a return by NaN: that is the format's convention, not an error.
-    out.dropped_invalid = check_finite(cloud, path, options.drop_invalid || height > 1);
+    out.dropped_invalid = check_finite(cloud, path, options.drop_invalid || hd.height > 1);
     return out;
 }
 
