@@ -66,17 +66,62 @@ struct Chunk {
     std::optional<std::string> error;
 };
 
-}  // namespace
+constexpr std::size_t kMaxCols = 64;
 
-CloudFile read_xyz(const std::filesystem::path& fspath, const ReadOptions& options) {
-    MappedFile file(fspath);
-    const std::string& path = file.path();
-    const char* const b = reinterpret_cast<const char*>(file.data());
-    const char* const e = b + file.size();
-    if (std::memchr(b, '\0', std::min<std::size_t>(file.size(), 4096)))
-        throw InputError(path, "binary data in a text point-cloud file");
+// The columns a header line of names (tok[0, nt)) gives.
+std::vector<Column> named_columns(const std::string_view* tok, std::size_t nt) {
+    std::vector<Column> cols;
+    for (std::size_t k = 0; k < nt; ++k) {
+        std::string name(tok[k]);
+        if (k == 0 && name.starts_with("//")) name.erase(0, 2);
+        Target t = target_for_name(name);
+        if (t == Target::RgbPacked || t == Target::Skip) t = Target::Extra;
+        ScalarType type = (t == Target::Red || t == Target::Green || t == Target::Blue) ? ScalarType::UInt8
+                          : t == Target::Time ? ScalarType::Float64
+                                              : ScalarType::Float32;
+        cols.push_back({name, type, 0, t});
+    }
+    return cols;
+}
 
-    // First meaningful line: header names, a PTS count, or the first point.
+// The columns of a file without names, from its first point's nt values v: x y z, then intensity, red green
+// blue or intensity red green blue as the count and the values say, then extras.
+std::vector<Column> unnamed_columns(const std::vector<double>& v, std::size_t nt) {
+    const auto is_byte = [&](std::size_t k) { return v[k] >= 0 && v[k] <= 255 && v[k] == std::floor(v[k]); };
+    std::vector<Column> cols = {{"x", ScalarType::Float32, 0, Target::X}, {"y", ScalarType::Float32, 0, Target::Y},
+                                {"z", ScalarType::Float32, 0, Target::Z}};
+    std::size_t k = 3;
+    if (nt == 4) {
+        cols.push_back({"intensity", ScalarType::Float32, 0, Target::Intensity});
+        k = 4;
+    } else if (nt == 6 && is_byte(3) && is_byte(4) && is_byte(5)) {
+        cols.push_back({"red", ScalarType::UInt8, 0, Target::Red});
+        cols.push_back({"green", ScalarType::UInt8, 0, Target::Green});
+        cols.push_back({"blue", ScalarType::UInt8, 0, Target::Blue});
+        k = 6;
+    } else if (nt == 7 && is_byte(4) && is_byte(5) && is_byte(6)) {
+        cols.push_back({"intensity", ScalarType::Float32, 0, Target::Intensity});
+        cols.push_back({"red", ScalarType::UInt8, 0, Target::Red});
+        cols.push_back({"green", ScalarType::UInt8, 0, Target::Green});
+        cols.push_back({"blue", ScalarType::UInt8, 0, Target::Blue});
+        k = 7;
+    }
+    for (; k < nt; ++k) cols.push_back({fmt::format("column_{}", k + 1), ScalarType::Float32, 0, Target::Extra});
+    return cols;
+}
+
+// What the first lines of a text cloud say: its columns, their delimiter, where the data starts, and the
+// first point's coordinates.
+struct XyzLayout {
+    std::vector<Column> cols;
+    char delim = '\0';
+    const char* data_begin = nullptr;
+    double first_xyz[3] = {0, 0, 0};
+};
+
+// The layout of the text [b, e) of the file at path, from its first meaningful line: header names, a PTS
+// count, or the first point.
+XyzLayout xyz_layout(const char* b, const char* e, const std::string& path) {
     const char* p = b;
     std::size_t line_no = 0;
     auto next_line = [&](const char*& lb, const char*& le) {
@@ -90,13 +135,14 @@ CloudFile read_xyz(const std::filesystem::path& fspath, const ReadOptions& optio
         }
         return false;
     };
+    XyzLayout lay;
     const char *lb = nullptr, *le = nullptr;
     if (!next_line(lb, le)) throw InputError(path, "no points (only blank or comment lines)");
     const std::string_view first(lb, std::size_t(le - lb));
     const char delim = first.find(',') != std::string_view::npos   ? ','
                        : first.find(';') != std::string_view::npos ? ';'
                                                                    : '\0';
-    constexpr std::size_t kMaxCols = 64;
+    lay.delim = delim;
     std::string_view tok[kMaxCols];
     std::size_t nt = tokenize(lb, le, delim, tok, kMaxCols);
     if (nt > kMaxCols) throw InputError(path, fmt::format("line {}: more than {} columns", line_no, kMaxCols));
@@ -104,20 +150,10 @@ CloudFile read_xyz(const std::filesystem::path& fspath, const ReadOptions& optio
     bool numeric = true;
     for (std::size_t k = 0; k < nt; ++k) numeric = numeric && parse_number(tok[k], v[k]);
 
-    std::vector<Column> cols;
-    const char* data_begin = lb;
+    lay.data_begin = lb;
     if (!numeric) {  // header line
-        for (std::size_t k = 0; k < nt; ++k) {
-            std::string name(tok[k]);
-            if (k == 0 && name.starts_with("//")) name.erase(0, 2);
-            Target t = target_for_name(name);
-            if (t == Target::RgbPacked || t == Target::Skip) t = Target::Extra;
-            ScalarType type = (t == Target::Red || t == Target::Green || t == Target::Blue) ? ScalarType::UInt8
-                              : t == Target::Time ? ScalarType::Float64
-                                                  : ScalarType::Float32;
-            cols.push_back({name, type, 0, t});
-        }
-        data_begin = p;
+        lay.cols = named_columns(tok, nt);
+        lay.data_begin = p;
         if (!next_line(lb, le)) throw InputError(path, "no points after the header line");
         nt = tokenize(lb, le, delim, tok, kMaxCols);
         for (std::size_t k = 0; k < std::min(nt, kMaxCols); ++k)
@@ -125,7 +161,7 @@ CloudFile read_xyz(const std::filesystem::path& fspath, const ReadOptions& optio
                 throw InputError(path, fmt::format("line {}: cannot read '{}' as a number", line_no, tok[k]));
     } else {
         if (nt == 1) {  // PTS: a point count line first
-            data_begin = p;
+            lay.data_begin = p;
             if (!next_line(lb, le)) throw InputError(path, "no points after the point-count line");
             nt = tokenize(lb, le, delim, tok, kMaxCols);
             for (std::size_t k = 0; k < std::min(nt, kMaxCols); ++k)
@@ -133,40 +169,24 @@ CloudFile read_xyz(const std::filesystem::path& fspath, const ReadOptions& optio
                     throw InputError(path, fmt::format("line {}: cannot read '{}' as a number", line_no, tok[k]));
         }
         if (nt < 3) throw InputError(path, fmt::format("line {}: expected at least x y z, found {} values", line_no, nt));
-        const auto is_byte = [&](std::size_t k) { return v[k] >= 0 && v[k] <= 255 && v[k] == std::floor(v[k]); };
-        cols = {{"x", ScalarType::Float32, 0, Target::X}, {"y", ScalarType::Float32, 0, Target::Y},
-                {"z", ScalarType::Float32, 0, Target::Z}};
-        std::size_t k = 3;
-        if (nt == 4) {
-            cols.push_back({"intensity", ScalarType::Float32, 0, Target::Intensity});
-            k = 4;
-        } else if (nt == 6 && is_byte(3) && is_byte(4) && is_byte(5)) {
-            cols.push_back({"red", ScalarType::UInt8, 0, Target::Red});
-            cols.push_back({"green", ScalarType::UInt8, 0, Target::Green});
-            cols.push_back({"blue", ScalarType::UInt8, 0, Target::Blue});
-            k = 6;
-        } else if (nt == 7 && is_byte(4) && is_byte(5) && is_byte(6)) {
-            cols.push_back({"intensity", ScalarType::Float32, 0, Target::Intensity});
-            cols.push_back({"red", ScalarType::UInt8, 0, Target::Red});
-            cols.push_back({"green", ScalarType::UInt8, 0, Target::Green});
-            cols.push_back({"blue", ScalarType::UInt8, 0, Target::Blue});
-            k = 7;
-        }
-        for (; k < nt; ++k) cols.push_back({fmt::format("column_{}", k + 1), ScalarType::Float32, 0, Target::Extra});
+        lay.cols = unnamed_columns(v, nt);
     }
     bool has[3] = {false, false, false};
-    double first_xyz[3] = {0, 0, 0};
-    for (std::size_t k = 0; k < cols.size(); ++k) {
-        const int a = cols[k].target == Target::X ? 0 : cols[k].target == Target::Y ? 1 : cols[k].target == Target::Z ? 2 : -1;
+    for (std::size_t k = 0; k < lay.cols.size(); ++k) {
+        const Target t = lay.cols[k].target;
+        const int a = t == Target::X ? 0 : t == Target::Y ? 1 : t == Target::Z ? 2 : -1;
         if (a >= 0) {
             has[a] = true;
-            if (k < nt) first_xyz[a] = v[k];
+            if (k < nt) lay.first_xyz[a] = v[k];
         }
     }
     if (!has[0] || !has[1] || !has[2]) throw InputError(path, "the header line names no x, y and z columns");
-    const std::size_t ncols = cols.size();
+    return lay;
+}
 
-    // Chunks at line boundaries, ~4 MiB each.
+// The data [data_begin, e) of the file starting at b in chunks at line boundaries, ~4 MiB each, with their
+// lines counted (in parallel) and numbered; total becomes the number of points.
+std::vector<Chunk> line_chunks(const char* b, const char* data_begin, const char* e, std::size_t& total) {
     std::vector<Chunk> chunks;
     constexpr std::size_t kChunk = 4u << 20;
     for (const char* c = data_begin; c < e;) {
@@ -191,7 +211,7 @@ CloudFile read_xyz(const std::filesystem::path& fspath, const ReadOptions& optio
             q = nl ? nl + 1 : ch.end;
         }
     });
-    std::size_t total = 0;
+    total = 0;
     std::size_t lines = std::size_t(std::count(b, data_begin, '\n'));  // raw lines before the data
     for (auto& ch : chunks) {
         ch.first_point = total;
@@ -199,12 +219,12 @@ CloudFile read_xyz(const std::filesystem::path& fspath, const ReadOptions& optio
         total += ch.data_lines;
         lines += ch.raw_lines;
     }
+    return chunks;
+}
 
-    CloudFile out;
-    out.encoding = delim == ',' ? "text, comma separated" : delim == ';' ? "text, semicolon separated" : "text";
-    PointCloud& cloud = out.cloud;
-    prepare_cloud(cloud, cols, total);
-    cloud.origin = pick_origin(first_xyz[0], first_xyz[1], first_xyz[2]);
+// The points of every chunk into the (sized) cloud, in parallel; a chunk's first error is kept in it.
+void parse_chunks(std::vector<Chunk>& chunks, char delim, const std::vector<Column>& cols, PointCloud& cloud) {
+    const std::size_t ncols = cols.size();
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t ci) {
         Chunk& ch = chunks[ci];
         std::string_view t[kMaxCols];
@@ -232,6 +252,28 @@ CloudFile read_xyz(const std::filesystem::path& fspath, const ReadOptions& optio
             q = nl ? nl + 1 : ch.end;
         }
     });
+}
+
+}  // namespace
+
+CloudFile read_xyz(const std::filesystem::path& fspath, const ReadOptions& options) {
+    MappedFile file(fspath);
+    const std::string& path = file.path();
+    const char* const b = reinterpret_cast<const char*>(file.data());
+    const char* const e = b + file.size();
+    if (std::memchr(b, '\0', std::min<std::size_t>(file.size(), 4096)))
+        throw InputError(path, "binary data in a text point-cloud file");
+    XyzLayout lay = xyz_layout(b, e, path);
+    std::size_t total = 0;
+    std::vector<Chunk> chunks = line_chunks(b, lay.data_begin, e, total);
+
+    CloudFile out;
+    const char delim = lay.delim;
+    out.encoding = delim == ',' ? "text, comma separated" : delim == ';' ? "text, semicolon separated" : "text";
+    PointCloud& cloud = out.cloud;
+    prepare_cloud(cloud, lay.cols, total);
+    cloud.origin = pick_origin(lay.first_xyz[0], lay.first_xyz[1], lay.first_xyz[2]);
+    parse_chunks(chunks, delim, lay.cols, cloud);
     for (const auto& ch : chunks)
         if (ch.error) throw InputError(path, *ch.error);
     out.dropped_invalid = check_finite(cloud, path, options.drop_invalid);
