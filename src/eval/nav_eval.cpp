@@ -116,26 +116,23 @@ double geodesic(const WalkRaster& R, int sx, int sy, int gx, int gy) {
     return cells < 0 ? -1 : cells * R.cell;
 }
 
-}  // namespace
+// Truth room of a floor position on a storey (0 = none: a doorway, a wall's thickness, outside).
+int truth_room_at(const std::vector<Footprint>& rooms, const Eigen::Vector3d& p, int storey) {
+    for (const auto& f : rooms)
+        if (f.storey == storey && in_footprint(f, p.head<2>())) return f.id;
+    return 0;
+}
 
-NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, double agent_radius_m, std::size_t route_pairs,
-                             std::uint64_t seed) {
-    NavMetrics m;
-    m.nodes = g.nodes.size();
-    m.links = g.links.size();
-    const auto rooms = truth_rooms_from_json(truth);
-    // Truth room of a floor position on a storey (0 = none: a doorway, a wall's thickness, outside).
-    auto room_of = [&](const Eigen::Vector3d& p, int storey) {
-        for (const auto& f : rooms)
-            if (f.storey == storey && in_footprint(f, p.head<2>())) return f.id;
-        return 0;
-    };
+// The pairs of truth rooms the graph joins: along each link, the transitions between truth rooms; a node outside
+// every room (in a doorway) joins the rooms its links lead into. Meanwhile m gets the clearance figures and the
+// count of marked links.
+std::set<std::pair<int, int>> joined_rooms(const NavGraph& g, const std::vector<Footprint>& rooms, double agent_radius_m, NavMetrics& m) {
     std::set<std::pair<int, int>> found;
     auto add_pair = [&](int a, int b) {
         if (a > 0 && b > 0 && a != b) found.insert({std::min(a, b), std::max(a, b)});
     };
     std::vector<int> node_room(g.nodes.size());
-    for (std::size_t i = 0; i < g.nodes.size(); ++i) node_room[i] = room_of(g.nodes[i].position, g.nodes[i].storey);
+    for (std::size_t i = 0; i < g.nodes.size(); ++i) node_room[i] = truth_room_at(rooms, g.nodes[i].position, g.nodes[i].storey);
     // Along each link: transitions between truth rooms; per end, the first room met going away from the node.
     std::vector<std::vector<int>> first_room_at(g.nodes.size());
     m.min_clearance_m = std::numeric_limits<double>::infinity();
@@ -144,11 +141,11 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
         std::vector<int> seq;
         // Every 0.1 m along the polyline (its vertices can be metres apart).
         for (std::size_t k = 0; k < l.polyline.size(); ++k) {
-            seq.push_back(room_of(l.polyline[k], storey));
+            seq.push_back(truth_room_at(rooms, l.polyline[k], storey));
             if (k + 1 == l.polyline.size()) break;
             const Eigen::Vector3d a = l.polyline[k], b = l.polyline[k + 1];
             const int steps = int((b - a).head<2>().norm() / 0.1);
-            for (int s = 1; s < steps; ++s) seq.push_back(room_of(a + (b - a) * (double(s) / steps), storey));
+            for (int s = 1; s < steps; ++s) seq.push_back(truth_room_at(rooms, a + (b - a) * (double(s) / steps), storey));
         }
         seq.push_back(node_room[std::size_t(l.b)]);
         seq.insert(seq.begin(), node_room[std::size_t(l.a)]);
@@ -178,6 +175,12 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
         if (node_room[i] == 0)
             for (int a : first_room_at[i])
                 for (int b : first_room_at[i]) add_pair(a, b);
+    return found;
+}
+
+// The room pairs found against the truth's connectivity (open and closed doors): counts, precision, recall,
+// and the false and missed pairs, into m.
+void score_pairs(const nlohmann::json& truth, const std::set<std::pair<int, int>>& found, NavMetrics& m) {
     std::set<std::pair<int, int>> open, closed;
     for (const auto& c : truth.at("connectivity")) {
         const int a = c.at("rooms")[0].get<int>(), b = c.at("rooms")[1].get<int>();
@@ -202,24 +205,29 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
     m.found_pairs = found.size();
     m.precision = m.found_pairs ? double(m.found_pairs - false_pairs) / double(m.found_pairs) : 0.0;
     m.recall = m.truth_pairs ? double(m.matched_pairs) / double(m.truth_pairs) : 1.0;
-    // Coverage: cells of the truth walkable raster with a graph point within 1 m.
+}
+
+// The 1 m bucket of plan position (x, y).
+std::int64_t bucket_key(double x, double y) { return (std::int64_t(std::floor(x)) << 32) ^ (std::int64_t(std::floor(y)) & 0xffffffff); }
+
+// Coverage: the share of the cells of the truth walkable rasters with a graph point (a link's vertex, or a point
+// every 0.25 m along its straight stretches) within 1 m.
+double coverage(const NavGraph& g, const std::vector<WalkRaster>& walk) {
     std::map<int, std::unordered_map<std::int64_t, std::vector<Eigen::Vector2d>>> grid;  // storey -> 1 m buckets
-    auto key = [](double x, double y) { return (std::int64_t(std::floor(x)) << 32) ^ (std::int64_t(std::floor(y)) & 0xffffffff); };
     for (const auto& l : g.links) {
         auto& G = grid[g.nodes[std::size_t(l.a)].storey];
         for (std::size_t k = 0; k < l.polyline.size(); ++k) {
-            G[key(l.polyline[k].x(), l.polyline[k].y())].push_back(l.polyline[k].head<2>());
+            G[bucket_key(l.polyline[k].x(), l.polyline[k].y())].push_back(l.polyline[k].head<2>());
             if (k + 1 < l.polyline.size()) {  // straight stretches are filled in every 0.25 m
                 const Eigen::Vector2d a = l.polyline[k].head<2>(), b = l.polyline[k + 1].head<2>();
                 const int steps = int((b - a).norm() / 0.25);
                 for (int s = 1; s <= steps; ++s) {
                     const Eigen::Vector2d q = a + (b - a) * (double(s) / (steps + 1));
-                    G[key(q.x(), q.y())].push_back(q);
+                    G[bucket_key(q.x(), q.y())].push_back(q);
                 }
             }
         }
     }
-    const auto walk = truth_walkable(truth, rooms, agent_radius_m, 0.05);
     std::size_t samples = 0, covered = 0;
     for (const auto& R : walk) {
         const auto git = grid.find(R.storey);
@@ -232,7 +240,7 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
                 bool hit = false;
                 for (int dy = -1; dy <= 1 && !hit; ++dy)
                     for (int dx = -1; dx <= 1 && !hit; ++dx) {
-                        const auto it = git->second.find(key(p.x() + dx, p.y() + dy));
+                        const auto it = git->second.find(bucket_key(p.x() + dx, p.y() + dy));
                         if (it == git->second.end()) continue;
                         for (const auto& q : it->second)
                             if ((q - p).squaredNorm() <= 1.0) {
@@ -243,8 +251,12 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
                 covered += hit;
             }
     }
-    m.coverage = samples ? double(covered) / double(samples) : 0.0;
-    // Route length against the geodesic optimum, for random pairs of walkable cells.
+    return samples ? double(covered) / double(samples) : 0.0;
+}
+
+// Route length against the geodesic optimum, for up to route_pairs random pairs (from seed) of walkable cells
+// of one storey at least 2 m apart: the counts and the median ratio into m.
+void score_routes(const NavGraph& g, const std::vector<WalkRaster>& walk, std::size_t route_pairs, std::uint64_t seed, NavMetrics& m) {
     std::mt19937_64 rng(seed);
     std::vector<double> ratios;
     std::vector<std::pair<const WalkRaster*, std::size_t>> cells;
@@ -274,22 +286,40 @@ NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, dou
         std::sort(ratios.begin(), ratios.end());
         m.median_route_ratio = ratios[ratios.size() / 2];
     }
-    // Stairs: does a link climb from the lower storey to the upper one at the stair (both its ends within
-    // 1.5 m of the stair's footprint in plan)? A link up through a double-height room elsewhere climbs no stair.
-    if (truth.contains("stairs"))
-        for (const auto& st : truth.at("stairs")) {
-            const int lo = st.at("storeys")[0].get<int>(), hi = st.at("storeys")[1].get<int>();
-            const auto ring = ring_from_json(st.at("footprint"));
-            auto near = [&](const Eigen::Vector3d& p) { return distance_to_ring(ring, p.head<2>()) <= 1.5; };
-            ++m.stairs;
-            bool joined = false;
-            for (const auto& l : g.links) {
-                const auto &na = g.nodes[std::size_t(l.a)], &nb = g.nodes[std::size_t(l.b)];
-                if (std::minmax(na.storey, nb.storey) != std::minmax(lo, hi)) continue;
-                if (near(na.position) && near(nb.position)) joined = true;
-            }
-            m.stairs_joined += joined;
+}
+
+// Stairs: does a link climb from the lower storey to the upper one at the stair (both its ends within
+// 1.5 m of the stair's footprint in plan)? A link up through a double-height room elsewhere climbs no stair.
+void score_stairs(const NavGraph& g, const nlohmann::json& truth, NavMetrics& m) {
+    if (!truth.contains("stairs")) return;
+    for (const auto& st : truth.at("stairs")) {
+        const int lo = st.at("storeys")[0].get<int>(), hi = st.at("storeys")[1].get<int>();
+        const auto ring = ring_from_json(st.at("footprint"));
+        auto near = [&](const Eigen::Vector3d& p) { return distance_to_ring(ring, p.head<2>()) <= 1.5; };
+        ++m.stairs;
+        bool joined = false;
+        for (const auto& l : g.links) {
+            const auto &na = g.nodes[std::size_t(l.a)], &nb = g.nodes[std::size_t(l.b)];
+            if (std::minmax(na.storey, nb.storey) != std::minmax(lo, hi)) continue;
+            if (near(na.position) && near(nb.position)) joined = true;
         }
+        m.stairs_joined += joined;
+    }
+}
+
+}  // namespace
+
+NavMetrics evaluate_navgraph(const NavGraph& g, const nlohmann::json& truth, double agent_radius_m, std::size_t route_pairs,
+                             std::uint64_t seed) {
+    NavMetrics m;
+    m.nodes = g.nodes.size();
+    m.links = g.links.size();
+    const auto rooms = truth_rooms_from_json(truth);
+    score_pairs(truth, joined_rooms(g, rooms, agent_radius_m, m), m);
+    const auto walk = truth_walkable(truth, rooms, agent_radius_m, 0.05);
+    m.coverage = coverage(g, walk);
+    score_routes(g, walk, route_pairs, seed, m);
+    score_stairs(g, truth, m);
     return m;
 }
 
