@@ -201,7 +201,6 @@ void decode_pcd_compressed(const std::string& path, const std::byte* data, std::
 void decode_pcd_ascii(const std::string& path, std::string_view body, std::size_t n, std::vector<Column>& cols, PointCloud& cloud) {
     std::size_t p = 0, i = 0;
     prepare_cloud(cloud, cols, n);
-    bool origin_set = false;
     std::vector<double> vals(cols.size());
     while (i < n) {
         if (p >= body.size())
@@ -217,16 +216,7 @@ void decode_pcd_ascii(const std::string& path, std::string_view body, std::size_
         for (std::size_t c = 0; c < cols.size(); ++c)
             if (!parse_number(tok[c], vals[c]))
                 throw InputError(path, fmt::format("point {}: cannot read '{}' as a number", i, tok[c]));
-        if (!origin_set) {
-            double f[3] = {0, 0, 0};
-            for (std::size_t c = 0; c < cols.size(); ++c)
-                if (cols[c].target == Target::X) f[0] = vals[c];
-                else if (cols[c].target == Target::Y) f[1] = vals[c];
-                else if (cols[c].target == Target::Z) f[2] = vals[c];
-            cloud.origin = pick_origin(f[0], f[1], f[2]);
-            origin_set = true;
-        }
-        for (std::size_t c = 0; c < cols.size(); ++c) set_value(cloud, cols[c], i, vals[c]);
+        set_text_record(cloud, cols, i, vals);
         ++i;
     }
     if (body.substr(std::min(p, body.size())).find_first_not_of(" \t\r\n") != std::string_view::npos)

@@ -256,7 +256,6 @@ CloudFile read_ply(const std::filesystem::path& fspath, const ReadOptions& optio
             for (std::size_t i = 0; i < h.elements[k].count; ++i)
                 if (!next_line(line)) throw InputError(path, "file ends inside element '" + h.elements[k].name + "'");
         prepare_cloud(cloud, cols, n);
-        bool origin_set = false;
         std::vector<double> vals(cols.size());
         for (std::size_t i = 0; i < n; ++i) {
             if (!next_line(line))
@@ -273,16 +272,7 @@ CloudFile read_ply(const std::filesystem::path& fspath, const ReadOptions& optio
                     throw InputError(path, fmt::format("vertex {}: cannot read '{}' as a number", i,
                                                        std::string_view(t, std::size_t(b - t))));
             }
-            if (!origin_set) {
-                double f[3] = {0, 0, 0};
-                for (std::size_t c = 0; c < cols.size(); ++c)
-                    if (cols[c].target == Target::X) f[0] = vals[c];
-                    else if (cols[c].target == Target::Y) f[1] = vals[c];
-                    else if (cols[c].target == Target::Z) f[2] = vals[c];
-                cloud.origin = pick_origin(f[0], f[1], f[2]);
-                origin_set = true;
-            }
-            for (std::size_t c = 0; c < cols.size(); ++c) set_value(cloud, cols[c], i, vals[c]);
+            set_text_record(cloud, cols, i, vals);
         }
         if (vi + 1 == h.elements.size() && next_line(line))
             throw InputError(path, fmt::format("the header declares {} vertices but more data lines follow", n));

@@ -177,6 +177,18 @@ void set_value(PointCloud& cloud, const Column& c, std::size_t i, double v) {
     }
 }
 
+void set_text_record(PointCloud& cloud, const std::vector<Column>& columns, std::size_t i, const std::vector<double>& values) {
+    if (i == 0) {
+        double f[3] = {0, 0, 0};
+        for (std::size_t c = 0; c < columns.size(); ++c)
+            if (columns[c].target == Target::X) f[0] = values[c];
+            else if (columns[c].target == Target::Y) f[1] = values[c];
+            else if (columns[c].target == Target::Z) f[2] = values[c];
+        cloud.origin = pick_origin(f[0], f[1], f[2]);
+    }
+    for (std::size_t c = 0; c < columns.size(); ++c) set_value(cloud, columns[c], i, values[c]);
+}
+
 std::vector<Column> columns_for_cloud(const PointCloud& cloud, std::size_t& record_size) {
     std::vector<Column> cols;
     const ScalarType coord = cloud.origin.isZero() ? ScalarType::Float32 : ScalarType::Float64;

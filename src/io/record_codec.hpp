@@ -43,6 +43,10 @@ void decode_binary_body(const MappedFile& file, std::size_t offset, std::size_t 
 /// Store one value (already parsed from text) of record i.
 void set_value(PointCloud& cloud, const Column& c, std::size_t i, double v);
 
+/// Store the values (already parsed from text, one per column) of record i; record 0's coordinates first set
+/// the cloud's origin.
+void set_text_record(PointCloud& cloud, const std::vector<Column>& columns, std::size_t i, const std::vector<double>& values);
+
 /// Columns a writer emits for this cloud, in order, with types (x/y/z float, or double when the origin is
 /// far from zero so that world coordinates keep their precision). Offsets are filled for a packed record.
 std::vector<Column> columns_for_cloud(const PointCloud& cloud, std::size_t& record_size);
