@@ -158,7 +158,7 @@ def matching(text, i):
 
 def classify(header, text, header_start):
     """What a '{' at namespace or class scope opens: (kind, name, line of the name)."""
-    stripped = re.sub(r"^(\s*(public|private|protected)\s*:)+", "", header)
+    stripped = without_template(re.sub(r"^(\s*(public|private|protected)\s*:)+", "", header))
     if CONTAINER.match(stripped) and "(" not in stripped.split("{")[0].split(":")[0]:
         return "container", None, 0
     lam = LAMBDA.search(stripped)
@@ -177,6 +177,22 @@ def classify(header, text, header_start):
         return "init", None, 0
     name = function_name(stripped) or "?"
     return "function", name, name_line(text, header_start, header, name)
+
+
+def without_template(header):
+    """The header less a leading template parameter list (its default arguments hold '=' and parentheses)."""
+    m = re.match(r"\s*template\s*<", header)
+    if not m:
+        return header
+    depth = 1
+    for k in range(m.end(), len(header)):
+        if header[k] == "<":
+            depth += 1
+        elif header[k] == ">":
+            depth -= 1
+            if depth == 0:
+                return without_template(header[k + 1:])
+    return header
 
 
 def top_level(header):
