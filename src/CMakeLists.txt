@@ -70,9 +70,11 @@ if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap::eval ALIAS indoormap_eval)
 
   add_library(indoormap_rooms STATIC
+    rooms/band_plan.cpp
     rooms/passages.cpp
     rooms/rooms.cpp
-    rooms/station_rooms.cpp)
+    rooms/station_rooms.cpp
+    rooms/unseen_space.cpp)
   target_link_libraries(indoormap_rooms PUBLIC indoormap_preprocess indoormap_walls PRIVATE Boost::graph)
   add_library(indoormap::rooms ALIAS indoormap_rooms)
 

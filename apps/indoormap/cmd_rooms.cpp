@@ -75,6 +75,12 @@ void add_rooms(CLI::App& app, Runner* run) {
                     "A passage narrower than this share of the clearance of both spaces it joins is a doorway: rooms split there "
                     "whatever its width (0 = off)")
         ->capture_default_str();
+    cmd->add_option("--passage-pinch-ratio", o->p.passage_pinch_ratio,
+                    "... the same for a narrowing that is no gap in a wall (a corridor's pinch, a shelf beside a wall)")
+        ->capture_default_str();
+    cmd->add_option("--unseen-close", o->p.unseen_close_m,
+                    "Walls seen in pieces close over gaps up to twice this; the unknown space they enclose beside free space is free (0 = off) [m]")
+        ->capture_default_str();
     cmd->add_option("--passage-min-peak", o->p.passage_min_peak_m, "A space of smaller clearance is no room of its own [m]")->capture_default_str();
     cmd->add_option("--min-room", o->p.min_room_m3, "A smaller room joins the room it touches most (0 = off) [m3]")->capture_default_str();
     cmd->add_option("--overlap", o->p.overlap, "Max overlap degree of two spheres")->capture_default_str();

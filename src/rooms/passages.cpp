@@ -1,7 +1,7 @@
 // Step 8b of the rooms stage: rooms split at the doorways of their plan (include/indoormap/rooms/passages.hpp).
 #include "indoormap/rooms/passages.hpp"
 
-#include "indoormap/core/distance_transform.hpp"
+#include "band_plan.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,52 +12,6 @@ namespace indoormap {
 
 namespace {
 
-constexpr double kBandFrom = 1.0, kBandTo = 1.8;  // the band's bottom and top above the floor [m]
-
-/// A storey's plan at the height of a person's shoulders: per column (x, y) of the volume, whether the band
-/// is free (a free voxel and no occupied one), and the room most of its free voxels belong to.
-struct BandPlan {
-    int nx = 0, ny = 0;
-    std::vector<std::uint8_t> free;
-    std::vector<std::int32_t> room;
-    std::vector<float> clearance;  ///< to the nearest column that is not free [m]
-};
-
-BandPlan band_plan(const RoomVolume& V, int z0, int z1) {
-    BandPlan B;
-    B.nx = V.nx;
-    B.ny = V.ny;
-    const std::size_t n = std::size_t(V.nx) * std::size_t(V.ny);
-    B.free.assign(n, 0);
-    B.room.assign(n, 0);
-    std::vector<std::uint8_t> occupied_band(n, 0);
-    for (int y = 0; y < V.ny; ++y)
-        for (int x = 0; x < V.nx; ++x) {
-            if (!V.stored(x, y)) continue;
-            bool any_free = false, occupied = false;
-            std::map<std::int32_t, int> votes;
-            for (int z = z0; z <= z1; ++z) {
-                const std::size_t k = V.index(x, y, z);
-                occupied = occupied || V.state[k] == 2;
-                if (V.state[k] == 1) {
-                    any_free = true;
-                    if (V.label[k] > 0) ++votes[V.label[k]];
-                }
-            }
-            const std::size_t c = std::size_t(y) * std::size_t(V.nx) + std::size_t(x);
-            B.free[c] = any_free && !occupied;
-            occupied_band[c] = occupied;
-            if (B.free[c] && !votes.empty())
-                B.room[c] = std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) { return a.second < b.second; })->first;
-        }
-    // Clearance to what the band saw occupied: unknown columns (a corridor seen from far away, the space
-    // behind a wall) are no obstacle, or every patch a station did not see would be a narrowing.
-    B.clearance.resize(n);
-    for (std::size_t c = 0; c < n; ++c) B.clearance[c] = occupied_band[c] ? 0.0f : 1e20f;
-    squared_edt_2d(B.clearance.data(), std::size_t(V.nx), std::size_t(V.ny));
-    for (auto& d : B.clearance) d = std::sqrt(d) * float(V.voxel);
-    return B;
-}
 
 struct UnionFind {
     std::vector<int> parent;
@@ -74,6 +28,50 @@ struct UnionFind {
     }
 };
 
+bool occupied_at(const BandPlan& B, double x, double y) {
+    const int X = int(std::floor(x)), Y = int(std::floor(y));
+    return X < 0 || Y < 0 || X >= B.nx || Y >= B.ny || B.state[std::size_t(Y) * std::size_t(B.nx) + std::size_t(X)] == 2;
+}
+
+/// Free run from (x, y) along (ux, uy) to the first occupied cell, up to `max` [cells].
+double free_run(const BandPlan& B, double x, double y, double ux, double uy, double max) {
+    double t = 0;
+    while (t < max && !occupied_at(B, x + 0.5 + ux * t, y + 0.5 + uy * t)) t += 0.5;
+    return t;
+}
+
+/// Whether stepping from cell (x, y) across a wall of direction (ux, uy), both ways (±n), the walls beside
+/// the way end within kMaxWall: the free run along ±u grows past d + kBeyond.
+bool walls_end_both_ways(const BandPlan& B, int x, int y, double d, double ux, double uy) {
+    constexpr double kMaxWall = 0.8, kBeyond = 0.3;  // [m]
+    const double nx = -uy, ny = ux, far = (d + kBeyond) / B.cell, reach = kMaxWall / B.cell;
+    for (const double side : {1.0, -1.0}) {
+        bool ended = false;
+        for (double t = 0; t <= reach && !ended; t += 1.0) {
+            const double px = x + side * nx * t, py = y + side * ny * t;
+            if (occupied_at(B, px + 0.5, py + 0.5)) break;
+            ended = free_run(B, px, py, ux, uy, far + 1) > far && free_run(B, px, py, -ux, -uy, far + 1) > far;
+        }
+        if (!ended) return false;
+    }
+    return true;
+}
+
+/// Whether the narrowing at cell (x, y), of clearance d [m], is a gap in a wall: for the wall through its
+/// nearest occupied cell (a jamb), or the wall across that direction (a door in a corridor's side, whose
+/// nearest obstacle may be the corridor's far wall), stepping through the gap the walls beside the way end on
+/// both sides within a wall's thickness. In a corridor, or between a shelf and a wall, they go on.
+bool wall_gap(const BandPlan& B, int x, int y, double d) {
+    const int R = int(std::ceil(d / B.cell)) + 1;
+    double best = 1e300, ax = 0, ay = 0;
+    for (int dy = -R; dy <= R; ++dy)
+        for (int dx = -R; dx <= R; ++dx)
+            if (occupied_at(B, x + dx, y + dy) && dx * dx + dy * dy < best) best = dx * dx + dy * dy, ax = dx, ay = dy;
+    if (best > 1e299 || best == 0) return false;
+    const double len = std::sqrt(best), ux = ax / len, uy = ay / len;
+    return walls_end_both_ways(B, x, y, d, ux, uy) || walls_end_both_ways(B, x, y, d, -uy, ux);
+}
+
 /// The cells of one room, flooded from their clearance maxima down (a watershed of the clearance): where two
 /// floods meet, they are one when the meeting cell's clearance is at least `ratio` of the lower of their two
 /// peaks (a bump of the walls, a corridor's joint) and stay apart when it is narrower (a doorway). Returns a
@@ -89,6 +87,7 @@ std::vector<int> flood_regions(const BandPlan& B, const std::vector<std::size_t>
     for (std::size_t i = 0; i < cells.size(); ++i) slot[cells[i]] = int(i);
     UnionFind uf{std::vector<int>(cells.size()), std::vector<float>(cells.size(), 0.0f), std::vector<std::size_t>(cells.size(), 1)};
     std::vector<char> done(cells.size(), 0);
+    std::vector<std::pair<int, int>> apart;  // floods kept apart at their saddle
     const double min_peak = p.passage_min_peak_m;
     for (const std::size_t i : order) {
         const std::size_t c = cells[i];
@@ -114,8 +113,15 @@ std::vector<int> flood_regions(const BandPlan& B, const std::vector<std::size_t>
         std::swap(*std::find(roots.begin(), roots.end(), uf.find(steepest)), roots[0]);
         uf.join(roots[0], int(i));
         for (std::size_t r = 1; r < roots.size(); ++r) {
-            const float lower = std::min(uf.peak[std::size_t(roots[0])], uf.peak[std::size_t(roots[r])]);
-            if (lower < min_peak || d >= p.passage_ratio * lower) uf.join(roots[0], roots[r]);
+            const int ra = uf.find(roots[0]), rb = uf.find(roots[r]);
+            if (ra == rb) continue;
+            bool kept_apart = false;  // decided at an earlier contact of the two (their saddle)
+            for (const auto& [u, v] : apart) kept_apart = kept_apart || (uf.find(u) == ra && uf.find(v) == rb) || (uf.find(u) == rb && uf.find(v) == ra);
+            if (kept_apart) continue;
+            const float lower = std::min(uf.peak[std::size_t(ra)], uf.peak[std::size_t(rb)]);
+            const double ratio = wall_gap(B, x, y, d) ? p.passage_ratio : p.passage_pinch_ratio;
+            if (lower < min_peak || d >= ratio * lower) uf.join(ra, rb);
+            else apart.emplace_back(ra, rb);
         }
     }
     std::vector<int> region(cells.size(), -1);
@@ -127,17 +133,22 @@ std::vector<int> flood_regions(const BandPlan& B, const std::vector<std::size_t>
     return region;
 }
 
-/// Regions under min_area join the neighbouring region they share the longest border with, smallest first.
-void absorb_small(const BandPlan& B, const std::vector<std::size_t>& cells, std::vector<int>& region, double min_cells) {
+/// Weak regions (under min_cells, or, when `witnessed` is given, with no cell of it) join the neighbouring
+/// region they share the longest border with, smallest first.
+void absorb_weak(const BandPlan& B, const std::vector<std::size_t>& cells, std::vector<int>& region, double min_cells,
+                 const std::vector<std::uint8_t>* witnessed) {
     std::map<std::size_t, int> slot;
     for (std::size_t i = 0; i < cells.size(); ++i) slot[cells[i]] = int(i);
     for (;;) {
         std::map<int, std::size_t> size;
         for (const int r : region) ++size[r];
         if (size.size() < 2) return;
+        std::map<int, bool> seen_from;
+        if (witnessed)
+            for (std::size_t i = 0; i < cells.size(); ++i) seen_from[region[i]] = seen_from[region[i]] || (*witnessed)[cells[i]];
         int small = -1;
         for (const auto& [r, n] : size)
-            if (double(n) < min_cells && (small < 0 || n < size[small])) small = r;
+            if ((double(n) < min_cells || (witnessed && !seen_from[r])) && (small < 0 || n < size[small])) small = r;
         if (small < 0) return;
         std::map<int, int> border;
         for (std::size_t i = 0; i < cells.size(); ++i) {
@@ -163,8 +174,9 @@ void absorb_small(const BandPlan& B, const std::vector<std::size_t>& cells, std:
 
 }  // namespace
 
-int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, const RoomParams& p, int next) {
-    if (!(p.passage_ratio > 0) || storeys.empty()) return next;
+int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, const RoomParams& p, int next,
+                      const std::vector<Eigen::Vector3d>& sensors) {
+    if (!(p.passage_ratio > 0) || storeys.empty() || sensors.empty()) return next;
     const double vox = V.voxel;
     const std::size_t N = V.label.size();
     // A room is split only on a storey that holds all of it: rooms over storeys (stair wells) are left alone.
@@ -177,19 +189,26 @@ int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, con
             z_hi[std::size_t(l)] = std::max(z_hi[std::size_t(l)], z);
         }
     for (const auto& st : storeys) {
-        const double top = std::min(st.floor_z + kBandTo, st.ceiling_z - 0.1);
-        const int z0 = std::max(0, int(std::floor((st.floor_z + kBandFrom - V.origin.z()) / vox)));
-        const int z1 = std::min(V.nz - 1, int(std::floor((top - V.origin.z()) / vox)));
-        if (z1 < z0) continue;
+        int z0, z1;
+        if (!band_layers(V, st, z0, z1)) continue;
         const int s_lo = int(std::floor((st.z_min - V.origin.z()) / vox)), s_hi = int(std::ceil((st.z_max - V.origin.z()) / vox));
         const BandPlan B = band_plan(V, z0, z1);
+        // The columns a sensor stood in on this storey, and those beside them.
+        std::vector<std::uint8_t> witnessed(B.state.size(), 0);
+        for (const auto& q : sensors) {
+            if (q.z() < st.z_min || q.z() >= st.z_max) continue;
+            const int sx = int(std::floor((q.x() - V.origin.x()) / vox)), sy = int(std::floor((q.y() - V.origin.y()) / vox));
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx)
+                    if (sx + dx >= 0 && sy + dy >= 0 && sx + dx < B.nx && sy + dy < B.ny) witnessed[std::size_t(sy + dy) * std::size_t(B.nx) + std::size_t(sx + dx)] = 1;
+        }
         std::map<std::int32_t, std::vector<std::size_t>> cells_of;
         for (std::size_t c = 0; c < B.room.size(); ++c)
             if (B.room[c] > 0) cells_of[B.room[c]].push_back(c);
         for (const auto& [room, cells] : cells_of) {
             if (z_lo[std::size_t(room)] < s_lo || z_hi[std::size_t(room)] > s_hi) continue;
             std::vector<int> region = flood_regions(B, cells, p);
-            absorb_small(B, cells, region, p.min_part_m2 / (vox * vox));
+            absorb_weak(B, cells, region, p.min_part_m2 / (vox * vox), &witnessed);
             if (*std::max_element(region.begin(), region.end()) == 0) continue;
             // Every column of the room takes the region of the nearest band cell of it (a breadth-first flood
             // over the room's columns), so voxels above, below and beside the band follow.

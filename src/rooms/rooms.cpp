@@ -2,6 +2,7 @@
 
 #include "indoormap/rooms/passages.hpp"
 #include "indoormap/rooms/station_rooms.hpp"
+#include "indoormap/rooms/unseen_space.hpp"
 
 #include "indoormap/core/distance_transform.hpp"
 #include "indoormap/core/error.hpp"
@@ -198,12 +199,17 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             }
             ctx.check_cancelled();
         });
+        // Columns no ray crossed but enclosed by crossed ones are stored too: step 1b may find them the
+        // unseen part of a storey's interior (a corridor between the fans its doors let the stations see).
+        std::vector<std::uint8_t> stored_coarse(crossed.size());
+        for (std::size_t k = 0; k < crossed.size(); ++k) stored_coarse[k] = crossed[k].load(std::memory_order_relaxed);
+        if (p.unseen_close_m > 0) fill_enclosed_cells(stored_coarse, gx, gy);
         auto near_crossed = [&](int x, int y) {
             const int X = x / F, Y = y / F;
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dx = -1; dx <= 1; ++dx)
                     if (X + dx >= 0 && Y + dy >= 0 && X + dx < gx && Y + dy < gy &&
-                        crossed[std::size_t(Y + dy) * std::size_t(gx) + std::size_t(X + dx)].load(std::memory_order_relaxed))
+                        stored_coarse[std::size_t(Y + dy) * std::size_t(gx) + std::size_t(X + dx)])
                         return true;
             return false;
         };
@@ -254,6 +260,8 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         V.state.assign(N, 0);
         interior_occupancy(c, storeys, lo, V, cell);
     }
+    // ---- 1b. the unseen space of a storey's interior is free (rooms/unseen_space.hpp) --------------------------
+    if (rays) free_unseen_interior(V, storeys, p);
     out.times.occupancy = since(t0);
 
     // ---- 2. distance transform: distance of free voxels to the nearest non-free voxel --------------------
@@ -986,7 +994,13 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         if (merged) renumber([&](int l) { return sets.find(l); });
     }
     // ---- 8b. doorways of any width: saddles of the plan's clearance (rooms/passages.hpp) ---------------------
-    next = split_at_passages(V, storeys, p, next);
+    {
+        std::vector<Eigen::Vector3d> sensors;
+        for (const auto& sc : scans.scans)
+            if (sc.viewpoint) sensors.push_back(sc.viewpoint->position);
+        for (const auto& pose : scans.trajectory.poses) sensors.push_back(pose.position);
+        next = split_at_passages(V, storeys, p, next, sensors);
+    }
     // ---- 8c. a room for every station in free space no room holds (rooms/station_rooms.hpp) --------------------
     next = station_rooms(V, scans, p, next);
     // ---- 9. a room smaller than min_room_m3 (a pocket under a landing or a table that kept a seed) joins the

@@ -2,6 +2,7 @@
 #include "indoormap/io/scan_set_io.hpp"
 #include "indoormap/preprocess/pipeline.hpp"
 #include "indoormap/rooms/rooms.hpp"
+#include "indoormap/rooms/unseen_space.hpp"
 #include "indoormap/synth/plan.hpp"
 #include "indoormap/synth/scanner.hpp"
 
@@ -342,7 +343,8 @@ struct DrawnPlan {
 
 TEST(Rooms, AnOpenDoorwayWiderThanADoorLeafPartsTwoRooms) {
     // Two rooms of 4.0 × 3.6 m, a 1.6 m doorway with no lintel between them (twice the widest door leaf that
-    // the spheres and step 6 know): seed 001 alone finds one room; the plan's clearance saddle parts them.
+    // the spheres and step 6 know), a station in each: without step 8b one room; the clearance saddle at the
+    // gap in the wall parts them.
     test::TempDir dir;
     DrawnPlan plan(170, 80);
     plan.wall(83, 0, 87, 24).wall(83, 56, 87, 80);  // rows 24-55 open: 1.6 m
@@ -352,9 +354,9 @@ TEST(Rooms, AnOpenDoorwayWiderThanADoorLeafPartsTwoRooms) {
     ASSERT_EQ(b.rooms.size(), 2u);
     const ScanSet s = scanned(b, 1);
     const auto storeys = detect_storeys(s, {}, quiet());
-    RoomParams p;
-    EXPECT_EQ(segment_rooms(s, storeys, p, quiet()).rooms.size(), 1u);  // the step is off by default
-    p.passage_ratio = 0.8;
+    RoomParams p;  // step 8b is off by default
+    EXPECT_EQ(segment_rooms(s, storeys, p, quiet()).rooms.size(), 1u);
+    p.passage_ratio = 0.9;  // the setting for floor plans (docs/rooms.md)
     const auto seg = segment_rooms(s, storeys, p, quiet());
     EXPECT_EQ(seg.rooms.size(), 2u);
     EXPECT_EQ(matched_rooms(b, seg), 2u);
@@ -372,9 +374,51 @@ TEST(Rooms, ARoomWithANicheAndAWideJointStaysOneRoom) {
     const synth::Building b = plan.building(dir);
     ASSERT_EQ(b.rooms.size(), 1u);
     const ScanSet s = scanned(b, 2);
+    const auto storeys = detect_storeys(s, {}, quiet());
+    RoomParams plan_setting;  // the setting for empty floor plans (docs/rooms.md)
+    plan_setting.passage_ratio = 0.9;
+    plan_setting.passage_pinch_ratio = 0.5;
+    for (const RoomParams& p : {plan_setting}) {
+        const auto seg = segment_rooms(s, storeys, p, quiet());
+        EXPECT_EQ(seg.rooms.size(), 1u) << p.passage_ratio;
+        EXPECT_EQ(matched_rooms(b, seg), 1u) << p.passage_ratio;
+    }
+}
+
+TEST(Rooms, TheUnseenInteriorBesideFreeSpaceIsFreeButNotTheOutsideOrAPillarsCore) {
+    // One storey (floor 0, ceiling 2.6 m) in a dense 60 × 40 column volume of 0.1 m voxels: walls seen all round
+    // (x = 5 and 55, y = 5 and 35, with a 0.6 m gap in the top wall no station saw), free space seen in the
+    // left half, the right half unknown (a corridor between two door fans), a pillar 1 m wide in it whose core
+    // no ray reached, and unknown space outside the walls.
+    RoomVolume V;
+    V.voxel = 0.1;
+    V.nx = 60, V.ny = 40, V.nz = 30;
+    V.origin = Eigen::Vector3d(0, 0, -0.15);
+    V.state.assign(std::size_t(V.nx * V.ny * V.nz), 0);
+    auto set = [&](int x, int y, std::uint8_t s) {
+        for (int z = 0; z < V.nz; ++z) V.state[V.index(x, y, z)] = s;
+    };
+    for (int y = 5; y <= 35; ++y)
+        for (int x = 5; x <= 55; ++x) {
+            const bool wall = x == 5 || x == 55 || y == 5 || (y == 35 && !(x >= 40 && x < 46));
+            const bool pillar = x >= 40 && x < 50 && y >= 15 && y < 25;
+            const bool pillar_face = pillar && (x == 40 || x == 49 || y == 15 || y == 24);
+            if (wall || pillar_face) set(x, y, 2);
+            else if (x < 30 && !pillar) set(x, y, 1);
+        }
+    StoreyInfo st;
+    st.floor_z = 0.0;
+    st.ceiling_z = 2.6;
+    st.z_min = -0.3;
+    st.z_max = 3.0;
     RoomParams p;
-    p.passage_ratio = 0.8;
-    const auto seg = segment_rooms(s, detect_storeys(s, {}, quiet()), p, quiet());
-    EXPECT_EQ(seg.rooms.size(), 1u);
-    EXPECT_EQ(matched_rooms(b, seg), 1u);
+    EXPECT_GT(free_unseen_interior(V, {st}, p), 0u);
+    EXPECT_EQ(V.state[V.index(40, 10, 12)], 1);  // the unseen right half, 1.35 m above the floor
+    EXPECT_EQ(V.state[V.index(40, 10, 0)], 0);   // below the floor: unknown still
+    EXPECT_EQ(V.state[V.index(44, 20, 12)], 0);  // the pillar's core
+    EXPECT_EQ(V.state[V.index(44, 37, 12)], 0);  // outside, beyond the unseen gap in the wall
+    EXPECT_EQ(V.state[V.index(2, 20, 12)], 0);   // outside
+    p.unseen_close_m = 0;
+    RoomVolume W = V;
+    EXPECT_EQ(free_unseen_interior(W, {st}, p), 0u);
 }

@@ -22,7 +22,9 @@
 namespace indoormap {
 
 /// Splits rooms of V.label (1 .. next−1) at doorways; new rooms get labels from `next` on. Returns the next
-/// free label.
-int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, const RoomParams& params, int next);
+/// free label. `sensors`: where the scanner stood or walked (stations, trajectory poses; world): a part that
+/// no sensor stood in joins its neighbour (without sensors nothing is split).
+int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, const RoomParams& params, int next,
+                      const std::vector<Eigen::Vector3d>& sensors);
 
 }  // namespace indoormap

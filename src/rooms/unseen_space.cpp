@@ -1,0 +1,118 @@
+// Step 1b of the rooms stage: the unseen interior of a storey is free (include/indoormap/rooms/unseen_space.hpp).
+#include "indoormap/rooms/unseen_space.hpp"
+
+#include "band_plan.hpp"
+#include "indoormap/core/distance_transform.hpp"
+
+#include <cmath>
+#include <deque>
+
+namespace indoormap {
+
+namespace {
+
+/// Cells within r cells of a set cell of `mask` (r² compared with the squared distance transform).
+std::vector<std::uint8_t> within(const std::vector<std::uint8_t>& mask, int w, int h, double r) {
+    std::vector<float> d(mask.size());
+    for (std::size_t c = 0; c < mask.size(); ++c) d[c] = mask[c] ? 0.0f : 1e20f;
+    squared_edt_2d(d.data(), std::size_t(w), std::size_t(h));
+    std::vector<std::uint8_t> out(mask.size());
+    for (std::size_t c = 0; c < mask.size(); ++c) out[c] = d[c] <= float(r * r);
+    return out;
+}
+
+/// Unknown columns outside the widened walls that a flood from the border, from columns no ray crossed, or
+/// (when `from_free`) from free columns reaches.
+std::vector<std::uint8_t> reached(const RoomVolume& V, const BandPlan& B, const std::vector<std::uint8_t>& walls, bool from_free) {
+    const int w = B.nx, h = B.ny;
+    std::vector<std::uint8_t> seen(B.state.size(), 0);
+    std::deque<std::size_t> q;
+    auto open = [&](std::size_t c) { return !walls[c] && B.state[c] == 0; };
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const std::size_t c = std::size_t(y) * std::size_t(w) + std::size_t(x);
+            const bool seed = from_free ? B.state[c] == 1 : (!V.stored(x, y) || x == 0 || y == 0 || x == w - 1 || y == h - 1);
+            if (seed) {
+                seen[c] = 1;
+                q.push_back(c);
+            }
+        }
+    while (!q.empty()) {
+        const std::size_t c = q.front();
+        q.pop_front();
+        const int x = int(c % std::size_t(w)), y = int(c / std::size_t(w));
+        for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+            if (x + dx < 0 || y + dy < 0 || x + dx >= w || y + dy >= h) continue;
+            const std::size_t n = std::size_t(y + dy) * std::size_t(w) + std::size_t(x + dx);
+            if (!seen[n] && V.stored(x + dx, y + dy) && open(n)) {
+                seen[n] = 1;
+                q.push_back(n);
+            }
+        }
+    }
+    return seen;
+}
+
+}  // namespace
+
+void fill_enclosed_cells(std::vector<std::uint8_t>& mask, int w, int h) {
+    std::vector<std::uint8_t> out(mask.size(), 0);
+    std::deque<std::size_t> q;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            if ((x == 0 || y == 0 || x == w - 1 || y == h - 1) && !mask[std::size_t(y) * std::size_t(w) + std::size_t(x)]) {
+                out[std::size_t(y) * std::size_t(w) + std::size_t(x)] = 1;
+                q.push_back(std::size_t(y) * std::size_t(w) + std::size_t(x));
+            }
+    while (!q.empty()) {
+        const std::size_t c = q.front();
+        q.pop_front();
+        const int x = int(c % std::size_t(w)), y = int(c / std::size_t(w));
+        for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+            if (x + dx < 0 || y + dy < 0 || x + dx >= w || y + dy >= h) continue;
+            const std::size_t n = std::size_t(y + dy) * std::size_t(w) + std::size_t(x + dx);
+            if (!out[n] && !mask[n]) {
+                out[n] = 1;
+                q.push_back(n);
+            }
+        }
+    }
+    for (std::size_t c = 0; c < mask.size(); ++c) mask[c] = mask[c] || !out[c];
+}
+
+std::size_t free_unseen_interior(RoomVolume& V, const std::vector<StoreyInfo>& storeys, const RoomParams& p) {
+    if (!(p.unseen_close_m > 0)) return 0;
+    const double vox = V.voxel;
+    std::size_t freed = 0;
+    for (const auto& st : storeys) {
+        int z0, z1;
+        if (!band_layers(V, st, z0, z1)) continue;
+        const BandPlan B = band_plan(V, z0, z1);
+        // Walls widened by r: a wall seen in pieces (gaps up to 2r) is a barrier to the floods; the unseen
+        // interior is what a flood from free space reaches and one from the outside does not, widened by r
+        // again up to the walls.
+        const double r = p.unseen_close_m / vox;
+        std::vector<std::uint8_t> occupied(B.state.size());
+        for (std::size_t c = 0; c < occupied.size(); ++c) occupied[c] = B.state[c] == 2;
+        const auto walls = within(occupied, B.nx, B.ny, r);
+        const auto outside = reached(V, B, walls, false), inside = reached(V, B, walls, true);
+        std::vector<std::uint8_t> interior(B.state.size());
+        for (std::size_t c = 0; c < interior.size(); ++c) interior[c] = B.state[c] == 0 && inside[c] && !outside[c];
+        const auto unseen = within(interior, B.nx, B.ny, r);
+        const int f = std::max(0, int(std::floor((st.floor_z - V.origin.z()) / vox)) + 1);
+        const int t = std::min(V.nz - 1, int(std::floor((st.ceiling_z - V.origin.z()) / vox)) - 1);
+        for (int y = 0; y < B.ny; ++y)
+            for (int x = 0; x < B.nx; ++x) {
+                const std::size_t c = std::size_t(y) * std::size_t(B.nx) + std::size_t(x);
+                if (B.state[c] != 0 || !unseen[c] || !V.stored(x, y)) continue;
+                for (int z = f; z <= t; ++z)
+                    if (std::uint8_t& s = V.state[V.index(x, y, z)]; s == 0) {
+                        s = 1;
+                        ++freed;
+                    }
+            }
+    }
+    return freed;
+}
+
+}  // namespace indoormap
