@@ -56,7 +56,14 @@ if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap::report ALIAS indoormap_report)
 
   add_library(indoormap_walls STATIC
+    walls/clipping.cpp
+    walls/clustering.cpp
     walls/faces.cpp
+    walls/fitting.cpp
+    walls/junctions.cpp
+    walls/openings.cpp
+    walls/ransac.cpp
+    walls/slice.cpp
     walls/walls.cpp)
   target_link_libraries(indoormap_walls PUBLIC indoormap_preprocess PRIVATE CGAL::CGAL)
   add_library(indoormap::walls ALIAS indoormap_walls)
