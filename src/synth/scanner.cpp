@@ -290,6 +290,204 @@ ScanSet to_scan_set(const Simulation& sim) {
     return set;
 }
 
+namespace {
+
+// The walk of a mobile sensor: 0.8 m/s, poses at 20 Hz from t = 1000 s.
+constexpr double kWalkSpeed = 0.8, kPoseRate = 20.0, kWalkStart = 1000.0;
+
+// Mobile trajectory: the building's walk resampled at the walking speed, a pose per 1/20 s at the sensor's
+// height, looking along the walk.
+Trajectory walk_trajectory(const Building& b, const Sensor& sm) {
+    constexpr double speed = kWalkSpeed, rate = kPoseRate;
+    std::vector<Vec3> walk = b.walk;
+    if (walk.size() < 2) throw std::runtime_error("synthetic building has no walk");
+    std::vector<double> acc{0.0};
+    for (std::size_t i = 1; i < walk.size(); ++i) acc.push_back(acc.back() + (walk[i] - walk[i - 1]).norm());
+    const double duration = acc.back() / speed;
+    const std::size_t poses = std::max<std::size_t>(2, std::size_t(duration * rate));
+    Trajectory traj;
+    std::size_t seg = 0;
+    const double t_start = kWalkStart;
+    for (std::size_t k = 0; k < poses; ++k) {
+        const double s = acc.back() * double(k) / double(poses - 1);
+        while (seg + 2 < acc.size() && acc[seg + 1] < s) ++seg;
+        const double span = std::max(acc[seg + 1] - acc[seg], 1e-9);
+        const Vec3 p = walk[seg] + (walk[seg + 1] - walk[seg]) * std::clamp((s - acc[seg]) / span, 0.0, 1.0);
+        TrajectoryPose tp;
+        tp.time = t_start + double(k) / rate;
+        tp.position = p + Vec3(0, 0, sm.height);
+        const Vec3 dir = walk[seg + 1] - walk[seg];
+        tp.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(std::atan2(dir.y(), dir.x()), Vec3::UnitZ()));
+        traj.poses.push_back(tp);
+    }
+    traj.has_orientation = true;
+    return traj;
+}
+
+// Mobile pilot: the share of rays that return, on up to 200 poses, gives the rays per pose for `points` points.
+std::size_t rays_per_pose(const Scene& scene, const Trajectory& traj, const Sensor& sm, std::size_t points) {
+    const std::size_t poses = traj.poses.size();
+    std::size_t pilot_hits = 0, pilot_rays = 0;
+    const std::size_t pilot_n = 64;
+    for (std::size_t k = 0; k < poses; k += std::max<std::size_t>(1, poses / 200))
+        for (std::size_t i = 0; i < pilot_n; ++i, ++pilot_rays) {
+            RayResult r;
+            pilot_hits += cast(scene, traj.poses[k].position, fibonacci_dir(i, pilot_n), 1u, sm, i, r);
+        }
+    const double frac = std::max(0.05, double(pilot_hits) / double(pilot_rays));
+    return std::max<std::size_t>(8, std::size_t(double(points) / frac / double(poses)));
+}
+
+// Pedestrians: each stands where it is for 6 s from when the walk, in its room, first comes within 5 m of it,
+// and has walked away afterwards. Per pedestrian group, when it arrives.
+std::map<int, double> pedestrian_arrivals(const Building& b, const Trajectory& traj) {
+    std::map<int, double> arrives;
+    for (const auto& o : b.objects) {
+        if (o.label != Label::Pedestrian || arrives.count(o.pedestrian_group)) continue;
+        arrives[o.pedestrian_group] = -1e300;
+        for (const auto& tp : traj.poses)
+            if ((tp.position.head<2>() - o.centre.head<2>()).norm() < 5.0 && b.room_at(tp.position - Vec3(0, 0, 0.5)) == o.room) {
+                arrives[o.pedestrian_group] = tp.time;
+                break;
+            }
+    }
+    return arrives;
+}
+
+// Mobile casting: each pose fires `per_pose` rays over the 1/20 s to the next pose, in parallel over poses.
+std::vector<RayResult> cast_walk(const Scene& scene, const Trajectory& traj, std::size_t per_pose, std::map<int, double>& arrives,
+                                 const Sensor& sm, std::uint64_t seed, Context& ctx) {
+    constexpr double rate = kPoseRate;
+    const double t_start = kWalkStart;
+    const std::size_t poses = traj.poses.size();
+    std::vector<RayResult> rays(poses * per_pose);
+    Progress progress(ctx, "simulating mobile", poses);
+    auto mask_at = [&](double t) {
+        unsigned m = 1u;
+        for (const auto& [g, bit] : scene.group_mask)
+            if (t >= arrives[g] && t < arrives[g] + 6.0) m |= bit;
+        return m;
+    };
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, poses, 16), [&](const auto& r) {
+        for (std::size_t k = r.begin(); k < r.end(); ++k) {
+            const std::uint64_t hs = mix(seed, 0x4D4F42494Cull, k);
+            // Each pose fires a Fibonacci sphere of rays in its own random orientation.
+            const Eigen::Quaterniond q(Eigen::AngleAxisd(2 * M_PI * unit(hs), Vec3::UnitZ()) *
+                                       Eigen::AngleAxisd(M_PI * unit(splitmix(hs)), Vec3::UnitX()));
+            const double tk = traj.poses[k].time;
+            const unsigned mask = mask_at(tk);
+            for (std::size_t i = 0; i < per_pose; ++i) {
+                const double dt = (double(i) / double(per_pose)) / rate;
+                const Vec3 origin = k + 1 < poses ? Vec3(traj.poses[k].position + (traj.poses[k + 1].position - traj.poses[k].position) * (dt * rate))
+                                                  : traj.poses[k].position;
+                const Vec3 d = q * fibonacci_dir(i, per_pose);
+                RayResult& out = rays[k * per_pose + i];
+                out.t = float(tk - t_start + dt);
+                cast(scene, origin, d, mask, sm, mix(seed, k, i), out);
+            }
+            progress.advance();
+        }
+        ctx.check_cancelled();
+    });
+    return rays;
+}
+
+// A mobile sensor carried along the walk: one scan with the time of each point, and its trajectory.
+Simulation simulate_walk(const Building& b, const Scene& scene, const Sensor& sm, const ScanParams& params, Context& ctx) {
+    Simulation sim;
+    Trajectory traj = walk_trajectory(b, sm);
+    const std::size_t per_pose = rays_per_pose(scene, traj, sm, params.points);
+    std::map<int, double> arrives = pedestrian_arrivals(b, traj);
+    const std::vector<RayResult> rays = cast_walk(scene, traj, per_pose, arrives, sm, params.seed, ctx);
+    SimulatedScan sc;
+    sc.name = "scan";
+    sc.cloud = to_cloud(rays, true, kWalkStart);
+    sim.scans.push_back(std::move(sc));
+    sim.trajectory = std::move(traj);
+    return sim;
+}
+
+// Static pilot: per station, the share of 2048 rays over the sphere that return.
+std::vector<double> station_returns(const Scene& scene, const std::vector<Vec3>& positions, const Sensor& sm) {
+    const std::size_t pilot_n = 2048;
+    std::vector<double> frac(positions.size());
+    tbb::parallel_for(std::size_t(0), positions.size(), [&](std::size_t s) {
+        std::size_t hits = 0;
+        const Vec3 o = positions[s] + Vec3(0, 0, sm.height);
+        for (std::size_t i = 0; i < pilot_n; ++i) {
+            RayResult r;
+            Vec3 d = fibonacci_dir(i, pilot_n);
+            hits += cast(scene, o, d, 1u, sm, i, r);
+        }
+        frac[s] = std::max(0.02, double(hits) / double(pilot_n));
+    });
+    return frac;
+}
+
+// Static casting: the regular grid of a static scanner at station s (viewpoint o), equal angular steps in
+// azimuth and elevation, about `rays_wanted` rays; in parallel over azimuths.
+std::vector<RayResult> cast_station(const Scene& scene, const Building& b, const std::vector<Vec3>& positions, std::size_t s,
+                                    const Vec3& o, double rays_wanted, const std::string& sensor, const Sensor& sm, std::uint64_t seed) {
+    const double el_lo = (sensor == "tls" ? -65.0 : -75.0) * M_PI / 180, el_hi = (sensor == "tls" ? 90.0 : 75.0) * M_PI / 180;
+    const double step = std::sqrt(2 * M_PI * (el_hi - el_lo) / rays_wanted);
+    const std::size_t n_az = std::size_t(std::ceil(2 * M_PI / step)), n_el = std::size_t(std::ceil((el_hi - el_lo) / step));
+    const double az0 = 2 * M_PI * unit(mix(seed, s, 0xA2ull));
+    const unsigned mask = static_mask(scene, b, positions, s);
+    std::vector<RayResult> rays(n_az * n_el);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_az, 8), [&](const auto& r) {
+        for (std::size_t a = r.begin(); a < r.end(); ++a) {
+            const double az = az0 + double(a) * 2 * M_PI / double(n_az);
+            for (std::size_t e = 0; e < n_el; ++e) {
+                const double el = el_lo + (double(e) + 0.5) * (el_hi - el_lo) / double(n_el);
+                const Vec3 d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+                cast(scene, o, d, mask, sm, mix(seed, s, a * n_el + e), rays[a * n_el + e]);
+            }
+        }
+    });
+    return rays;
+}
+
+// Registration error of a tablet's scan s: a small rotation about the viewpoint o and a shift.
+void misregister(PointCloud& cloud, const Vec3& o, std::uint64_t seed, std::size_t s) {
+    const std::uint64_t h = mix(seed, s, 0x7AB1E7ull);
+    const double yaw = (unit(splitmix(h)) * 2 - 1) * 0.5 * M_PI / 180;
+    const double tilt = (unit(splitmix(h + 1)) * 2 - 1) * 0.2 * M_PI / 180;
+    const double ang = 2 * M_PI * unit(splitmix(h + 2)), dist = 0.05 * std::sqrt(unit(splitmix(h + 3)));
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(tilt, Vec3::UnitX())).toRotationMatrix();
+    const Vec3 t(dist * std::cos(ang), dist * std::sin(ang), 0.01 * (unit(splitmix(h + 4)) * 2 - 1));
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        const Vec3 p = o + R * (cloud.world(i) - o) + t;
+        cloud.x[i] = float(p.x());
+        cloud.y[i] = float(p.y());
+        cloud.z[i] = float(p.z());
+    }
+}
+
+// Static sensors (tls, tablet): one scan per station, its share of the points after the pilot.
+Simulation simulate_stations(const Building& b, const Scene& scene, const Sensor& sm, const ScanParams& params, Context& ctx) {
+    Simulation sim;
+    const std::vector<Vec3> positions = params.sensor == "tablet" ? tablet_positions(b) : b.scan_positions;
+    if (positions.empty()) throw std::runtime_error("synthetic building has no scan positions");
+    const std::vector<double> frac = station_returns(scene, positions, sm);
+    const double per_scan = double(params.points) / double(positions.size());
+    Progress progress(ctx, "simulating " + params.sensor, positions.size());
+    sim.scans.resize(positions.size());
+    for (std::size_t s = 0; s < positions.size(); ++s) {
+        const Vec3 o = positions[s] + Vec3(0, 0, sm.height);
+        const std::vector<RayResult> rays = cast_station(scene, b, positions, s, o, per_scan / frac[s], params.sensor, sm, params.seed);
+        SimulatedScan& sc = sim.scans[s];
+        sc.name = fmt::format("scan_{:03d}", s + 1);
+        sc.cloud = to_cloud(rays, false, 0);
+        sc.viewpoint = Viewpoint{o, Eigen::Quaterniond::Identity()};
+        if (params.sensor == "tablet") misregister(sc.cloud, o, params.seed, s);
+        progress.advance();
+        ctx.check_cancelled();
+    }
+    return sim;
+}
+
+}  // namespace
+
 Simulation simulate_scans(const Building& b, const ScanParams& params, Context& ctx) {
     const auto& names = sensor_names();
     if (std::find(names.begin(), names.end(), params.sensor) == names.end())
@@ -301,154 +499,8 @@ Simulation simulate_scans(const Building& b, const ScanParams& params, Context& 
         return build_scene(b);
     }();
     auto tm = ctx.timer("synth: cast rays");
-    Simulation sim;
-    const std::uint64_t seed = params.seed;
-
-    if (params.sensor == "mobile") {
-        // Resample the walk at 0.8 m/s, poses at 20 Hz.
-        constexpr double speed = 0.8, rate = 20.0;
-        std::vector<Vec3> walk = b.walk;
-        if (walk.size() < 2) throw std::runtime_error("synthetic building has no walk");
-        std::vector<double> acc{0.0};
-        for (std::size_t i = 1; i < walk.size(); ++i) acc.push_back(acc.back() + (walk[i] - walk[i - 1]).norm());
-        const double duration = acc.back() / speed;
-        const std::size_t poses = std::max<std::size_t>(2, std::size_t(duration * rate));
-        Trajectory traj;
-        std::size_t seg = 0;
-        const double t_start = 1000.0;
-        for (std::size_t k = 0; k < poses; ++k) {
-            const double s = acc.back() * double(k) / double(poses - 1);
-            while (seg + 2 < acc.size() && acc[seg + 1] < s) ++seg;
-            const double span = std::max(acc[seg + 1] - acc[seg], 1e-9);
-            const Vec3 p = walk[seg] + (walk[seg + 1] - walk[seg]) * std::clamp((s - acc[seg]) / span, 0.0, 1.0);
-            TrajectoryPose tp;
-            tp.time = t_start + double(k) / rate;
-            tp.position = p + Vec3(0, 0, sm.height);
-            const Vec3 dir = walk[seg + 1] - walk[seg];
-            tp.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(std::atan2(dir.y(), dir.x()), Vec3::UnitZ()));
-            traj.poses.push_back(tp);
-        }
-        traj.has_orientation = true;
-        // Pilot: share of rays that return.
-        std::size_t pilot_hits = 0, pilot_rays = 0;
-        const std::size_t pilot_n = 64;
-        for (std::size_t k = 0; k < poses; k += std::max<std::size_t>(1, poses / 200))
-            for (std::size_t i = 0; i < pilot_n; ++i, ++pilot_rays) {
-                RayResult r;
-                pilot_hits += cast(*scene, traj.poses[k].position, fibonacci_dir(i, pilot_n), 1u, sm, i, r);
-            }
-        const double frac = std::max(0.05, double(pilot_hits) / double(pilot_rays));
-        const std::size_t per_pose = std::max<std::size_t>(8, std::size_t(double(params.points) / frac / double(poses)));
-        std::vector<RayResult> rays(poses * per_pose);
-        Progress progress(ctx, "simulating mobile", poses);
-        // Pedestrians: each stands where it is for 6 s from when the walk, in its room, first comes within
-        // 5 m of it, and has walked away afterwards.
-        std::map<int, double> arrives;
-        for (const auto& o : b.objects) {
-            if (o.label != Label::Pedestrian || arrives.count(o.pedestrian_group)) continue;
-            arrives[o.pedestrian_group] = -1e300;
-            for (const auto& tp : traj.poses)
-                if ((tp.position.head<2>() - o.centre.head<2>()).norm() < 5.0 && b.room_at(tp.position - Vec3(0, 0, 0.5)) == o.room) {
-                    arrives[o.pedestrian_group] = tp.time;
-                    break;
-                }
-        }
-        auto mask_at = [&](double t) {
-            unsigned m = 1u;
-            for (const auto& [g, bit] : scene->group_mask)
-                if (t >= arrives[g] && t < arrives[g] + 6.0) m |= bit;
-            return m;
-        };
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, poses, 16), [&](const auto& r) {
-            for (std::size_t k = r.begin(); k < r.end(); ++k) {
-                const std::uint64_t hs = mix(seed, 0x4D4F42494Cull, k);
-                // Each pose fires a Fibonacci sphere of rays in its own random orientation.
-                const Eigen::Quaterniond q(Eigen::AngleAxisd(2 * M_PI * unit(hs), Vec3::UnitZ()) *
-                                           Eigen::AngleAxisd(M_PI * unit(splitmix(hs)), Vec3::UnitX()));
-                const double tk = traj.poses[k].time;
-                const unsigned mask = mask_at(tk);
-                for (std::size_t i = 0; i < per_pose; ++i) {
-                    const double dt = (double(i) / double(per_pose)) / rate;
-                    const Vec3 origin = k + 1 < poses ? Vec3(traj.poses[k].position + (traj.poses[k + 1].position - traj.poses[k].position) * (dt * rate))
-                                                      : traj.poses[k].position;
-                    const Vec3 d = q * fibonacci_dir(i, per_pose);
-                    RayResult& out = rays[k * per_pose + i];
-                    out.t = float(tk - t_start + dt);
-                    cast(*scene, origin, d, mask, sm, mix(seed, k, i), out);
-                }
-                progress.advance();
-            }
-            ctx.check_cancelled();
-        });
-        SimulatedScan sc;
-        sc.name = "scan";
-        sc.cloud = to_cloud(rays, true, t_start);
-        sim.scans.push_back(std::move(sc));
-        sim.trajectory = std::move(traj);
-        return sim;
-    }
-
-    // Static sensors.
-    const std::vector<Vec3> positions = params.sensor == "tablet" ? tablet_positions(b) : b.scan_positions;
-    if (positions.empty()) throw std::runtime_error("synthetic building has no scan positions");
-    const std::size_t pilot_n = 2048;
-    std::vector<double> frac(positions.size());
-    tbb::parallel_for(std::size_t(0), positions.size(), [&](std::size_t s) {
-        std::size_t hits = 0;
-        const Vec3 o = positions[s] + Vec3(0, 0, sm.height);
-        for (std::size_t i = 0; i < pilot_n; ++i) {
-            RayResult r;
-            Vec3 d = fibonacci_dir(i, pilot_n);
-            hits += cast(*scene, o, d, 1u, sm, i, r);
-        }
-        frac[s] = std::max(0.02, double(hits) / double(pilot_n));
-    });
-    const double per_scan = double(params.points) / double(positions.size());
-    Progress progress(ctx, "simulating " + params.sensor, positions.size());
-    sim.scans.resize(positions.size());
-    for (std::size_t s = 0; s < positions.size(); ++s) {
-        const Vec3 o = positions[s] + Vec3(0, 0, sm.height);
-        const double el_lo = (params.sensor == "tls" ? -65.0 : -75.0) * M_PI / 180, el_hi = (params.sensor == "tls" ? 90.0 : 75.0) * M_PI / 180;
-        const double rays_wanted = per_scan / frac[s];
-        // The regular grid of a static scanner: equal angular steps in azimuth and elevation.
-        const double step = std::sqrt(2 * M_PI * (el_hi - el_lo) / rays_wanted);
-        const std::size_t n_az = std::size_t(std::ceil(2 * M_PI / step)), n_el = std::size_t(std::ceil((el_hi - el_lo) / step));
-        const double az0 = 2 * M_PI * unit(mix(seed, s, 0xA2ull));
-        const unsigned mask = static_mask(*scene, b, positions, s);
-        std::vector<RayResult> rays(n_az * n_el);
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_az, 8), [&](const auto& r) {
-            for (std::size_t a = r.begin(); a < r.end(); ++a) {
-                const double az = az0 + double(a) * 2 * M_PI / double(n_az);
-                for (std::size_t e = 0; e < n_el; ++e) {
-                    const double el = el_lo + (double(e) + 0.5) * (el_hi - el_lo) / double(n_el);
-                    const Vec3 d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-                    cast(*scene, o, d, mask, sm, mix(seed, s, a * n_el + e), rays[a * n_el + e]);
-                }
-            }
-        });
-        SimulatedScan& sc = sim.scans[s];
-        sc.name = fmt::format("scan_{:03d}", s + 1);
-        sc.cloud = to_cloud(rays, false, 0);
-        sc.viewpoint = Viewpoint{o, Eigen::Quaterniond::Identity()};
-        if (params.sensor == "tablet") {
-            // Registration error of the scan: a small rotation about the viewpoint and a shift.
-            const std::uint64_t h = mix(seed, s, 0x7AB1E7ull);
-            const double yaw = (unit(splitmix(h)) * 2 - 1) * 0.5 * M_PI / 180;
-            const double tilt = (unit(splitmix(h + 1)) * 2 - 1) * 0.2 * M_PI / 180;
-            const double ang = 2 * M_PI * unit(splitmix(h + 2)), dist = 0.05 * std::sqrt(unit(splitmix(h + 3)));
-            const Eigen::Matrix3d R = (Eigen::AngleAxisd(yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(tilt, Vec3::UnitX())).toRotationMatrix();
-            const Vec3 t(dist * std::cos(ang), dist * std::sin(ang), 0.01 * (unit(splitmix(h + 4)) * 2 - 1));
-            for (std::size_t i = 0; i < sc.cloud.size(); ++i) {
-                const Vec3 p = o + R * (sc.cloud.world(i) - o) + t;
-                sc.cloud.x[i] = float(p.x());
-                sc.cloud.y[i] = float(p.y());
-                sc.cloud.z[i] = float(p.z());
-            }
-        }
-        progress.advance();
-        ctx.check_cancelled();
-    }
-    return sim;
+    if (params.sensor == "mobile") return simulate_walk(b, *scene, sm, params, ctx);
+    return simulate_stations(b, *scene, sm, params, ctx);
 }
 
 }  // namespace indoormap::synth
