@@ -5,6 +5,8 @@
 #include "indoormap/preprocess/pipeline.hpp"
 #include "indoormap/synth/scanner.hpp"
 
+#include "../../src/walls/steps.hpp"  // the steps of the wall extraction, tested one by one
+
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -399,6 +401,29 @@ TEST(Walls, AGlassFrontIsFoundByItsPiersAndSills) {
     EXPECT_EQ(windows, 2u);
     ASSERT_EQ(fp.faces.size(), 1u);
     EXPECT_NEAR(faces_area(fp), 24.0, 0.3);
+}
+
+TEST(Walls, ClippingBridgesAGapShorterThanMaxGap) {
+    // Step 3 on its own: the inliers of one line, two 2 m stretches 2 cm apart point to point, with a gap
+    // between them. A gap of 0.4 m (under max_gap_m, 0.5 m) is bridged: one piece; one of 0.6 m is not
+    // (nor a window: no sill below it): two pieces.
+    for (const auto& [gap, expected] : {std::pair{0.4, 1u}, std::pair{0.6, 2u}}) {
+        const WallParams p;
+        walls::detail::Extractor ex(p, 1);
+        std::vector<std::uint32_t> in;
+        for (double x = 0; x <= 4.0 + gap + 1e-9; x += 0.02) {
+            if (x > 2.0 + 1e-9 && x < 2.0 + gap - 1e-9) continue;
+            in.push_back(std::uint32_t(ex.pts.size()));
+            ex.pts.push_back({x, 0.0});
+            ex.hs.push_back(2.0);
+        }
+        walls::detail::Line line;
+        line.n = {0, 1};
+        std::vector<walls::detail::Piece> pieces;
+        std::vector<char> release(ex.pts.size(), 0);
+        ex.clip(line, in, pieces, release);
+        EXPECT_EQ(pieces.size(), expected) << "gap " << gap;
+    }
 }
 
 TEST(Walls, LeaningAndCurvedWallsAreFoundWhereTheyStand) {
