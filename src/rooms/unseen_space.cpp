@@ -21,47 +21,15 @@ std::vector<std::uint8_t> within(const std::vector<std::uint8_t>& mask, int w, i
     return out;
 }
 
-/// Unknown columns outside the widened walls that a flood from the border, from columns no ray crossed, or
-/// (when `from_free`) from free columns reaches.
-std::vector<std::uint8_t> reached(const RoomVolume& V, const BandPlan& B, const std::vector<std::uint8_t>& walls, bool from_free) {
-    const int w = B.nx, h = B.ny;
-    std::vector<std::uint8_t> seen(B.state.size(), 0);
-    std::deque<std::size_t> q;
-    auto open = [&](std::size_t c) { return !walls[c] && B.state[c] == 0; };
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            const std::size_t c = std::size_t(y) * std::size_t(w) + std::size_t(x);
-            const bool seed = from_free ? B.state[c] == 1 : (!V.stored(x, y) || x == 0 || y == 0 || x == w - 1 || y == h - 1);
-            if (seed) {
-                seen[c] = 1;
-                q.push_back(c);
-            }
-        }
-    while (!q.empty()) {
-        const std::size_t c = q.front();
-        q.pop_front();
-        const int x = int(c % std::size_t(w)), y = int(c / std::size_t(w));
-        for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
-            if (x + dx < 0 || y + dy < 0 || x + dx >= w || y + dy >= h) continue;
-            const std::size_t n = std::size_t(y + dy) * std::size_t(w) + std::size_t(x + dx);
-            if (!seen[n] && V.stored(x + dx, y + dy) && open(n)) {
-                seen[n] = 1;
-                q.push_back(n);
-            }
-        }
-    }
-    return seen;
-}
-
-}  // namespace
-
-void fill_enclosed_cells(std::vector<std::uint8_t>& mask, int w, int h) {
-    std::vector<std::uint8_t> out(mask.size(), 0);
+/// 4-connected flood of a w × h grid from the cells where `seed`, over the cells where `open`.
+template <class Seed, class Open>
+std::vector<std::uint8_t> flood4(int w, int h, Seed&& seed, Open&& open) {
+    std::vector<std::uint8_t> seen(std::size_t(w) * std::size_t(h), 0);
     std::deque<std::size_t> q;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-            if ((x == 0 || y == 0 || x == w - 1 || y == h - 1) && !mask[std::size_t(y) * std::size_t(w) + std::size_t(x)]) {
-                out[std::size_t(y) * std::size_t(w) + std::size_t(x)] = 1;
+            if (seed(x, y)) {
+                seen[std::size_t(y) * std::size_t(w) + std::size_t(x)] = 1;
                 q.push_back(std::size_t(y) * std::size_t(w) + std::size_t(x));
             }
     while (!q.empty()) {
@@ -71,12 +39,34 @@ void fill_enclosed_cells(std::vector<std::uint8_t>& mask, int w, int h) {
         for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
             if (x + dx < 0 || y + dy < 0 || x + dx >= w || y + dy >= h) continue;
             const std::size_t n = std::size_t(y + dy) * std::size_t(w) + std::size_t(x + dx);
-            if (!out[n] && !mask[n]) {
-                out[n] = 1;
+            if (!seen[n] && open(x + dx, y + dy, n)) {
+                seen[n] = 1;
                 q.push_back(n);
             }
         }
     }
+    return seen;
+}
+
+/// Unknown columns outside the widened walls that a flood from the border, from columns no ray crossed, or
+/// (when `from_free`) from free columns reaches.
+std::vector<std::uint8_t> reached(const RoomVolume& V, const BandPlan& B, const std::vector<std::uint8_t>& walls, bool from_free) {
+    const int w = B.nx, h = B.ny;
+    return flood4(
+        w, h,
+        [&](int x, int y) {
+            const std::size_t c = std::size_t(y) * std::size_t(w) + std::size_t(x);
+            return from_free ? B.state[c] == 1 : (!V.stored(x, y) || x == 0 || y == 0 || x == w - 1 || y == h - 1);
+        },
+        [&](int x, int y, std::size_t c) { return V.stored(x, y) && !walls[c] && B.state[c] == 0; });
+}
+
+}  // namespace
+
+void fill_enclosed_cells(std::vector<std::uint8_t>& mask, int w, int h) {
+    const auto out = flood4(
+        w, h, [&](int x, int y) { return (x == 0 || y == 0 || x == w - 1 || y == h - 1) && !mask[std::size_t(y) * std::size_t(w) + std::size_t(x)]; },
+        [&](int, int, std::size_t c) { return !mask[c]; });
     for (std::size_t c = 0; c < mask.size(); ++c) mask[c] = mask[c] || !out[c];
 }
 
