@@ -261,7 +261,8 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         interior_occupancy(c, storeys, lo, V, cell);
     }
     // ---- 1b. the unseen space of a storey's interior is free (rooms/unseen_space.hpp) --------------------------
-    if (rays) free_unseen_interior(V, storeys, p);
+    std::vector<std::uint8_t> unseen;  // voxels 1b set free: no seed there
+    if (rays) free_unseen_interior(V, storeys, p, &unseen);
     out.times.occupancy = since(t0);
 
     // ---- 2. distance transform: distance of free voxels to the nearest non-free voxel --------------------
@@ -326,7 +327,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         const double thr = w / 2;
         std::vector<std::uint32_t> cand;
         for (std::size_t i = 0; i < N; ++i)
-            if (V.state[i] == 1 && dist[i] > thr + r_min) cand.push_back(std::uint32_t(i));
+            if (V.state[i] == 1 && dist[i] > thr + r_min && (unseen.empty() || !unseen[i])) cand.push_back(std::uint32_t(i));
         tbb::parallel_sort(cand.begin(), cand.end(), [&](std::uint32_t a, std::uint32_t b2) {
             return dist[a] != dist[b2] ? dist[a] > dist[b2] : a < b2;
         });
@@ -993,13 +994,13 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
             }
         if (merged) renumber([&](int l) { return sets.find(l); });
     }
-    // ---- 8b. doorways of any width: saddles of the plan's clearance (rooms/passages.hpp) ---------------------
+    // ---- 8b. with the walls' plans, doorways of any width: saddles of the plan's clearance (rooms/passages.hpp) -
     {
         std::vector<Eigen::Vector3d> sensors;
         for (const auto& sc : scans.scans)
             if (sc.viewpoint) sensors.push_back(sc.viewpoint->position);
         for (const auto& pose : scans.trajectory.poses) sensors.push_back(pose.position);
-        next = split_at_passages(V, storeys, p, next, sensors);
+        if (plans && !plans->empty()) next = split_at_passages(V, storeys, p, next, sensors);
     }
     // ---- 8c. a room for every station in free space no room holds (rooms/station_rooms.hpp) --------------------
     next = station_rooms(V, scans, p, next);

@@ -70,7 +70,9 @@ void fill_enclosed_cells(std::vector<std::uint8_t>& mask, int w, int h) {
     for (std::size_t c = 0; c < mask.size(); ++c) mask[c] = mask[c] || !out[c];
 }
 
-std::size_t free_unseen_interior(RoomVolume& V, const std::vector<StoreyInfo>& storeys, const RoomParams& p) {
+std::size_t free_unseen_interior(RoomVolume& V, const std::vector<StoreyInfo>& storeys, const RoomParams& p,
+                                 std::vector<std::uint8_t>* freed_mask) {
+    if (freed_mask) freed_mask->assign(V.state.size(), 0);
     if (!(p.unseen_close_m > 0)) return 0;
     const double vox = V.voxel;
     std::size_t freed = 0;
@@ -98,6 +100,7 @@ std::size_t free_unseen_interior(RoomVolume& V, const std::vector<StoreyInfo>& s
                 for (int z = f; z <= t; ++z)
                     if (std::uint8_t& s = V.state[V.index(x, y, z)]; s == 0) {
                         s = 1;
+                        if (freed_mask) (*freed_mask)[V.index(x, y, z)] = 1;
                         ++freed;
                     }
             }

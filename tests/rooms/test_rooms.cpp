@@ -221,6 +221,7 @@ TEST(Rooms, TheWallsStagesDoorsCutRoomsTheSpheresJoined) {
             for (auto& fp : plans) fp.faces.clear();
         RoomParams no_cuts;
         no_cuts.wall_door_max_m = 0;
+        no_cuts.passage_ratio = 0;  // step 8b parts many of the same rooms at the same doors
         EXPECT_LT(matched_rooms(b, segment_rooms(s, pre.storeys, no_cuts, quiet(), &plans)), b.rooms.size()) << c.preset;
         const auto cut = segment_rooms(s, pre.storeys, {}, quiet(), &plans);
         EXPECT_EQ(cut.rooms.size(), b.rooms.size()) << c.preset;
@@ -354,10 +355,13 @@ TEST(Rooms, AnOpenDoorwayWiderThanADoorLeafPartsTwoRooms) {
     ASSERT_EQ(b.rooms.size(), 2u);
     const ScanSet s = scanned(b, 1);
     const auto storeys = detect_storeys(s, {}, quiet());
-    RoomParams p;  // step 8b is off by default
-    EXPECT_EQ(segment_rooms(s, storeys, p, quiet()).rooms.size(), 1u);
-    p.passage_ratio = 0.9;  // the setting for floor plans (docs/rooms.md)
-    const auto seg = segment_rooms(s, storeys, p, quiet());
+    // Step 8b runs with the walls stage's plans only (like 6a, 7 and 8); the plans given here are one storey's
+    // with no wall, so that the rooms stage's own evidence is what is tested.
+    const std::vector<FloorPlan> plans(1);
+    RoomParams p;
+    p.passage_ratio = 0;
+    EXPECT_EQ(segment_rooms(s, storeys, p, quiet(), &plans).rooms.size(), 1u);
+    const auto seg = segment_rooms(s, storeys, RoomParams{}, quiet(), &plans);
     EXPECT_EQ(seg.rooms.size(), 2u);
     EXPECT_EQ(matched_rooms(b, seg), 2u);
 }
@@ -378,8 +382,9 @@ TEST(Rooms, ARoomWithANicheAndAWideJointStaysOneRoom) {
     RoomParams plan_setting;  // the setting for empty floor plans (docs/rooms.md)
     plan_setting.passage_ratio = 0.9;
     plan_setting.passage_pinch_ratio = 0.5;
-    for (const RoomParams& p : {plan_setting}) {
-        const auto seg = segment_rooms(s, storeys, p, quiet());
+    const std::vector<FloorPlan> plans(1);
+    for (const RoomParams& p : {RoomParams{}, plan_setting}) {
+        const auto seg = segment_rooms(s, storeys, p, quiet(), &plans);
         EXPECT_EQ(seg.rooms.size(), 1u) << p.passage_ratio;
         EXPECT_EQ(matched_rooms(b, seg), 1u) << p.passage_ratio;
     }

@@ -1,4 +1,5 @@
-// Step 8b of the rooms stage: rooms split at the doorways of their plan, whatever the doorways' width.
+// Step 8b of the rooms stage (with the walls stage's plans, like steps 6a, 7 and 8): rooms split at the doorways
+// of their plan, whatever the doorways' width.
 //
 // A doorway is where free space narrows between two larger spaces: a saddle of the clearance. Per storey, the
 // plan at shoulder height (1.0–1.8 m above the floor: above furniture, below lintels; a column is free when

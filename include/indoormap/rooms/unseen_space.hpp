@@ -23,7 +23,10 @@ namespace indoormap {
 /// border: the holes of the set region. Step 1 stores the columns of such holes with the crossed columns.
 void fill_enclosed_cells(std::vector<std::uint8_t>& mask, int w, int h);
 
-/// Sets the unseen interior's unknown voxels of V.state free; returns how many.
-std::size_t free_unseen_interior(RoomVolume& V, const std::vector<StoreyInfo>& storeys, const RoomParams& params);
+/// Sets the unseen interior's unknown voxels of V.state free; returns how many. `freed` (optional) gets a mask
+/// over V's voxels of those set free: no room is seeded in space no sensor saw (a seed there would be a room of
+/// its own; growth from the rooms beside it covers it).
+std::size_t free_unseen_interior(RoomVolume& V, const std::vector<StoreyInfo>& storeys, const RoomParams& params,
+                                 std::vector<std::uint8_t>* freed = nullptr);
 
 }  // namespace indoormap
