@@ -12,7 +12,6 @@ namespace indoormap {
 
 namespace {
 
-
 struct UnionFind {
     std::vector<int> parent;
     std::vector<float> peak;

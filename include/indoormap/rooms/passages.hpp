@@ -2,17 +2,19 @@
 // of their plan, whatever the doorways' width.
 //
 // A doorway is where free space narrows between two larger spaces: a saddle of the clearance. Per storey, the
-// plan at shoulder height (1.0–1.8 m above the floor: above furniture, below lintels; a column is free when
-// the band holds a free voxel and no occupied one) gets its 2D distance transform; each room's cells are
-// flooded from their clearance maxima down (a watershed). Where two floods meet at a clearance below
-// `passage_ratio` of the lower of their two peaks, the meeting place is a doorway and they stay two rooms;
-// at or above it (a bump in a wall, a corridor's joint, a niche open over its width) they are one. The rule
-// compares the passage with the spaces it joins, not with a door width: a 2 m double door between two halls
-// and a 0.8 m door between a closet and a corridor are both doorways, a 2.4 m opening into a 2.6 m wide
-// niche is not. Regions whose peak is under passage_min_peak_m (narrower than a person) never stand alone,
-// and regions under min_part_m2 of floor join the region they share the longest border with. Columns of the
-// room outside the band's cells take the region of the nearest band cell. Rooms that span storeys are left
-// alone. Cost: a sort of the room's band cells and a union-find over them.
+// plan at shoulder height (1.0–1.8 m above the floor: above furniture, below lintels; src/rooms/band_plan.hpp)
+// gets its 2D distance transform to what was seen occupied; each room's cells are flooded from their clearance
+// maxima down (a watershed), each cell draining to its steepest flooded neighbour. Where two floods meet, the
+// meeting cell is a gap in a wall when, stepping through it across its nearest obstacle's wall (or the wall at
+// right angles to that), the walls beside the way end on both sides within 0.8 m. The floods stay apart when
+// the meeting clearance is below `passage_ratio` × the lower of their two peaks at a gap, below
+// `passage_pinch_ratio` × it elsewhere (a corridor's pinch, a shelf beside a wall); the decision at the saddle
+// holds for later contacts. The rule compares the passage with the spaces it joins, not with a door width: a
+// 2 m double door between two halls and a 0.8 m door between a closet and a corridor are both doorways.
+// Regions whose peak is under passage_min_peak_m never stand alone; regions under min_part_m2 of floor, or
+// that no sensor (station, trajectory pose) stood in, join the region they share the longest border with.
+// Columns of the room outside the band's cells take the region of the nearest band cell. Rooms that span
+// storeys are left alone. Cost: a sort of each room's band cells and a union-find over them.
 #pragma once
 
 #include "indoormap/preprocess/storeys.hpp"

@@ -1,6 +1,8 @@
 // 3D room segmentation (seed 001, Algorithms 1 and 2):
 //  1. occupancy by ray casting from each scan's viewpoint (or the trajectory pose at each point's time),
 //     Amanatides–Woo traversal, log-odds so one stray ray does not carve a wall;
+//  1b. the unseen interior of each storey (unknown space enclosed by seen walls beside free space) is free, and
+//     seeds no room (rooms/unseen_space.hpp);
 //  2. exact Euclidean distance transform of free space to the nearest non-free voxel (separable, parallel);
 //  3. inner-sphere packing above the door threshold: with door width w, voxels farther than w/2 from any
 //     obstacle hold spheres of radius distance − w/2, placed greedily largest first (a priority queue, not
@@ -29,6 +31,9 @@
 //  7. with the walls stage's plans: refinement by their closed room faces (see segment_rooms): a room over two
 //     faces is split, rooms of one face touching over more than face_join_m are one;
 //  8. ... and cuts at their door openings;
+//  8b. with the walls' plans: rooms split at gaps in walls that are narrow for both spaces they join, whatever
+//     their width (rooms/passages.hpp);
+//  8c. a room for every station in free space no room holds (rooms/station_rooms.hpp);
 //  9. a room smaller than min_room_m3 joins the room it touches most;
 //  10. doors: the largest connected patch of where two rooms' voxels touch (centre, width along it: the
 //     median over voxel layers, height).
