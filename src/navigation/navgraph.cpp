@@ -126,7 +126,8 @@ void close_floor_gaps(NavRaster& R, double floor_close_m) {
 }
 
 // Floor holes: empty cells not reachable from the border through empty cells. Each enclosed empty region is
-// floor when small (a shadow, up to max_hole_m2), left unobserved when large (a void).
+// floor when small (a shadow, up to max_hole_m2) and its rim mostly floor; left unobserved when large (a void)
+// or walled in (the core of a thick wall, a pillar).
 void fill_floor_holes(NavRaster& R, double max_hole_m2) {
     const double c = R.cell;
     const std::size_t n = R.cls.size();
@@ -141,8 +142,21 @@ void fill_floor_holes(NavRaster& R, double max_hole_m2) {
     for (std::size_t k0 = 0; k0 < n; ++k0) {
         if (R.cls[k0] != 0 || outside[k0] || seen[k0]) continue;
         const auto region = flood4(R.w, R.h, {k0}, seen, [&](std::size_t m) { return R.cls[m] == 0 && !outside[m]; });
-        if (region.size() <= max_cells)
-            for (auto k : region) R.cls[k] = 1;
+        if (region.size() > max_cells) continue;
+        // A hole walled in (most of its rim wall: the core of a thick wall, a pillar) is solid; one in the floor
+        // (its rim mostly floor: the shadow of furniture) is floor.
+        std::size_t rim_floor = 0, rim_wall = 0;
+        for (const auto k : region) {
+            const int x = int(k % std::size_t(R.w)), y = int(k / std::size_t(R.w));
+            for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+                if (x + dx < 0 || y + dy < 0 || x + dx >= R.w || y + dy >= R.h) continue;
+                const std::uint8_t cl = R.cls[std::size_t(y + dy) * std::size_t(R.w) + std::size_t(x + dx)];
+                rim_floor += cl == 1;
+                rim_wall += cl == 2;
+            }
+        }
+        if (rim_wall > rim_floor) continue;
+        for (auto k : region) R.cls[k] = 1;
     }
 }
 
