@@ -260,8 +260,9 @@ std::vector<std::pair<int, int>> stations(const PlanGrid& g, const std::vector<f
     return at;
 }
 
-/// The mobile walk: depth-first from room 1 through the doors (lowest room id first), to each room's station
-/// and back, on cells at least 0.3 m from any obstacle where such a way exists.
+/// The mobile walk: depth-first from the room with the most doors through the doors (lowest room id first), to
+/// each room's station and back, on cells at least 0.3 m from any obstacle where such a way exists; rooms no
+/// door leads to are walked to over any free cells, or left out.
 std::vector<Vec3> walk_through(const PlanGrid& g, const std::vector<float>& d2, const std::vector<std::pair<int, int>>& at,
                                const std::vector<Door>& doors, int rooms) {
     std::vector<std::uint8_t> wide(d2.size()), free(d2.size());
@@ -293,7 +294,12 @@ std::vector<Vec3> walk_through(const PlanGrid& g, const std::vector<float>& d2, 
             for (auto it = way.rbegin(); it != way.rend(); ++it) walk.push_back(cell_point(*it));
         }
     };
-    for (int r = 1; r <= rooms; ++r) {
+    // The walk starts in the room with the most doors (the lowest id among equals): a first room that no door
+    // leads to would leave the walk there.
+    std::vector<int> order;
+    for (int r = 1; r <= rooms; ++r) order.push_back(r);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return next[std::size_t(a)].size() > next[std::size_t(b)].size(); });
+    for (const int r : order) {
         if (seen[std::size_t(r)] || at[std::size_t(r)].first < 0) continue;
         if (!walk.empty()) {  // a room no door leads to: walk there over any free cells, or leave it out
             const std::pair<int, int> from{int(walk.back().x() / g.res), int(walk.back().y() / g.res)};
@@ -302,6 +308,17 @@ std::vector<Vec3> walk_through(const PlanGrid& g, const std::vector<float>& d2, 
             for (const auto& q : way) walk.push_back(cell_point(q));
         }
         visit(visit, r);
+    }
+    // A plan of one room (or of rooms no door and no free way joins): the walker steps about in the first.
+    if (walk.size() == 1) {
+        const auto [c0, j0] = at[std::size_t(order.front())];
+        for (const auto& [dc, dj] : {std::pair{10, 0}, {-10, 0}, {0, 10}, {0, -10}}) {
+            std::vector<std::pair<int, int>> way;
+            if (c0 + dc < 0 || j0 + dj < 0 || c0 + dc >= g.w || j0 + dj >= g.h) continue;
+            if (grid_shortest_path(free, g.w, g.h, {c0, j0}, {c0 + dc, j0 + dj}, &way) < 0) continue;
+            for (const auto& q : way) walk.push_back(cell_point(q));
+            break;
+        }
     }
     return walk;
 }

@@ -332,6 +332,37 @@ TEST(SynthPlan, RoomsDoorsAndStationsComeFromTheImages) {
     EXPECT_GT(floor_points, 1000u);
 }
 
+TEST(SynthPlan, TheMobileWalkStartsWhereDoorsLeadOn) {
+    // Two rooms joined by a doorway, and a closet at the bottom left that no door leads to: it is room 1 (the
+    // first in raster order), and a walk started there would go nowhere.
+    test::TempDir dir;
+    HandPlan plan = two_rooms();
+    plan.fill(0, 44, 30, 48, 0);  // the closet's wall: rows 48-63 of columns 4-29 are walled off
+    plan.fill(30, 44, 34, 68, 0);
+    HandPlan truth = plan;
+    truth.fill(63, 24, 65, 44, 0);
+    write_png_grey(dir.path() / "plan.png", plan.im);
+    write_png_grey(dir.path() / "gt.png", truth.im);
+    PlanParams pp;
+    pp.plan = dir.path() / "plan.png";
+    pp.truth = dir.path() / "gt.png";
+    const Building b = building_from_plan(pp);
+    ASSERT_EQ(b.rooms.size(), 3u);
+    ASSERT_EQ(b.doors.size(), 1u);
+    EXPECT_EQ(b.room_at(b.walk.front() + Vec3(0, 0, 1)), b.doors[0].room_a);
+    std::set<int> walked;
+    for (const auto& q : b.walk) {
+        walked.insert(b.room_at(q + Vec3(0, 0, 1)));
+        const int c = int(q.x() / 0.05), r = 67 - int(q.y() / 0.05);
+        EXPECT_GT(plan.im.at(c, r), 250) << q.transpose();
+    }
+    EXPECT_TRUE(walked.count(b.doors[0].room_a) && walked.count(b.doors[0].room_b));
+    ScanParams sp;
+    sp.sensor = "mobile";
+    sp.points = 20000;
+    EXPECT_NO_THROW(simulate_scans(b, sp, quiet()));
+}
+
 TEST(SynthPlan, BadImagesAreRefusedWithTheirName) {
     test::TempDir dir;
     write_png_grey(dir.path() / "plan.png", two_rooms().im);
