@@ -116,32 +116,29 @@ int run_eval_navgraph(const EvalOptions& o) {
         throw InputError(o.truth, std::string("not a truth.json: ") + e.what());
     }
     nlohmann::json j{{"nodes", m.nodes},
-                           {"links", m.links},
-                           {"marked_links", m.marked_links},
-                           {"truth_pairs", m.truth_pairs},
-                           {"found_pairs", m.found_pairs},
-                           {"matched_pairs", m.matched_pairs},
-                           {"precision", m.precision},
-                           {"recall", m.recall},
-                           {"closed_pairs", m.closed_pairs},
-                           {"closed_joined", m.closed_joined},
-                           {"min_clearance_m", m.min_clearance_m},
-                           {"links_below_radius", m.links_below_radius},
-                           {"coverage", m.coverage},
-                           {"route_pairs", m.route_pairs},
-                           {"routed_pairs", m.routed_pairs},
-                           {"median_route_ratio", m.median_route_ratio},
-                           {"stairs", m.stairs},
-                           {"stairs_joined", m.stairs_joined},
-                           {"false_pairs", m.false_pairs},
-                           {"missed_pairs", m.missed_pairs}};
+                     {"links", m.links},
+                     {"marked_links", m.marked_links},
+                     {"truth_pairs", m.truth_pairs},
+                     {"found_pairs", m.found_pairs},
+                     {"matched_pairs", m.matched_pairs},
+                     {"precision", m.precision},
+                     {"recall", m.recall},
+                     {"closed_pairs", m.closed_pairs},
+                     {"closed_joined", m.closed_joined},
+                     {"min_clearance_m", m.min_clearance_m},
+                     {"links_below_radius", m.links_below_radius},
+                     {"coverage", m.coverage},
+                     {"route_pairs", m.route_pairs},
+                     {"routed_pairs", m.routed_pairs},
+                     {"median_route_ratio", m.median_route_ratio},
+                     {"stairs", m.stairs},
+                     {"stairs_joined", m.stairs_joined},
+                     {"false_pairs", m.false_pairs},
+                     {"missed_pairs", m.missed_pairs}};
     long crossing = -1;
     if (!o.plan.empty()) {
         const auto im = synth::read_png_grey(o.plan);
-        std::vector<std::uint8_t> occupied(im.grey.size());
-        for (int y = 0; y < im.height; ++y)
-            for (int x = 0; x < im.width; ++x) occupied[std::size_t(y) * std::size_t(im.width) + std::size_t(x)] = im.at(x, im.height - 1 - y) <= 250;
-        crossing = long(links_crossing_plan(g, occupied, im.width, im.height, o.plan_resolution));
+        crossing = long(links_crossing_plan(g, synth::occupied_cells(im), im.width, im.height, o.plan_resolution));
         j["links_crossing_plan"] = crossing;
     }
     if (o.json) {

@@ -204,6 +204,10 @@ int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, con
         std::map<std::int32_t, std::vector<std::size_t>> cells_of;
         for (std::size_t c = 0; c < B.room.size(); ++c)
             if (B.room[c] > 0) cells_of[B.room[c]].push_back(c);
+        // Each room's voxels (in increasing order), gathered once for the storey, not once per room.
+        std::map<std::int32_t, std::vector<std::size_t>> voxels_of;
+        for (std::size_t k = 0; k < N; ++k)
+            if (V.label[k] > 0 && cells_of.count(V.label[k])) voxels_of[V.label[k]].push_back(k);
         for (const auto& [room, cells] : cells_of) {
             if (z_lo[std::size_t(room)] < s_lo || z_hi[std::size_t(room)] > s_hi) continue;
             std::vector<int> region = flood_regions(B, cells, p);
@@ -217,9 +221,10 @@ int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, con
                 col_region[cells[i]] = region[i];
                 queue.push_back(cells[i]);
             }
+            const std::vector<std::size_t>& voxels = voxels_of[room];
+            auto column_of = [&](std::size_t k) { return V.column.empty() ? k % L : std::size_t(V.xy[k % L]); };
             std::vector<char> in_room(B.room.size(), 0);
-            for (std::size_t k = 0; k < N; ++k)
-                if (V.label[k] == room) in_room[V.column.empty() ? k % L : std::size_t(V.xy[k % L])] = 1;
+            for (const std::size_t k : voxels) in_room[column_of(k)] = 1;
             for (std::size_t q = 0; q < queue.size(); ++q) {
                 const int x = int(queue[q] % std::size_t(B.nx)), y = int(queue[q] / std::size_t(B.nx));
                 for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
@@ -232,9 +237,8 @@ int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, con
                 }
             }
             std::map<int, int> id;  // region -> label: region 0 keeps the room's
-            for (std::size_t k = 0; k < N; ++k) {
-                if (V.label[k] != room) continue;
-                const int r = col_region[V.column.empty() ? k % L : std::size_t(V.xy[k % L])];
+            for (const std::size_t k : voxels) {
+                const int r = col_region[column_of(k)];
                 if (r <= 0) continue;
                 auto [it, fresh] = id.try_emplace(r, next);
                 if (fresh) ++next;

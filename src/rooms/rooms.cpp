@@ -995,12 +995,12 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
         if (merged) renumber([&](int l) { return sets.find(l); });
     }
     // ---- 8b. with the walls' plans, doorways of any width: saddles of the plan's clearance (rooms/passages.hpp) -
-    {
+    if (plans && !plans->empty()) {
         std::vector<Eigen::Vector3d> sensors;
         for (const auto& sc : scans.scans)
             if (sc.viewpoint) sensors.push_back(sc.viewpoint->position);
         for (const auto& pose : scans.trajectory.poses) sensors.push_back(pose.position);
-        if (plans && !plans->empty()) next = split_at_passages(V, storeys, p, next, sensors);
+        next = split_at_passages(V, storeys, p, next, sensors);
     }
     // ---- 8c. a room for every station in free space no room holds (rooms/station_rooms.hpp) --------------------
     next = station_rooms(V, scans, p, next);

@@ -325,6 +325,8 @@ std::vector<Vec3> walk_through(const PlanGrid& g, const std::vector<float>& d2, 
 
 }  // namespace
 
+std::vector<std::uint8_t> occupied_cells(const GreyImage& plan) { return mask_of(plan, false); }
+
 Building building_from_plan(const PlanParams& p) {
     if (!(p.resolution_m > 0) || !(p.storey_height_m > 0.5) || p.lintel_m < 0 || (p.lintel_m > 0 && p.lintel_m >= p.storey_height_m) ||
         !(p.furniture_height_m > 0) || p.furniture_height_m >= p.storey_height_m)

@@ -44,6 +44,9 @@ struct GreyImage {
 /// ignored). Throws InputError naming the file when it is not a readable PNG.
 GreyImage read_png_grey(const std::filesystem::path& path);
 
+/// A plan image's occupied pixels (grey 250 or darker), row-major with y up: cell (c, j) is pixel (c, h − 1 − j).
+std::vector<std::uint8_t> occupied_cells(const GreyImage& plan);
+
 /// Write an 8-bit grey PNG (tests, hand-made plans).
 void write_png_grey(const std::filesystem::path& path, const GreyImage& image);
 
