@@ -3,6 +3,7 @@
 // wall completeness, correctness and RMS, endpoint precision/recall, and the room faces the walls close
 // (matched one to one with the truth rooms of their storey, a space over two storeys counting once on each, by seed 001's 85 % rule, against all truth rooms).
 //   build/bin/bench_walls [--seeds N] [--points N] [--preset NAME] [--sensor NAME] [--per-seed]
+//                         [--cluster-distance M] [--thick-wall M] [--max-doorway M]   (WallParams otherwise the defaults)
 #include "indoormap/eval/rooms_eval.hpp"
 #include "indoormap/eval/walls_eval.hpp"
 #include "indoormap/preprocess/pipeline.hpp"
@@ -20,12 +21,16 @@ int main(int argc, char** argv) {
     std::size_t points = 300000;
     std::string only_preset, only_sensor;
     bool per_seed = false;
+    WallParams wp;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::stoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--points") && i + 1 < argc) points = std::stoul(argv[++i]);
         else if (!std::strcmp(argv[i], "--preset") && i + 1 < argc) only_preset = argv[++i];
         else if (!std::strcmp(argv[i], "--sensor") && i + 1 < argc) only_sensor = argv[++i];
         else if (!std::strcmp(argv[i], "--per-seed")) per_seed = true;
+        else if (!std::strcmp(argv[i], "--cluster-distance") && i + 1 < argc) wp.cluster_distance_m = std::stod(argv[++i]);
+        else if (!std::strcmp(argv[i], "--thick-wall") && i + 1 < argc) wp.thick_wall_m = std::stod(argv[++i]);
+        else if (!std::strcmp(argv[i], "--max-doorway") && i + 1 < argc) wp.max_doorway_m = std::stod(argv[++i]);
     }
     Context ctx(ContextOptions{0, spdlog::level::warn, ProgressStyle::None});
     std::printf("%-13s %-7s %6s %8s %8s %8s %8s %15s %15s %13s %8s\n", "preset", "sensor", "walls", "found", "compl.", "corr.", "RMS [m]",
@@ -43,7 +48,7 @@ int main(int argc, char** argv) {
                 PreprocessParams pp;
                 pp.outliers = pp.mls = false;
                 const auto pre = preprocess(set, pp, ctx);
-                const auto plans = extract_walls(pre.cloud, pre.storeys, {}, ctx, set.sensor_stations());
+                const auto plans = extract_walls(pre.cloud, pre.storeys, wp, ctx, set.sensor_stations());
                 t += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
                 std::vector<WallSegment> found;
                 for (const auto& fp : plans) found.insert(found.end(), fp.walls.begin(), fp.walls.end());

@@ -58,6 +58,7 @@ if(NOT INDOORMAP_IO_ONLY)
   add_library(indoormap_walls STATIC
     walls/clipping.cpp
     walls/clustering.cpp
+    walls/doorways.cpp
     walls/faces.cpp
     walls/fitting.cpp
     walls/junctions.cpp

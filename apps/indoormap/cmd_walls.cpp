@@ -70,6 +70,9 @@ void add_walls(CLI::App& app, Runner* run) {
     cmd->add_option("--min-length", o->p.min_length_m, "Shorter walls are dropped; stretches of half of it are kept as fragments of longer walls [m]")->capture_default_str();
     cmd->add_option("--cluster-angle", o->p.cluster_angle_deg, "Segments within this angle [deg] ...")->capture_default_str();
     cmd->add_option("--cluster-distance", o->p.cluster_distance_m, "... and distance [m] are one wall")->capture_default_str();
+    cmd->add_option("--thick-wall", o->p.thick_wall_m,
+                    "Faces side by side up to this far apart are the two faces of one thick wall where no floor is seen between them [m]")
+        ->capture_default_str();
     cmd->add_option("--collinear", o->p.collinear_m, "Pieces of one face continue each other: the shorter's ends this close to the longer's line [m]")
         ->capture_default_str();
     cmd->add_option("--bend", o->p.bend_m, "A run bending away from its line by this much ... [m]")->capture_default_str();
@@ -89,6 +92,10 @@ void add_walls(CLI::App& app, Runner* run) {
     cmd->add_option("--max-door", o->p.max_door_m,
                     "An end this short of a corner (where the wall it points at meets a third wall) runs on to it whatever is "
                     "seen on the way: a door beside the corner whose lintel went unseen [m]")
+        ->capture_default_str();
+    cmd->add_option("--max-doorway", o->p.max_doorway_m,
+                    "A free wall end this short of a wall ahead, or of another free end in line, is a doorway's jamb: the wall runs "
+                    "on with a door opening where that parts two faces that each hold a station (scan position, walk pose); 0 = off [m]")
         ->capture_default_str();
     cmd->add_option("--seed", o->p.seed, "RANSAC seed")->capture_default_str();
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_walls(*o, g); }; });

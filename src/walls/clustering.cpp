@@ -31,7 +31,8 @@ std::vector<std::tuple<double, std::size_t, std::size_t>> Extractor::candidate_p
             const double gap = std::max(v0 - a.u1, a.u0 - v1);
             if (gap > max_opening) continue;
             const V2 mid = (b0 + b1) / 2;
-            if (std::abs(a.line.dist(mid)) > p.cluster_distance_m) continue;
+            const double apart = std::abs(a.line.dist(mid));
+            if (apart > std::max(p.cluster_distance_m, p.thick_wall_m + 0.05)) continue;
             // Two faces of one wall (or doubled faces) run side by side over most of the shorter one; pieces
             // of one face (split by a door or an occlusion) continue each other: the shorter one's ends lie on
             // the longer one's line. Facets of a bent wall do neither: they meet at an angle.
@@ -49,11 +50,31 @@ std::vector<std::tuple<double, std::size_t, std::size_t>> Extractor::candidate_p
             const bool fragment = std::min(a.u1 - a.u0, b.u1 - b.u0) < p.min_length_m && !a.facet && !b.facet;
             const bool close = std::abs(a.line.dist(mid)) <= p.cluster_distance_m / 2;
             if (!continued && (!side_by_side || (fragment && !close))) continue;
+            // Further apart than the cluster distance: the two faces of a thick wall, when no floor is seen
+            // between them over their common stretch (a narrow space between two walls shows its floor).
+            if (apart > p.cluster_distance_m && (fragment || !side_by_side || floor_between(a.line, b.line, std::max(a.u0, v0), std::min(a.u1, v1))))
+                continue;
             if (!side_by_side && gap > 0 && open_to_floor(a.line, v0 > a.u1 ? a.u1 : v1, v0 > a.u1 ? v0 : a.u0, true)) continue;
             pairs.emplace_back(std::sqrt(std::max(0.0, 1 - dot * dot)), i, j);
         }
     std::sort(pairs.begin(), pairs.end());
     return pairs;
+}
+
+bool Extractor::floor_between(const Line& a, const Line& b, double u0, double u1) const {
+    // Cells 10 cm apart along the stretch, across from 15 cm inside one face to 15 cm inside the other (the floor
+    // seen at a face's foot lies in the 10 cm cells next to it).
+    const V2 dir = a.dir();
+    std::size_t cells = 0, floor = 0;
+    for (double u = u0 + 0.05; u < u1; u += 0.1) {
+        const V2 on_a = dir * u + a.n * a.c;
+        const double w = -b.dist(on_a) * (b.n.dot(a.n) > 0 ? 1 : -1);  // b's offset from a, along a.n
+        for (double o = 0.15; o < std::abs(w) - 0.15 + 1e-9; o += 0.1) {
+            ++cells;
+            floor += floor_at(on_a + a.n * (w > 0 ? o : -o));
+        }
+    }
+    return cells > 0 && double(floor) > 0.1 * double(cells);
 }
 
 namespace {

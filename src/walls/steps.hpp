@@ -6,6 +6,7 @@
 //  fitting.cpp     6. one segment per cluster: lean, faces, extent, the tests a wall passes
 //  junctions.cpp   7. ends extended or trimmed to L, T and X junctions; ends that stop short of each other met
 //  openings.cpp    8. openings: gaps along a wall, doors open to the floor
+//  doorways.cpp    9. free ends across a doorway to the wall ahead or to a wall in line, where that parts two scanned spaces
 //  faces.cpp       the room faces of the plan (planar arrangement)
 // walls.cpp calls them in order (extract_walls).
 #pragma once
@@ -197,6 +198,9 @@ struct Extractor : Slice {
     // Pairs of pieces that may be one wall: |sin| of their angle, i, j, closest in direction first.
     std::vector<std::tuple<double, std::size_t, std::size_t>> candidate_pairs(const std::vector<Piece>& pieces) const;
 
+    // Step 5: the floor is seen over a tenth of the strip between lines a and b along [u0, u1] of a (clustering.cpp).
+    bool floor_between(const Line& a, const Line& b, double u0, double u1) const;
+
     // Step 6 (fitting.cpp): the faces of a cluster's wall; nothing for a surface steeper than a wall leans.
     std::optional<WallFit> fit_faces(const std::vector<Piece>& pieces, const std::vector<std::size_t>& members) const;
     // Lean of a wall from vertical: slope and offset at the floor; {0, 0} upright; nothing: too steep (fitting.cpp).
@@ -236,7 +240,32 @@ struct Extractor : Slice {
     std::vector<WallOpening> wall_openings(const WallFit& w, const WallExtent& e, int wall) const;
     // Openings in the stretches the junction step added to the walls' ends (openings.cpp).
     void openings_on_extensions(const std::vector<WallSegment>& walls, const WallEnds& before, std::vector<WallOpening>& openings) const;
+
+    // Step 9 (doorways.cpp): the doorways that part two scanned faces closed, each a door opening of its wall;
+    // walls in line joined. `stations` in local coordinates; none: nothing closes.
+    void close_doorways(std::vector<WallSegment>& walls, std::vector<WallOpening>& openings, const std::vector<V2>& stations) const;
 };
+
+// Step 9 (doorways.cpp): a wall's free end across a gap to the wall ahead (`other_end` -1, `to` on its line) or
+// to another free end in line (`to` that end), `gap` long.
+struct Doorway {
+    double gap = 0;
+    std::size_t wall = 0;
+    int end = 0;
+    std::size_t other = 0;
+    int other_end = -1;
+    V2 from = V2::Zero(), to = V2::Zero();
+    bool in_line = false;
+};
+// The doorways of the walls' free ends (those 10 cm or more from every other wall) up to `max_doorway` long,
+// crossing no other wall: an end in line facing back (within 10°, 35 cm aside: a line fitted to one face
+// of a wall up to 0.6 m thick beside one fitted between both) or the first wall ahead met
+// at 20° or more; closest first, each end once.
+std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, double max_doorway);
+// Per doorway: with all kept ones closed, it parts two spaces of the plan (the walls drawn on a 5 cm grid)
+// that each hold a station; dropped ones are left open and the rest tested again.
+std::vector<char> doorways_parting_scanned_spaces(const std::vector<WallSegment>& walls, const std::vector<Doorway>& doorways,
+                                                 const std::vector<V2>& stations);
 
 // Step 8 (openings.cpp): openings are measured from a wall's start: follow it where the junction step moved it.
 void follow_moved_starts(const std::vector<WallSegment>& walls, const WallEnds& before, std::vector<WallOpening>& openings);

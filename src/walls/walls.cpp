@@ -49,12 +49,22 @@ void to_world(FloorPlan& fp, const StoreyInfo& st, const Eigen::Vector3d& origin
     for (auto& op : fp.openings) op.wall += 1;
 }
 
+// The stations of the storey (0.2-2.5 m above its floor, as floor_under_stations takes them), local x, y.
+std::vector<V2> storey_stations(const std::vector<Eigen::Vector3d>& stations, const StoreyInfo& st, const Eigen::Vector3d& origin) {
+    std::vector<V2> out;
+    for (const auto& s : stations) {
+        const double h = s.z() - st.floor_z;
+        if (s.z() >= st.z_min && s.z() < st.z_max && h >= 0.2 && h <= 2.5) out.push_back((s - origin).head<2>());
+    }
+    return out;
+}
+
 }  // namespace
 
 std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const WallParams& p,
                                      Context& ctx, const std::vector<Eigen::Vector3d>& stations) {
     if (!(p.slice_to_m > p.slice_from_m)) throw UsageError("walls: the slice top must lie above its bottom");
-    if (!(p.inlier_m > 0) || !(p.grid_m > 0) || p.ransac_iterations < 1 || !(p.max_beside_share > 0) || !(p.max_door_m >= 0)) throw UsageError("walls: thresholds must be positive");
+    if (!(p.inlier_m > 0) || !(p.grid_m > 0) || p.ransac_iterations < 1 || !(p.max_beside_share > 0) || !(p.max_door_m >= 0) || !(p.max_doorway_m >= 0)) throw UsageError("walls: thresholds must be positive");
     auto timer = ctx.timer("walls");
     std::vector<FloorPlan> plans;
     for (const auto& st : storeys) {
@@ -76,6 +86,7 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
         std::sort(fp.openings.begin(), fp.openings.end(),
                   [](const WallOpening& x, const WallOpening& y) { return std::tie(x.wall, x.s0) < std::tie(y.wall, y.s0); });
         drop_short_walls(fp, found, ex);
+        ex.close_doorways(fp.walls, fp.openings, storey_stations(stations, st, cloud.origin));  // 9. doorways
         to_world(fp, st, cloud.origin, p);
         fp.faces = wall_faces(fp.walls, 1.0);
         ctx.log().debug("storey {}: {} slice points, {} pieces, {} walls, {} faces", st.index, ex.pts.size(), pieces.size(),

@@ -253,7 +253,7 @@ struct HandScene {
         cloud.y.push_back(float(q.y()));
         cloud.z.push_back(float(z));
     }
-    FloorPlan plan() const {
+    FloorPlan plan(const std::vector<Eigen::Vector3d>& stations = {}) const {
         StoreyInfo st;
         st.floor_z = 0;
         st.ceiling_z = 2.6;
@@ -261,7 +261,7 @@ struct HandScene {
         st.ceilings = {2.6};
         st.z_min = -0.3;
         st.z_max = 3.0;
-        return extract_walls(cloud, {st}, {}, quiet()).at(0);
+        return extract_walls(cloud, {st}, {}, quiet(), stations).at(0);
     }
 };
 
@@ -354,7 +354,8 @@ TEST(Walls, AWallEndingADoorsWidthShortOfACornerHasItsDoorThere) {
 
 TEST(Walls, AFreeStandingWallADoorsWidthFromAWallStaysFree) {
     // A wardrobe's front or a room divider ending 1 m short of the middle of a wall: nothing says a door
-    // stands there; the divider keeps its free end and the room stays one face.
+    // stands there; the divider keeps its free end and the room stays one face. With the one scan of the room
+    // standing on one side of it, closing both ends (1 m and 2 m gaps) would part a space nobody scanned from.
     HandScene s;
     s.wall({0, 0}, {6, 0});
     s.wall({6, 0}, {6, 4});
@@ -362,13 +363,109 @@ TEST(Walls, AFreeStandingWallADoorsWidthFromAWallStaysFree) {
     s.wall({0, 4}, {0, 0});
     s.wall({2, 2}, {5, 2});
     s.floor({0.05, 0.05}, {5.95, 3.95});
-    const FloorPlan fp = s.plan();
-    ASSERT_EQ(fp.walls.size(), 5u);
-    const auto divider = std::find_if(fp.walls.begin(), fp.walls.end(), [](const WallSegment& w) { return std::abs(w.a.y() - 2) < 0.1 && std::abs(w.b.y() - 2) < 0.1; });
-    ASSERT_NE(divider, fp.walls.end());
-    EXPECT_NEAR(std::max(divider->a.x(), divider->b.x()), 5.0, 0.1);
-    ASSERT_EQ(fp.faces.size(), 1u);
-    EXPECT_NEAR(faces_area(fp), 24.0, 0.3);
+    for (const auto& stations : {std::vector<Eigen::Vector3d>{}, std::vector<Eigen::Vector3d>{{3, 1, 1.5}}}) {
+        const FloorPlan fp = s.plan(stations);
+        ASSERT_EQ(fp.walls.size(), 5u);
+        const auto divider = std::find_if(fp.walls.begin(), fp.walls.end(), [](const WallSegment& w) { return std::abs(w.a.y() - 2) < 0.1 && std::abs(w.b.y() - 2) < 0.1; });
+        ASSERT_NE(divider, fp.walls.end());
+        EXPECT_NEAR(std::max(divider->a.x(), divider->b.x()), 5.0, 0.1);
+        EXPECT_NEAR(std::min(divider->a.x(), divider->b.x()), 2.0, 0.1);
+        ASSERT_EQ(fp.faces.size(), 1u);
+        EXPECT_NEAR(faces_area(fp), 24.0, 0.3);
+    }
+}
+
+namespace {
+
+// Door openings of the plan whose middle lies within 0.15 m of c.
+std::size_t doors_at(const FloorPlan& fp, const Eigen::Vector2d& c) {
+    std::size_t n = 0;
+    for (const auto& op : fp.openings) {
+        const WallSegment& w = fp.walls.at(std::size_t(op.wall - 1));
+        const Eigen::Vector2d m = w.a + (w.b - w.a).normalized() * (0.5 * (op.s0 + op.s1));
+        n += op.door && (m - c).norm() < 0.15;
+    }
+    return n;
+}
+
+}  // namespace
+
+TEST(Walls, ADoorwayWithoutALintelPartsTwoScannedRooms) {
+    // Two rooms of 4 x 4 m side by side; their partition stops 1 m short of the south wall and the doorway
+    // runs up to the ceiling (no lintel in the slice, the floor seen through it). With a scan in each room the
+    // partition runs on to the south wall with a door opening there, and each room is a face; a scan in
+    // only one of them (the other seen through the door) leaves the two one face.
+    HandScene s;
+    s.wall({0, 0}, {8, 0});
+    s.wall({8, 0}, {8, 4});
+    s.wall({8, 4}, {0, 4});
+    s.wall({0, 4}, {0, 0});
+    s.wall({4, 4}, {4, 1});
+    s.floor({0.05, 0.05}, {7.95, 3.95});
+    {
+        const FloorPlan fp = s.plan({{2, 2, 1.5}, {6, 2, 1.5}});
+        ASSERT_EQ(fp.faces.size(), 2u);
+        for (const auto& f : fp.faces) EXPECT_NEAR(f.area(), 16.0, 0.3);
+        EXPECT_EQ(doors_at(fp, {4, 0.5}), 1u);
+    }
+    {
+        const FloorPlan fp = s.plan({{2, 2, 1.5}});
+        ASSERT_EQ(fp.faces.size(), 1u);
+        EXPECT_EQ(doors_at(fp, {4, 0.5}), 0u);
+    }
+}
+
+TEST(Walls, TwoWallsInLineAcrossADoorwayAreOneWallWithItsDoor) {
+    // The partition of two scanned rooms is two walls in line with a 1.2 m doorway between them, open to the
+    // ceiling: one wall from the north wall to the south wall, a door opening in its middle, two faces.
+    HandScene s;
+    s.wall({0, 0}, {8, 0});
+    s.wall({8, 0}, {8, 5});
+    s.wall({8, 5}, {0, 5});
+    s.wall({0, 5}, {0, 0});
+    s.wall({4, 5}, {4, 3.1});
+    s.wall({4, 1.9}, {4, 0});
+    s.floor({0.05, 0.05}, {7.95, 4.95});
+    const FloorPlan fp = s.plan({{2, 2.5, 1.5}, {6, 2.5, 1.5}});
+    ASSERT_EQ(fp.faces.size(), 2u);
+    std::size_t partitions = 0;
+    for (const auto& w : fp.walls)
+        if (std::abs(w.a.x() - 4) < 0.1 && std::abs(w.b.x() - 4) < 0.1) {
+            ++partitions;
+            EXPECT_NEAR(w.length(), 5.0, 0.15);
+        }
+    EXPECT_EQ(partitions, 1u);
+    EXPECT_EQ(doors_at(fp, {4, 2.5}), 1u);
+}
+
+TEST(Walls, BothFacesOfAThickWallAreOneWall) {
+    // Two rooms parted by a wall 0.5 m thick, its inside never seen (no floor between its faces): one wall
+    // with its thickness, the rooms two faces. Two walls 0.5 m apart with the floor seen between them (a
+    // narrow passage) stay two walls.
+    for (const bool passage : {false, true}) {
+        HandScene s;
+        s.wall({0, 0}, {8.5, 0});
+        s.wall({8.5, 0}, {8.5, 4});
+        s.wall({8.5, 4}, {0, 4});
+        s.wall({0, 4}, {0, 0});
+        s.wall({4, 0}, {4, 4});
+        s.wall({4.5, 0}, {4.5, 4});
+        s.floor({0.05, 0.05}, {3.95, 3.95});
+        s.floor({4.55, 0.05}, {8.45, 3.95});
+        if (passage) s.floor({4.05, 0.05}, {4.45, 3.95});
+        const FloorPlan fp = s.plan();
+        std::vector<WallSegment> cross;
+        for (const auto& w : fp.walls)
+            if (std::abs(w.a.x() - w.b.x()) < 0.1 && w.a.x() > 3.5 && w.a.x() < 5) cross.push_back(w);
+        if (passage) {
+            EXPECT_EQ(cross.size(), 2u);
+            continue;
+        }
+        ASSERT_EQ(cross.size(), 1u);
+        EXPECT_NEAR(cross[0].a.x(), 4.25, 0.03);
+        EXPECT_NEAR(cross[0].thickness_m, 0.5, 0.03);
+        EXPECT_EQ(fp.faces.size(), 2u);
+    }
 }
 
 TEST(Walls, AGlassFrontIsFoundByItsPiersAndSills) {

@@ -37,6 +37,7 @@ struct WallParams {
     double min_length_m = 1.0;         ///< shorter walls are dropped; stretches of half of it are fragments of longer walls [m]
     double cluster_angle_deg = 5.0;    ///< segments within this angle ...
     double cluster_distance_m = 0.35;  ///< ... and this distance are one wall [m]
+    double thick_wall_m = 0.6;         ///< faces side by side up to this far apart are one thick wall where no floor is seen between them [m]
     double collinear_m = 0.05;         ///< pieces of one face continue each other: ends this close to the line [m]
     double bend_m = 0.015;             ///< a run whose median offset bends away by this much ...
     double min_bend_deg = 2.0;         ///< ... turning by at least this angle is two facets [deg]
@@ -47,6 +48,8 @@ struct WallParams {
     double extend_m = 2.0;             ///< ... and extended this far onto a wall they point at where they are seen on the way; two ends stopping short of each other meet within extend_m + snap_m [m]
     double max_door_m = 1.1;           ///< an end this short of a corner (the wall it points at meets a third wall there) runs on
                                        ///< to it whatever is seen on the way: a door beside the corner, its lintel unseen [m]
+    double max_doorway_m = 2.5;        ///< a free wall end this short of a wall ahead or of a wall in line is a doorway's jamb
+                                       ///< where the gap parts two faces that each hold a sensor station; 0 = off [m]
     double opening_band_from_m = 0.3;  ///< band that tells doors (open) from windows (sill) [m above floor]
     double opening_band_to_m = 0.8;
     std::uint64_t seed = 1;
