@@ -99,6 +99,37 @@ void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans) {
 
 std::pair<double, double> footprint_band(const StoreyInfo& s) { return {s.floor_z + 0.2, std::min(s.z_max, s.floor_z + 2.0)}; }
 
+namespace {
+
+// A room's free columns stop at the first column occupied by its wall, whose surface lies somewhere inside
+// that column: on average half a column further out. The outlines are traced on columns halved, each half
+// of an occupied column next to a room's column taken by that room (the smaller id where two meet at a
+// corner), so an edge at a wall lies where the surface is expected and the rooms on the two sides of a
+// one-column wall meet in its middle. Edges at unknown space (a window, the unseen outside) stay.
+std::map<int, MultiPolygon> to_wall_surfaces(const std::vector<std::int32_t>& cols, const std::vector<char>& blocked, const RoomVolume& V) {
+    const int w = 2 * V.nx, h = 2 * V.ny;
+    std::vector<std::int32_t> fine(std::size_t(w) * std::size_t(h), 0);
+    auto coarse = [&](int x, int y) { return std::size_t(y / 2) * std::size_t(V.nx) + std::size_t(x / 2); };
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) fine[std::size_t(y) * std::size_t(w) + std::size_t(x)] = cols[coarse(x, y)];
+    std::vector<std::int32_t> out = fine;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            if (fine[std::size_t(y) * std::size_t(w) + std::size_t(x)] != 0 || !blocked[coarse(x, y)]) continue;
+            std::int32_t best = 0;
+            for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+                const int u = x + dx, v = y + dy;
+                if (u < 0 || v < 0 || u >= w || v >= h || blocked[coarse(u, v)]) continue;
+                const std::int32_t l = fine[std::size_t(v) * std::size_t(w) + std::size_t(u)];
+                if (l > 0 && (best == 0 || l < best)) best = l;
+            }
+            out[std::size_t(y) * std::size_t(w) + std::size_t(x)] = best;
+        }
+    return label_outlines(out, w, h, V.origin.head<2>(), V.voxel / 2);
+}
+
+}  // namespace
+
 std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, double z1) {
     const int k0 = std::max(0, int((z0 - V.origin.z()) / V.voxel)), k1 = std::min(V.nz - 1, int((z1 - V.origin.z()) / V.voxel));
     std::vector<std::int32_t> col(std::size_t(V.nx) * std::size_t(V.ny), 0);
@@ -154,7 +185,7 @@ std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, doub
             }
             filled[c] = best;
         }
-    return label_outlines(filled, V.nx, V.ny, V.origin.head<2>(), V.voxel);
+    return to_wall_surfaces(filled, blocked, V);
 }
 
 void write_rooms(const fs::path& dir, const PointCloud& points, const std::vector<StoreyInfo>& storeys, const RoomSegmentation& seg) {

@@ -145,6 +145,7 @@ TEST(Outputs, RoomFootprintsSpanGapsBetweenRayFans) {
     // A 6 m x 3 m room far from its scanner: free space known in fans, with an unknown stripe 0.4 m wide
     // between two of them and one 1.2 m wide further on, and an occupied pillar. The narrow stripe lies
     // between columns of the room and is the room's; the wide one, the pillar and the unseen outside are not.
+    // The room's edge at the pillar lies half a column into it, where its surface is expected.
     RoomVolume V;
     V.voxel = 0.1;
     V.nx = 70, V.ny = 40, V.nz = 25;
@@ -165,8 +166,42 @@ TEST(Outputs, RoomFootprintsSpanGapsBetweenRayFans) {
         area += signed_area(poly.outer);
         for (const auto& h : poly.holes) area += signed_area(h), ++holes;
     }
-    EXPECT_EQ(holes, 1u);                                        // the pillar
-    EXPECT_NEAR(area, (3.6 + 1.2) * 3.0 - 0.09, 1e-6);           // the narrow stripe filled, not the wide one
+    EXPECT_EQ(holes, 1u);  // the pillar: its surface half a column inside its 0.3 m of occupied columns
+    EXPECT_NEAR(area, (3.6 + 1.2) * 3.0 - 0.2 * 0.2, 1e-6);  // the narrow stripe filled, not the wide one; edges at unknown space stay
+}
+
+TEST(Outputs, RoomFootprintsReachTheirWallsSurfaces) {
+    // Two rooms of 2 m x 3 m free columns side by side, parted by a wall one column (0.1 m) thick and closed
+    // by occupied columns around: each footprint reaches half a column into its walls (the expected surface),
+    // 2.1 m x 3.1 m, and the two meet in the middle of the wall they share without overlapping. An edge at
+    // unknown space (the east room's east side, a window) stays at the last free column.
+    RoomVolume V;
+    V.voxel = 0.1;
+    V.nx = 50, V.ny = 34, V.nz = 25;
+    V.label.assign(std::size_t(V.nx) * V.ny * V.nz, 0);
+    V.state.assign(V.label.size(), 0);
+    for (int z = 0; z < V.nz; ++z)
+        for (int y = 1; y <= 32; ++y)
+            for (int x = 1; x <= 42; ++x) {
+                const bool wall = y == 1 || y == 32 || x == 1 || x == 22;
+                if (wall) V.state[V.index(x, y, z)] = 2;
+                else if (x <= 21) V.label[V.index(x, y, z)] = 1, V.state[V.index(x, y, z)] = 1;
+                else if (x <= 42) V.label[V.index(x, y, z)] = 2, V.state[V.index(x, y, z)] = 1;
+            }
+    const auto fp = room_footprints(V, 0.2, 2.0);
+    auto box = [&](int id) {
+        Eigen::AlignedBox2d b;
+        for (const auto& poly : fp.at(id))
+            for (const auto& q : poly.outer) b.extend(q);
+        return b;
+    };
+    const auto west = box(1), east = box(2);
+    EXPECT_NEAR(west.min().x(), 0.15, 1e-9);  // half into the wall at x 0.1-0.2
+    EXPECT_NEAR(west.max().x(), 2.25, 1e-9);  // to the middle of the shared wall at x 2.2-2.3
+    EXPECT_NEAR(east.min().x(), 2.25, 1e-9);
+    EXPECT_NEAR(east.max().x(), 4.3, 1e-9);   // unknown beyond: the last free column's edge
+    EXPECT_NEAR(west.min().y(), 0.15, 1e-9);
+    EXPECT_NEAR(west.max().y(), 3.25, 1e-9);
 }
 
 TEST(Outputs, DxfOpensInGdalWithLayersPerStorey) {
