@@ -6,6 +6,7 @@
 // median route length / geodesic optimum, routed share of the pairs; and the smallest clearance of a skeleton
 // link over the seeds (the agent's radius is 0.3 m).
 //   build/bin/bench_navquality [--seeds N] [--points N] [--preset P] [--sensor S] [--verbose: missed/false pairs]
+//                              [--no-rays: without the rooms stage's occupancy, as before it was used]
 #include "indoormap/eval/nav_eval.hpp"
 #include "indoormap/navigation/navgraph.hpp"
 #include "indoormap/preprocess/pipeline.hpp"
@@ -25,13 +26,14 @@ using namespace indoormap;
 
 int main(int argc, char** argv) {
     int seeds = 3;
-    bool verbose = false;
+    bool verbose = false, rays = true;
     std::size_t points = 300000;
     std::vector<std::string> presets{"apartment", "office", "house"}, sensors{"tls", "mobile"};
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::stoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--points") && i + 1 < argc) points = std::stoul(argv[++i]);
         else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
+        else if (!std::strcmp(argv[i], "--no-rays")) rays = false;
         else if (!std::strcmp(argv[i], "--preset") && i + 1 < argc) presets = {argv[++i]};
         else if (!std::strcmp(argv[i], "--sensor") && i + 1 < argc) sensors = {argv[++i]};
         else {
@@ -63,7 +65,7 @@ int main(int argc, char** argv) {
                     const auto pre = preprocess(set, pp, ctx);
                     const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, ctx, set.sensor_stations());
                     const RoomSegmentation seg = segment_rooms(set, pre.storeys, RoomParams{}, ctx, &plans);
-                    NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, ctx, barriers_from_walls(plans, seg));
+                    NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, ctx, barriers_from_walls(plans, seg), rays ? &seg : nullptr);
                     attach_rooms(g, seg);
                     const NavMetrics m = evaluate_navgraph(g, synth::truth_json(b, sp, sim), NavParams{}.agent_radius_m);
                     prec += m.precision, rec += m.recall, cov += m.coverage, ratio += m.median_route_ratio;

@@ -90,6 +90,7 @@ if(NOT INDOORMAP_IO_ONLY)
     navigation/barriers.cpp
     navigation/navgraph.cpp
     navigation/navgraph_json.cpp
+    navigation/ray_evidence.cpp
     navigation/rooms_link.cpp
     navigation/routing.cpp
     navigation/shortcuts.cpp)

@@ -80,7 +80,8 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     lap("rooms");
     bar.advance();
     NavGraph graph = build_navgraph(pre.cloud, pre.storeys, cfg.navigation, *ctx,
-                                    cfg.navigation_wall_barriers ? barriers_from_walls(plans, seg) : std::vector<Barrier>{});
+                                    cfg.navigation_wall_barriers ? barriers_from_walls(plans, seg) : std::vector<Barrier>{},
+                                    cfg.navigation_rays ? &seg : nullptr);
     attach_rooms(graph, seg);
     lap("navigation");
     bar.advance();

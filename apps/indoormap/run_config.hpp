@@ -26,6 +26,7 @@ struct RunConfig {
     std::size_t report_points = 400000;  ///< points shown in report.html at most
     bool rooms_use_walls = true;          ///< refine rooms by the walls stage's room faces
     bool navigation_wall_barriers = true; ///< the walls stage's walls are barriers of the walkable raster
+    bool navigation_rays = true;          ///< the rooms stage's rays: unobserved cells they prove free are floor, cells no ray saw are not filled
     RunConfig();                          ///< the defaults `run` uses (preprocessing as the walls stage wants it)
 };
 

@@ -137,7 +137,7 @@ void fill_floor_holes(NavRaster& R, double max_hole_m2) {
         for (int y : {0, R.h - 1}) border.push_back(std::size_t(y) * std::size_t(R.w) + std::size_t(x));
     for (int y = 0; y < R.h; ++y)
         for (int x : {0, R.w - 1}) border.push_back(std::size_t(y) * std::size_t(R.w) + std::size_t(x));
-    flood4(R.w, R.h, border, outside, [&](std::size_t m) { return R.cls[m] == 0; });
+    flood4(R.w, R.h, border, outside, [&](std::size_t m) { return R.cls[m] == 0 || R.cls[m] == 4; });  // 4: no ray saw it (build_navgraph)
     const std::size_t max_cells = std::size_t(max_hole_m2 / (c * c));
     for (std::size_t k0 = 0; k0 < n; ++k0) {
         if (R.cls[k0] != 0 || outside[k0] || seen[k0]) continue;
@@ -385,7 +385,7 @@ NavRaster rasterise_storey(const PointCloud& cloud, const StoreyInfo& st, const 
 }
 
 NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavParams& p, Context& ctx,
-                        const std::vector<Barrier>& barriers) {
+                        const std::vector<Barrier>& barriers, const RoomSegmentation* rays) {
     if (!(p.cell_m > 0) || !(p.agent_radius_m >= 0)) throw UsageError("navigation: cell must be positive, radius not negative");
     auto timer = ctx.timer("navigation");
     NavGraph g;
@@ -394,9 +394,18 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
     for (const auto& st : storeys) {
         NavRaster R = rasterise_storey(cloud, st, b, p);
         draw_barriers(R, barriers, st.index);
+        // Cells no ray saw are set aside (class 4) while the gaps and holes are filled, then unobserved again.
+        std::vector<std::uint8_t> ev;
+        if (rays) {
+            ev = ray_evidence(R, *rays, st, p);
+            apply_ray_evidence(R, ev);
+            for (std::size_t k = 0; k < R.cls.size(); ++k)
+                if (R.cls[k] == 0 && ev[k] == RayEvidence::None) R.cls[k] = 4;
+        }
         grow_sparse_floor(R, p.floor_gap_m);
         if (p.floor_close_m > 0) close_floor_gaps(R, p.floor_close_m);
         fill_floor_holes(R, p.max_hole_m2);
+        for (auto& c : R.cls) c = c == 4 ? 0 : c;
         clearance_and_skeleton(R, p.agent_radius_m);
         const auto node_at = skeleton_nodes(g, R, st);
         trace_links(g, R, node_at, st.floor_z);

@@ -344,3 +344,60 @@ TEST(NavGraph, WallsOfTheWallsStageKeepTheGraphOutOfNeighbouringRooms) {
     const auto mb = evaluate_navgraph(bare, truth, 0.3);
     EXPECT_LT(mb.precision, 1.0);
 }
+
+TEST(NavGraph, TheRoomsRaysMakeFloorOfWhatTheyCrossedAndNothingOfWhatNoRaySaw) {
+    // A corridor 7 m long and 2 m wide between two walls whose floor was seen only over its first metre (a scan
+    // at its end, the floor beyond too far for returns). In it stand two blocks of 0.8 x 0.6 m that no ray
+    // entered and whose faces returned no points: A, the core of a pillar, unknown to the rooms stage; B, which
+    // its step 1b took for unseen interior and set free. The occupancy is free elsewhere between the walls, the
+    // slab under the floor occupied. Without it only the first metre is walkable; with it the corridor is, around
+    // both blocks; A, a hole in the floor small enough to be taken for a shadow, is not; B is no floor the rays
+    // proved (what is filled there is the shadow rule's, as without the rays).
+    PointCloud cloud;
+    auto add = [&](double x, double y, double z) {
+        cloud.x.push_back(float(x)), cloud.y.push_back(float(y)), cloud.z.push_back(float(z));
+    };
+    for (double x = 0; x <= 7.0; x += 0.02)
+        for (double z = 0.02; z <= 2.6; z += 0.05) add(x, 0, z), add(x, 2, z);
+    for (double z = 0.02; z <= 2.6; z += 0.05)
+        for (double y = 0; y <= 2; y += 0.02) add(0, y, z), add(7, y, z);
+    for (double x = 0.05; x <= 1.0; x += 0.05)
+        for (double y = 0.05; y <= 1.95; y += 0.05) add(x, y, 0);
+    StoreyInfo st;
+    st.floor_z = 0, st.ceiling_z = 2.6, st.floors = {0}, st.ceilings = {2.6}, st.z_min = -0.3, st.z_max = 3.0;
+    RoomSegmentation seg;
+    RoomVolume& V = seg.volume;
+    V.voxel = 0.1, V.origin = Eigen::Vector3d(-0.5, -0.5, -0.5), V.nx = 85, V.ny = 30, V.nz = 35;
+    V.state.assign(std::size_t(V.nx) * V.ny * V.nz, 0);
+    V.label.assign(V.state.size(), 0);
+    seg.unseen_free.assign(V.state.size(), 0);
+    for (int z = 0; z < V.nz; ++z)
+        for (int y = 0; y < V.ny; ++y)
+            for (int x = 0; x < V.nx; ++x) {
+                const double cx = V.origin.x() + (x + 0.5) * V.voxel, cy = V.origin.y() + (y + 0.5) * V.voxel, cz = V.origin.z() + (z + 0.5) * V.voxel;
+                const bool inside = cx > 0.05 && cx < 6.95 && cy > 0.05 && cy < 1.95 && cz < 2.6;
+                const bool a = cx > 3.0 && cx < 3.8 && cy > 0.9 && cy < 1.5, b = cx > 5.0 && cx < 5.8 && cy > 0.9 && cy < 1.5;
+                const std::size_t i = V.index(x, y, z);
+                if (cz < 0) V.state[i] = 2;  // the slab
+                else if (inside && !a) V.state[i] = 1, seg.unseen_free[i] = b;
+            }
+    auto walkable = [](const NavGraph& g, double x, double y) {
+        const NavRaster& R = g.rasters.at(0);
+        const std::int64_t c = R.cell_at(x, y);
+        return c >= 0 && R.walkable[std::size_t(c)] != 0;
+    };
+    NavParams p;
+    p.lattice_m = 0, p.shortcut_max_m = 0;
+    const NavGraph without = build_navgraph(cloud, {st}, p, quiet());
+    EXPECT_TRUE(walkable(without, 0.5, 1.0));
+    EXPECT_FALSE(walkable(without, 2.0, 1.0));
+    const NavGraph with = build_navgraph(cloud, {st}, p, quiet(), {}, &seg);
+    for (double x : {0.5, 2.0, 4.4, 6.4}) EXPECT_TRUE(walkable(with, x, 1.2)) << x;
+    for (double x : {0.5, 2.0, 3.4, 4.4, 5.4, 6.4}) EXPECT_TRUE(walkable(with, x, 0.45)) << x;  // beside the blocks
+    EXPECT_FALSE(walkable(with, 3.4, 1.2));  // A: no ray saw it
+    const NavRaster& R = with.rasters.at(0);
+    const auto ev = ray_evidence(R, seg, st, p);
+    EXPECT_EQ(ev.at(std::size_t(R.cell_at(3.4, 1.2))), RayEvidence::None);
+    EXPECT_EQ(ev.at(std::size_t(R.cell_at(5.4, 1.2))), RayEvidence::Seen);  // B: free only by step 1b's guess
+    EXPECT_EQ(ev.at(std::size_t(R.cell_at(4.4, 1.2))), RayEvidence::Free);
+}

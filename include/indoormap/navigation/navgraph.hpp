@@ -4,6 +4,8 @@
 //  2. classify cells by the points in the body band (0.3 m above the floor to head height 1.9 m): none —
 //     floor (lintels, lamps and low ceilings above the head do not block); spanning at least 1.2 m — wall
 //     (count alone would call a dense table top a wall); otherwise an object;
+//  2b. with the rooms stage's occupancy (indoormap run): unobserved cells whose column the rays crossed above a
+//     floor are floor, and cells no ray saw are left out of step 3's filling (ray_evidence);
 //  3. fill floor gaps and holes: unobserved cells within `floor_gap_m` of floor cells are floor (sparse
 //     returns far from the sensor), and so are those in the floor's morphological closing by a disk of
 //     `floor_close_m` (the gaps between the rings a scanner's lines draw on a far floor, which open onto the
@@ -169,8 +171,26 @@ struct Barrier {
     Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();
 };
 
+/// What the rooms stage's rays say of a cell's column, over the body band (floor_max_m to head_m above the
+/// storey floor) of its occupancy: no voxel of it seen nor set free by the rooms' step 1b (None: the core of a
+/// wall or pillar, the unseen outside), at least four fifths free by the rays themselves, none occupied and the
+/// voxel under the floor not free (Free: rays passed above a floor), or anything else (Seen).
+struct RayEvidence {
+    enum : std::uint8_t { None = 0, Free = 1, Seen = 2 };
+};
+
+/// Step 2b of build_navgraph: the evidence of each cell of R from the rooms stage's occupancy (see RayEvidence).
+std::vector<std::uint8_t> ray_evidence(const NavRaster& R, const RoomSegmentation& rooms, const StoreyInfo& storey, const NavParams& params);
+
+/// Unobserved cells whose column the rays prove free are floor: a corridor seen from afar, whose floor
+/// returns are sparse rings, is walkable where the rays went over it.
+void apply_ray_evidence(NavRaster& R, const std::vector<std::uint8_t>& evidence);
+
+/// `rays` (optional): the rooms stage's result, for its occupancy. With it, unobserved cells the rays prove free above a floor
+/// are floor (step 2b), and the gap and hole filling of step 3 leaves cells no ray saw and step 1b did not take
+/// for unseen interior (the core of a thick wall or pillar) unobserved: what no sensor saw is not floor.
 NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavParams& params, Context& ctx,
-                        const std::vector<Barrier>& barriers = {});
+                        const std::vector<Barrier>& barriers = {}, const RoomSegmentation* rays = nullptr);
 
 /// The walls of the walls stage as barriers: every wall but its door openings (the stretches where the walls
 /// stage saw the wall open down to the floor). A door of the rooms stage widens an opening it overlaps (the

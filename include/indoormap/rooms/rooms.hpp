@@ -129,6 +129,7 @@ struct RoomSegmentation {
     std::vector<RoomInfo> rooms;
     std::vector<DoorInfo> doors;
     std::vector<std::int32_t> point_room;  ///< room of every input point (0 = none)
+    std::vector<std::uint8_t> unseen_free; ///< over volume's voxels: set free by step 1b, no ray crossed them (empty: none)
     std::size_t spheres = 0, seeds = 0;
     RoomStepTimes times;
 };
