@@ -79,10 +79,20 @@ if(NOT INDOORMAP_IO_ONLY)
 
   add_library(indoormap_rooms STATIC
     rooms/band_plan.cpp
+    rooms/contacts.cpp
+    rooms/distance_transform.cpp
+    rooms/door_cuts.cpp
+    rooms/joining.cpp
+    rooms/occupancy.cpp
     rooms/passages.cpp
     rooms/rooms.cpp
+    rooms/rooms_and_doors.cpp
+    rooms/sphere_packing.cpp
+    rooms/splitting.cpp
     rooms/station_rooms.cpp
-    rooms/unseen_space.cpp)
+    rooms/unseen_space.cpp
+    rooms/wall_faces.cpp
+    rooms/wavefront_growth.cpp)
   target_link_libraries(indoormap_rooms PUBLIC indoormap_preprocess indoormap_walls PRIVATE Boost::graph)
   add_library(indoormap::rooms ALIAS indoormap_rooms)
 

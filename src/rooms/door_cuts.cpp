@@ -1,0 +1,228 @@
+// Step 8 of the rooms stage: the walls stage's walls, their doors closed, cut a room into parts of at least
+// min_part_m2 each: that many rooms. See steps.hpp.
+#include "steps.hpp"
+
+#include <deque>
+
+namespace indoormap::rooms::detail {
+
+namespace {
+
+// Barrier cells of a storey's plan: every wall, its door openings closed (those wider than wall_door_max_m
+// left open), extended by a voxel at each end and drawn 4-connected so that no diagonal step crosses it. The
+// walls seal what the occupancy leaves open along them: where two walls' voxels meet at a corner only
+// diagonally, a wall seen in the slice but not below it. (Drawing only the doors and the walls' ends found 139
+// of 168 synth rooms, whole walls 157.) Over the bounding box's columns; empty when the plan has no wall.
+std::vector<char> wall_barrier(const FloorPlan& fp, const Grid& g, const RoomParams& p) {
+    if (fp.walls.empty()) return {};
+    const RoomVolume& V = g.V;
+    const double vox = g.vox;
+    std::vector<char> barrier(g.plane, 0);
+    auto draw = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+        const Eigen::Vector2d A = (a - V.origin.head<2>()) / vox, B = (b - V.origin.head<2>()) / vox;
+        const int steps = std::max(1, int(std::ceil((B - A).norm() * 4)));
+        int px = -1, py = -1;
+        for (int s = 0; s <= steps; ++s) {
+            const Eigen::Vector2d q = A + (B - A) * (double(s) / steps);
+            const int x = int(std::floor(q.x())), y = int(std::floor(q.y()));
+            auto mark = [&](int cx, int cy) {
+                if (cx < 0 || cy < 0 || cx >= V.nx || cy >= V.ny) return;
+                barrier[std::size_t(cy) * std::size_t(V.nx) + std::size_t(cx)] = 1;
+            };
+            mark(x, y);
+            if (px >= 0 && px != x && py != y) mark(x, py);  // close the diagonal step
+            px = x, py = y;
+        }
+    };
+    for (std::size_t wi = 0; wi < fp.walls.size(); ++wi) {
+        const WallSegment& w = fp.walls[wi];
+        const Eigen::Vector2d d = (w.b - w.a).normalized();
+        std::vector<std::pair<double, double>> open;
+        for (const auto& op : fp.openings)
+            if (op.wall == int(wi) + 1 && op.door && op.s1 - op.s0 > p.wall_door_max_m) open.push_back({op.s0, op.s1});
+        std::sort(open.begin(), open.end());
+        double from = -vox;
+        for (const auto& [s0, s1] : open) {
+            if (s0 > from) draw(w.a + d * from, w.a + d * s0);
+            from = std::max(from, s1);
+        }
+        if (w.length() + vox > from) draw(w.a + d * from, w.a + d * (w.length() + vox));
+    }
+    return barrier;
+}
+
+// The parts of a room off the barrier (ids from 1 in part_of), their floor areas (columns), and whether each
+// is anchored: a part of a space spanning storeys that meets the space beyond the storey's bottom or top layer.
+struct RoomParts {
+    std::vector<std::size_t> area{0};
+    std::vector<char> anchored{0};
+};
+
+// The cuts of all storeys, and the scratch they share: part_of / owner_of dense over the volume, allocated
+// once and cleared over each room's voxels.
+class DoorCuts {
+public:
+    DoorCuts(const Grid& g, const RoomParams& p, int next)
+        : g_(g), p_(p), next_(next), uncut_(next), cut_from_(static_cast<std::size_t>(next)), part_of_(g.N, 0), owner_of_(g.N, 0),
+          col_mark_(g.C, 0) {
+        std::iota(cut_from_.begin(), cut_from_.end(), 0);
+    }
+    void cut_storey(const FloorPlan& fp, const StoreyInfo& st, const std::vector<StoreyInfo>& storeys);
+    int rejoin_wide_cuts();
+
+private:
+    bool on_barrier(std::size_t k) const { return barrier_[std::size_t(g_.V.xy[k % g_.C])] != 0; }
+    RoomParts parts_of(int l, const std::vector<std::size_t>& vs, bool spans);
+    void cut_room(int l, const std::vector<std::size_t>& vs, bool spans);
+
+    const Grid& g_;
+    const RoomParams& p_;
+    int next_, uncut_;
+    std::vector<int> cut_from_;  // the room a label was cut from
+    Labels part_of_, owner_of_;
+    std::vector<char> col_mark_;
+    std::vector<std::size_t> touched_;
+    // The storey being cut: its barrier, layers, and the layers within 0.4 m above a floor level.
+    std::vector<char> barrier_;
+    int z0_ = 0, z1_ = 0;
+    std::vector<char> standing_;
+};
+
+// Rooms of this storey by their voxels (of a room spanning storeys, those on this storey). The cut is made in
+// 3D: over a room's 2D columns a taller space above a lower room's ceiling would join its two sides.
+void DoorCuts::cut_storey(const FloorPlan& fp, const StoreyInfo& st, const std::vector<StoreyInfo>& storeys) {
+    const RoomVolume& V = g_.V;
+    const double vox = g_.vox;
+    const std::size_t C = g_.C;
+    z0_ = std::max(0, int((st.z_min - V.origin.z()) / vox)), z1_ = std::min(V.nz - 1, int((st.z_max - V.origin.z()) / vox));
+    barrier_ = wall_barrier(fp, g_, p_);
+    if (barrier_.empty()) return;
+    const std::vector<char> multi = spanning_storeys(g_, storeys, next_);
+    std::map<int, std::vector<std::size_t>> voxels;
+    for (int z = z0_; z <= z1_; ++z)
+        for (std::size_t c2 = 0; c2 < C; ++c2)
+            if (const int l = V.label[std::size_t(z) * C + c2]; l > 0) voxels[l].push_back(std::size_t(z) * C + c2);
+    standing_.assign(std::size_t(V.nz), 0);  // voxel layers within 0.4 m above a floor level
+    for (double f : st.floors.empty() ? std::vector<double>{st.floor_z} : st.floors)
+        for (int z = std::max(0, int(std::floor((f - V.origin.z()) / vox))); z < V.nz && V.origin.z() + z * vox < f + 0.4; ++z)
+            standing_[std::size_t(z)] = 1;
+    for (auto& [l, vs] : voxels) {
+        if (std::none_of(vs.begin(), vs.end(), [&](std::size_t k) { return on_barrier(k); })) continue;
+        // A space spanning storeys (a stair well) is cut only in what of it lies on this storey and is not
+        // joined to it on another: a corridor its seed reached through the well's door on this storey. Its
+        // parts that reach the storey's bottom or top layer and meet the space there stay the space whatever
+        // their size.
+        cut_room(l, vs, multi[std::size_t(l)] != 0);
+    }
+}
+
+// Parts: 26-connected components of the room's voxels off the barrier; their floor areas (the columns where
+// the part holds free space within 0.4 m above one of the storey's floor levels: space over a cupboard or
+// under a sloped ceiling is no floor to stand on).
+RoomParts DoorCuts::parts_of(int l, const std::vector<std::size_t>& vs, bool spans) {
+    const RoomVolume& V = g_.V;
+    const std::size_t C = g_.C;
+    RoomParts parts;
+    std::deque<std::size_t> queue;
+    for (std::size_t v0 : vs) {
+        if (part_of_[v0] || on_barrier(v0)) continue;
+        const int id = int(parts.area.size());
+        std::size_t cols = 0;
+        bool anchor = false;
+        part_of_[v0] = id;
+        queue.push_back(v0);
+        while (!queue.empty()) {
+            const std::size_t k = queue.front();
+            queue.pop_front();
+            if (standing_[k / C] && !col_mark_[k % C]) col_mark_[k % C] = 1, touched_.push_back(k % C), ++cols;
+            if (const int z = int(k / C); spans && !anchor && (z == z0_ || z == z1_)) {
+                const int beyond = z == z0_ ? z0_ - 1 : z1_ + 1;  // the layer under or over the storey
+                if (beyond >= 0 && beyond < V.nz)
+                    g_.neighbours(k, beyond, beyond, [&](std::size_t n) { anchor = anchor || V.label[n] == l; });
+            }
+            g_.neighbours(k, z0_, z1_, [&](std::size_t n) {
+                if (V.label[n] != l || on_barrier(n) || part_of_[n]) return;
+                part_of_[n] = id;
+                queue.push_back(n);
+            });
+        }
+        for (std::size_t col : touched_) col_mark_[col] = 0;
+        touched_.clear();
+        parts.area.push_back(cols);
+        parts.anchored.push_back(anchor);
+    }
+    return parts;
+}
+
+void DoorCuts::cut_room(int l, const std::vector<std::size_t>& vs, bool spans) {
+    RoomVolume& V = g_.V;
+    const RoomParts parts = parts_of(l, vs, spans);
+    // Big parts: the space's anchored parts first (one label, the room's), then those of min_part_m2.
+    std::vector<int> big_parts;
+    for (std::size_t q = 1; q < parts.area.size(); ++q)
+        if (parts.anchored[q]) big_parts.push_back(int(q));
+    const std::size_t kept = big_parts.size();
+    for (std::size_t q = 1; q < parts.area.size(); ++q)
+        if (!parts.anchored[q] && double(parts.area[q]) * g_.vox * g_.vox >= p_.min_part_m2) big_parts.push_back(int(q));
+    if (big_parts.size() < 2 || (spans && (kept == 0 || kept == big_parts.size()))) {
+        for (std::size_t v0 : vs) part_of_[v0] = 0;
+        return;
+    }
+    // Every voxel of the room joins the big part it reaches first (the barrier, small parts).
+    std::map<int, int> new_label;
+    for (std::size_t q = 0; q < big_parts.size(); ++q) {
+        const bool same = q == 0 || q < kept;
+        new_label[big_parts[q]] = same ? l : next_++;
+        if (!same) cut_from_.push_back(cut_from_[std::size_t(l)]);
+    }
+    std::deque<std::size_t> queue;
+    for (std::size_t v0 : vs)
+        if (part_of_[v0] && new_label.count(part_of_[v0])) {
+            owner_of_[v0] = part_of_[v0];
+            queue.push_back(v0);
+        }
+    while (!queue.empty()) {
+        const std::size_t k = queue.front();
+        queue.pop_front();
+        g_.neighbours(k, z0_, z1_, [&](std::size_t n) {
+            if (V.label[n] != l || owner_of_[n]) return;
+            owner_of_[n] = owner_of_[k];
+            queue.push_back(n);
+        });
+    }
+    for (std::size_t v0 : vs) {
+        if (owner_of_[v0]) V.label[v0] = new_label[owner_of_[v0]];
+        part_of_[v0] = owner_of_[v0] = 0;
+    }
+}
+
+// Parts of one room that touch over more than a door's area (wall_door_max_m by 2.2 m) were cut where no wall
+// stands (a wall line through open floor: a balcony's edge, a wall extended too far): they are one room again.
+// The area, not the contact's extent: parts cut at a door may also touch at a corner far from it, through a
+// gap of a voxel or two.
+int DoorCuts::rejoin_wide_cuts() {
+    LabelSets sets(static_cast<std::size_t>(next_));
+    bool merged = false;
+    if (next_ > uncut_)
+        for (const auto& [ab, ct] : contacts(g_)) {
+            if (cut_from_[std::size_t(ab.first)] != cut_from_[std::size_t(ab.second)]) continue;
+            if (ct.area(g_.vox) <= p_.wall_door_max_m * 2.2) continue;
+            merged = sets.join(ab.first, ab.second) || merged;
+        }
+    if (merged) return renumber(g_.V.label, [&](int l) { return sets.find(l); });
+    return next_;
+}
+
+}  // namespace
+
+// A room the walls cut into parts: the spheres passed an open door, and no closed face holds the room because
+// a wall elsewhere was not seen; the room's own occupancy closes the plan there. A cut along a wall the room
+// does not cross changes nothing.
+int cut_at_wall_doors(const Grid& g, const std::vector<StoreyInfo>& storeys, const std::vector<FloorPlan>& plans,
+                      const RoomParams& p, int next) {
+    DoorCuts cuts(g, p, next);
+    for (const auto& fp : plans) cuts.cut_storey(fp, storeys[std::size_t(fp.storey)], storeys);
+    return cuts.rejoin_wide_cuts();
+}
+
+}  // namespace indoormap::rooms::detail
