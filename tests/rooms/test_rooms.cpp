@@ -6,6 +6,7 @@
 #include "indoormap/synth/plan.hpp"
 #include "indoormap/synth/scanner.hpp"
 
+#include "../../src/rooms/steps.hpp"  // the steps of the room segmentation, tested one by one
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -426,4 +427,70 @@ TEST(Rooms, TheUnseenInteriorBesideFreeSpaceIsFreeButNotTheOutsideOrAPillarsCore
     p.unseen_close_m = 0;
     RoomVolume W = V;
     EXPECT_EQ(free_unseen_interior(W, {st}, p), 0u);
+}
+
+namespace {
+
+// Two boxes of free space, 1.4 × 0.9 × 0.7 m each at 0.1 m voxels, parted by a wall with a one-voxel hole in
+// it (at x = 15), in a dense volume of 31 × 11 × 9 voxels; everything else is occupied.
+struct TwoBoxes {
+    RoomVolume V;
+    rooms::detail::Grid g{V, Eigen::Vector3d::Zero(), 0.1, 0, 0, 0, {}};
+    TwoBoxes() {
+        V.voxel = 0.1;
+        V.nx = 31, V.ny = 11, V.nz = 9;
+        g.plane = g.C = std::size_t(V.nx * V.ny);
+        g.N = g.C * std::size_t(V.nz);
+        for (std::size_t k = 0; k < g.C; ++k) V.column.push_back(std::int32_t(k)), V.xy.push_back(std::int32_t(k));
+        V.state.assign(g.N, 2);
+        for (int z = 1; z <= 7; ++z)
+            for (int y = 1; y <= 9; ++y)
+                for (int x = 1; x <= 29; ++x)
+                    if (x != 15 || (y == 5 && z == 4)) V.state[V.index(x, y, z)] = 1;
+        g.link_columns();
+    }
+};
+
+}  // namespace
+
+TEST(Rooms, Step2TheClearanceIsTheDistanceToTheNearestNonFreeVoxel) {
+    TwoBoxes b;
+    const rooms::detail::Clearance dist = rooms::detail::distance_transform(b.g);
+    EXPECT_NEAR(dist[b.V.index(7, 5, 4)], 0.4, 1e-6);   // 4 voxels to the floor and to the ceiling
+    EXPECT_NEAR(dist[b.V.index(15, 5, 4)], 0.1, 1e-6);  // the hole: beside the wall
+    EXPECT_NEAR(dist[b.V.index(2, 2, 1)], 0.1, 1e-6);
+    EXPECT_EQ(dist[b.V.index(15, 2, 4)], 0.0f);         // the wall
+}
+
+TEST(Rooms, Steps3To5TwoBoxesAreTwoSeedsAndTheFrontsMeetAtTheHole) {
+    TwoBoxes b;
+    const rooms::detail::Clearance dist = rooms::detail::distance_transform(b.g);
+    RoomParams p;
+    p.min_volume_m3 = 0.01;
+    rooms::detail::Seeds seeds = rooms::detail::seed_rooms(b.g, dist, {}, p, 0.2);
+    EXPECT_EQ(seeds.count, 2);
+    EXPECT_GT(seeds.spheres, 2u);
+    b.V.label = std::move(seeds.label);
+    rooms::detail::grow(b.g, dist, b.V.label);
+    const int left = b.V.label[b.V.index(7, 5, 4)], right = b.V.label[b.V.index(23, 5, 4)];
+    EXPECT_GT(left, 0);
+    EXPECT_GT(right, 0);
+    EXPECT_NE(left, right);
+    for (int z = 1; z <= 7; ++z)
+        for (int y = 1; y <= 9; ++y)
+            for (int x = 1; x <= 29; ++x)
+                if (x != 15) EXPECT_EQ(b.V.label[b.V.index(x, y, z)], x < 15 ? left : right) << x << " " << y << " " << z;
+    // Where they touch: at the hole only, a voxel's face or two.
+    const rooms::detail::Contacts ct = rooms::detail::contacts(b.g);
+    ASSERT_EQ(ct.size(), 1u);
+    EXPECT_EQ(ct.begin()->first, std::make_pair(std::min(left, right), std::max(left, right)));
+    EXPECT_LE(ct.begin()->second.pts.size(), 2u);
+}
+
+TEST(Rooms, RenumberingNamesRoomsInTheOrderOfTheirFirstVoxel) {
+    rooms::detail::Labels label{0, 7, 7, 3, 0, 9, 3};
+    rooms::detail::LabelSets sets(10);
+    sets.join(9, 7);
+    EXPECT_EQ(rooms::detail::renumber(label, [&](int l) { return sets.find(l); }), 3);
+    EXPECT_EQ(label, (rooms::detail::Labels{0, 1, 1, 2, 0, 1, 2}));
 }
