@@ -81,6 +81,7 @@ RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInf
     describe_rooms(g, storeys, next, out.rooms);                               // 10. rooms, doors, points
     find_doors(g, scans.points.origin, out);
     label_points(scans, g, out.point_room);
+    out.unseen_free = std::move(unseen);                                       // for the navigation stage
     return out;
 }
 

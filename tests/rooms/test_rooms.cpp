@@ -478,8 +478,10 @@ TEST(Rooms, Steps3To5TwoBoxesAreTwoSeedsAndTheFrontsMeetAtTheHole) {
     EXPECT_NE(left, right);
     for (int z = 1; z <= 7; ++z)
         for (int y = 1; y <= 9; ++y)
-            for (int x = 1; x <= 29; ++x)
-                if (x != 15) EXPECT_EQ(b.V.label[b.V.index(x, y, z)], x < 15 ? left : right) << x << " " << y << " " << z;
+            for (int x = 1; x <= 29; ++x) {
+                if (x == 15) continue;  // the hole
+                EXPECT_EQ(b.V.label[b.V.index(x, y, z)], x < 15 ? left : right) << x << " " << y << " " << z;
+            }
     // Where they touch: at the hole only, a voxel's face or two.
     const rooms::detail::Contacts ct = rooms::detail::contacts(b.g);
     ASSERT_EQ(ct.size(), 1u);

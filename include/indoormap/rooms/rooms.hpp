@@ -28,7 +28,7 @@
 //     (a well cut at a landing: rooms mostly on two storeys, or on one with more horizontal faces than
 //     vertical); with the walls' plans, two rooms of one storey touching over more than
 //     merge_contact_m2 too (a corridor cut at a pinch);
-//  7. with the walls stage's plans: refinement by their closed room faces (see segment_rooms): a room over two
+//  7. with the walls stage's plans: refinement by their closed room faces (src/rooms/wall_faces.cpp): a room over two
 //     faces is split, rooms of one face touching over more than face_join_m are one;
 //  8. ... and cuts at their door openings;
 //  8b. with the walls' plans: rooms split at gaps in walls that are narrow for both spaces they join, whatever
