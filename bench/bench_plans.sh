@@ -7,8 +7,7 @@
 #   navigation  eval navgraph --plan: room pairs a truth door joins, found (recall / precision), and the
 #               links that pass an occupied pixel of the plan
 # a row per map, the means, and ipa's own Voronoi segmentation on the same maps (from the data's README).
-# Runs use the rooms setting for floor plans empty at shoulder height (step 8b on: --set rooms.passage_ratio=0.9
-# --set rooms.passage_pinch_ratio=0.5, docs/rooms.md); options after -- come later and win.
+# Runs use the defaults; options after -- are passed to indoormap run (e.g. --set rooms.passage_ratio=0.9).
 #   bench/bench_plans.sh [--plans DIR] [--sensors "tls mobile"] [--variants "bare furnished"] [--points N]
 #                        [--lintel H] [--maps "office_e NLB"] [--keep DIR] [-- extra options for run]
 set -euo pipefail
@@ -53,7 +52,7 @@ for map in $maps; do
             else in=("$d"/scan_*.ply --viewpoints "$d/viewpoints.json"); fi
             rm -rf "$d/out"
             t0=$(date +%s.%N)
-            "$bin" -q run "${in[@]}" --out "$d/out" --set rooms.passage_ratio=0.9 --set rooms.passage_pinch_ratio=0.5 "$@" >/dev/null 2>"$d/err.txt" || { echo "failed: $map $variant $sensor" >&2; cat "$d/err.txt" >&2; exit 1; }
+            "$bin" -q run "${in[@]}" --out "$d/out" "$@" >/dev/null 2>"$d/err.txt" || { echo "failed: $map $variant $sensor" >&2; cat "$d/err.txt" >&2; exit 1; }
             t1=$(date +%s.%N)
             "$bin" eval rooms --truth "$d/truth.json" "$d/out" --json > "$d/rooms.json"
             "$bin" eval rooms --truth "$d/truth.json" "$d/out" --file rooms_from_walls.geojson --json > "$d/faces.json"

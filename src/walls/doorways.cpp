@@ -19,23 +19,6 @@ namespace indoormap::walls::detail {
 
 namespace {
 
-// Whether E lies within 10 cm of a wall other than `skip`.
-bool near_other_wall(const std::vector<WallSegment>& walls, const V2& E, std::size_t skip) {
-    for (std::size_t k = 0; k < walls.size(); ++k)
-        if (k != skip && distance_to_segment(E, walls[k].a, walls[k].b) <= 0.1) return true;
-    return false;
-}
-
-// Does the segment p0-p1 cross wall w (strictly inside p0-p1, anywhere along w)?
-bool cuts(const V2& p0, const V2& p1, const WallSegment& w) {
-    const V2 r = p1 - p0, s = w.b - w.a;
-    const double den = r.x() * s.y() - r.y() * s.x();
-    if (std::abs(den) < 1e-12) return false;
-    const V2 q = w.a - p0;
-    const double t = (q.x() * s.y() - q.y() * s.x()) / den, u = (q.x() * r.y() - q.y() * r.x()) / den;
-    return t > 0.02 && t < 0.98 && u >= 0 && u <= 1;
-}
-
 // A way's mouth: on one side of the gap from P to Q walls run on away from both its ends, square to it, so the
 // space there is no wider than the gap (a corridor running on into a room, not a door out of it).
 bool mouth(const std::vector<WallSegment>& walls, const V2& P, const V2& Q) {
@@ -65,12 +48,12 @@ std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, d
     for (std::size_t i = 0; i < walls.size(); ++i) {
         const V2 d = (walls[i].b - walls[i].a).normalized();
         if (!d.allFinite()) continue;
-        if (!near_other_wall(walls, walls[i].a, i)) ends.push_back({i, 0, walls[i].a, -d});
-        if (!near_other_wall(walls, walls[i].b, i)) ends.push_back({i, 1, walls[i].b, d});
+        if (!meets_wall(walls, walls[i].a, i)) ends.push_back({i, 0, walls[i].a, -d});
+        if (!meets_wall(walls, walls[i].b, i)) ends.push_back({i, 1, walls[i].b, d});
     }
     auto clear = [&](const V2& a, const V2& b, std::size_t i, std::size_t j) {
         for (std::size_t k = 0; k < walls.size(); ++k)
-            if (k != i && k != j && cuts(a, b, walls[k])) return false;
+            if (k != i && k != j && crosses(a, b, walls[k])) return false;
         return true;
     };
     std::vector<Doorway> cand;

@@ -7,14 +7,22 @@
 
 namespace indoormap::walls::detail {
 
-namespace {
-
-// Whether E meets a wall (lies within 10 cm of it) other than walls `skip` and `also_skip`.
-bool meets_wall(const std::vector<WallSegment>& walls, const V2& E, std::size_t skip, std::size_t also_skip = std::size_t(-1)) {
+bool meets_wall(const std::vector<WallSegment>& walls, const V2& E, std::size_t skip, std::size_t also_skip) {
     for (std::size_t k = 0; k < walls.size(); ++k)
         if (k != skip && k != also_skip && distance_to_segment(E, walls[k].a, walls[k].b) <= 0.1) return true;
     return false;
 }
+
+bool crosses(const V2& p0, const V2& p1, const WallSegment& w) {
+    const V2 r = p1 - p0, s = w.b - w.a;
+    const double den = r.x() * s.y() - r.y() * s.x();
+    if (std::abs(den) < 1e-12) return false;
+    const V2 q = w.a - p0;
+    const double t = (q.x() * s.y() - q.y() * s.x()) / den, u = (q.x() * r.y() - q.y() * r.x()) / den;
+    return t > 0.02 && t < 0.98 && u >= 0 && u <= 1;
+}
+
+namespace {
 
 // Move wall ends onto the intersections with the walls they meet (L, T and X junctions): within `snap` of
 // the end, or within `extend` where `seen(thickness, from, to)` says wall i (of that thickness) is seen along
@@ -71,16 +79,6 @@ void snap_junctions(std::vector<WallSegment>& walls, double snap, double extend,
             }
         }
     }
-}
-
-// Does segment p0-p1 cross wall w (away from the segment's ends)?
-bool crosses(const V2& p0, const V2& p1, const WallSegment& w) {
-    const V2 r = p1 - p0, s = w.b - w.a;
-    const double den = r.x() * s.y() - r.y() * s.x();
-    if (std::abs(den) < 1e-12) return false;
-    const V2 q = w.a - p0;
-    const double t = (q.x() * s.y() - q.y() * s.x()) / den, u = (q.x() * r.y() - q.y() * r.x()) / den;
-    return t > 0.02 && t < 0.98 && u >= 0 && u <= 1;
 }
 
 // Two walls that both stop short of one another (ends within `reach` of each other, each dangling: more than

@@ -246,6 +246,11 @@ struct Extractor : Slice {
     void close_doorways(std::vector<WallSegment>& walls, std::vector<WallOpening>& openings, const std::vector<V2>& stations) const;
 };
 
+// Step 7 (junctions.cpp): whether E meets a wall (lies within 10 cm of it) other than walls `skip` and
+// `also_skip`; whether segment p0-p1 crosses wall w away from the segment's ends.
+bool meets_wall(const std::vector<WallSegment>& walls, const V2& E, std::size_t skip, std::size_t also_skip = std::size_t(-1));
+bool crosses(const V2& p0, const V2& p1, const WallSegment& w);
+
 // Step 9 (doorways.cpp): a wall's free end across a gap to the wall ahead (`other_end` -1, `to` on its line) or
 // to another free end in line (`to` that end), `gap` long.
 struct Doorway {

@@ -141,16 +141,26 @@ TEST(Outputs, RoomFootprintsFollowTheLabelVolume) {
     EXPECT_NEAR(signed_area(fp.at(2)[0].outer), 3.8 * 3.8, 1e-6);
 }
 
+namespace {
+
+// A dense volume of 0.1 m voxels at the origin, every voxel unknown and of no room.
+RoomVolume unknown_volume(int nx, int ny, int nz) {
+    RoomVolume V;
+    V.voxel = 0.1;
+    V.nx = nx, V.ny = ny, V.nz = nz;
+    V.label.assign(std::size_t(nx) * std::size_t(ny) * std::size_t(nz), 0);
+    V.state.assign(V.label.size(), 0);
+    return V;
+}
+
+}  // namespace
+
 TEST(Outputs, RoomFootprintsSpanGapsBetweenRayFans) {
     // A 6 m x 3 m room far from its scanner: free space known in fans, with an unknown stripe 0.4 m wide
     // between two of them and one 1.2 m wide further on, and an occupied pillar. The narrow stripe lies
     // between columns of the room and is the room's; the wide one, the pillar and the unseen outside are not.
     // The room's edge at the pillar lies half a column into it, where its surface is expected.
-    RoomVolume V;
-    V.voxel = 0.1;
-    V.nx = 70, V.ny = 40, V.nz = 25;
-    V.label.assign(std::size_t(V.nx) * V.ny * V.nz, 0);
-    V.state.assign(V.label.size(), 0);
+    RoomVolume V = unknown_volume(70, 40, 25);
     for (int z = 0; z < V.nz; ++z)
         for (int y = 0; y < 30; ++y)
             for (int x = 0; x < 60; ++x) {
@@ -175,11 +185,7 @@ TEST(Outputs, RoomFootprintsReachTheirWallsSurfaces) {
     // by occupied columns around: each footprint reaches half a column into its walls (the expected surface),
     // 2.1 m x 3.1 m, and the two meet in the middle of the wall they share without overlapping. An edge at
     // unknown space (the east room's east side, a window) stays at the last free column.
-    RoomVolume V;
-    V.voxel = 0.1;
-    V.nx = 50, V.ny = 34, V.nz = 25;
-    V.label.assign(std::size_t(V.nx) * V.ny * V.nz, 0);
-    V.state.assign(V.label.size(), 0);
+    RoomVolume V = unknown_volume(50, 34, 25);
     for (int z = 0; z < V.nz; ++z)
         for (int y = 1; y <= 32; ++y)
             for (int x = 1; x <= 42; ++x) {
