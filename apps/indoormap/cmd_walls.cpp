@@ -95,7 +95,8 @@ void add_walls(CLI::App& app, Runner* run) {
         ->capture_default_str();
     cmd->add_option("--max-doorway", o->p.max_doorway_m,
                     "A free wall end this short of a wall ahead, or of another free end in line, is a doorway's jamb: the wall runs "
-                    "on with a door opening where that parts two faces that each hold a station (scan position, walk pose); 0 = off [m]")
+                    "on with a door opening where that parts two spaces that each hold a station (scan position, walk pose) and room to "
+                    "stand; not at a corridor's mouth; no stations: none closes; 0 = off [m]")
         ->capture_default_str();
     cmd->add_option("--seed", o->p.seed, "RANSAC seed")->capture_default_str();
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_walls(*o, g); }; });

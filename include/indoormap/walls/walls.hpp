@@ -49,7 +49,7 @@ struct WallParams {
     double max_door_m = 1.1;           ///< an end this short of a corner (the wall it points at meets a third wall there) runs on
                                        ///< to it whatever is seen on the way: a door beside the corner, its lintel unseen [m]
     double max_doorway_m = 2.5;        ///< a free wall end this short of a wall ahead or of a wall in line is a doorway's jamb
-                                       ///< where the gap parts two faces that each hold a sensor station; 0 = off [m]
+                                       ///< where the gap parts two spaces that each hold a sensor station (doorways.cpp); 0 = off [m]
     double opening_band_from_m = 0.3;  ///< band that tells doors (open) from windows (sill) [m above floor]
     double opening_band_to_m = 0.8;
     std::uint64_t seed = 1;
