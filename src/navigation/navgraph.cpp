@@ -405,6 +405,10 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
         grow_sparse_floor(R, p.floor_gap_m);
         if (p.floor_close_m > 0) close_floor_gaps(R, p.floor_close_m);
         fill_floor_holes(R, p.max_hole_m2);
+        if (rays) {
+            R.rayless.assign(R.cls.size(), 0);
+            for (std::size_t k = 0; k < R.cls.size(); ++k) R.rayless[k] = R.cls[k] == 4;
+        }
         for (auto& c : R.cls) c = c == 4 ? 0 : c;
         clearance_and_skeleton(R, p.agent_radius_m);
         const auto node_at = skeleton_nodes(g, R, st);

@@ -34,7 +34,8 @@ int room_at(const RoomVolume& V, const Eigen::Vector3d& p) {
 }
 
 // Cheapest path over non-wall cells from any source cell to any target cell, within `reach_m` of the first
-// source: floor costs 1 per cell, objects and unobserved cells 5 (a squeeze past clutter, not a wall).
+// source: floor costs 1 per cell, objects and unobserved cells 5 (a squeeze past clutter, not a wall); never
+// over a cell no ray saw (R.rayless: the core of a wall).
 // Returns the cells from the source to the target reached, empty when none is.
 std::vector<std::int64_t> raster_path(const NavRaster& R, const std::vector<std::int64_t>& sources, const std::vector<std::int64_t>& targets,
                                       double reach_m) {
@@ -67,7 +68,8 @@ std::vector<std::int64_t> raster_path(const NavRaster& R, const std::vector<std:
             for (int nx = ux - 1; nx <= ux + 1; ++nx) {
                 if (nx < 0 || ny < 0 || nx >= R.w || ny >= R.h || (nx == ux && ny == uy)) continue;
                 const std::int64_t v = std::int64_t(ny) * R.w + nx;
-                if (R.cls[std::size_t(v)] == 2 || std::hypot(nx - cx, ny - cy) > limit) continue;
+                if (R.cls[std::size_t(v)] == 2 || (!R.rayless.empty() && R.rayless[std::size_t(v)]) || std::hypot(nx - cx, ny - cy) > limit)
+                    continue;
                 // No corner cutting between two wall cells.
                 if (nx != ux && ny != uy &&
                     (R.cls[std::size_t(uy) * std::size_t(R.w) + std::size_t(nx)] == 2 || R.cls[std::size_t(ny) * std::size_t(R.w) + std::size_t(ux)] == 2))

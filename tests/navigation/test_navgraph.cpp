@@ -400,4 +400,9 @@ TEST(NavGraph, TheRoomsRaysMakeFloorOfWhatTheyCrossedAndNothingOfWhatNoRaySaw) {
     EXPECT_EQ(ev.at(std::size_t(R.cell_at(3.4, 1.2))), RayEvidence::None);
     EXPECT_EQ(ev.at(std::size_t(R.cell_at(5.4, 1.2))), RayEvidence::Seen);  // B: free only by step 1b's guess
     EXPECT_EQ(ev.at(std::size_t(R.cell_at(4.4, 1.2))), RayEvidence::Free);
+    // The raster keeps what no ray saw: the links the rooms stage adds through doors and squeezes avoid it.
+    ASSERT_EQ(R.rayless.size(), R.cls.size());
+    EXPECT_EQ(R.rayless.at(std::size_t(R.cell_at(3.4, 1.2))), 1);
+    EXPECT_EQ(R.rayless.at(std::size_t(R.cell_at(4.4, 1.2))), 0);
+    EXPECT_TRUE(without.rasters.at(0).rayless.empty());
 }

@@ -89,6 +89,7 @@ struct NavRaster {
     std::vector<float> dsm;              ///< highest point above the floor [m] (NaN when empty)
     std::vector<float> clearance;        ///< distance to the nearest obstacle [m]
     std::vector<std::uint8_t> walkable, skeleton;
+    std::vector<std::uint8_t> rayless;   ///< cells no ray of the rooms stage saw (RayEvidence::None); empty without them
     /// World position of a cell's centre (cell = y * w + x) at height z.
     Eigen::Vector3d cell_centre(std::int64_t cell, double z) const {
         return {origin.x() + (double(cell % w) + 0.5) * this->cell, origin.y() + (double(cell / w) + 0.5) * this->cell, z};
