@@ -10,6 +10,7 @@
 // and no doorway closes.
 #include "steps.hpp"
 
+#include "indoormap/core/distance_transform.hpp"
 #include "indoormap/core/geometry2d.hpp"
 
 #include <map>
@@ -159,25 +160,16 @@ struct SpaceGrid {
                 }
             }
         }
-        // Distance to the nearest wall cell (chamfer 3-4, two passes), its largest value per component.
-        std::vector<int> dist(wall.size());
-        for (std::size_t c = 0; c < wall.size(); ++c) dist[c] = wall[c] ? 0 : 1 << 28;
-        auto relax = [&](int x, int y, int dx, int dy, int w) {
-            const int X = x + dx, Y = y + dy;
-            if (X < 0 || Y < 0 || X >= nx || Y >= ny) return;
-            int& d = dist[std::size_t(y) * std::size_t(nx) + std::size_t(x)];
-            d = std::min(d, dist[std::size_t(Y) * std::size_t(nx) + std::size_t(X)] + w);
-        };
-        for (int y = 0; y < ny; ++y)
-            for (int x = 0; x < nx; ++x) relax(x, y, -1, 0, 3), relax(x, y, 0, -1, 3), relax(x, y, -1, -1, 4), relax(x, y, 1, -1, 4);
-        for (int y = ny - 1; y >= 0; --y)
-            for (int x = nx - 1; x >= 0; --x) relax(x, y, 1, 0, 3), relax(x, y, 0, 1, 3), relax(x, y, 1, 1, 4), relax(x, y, -1, 1, 4);
+        // Distance to the nearest wall cell (exact, core's distance transform), its largest value per component.
+        std::vector<float> dist(wall.size());
+        for (std::size_t c = 0; c < wall.size(); ++c) dist[c] = wall[c] ? 0.0f : 1e20f;
+        squared_edt_2d(dist.data(), std::size_t(nx), std::size_t(ny));
         area_m2.assign(std::size_t(next) + 1, 0.0);
         clearance_m.assign(std::size_t(next) + 1, 0.0);
         for (std::size_t c = 0; c < wall.size(); ++c) {
             if (!comp[c]) continue;
             area_m2[std::size_t(comp[c])] += cell * cell;
-            clearance_m[std::size_t(comp[c])] = std::max(clearance_m[std::size_t(comp[c])], dist[c] / 3.0 * cell);
+            clearance_m[std::size_t(comp[c])] = std::max(clearance_m[std::size_t(comp[c])], std::sqrt(double(dist[c])) * cell);
         }
     }
     int at(const V2& q) const {
