@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--cluster-distance") && i + 1 < argc) wp.cluster_distance_m = std::stod(argv[++i]);
         else if (!std::strcmp(argv[i], "--thick-wall") && i + 1 < argc) wp.thick_wall_m = std::stod(argv[++i]);
         else if (!std::strcmp(argv[i], "--max-doorway") && i + 1 < argc) wp.max_doorway_m = std::stod(argv[++i]);
+        else if (!std::strcmp(argv[i], "--min-length") && i + 1 < argc) wp.min_length_m = std::stod(argv[++i]);
     }
     Context ctx(ContextOptions{0, spdlog::level::warn, ProgressStyle::None});
     std::printf("%-13s %-7s %6s %8s %8s %8s %8s %15s %15s %13s %8s\n", "preset", "sensor", "walls", "found", "compl.", "corr.", "RMS [m]",

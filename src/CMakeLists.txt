@@ -61,6 +61,7 @@ if(NOT INDOORMAP_IO_ONLY)
     walls/doorways.cpp
     walls/faces.cpp
     walls/fitting.cpp
+    walls/jambs.cpp
     walls/junctions.cpp
     walls/openings.cpp
     walls/ransac.cpp

@@ -118,7 +118,7 @@ std::map<int, std::vector<std::size_t>> join_pairs(const std::vector<Piece>& pie
 // metre beside a door, whose barrier then closed the door). Four fifths of its points within the
 // stronger wall's faces (5 cm beyond them) and extent: it goes, with its openings.
 std::vector<WallSegment> drop_seen_again(const std::vector<WallSegment>& walls, const std::vector<std::vector<V2>>& wall_points,
-                                         std::vector<char>& facet, std::vector<WallOpening>& openings) {
+                                         std::vector<double>& shortest, std::vector<WallOpening>& openings) {
     std::vector<char> drop(walls.size(), 0);
     for (std::size_t i = 0; i < walls.size(); ++i)
         for (std::size_t j = 0; j < walls.size() && !drop[i]; ++j) {
@@ -134,14 +134,14 @@ std::vector<WallSegment> drop_seen_again(const std::vector<WallSegment>& walls, 
         }
     std::vector<int> renumber(walls.size(), -1);
     std::vector<WallSegment> kept;
-    std::vector<char> kept_facet;
+    std::vector<double> kept_shortest;
     for (std::size_t i = 0; i < walls.size(); ++i)
         if (!drop[i]) {
             renumber[i] = int(kept.size());
             kept.push_back(walls[i]);
-            kept_facet.push_back(facet[i]);
+            kept_shortest.push_back(shortest[i]);
         }
-    facet = std::move(kept_facet);
+    shortest = std::move(kept_shortest);
     std::vector<WallOpening> kept_openings;  // every opening is one of this storey's walls'
     for (auto op : openings)
         if (renumber[std::size_t(op.wall)] >= 0) {
@@ -155,13 +155,29 @@ std::vector<WallSegment> drop_seen_again(const std::vector<WallSegment>& walls, 
 }  // namespace
 
 std::vector<WallSegment> Extractor::cluster(const std::vector<Piece>& pieces, std::vector<WallOpening>& openings) {
-    facet.clear();
+    shortest.clear();
     auto groups = join_pairs(pieces, candidate_pairs(pieces), p.cluster_angle_deg);
     // Groups to make walls of: the clusters, then what each left of its pieces as no face of its wall.
     std::deque<std::vector<std::size_t>> work;
     for (auto& [root, members] : groups) work.push_back(std::move(members));
     std::vector<WallSegment> walls;
     std::vector<std::vector<V2>> wall_points;  // per wall: its points (thinned slice)
+    struct Short {
+        WallFit fit;
+        WallExtent ext;
+        std::vector<std::size_t> members;
+    };
+    std::vector<Short> shorts;  // shorter than a wall: a jamb if in line with one across a doorway
+    auto add = [&](const WallFit& fit, const WallExtent& ext, const std::vector<std::size_t>& members, double keeps) {
+        const std::vector<WallOpening> ops = wall_openings(fit, ext, int(walls.size()));
+        openings.insert(openings.end(), ops.begin(), ops.end());
+        walls.push_back(segment(fit, ext));
+        shortest.push_back(keeps);
+        auto& wp = wall_points.emplace_back();
+        for (auto m : members)
+            if (fit.use[m])
+                for (auto k : pieces[m].points) wp.push_back(pts[k]);
+    };
     for (std::size_t group = 0; group < work.size(); ++group) {
         const std::vector<std::size_t> members = work[group];
         std::optional<WallFit> fit = fit_faces(pieces, members);  // a surface steeper than a wall leans: none
@@ -169,18 +185,17 @@ std::vector<WallSegment> Extractor::cluster(const std::vector<Piece>& pieces, st
         if (!fit->rest.empty()) work.push_back(std::move(fit->rest));
         const WallExtent ext = extent(pieces, members, *fit);
         // The minimum length holds for the wall, not for each of its pieces (facets of a bent wall: half).
-        if (ext.u.back() + p.grid_m - ext.u.front() < (fit->bent ? p.min_length_m / 2 : p.min_length_m)) continue;
+        const double length = ext.u.back() + p.grid_m - ext.u.front(), keeps = fit->bent ? p.min_length_m / 2 : p.min_length_m;
+        if (length < p.min_length_m / 2) continue;
         if (!sharp_band(*fit, ext) || !runs_up(*fit, ext)) continue;
-        const std::vector<WallOpening> ops = wall_openings(*fit, ext, int(walls.size()));
-        openings.insert(openings.end(), ops.begin(), ops.end());
-        walls.push_back(segment(*fit, ext));
-        facet.push_back(fit->bent);
-        auto& wp = wall_points.emplace_back();
-        for (auto m : members)
-            if (fit->use[m])
-                for (auto k : pieces[m].points) wp.push_back(pts[k]);
+        if (length < keeps) shorts.push_back({std::move(*fit), ext, members});
+        else add(*fit, ext, members, keeps);
     }
-    return drop_seen_again(walls, wall_points, facet, openings);
+    const std::size_t walls_found = walls.size();
+    for (const Short& s : shorts)
+        if (in_line_across_a_doorway(walls, walls_found, segment(s.fit, s.ext), p.cluster_angle_deg, p.max_doorway_m))
+            add(s.fit, s.ext, s.members, p.min_length_m / 2);
+    return drop_seen_again(walls, wall_points, shortest, openings);
 }
 
 }  // namespace indoormap::walls::detail

@@ -3,6 +3,7 @@
 //  ransac.cpp      2. iterative RANSAC lines of the slice: hypotheses, refinement
 //  clipping.cpp    3-4. each line clipped into stretches (windows bridged, bends cut into facets, short ones left)
 //  clustering.cpp  5. pieces paired and joined into walls; a wall seen again within a stronger one dropped
+//  jambs.cpp       5. a wall shorter than the minimum kept where it is a doorway's jamb
 //  fitting.cpp     6. one segment per cluster: lean, faces, extent, the tests a wall passes
 //  junctions.cpp   7. ends extended or trimmed to L, T and X junctions; ends that stop short of each other met
 //  openings.cpp    8. openings: gaps along a wall, doors open to the floor
@@ -169,7 +170,7 @@ struct WallEnds {
 struct Extractor : Slice {
     const WallParams& p;
     std::mt19937_64 rng;
-    std::vector<char> facet;  // per wall of cluster(): made of facets of a bent run
+    std::vector<double> shortest;  // per wall of cluster(): the length it keeps (less for a bent run's facets and for jambs)
 
     Extractor(const WallParams& params, std::uint64_t seed) : p(params), rng(seed) {}
 
@@ -193,7 +194,7 @@ struct Extractor : Slice {
     // Where a straight run of points along a line bends: cut positions along it (clipping.cpp).
     std::vector<double> bends(const Line& line, const Along& along, std::size_t s, std::size_t e) const;
 
-    // Step 5 (clustering.cpp): pieces into walls, with their openings (step 8); fills `facet`.
+    // Step 5 (clustering.cpp): pieces into walls, with their openings (step 8); fills `shortest`.
     std::vector<WallSegment> cluster(const std::vector<Piece>& pieces, std::vector<WallOpening>& openings);
     // Pairs of pieces that may be one wall: |sin| of their angle, i, j, closest in direction first.
     std::vector<std::tuple<double, std::size_t, std::size_t>> candidate_pairs(const std::vector<Piece>& pieces) const;
@@ -231,10 +232,8 @@ struct Extractor : Slice {
     Evidence look(double thickness, const V2& from, const V2& to) const;
     // The quality of the jogs (walls from `found` on), from the slice's points along them (junctions.cpp).
     void rate_jogs(std::vector<WallSegment>& walls, std::size_t found) const;
-    // Wall i of those cluster() found has the minimum length (half of it for facets of a bent wall).
-    bool long_enough(const std::vector<WallSegment>& walls, std::size_t i) const {
-        return walls[i].length() >= (facet[i] ? p.min_length_m / 2 : p.min_length_m);
-    }
+    // Wall i of those cluster() found has the minimum length (half of it for facets of a bent wall and for jambs).
+    bool long_enough(const std::vector<WallSegment>& walls, std::size_t i) const { return walls[i].length() >= shortest[i]; }
 
     // Step 8 (openings.cpp): the gaps of a cluster's wall (number `wall`) 1.0-1.6 m above the floor.
     std::vector<WallOpening> wall_openings(const WallFit& w, const WallExtent& e, int wall) const;
@@ -250,6 +249,12 @@ struct Extractor : Slice {
 // `also_skip`; whether segment p0-p1 crosses wall w away from the segment's ends.
 bool meets_wall(const std::vector<WallSegment>& walls, const V2& E, std::size_t skip, std::size_t also_skip = std::size_t(-1));
 bool crosses(const V2& p0, const V2& p1, const WallSegment& w);
+
+// Step 5 (jambs.cpp): a wall shorter than the minimum length is a doorway's jamb when it lies in line with one of
+// the first `count` walls (within the cluster angle, its ends within the two walls' half thicknesses and 10 cm of
+// that wall's line) across a gap of 10 cm to `max_doorway`, and an end of it meets another of them (25 cm).
+bool in_line_across_a_doorway(const std::vector<WallSegment>& walls, std::size_t count, const WallSegment& s, double angle_deg,
+                              double max_doorway);
 
 // Step 9 (doorways.cpp): a wall's free end across a gap to the wall ahead (`other_end` -1, `to` on its line) or
 // to another free end in line (`to` that end), `gap` long.

@@ -438,6 +438,30 @@ TEST(Walls, TwoWallsInLineAcrossADoorwayAreOneWallWithItsDoor) {
     EXPECT_EQ(doors_at(fp, {4, 2.5}), 1u);
 }
 
+TEST(Walls, AJambBetweenADoorAndACornerKeepsTheCorridorWhole) {
+    // Two rooms north of a corridor 1.6 m wide, scanned from the rooms and once from the corridor's east end. Room
+    // A's 1.8 m door leaves a 0.6 m jamb (shorter than a wall) before the partition, which meets the corridor wall
+    // there in a T; room B's door opens right after it. The jamb is a wall in line with the corridor wall: the
+    // partition's end meets it, so nothing closes across the corridor, and the doors close the two rooms.
+    HandScene s;
+    s.wall({0, 0}, {12, 0});
+    s.wall({12, 0}, {12, 6});
+    s.wall({12, 6}, {0, 6});
+    s.wall({0, 6}, {0, 0});
+    s.wall({0, 1.6}, {3.6, 1.6});
+    s.wall({5.4, 1.6}, {6, 1.6});
+    s.wall({6, 6}, {6, 1.6});
+    s.wall({7.2, 1.6}, {12, 1.6});
+    s.floor({0.05, 0.05}, {11.95, 5.95});
+    const FloorPlan fp = s.plan({{3, 4, 1.5}, {9, 4, 1.5}, {10, 0.8, 1.5}});
+    for (const auto& w : fp.walls)
+        EXPECT_FALSE(std::abs(w.a.x() - w.b.x()) < 0.1 && std::abs(w.a.x() - 6) < 0.2 && std::min(w.a.y(), w.b.y()) < 1.2)
+            << "a wall across the corridor at x = 6";
+    EXPECT_EQ(fp.faces.size(), 3u);
+    EXPECT_EQ(doors_at(fp, {4.5, 1.6}), 1u);
+    EXPECT_EQ(doors_at(fp, {6.6, 1.6}), 1u);
+}
+
 TEST(Walls, BothFacesOfAThickWallAreOneWall) {
     // Two rooms parted by a wall 0.5 m thick, its inside never seen (no floor between its faces): one wall
     // with its thickness, the rooms two faces. Two walls 0.5 m apart with the floor seen between them (a
