@@ -163,16 +163,15 @@ CloudFile read_las(const std::filesystem::path& fspath, const ReadOptions& optio
         vpos = body + len;
     }
 
+    // The header's count is the truth: what follows the points (LAS 1.3 waveform packets, LAS 1.4 extended
+    // VLRs, padding some writers add) is not points. Only a file too short for its declared points is refused.
     std::uint64_t data_end = size;
     if (evlr_start > point_offset && evlr_start <= size) data_end = evlr_start;
     const std::uint64_t available = data_end - point_offset;
-    if (count * record_length > available)
+    if (count > available / record_length)
         throw InputError(path, fmt::format("truncated: the header declares {} points ({} bytes) but only {} bytes of "
                                            "point data follow",
                                            count, count * record_length, available));
-    if (available - count * record_length >= record_length)
-        throw InputError(path, fmt::format("the header declares {} points but the file holds {} point records", count,
-                                           available / record_length));
 
     CloudFile out;
     out.encoding = fmt::format("LAS {}.{} format {}", major, minor, format);

@@ -95,10 +95,16 @@ TEST(BadInput, HeaderThatLiesAboutItsCount) {
     io::write_cloud(d / "ok.las", c);
     std::ifstream in(d / "ok.las", std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(in)), {});
-    std::uint64_t liar = 3;
+    // A LAS header that declares more points than follow is refused; one that declares fewer is believed,
+    // since LAS 1.3 waveform packets and LAS 1.4 extended VLRs legitimately follow the points.
+    std::uint64_t liar = 30;
     std::memcpy(bytes.data() + 247, &liar, 8);
     write_bytes(d / "l.las", bytes);
-    expect_error(d / "l.las", "declares 3 points");
+    expect_error(d / "l.las", "declares 30 points");
+    liar = 3;
+    std::memcpy(bytes.data() + 247, &liar, 8);
+    write_bytes(d / "fewer.las", bytes);
+    EXPECT_EQ(io::read_cloud(d / "fewer.las").cloud.size(), 3u);
 }
 
 TEST(BadInput, GarbageBytes) {
