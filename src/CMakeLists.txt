@@ -18,6 +18,13 @@ add_library(indoormap_io STATIC
   io/file.cpp
   io/json_io.cpp
   io/las.cpp
+  io/laz.cpp
+  io/laz_arith.cpp
+  io/laz_chunks.cpp
+  io/laz_gpstime.cpp
+  io/laz_integer.cpp
+  io/laz_point10.cpp
+  io/laz_point14.cpp
   io/pcd.cpp
   io/ply.cpp
   io/record_codec.cpp

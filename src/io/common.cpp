@@ -61,18 +61,14 @@ CloudFormat format_for_path(const std::filesystem::path& path) {
     const std::string ext = lower_extension(path);
     if (ext == "ply") return CloudFormat::Ply;
     if (ext == "pcd") return CloudFormat::Pcd;
-    if (ext == "las") return CloudFormat::Las;
+    if (ext == "las" || ext == "laz") return CloudFormat::Las;  // LAZ is LAS with compressed points
     if (ext == "xyz" || ext == "txt" || ext == "csv" || ext == "pts" || ext == "asc") return CloudFormat::Xyz;
-    if (ext == "laz")
-        throw InputError(path.string(),
-                         "LAZ (compressed LAS) is not supported; decompress it first, e.g. "
-                         "'laszip -i in.laz -o out.las' or 'pdal translate in.laz out.las'");
     if (ext == "e57")
         throw InputError(path.string(),
                          "E57 is not supported; convert it to PLY or LAS first, e.g. "
                          "'pdal translate in.e57 out.las' or CloudCompare's 'Save as'");
     throw InputError(path.string(), "unknown point-cloud format '." + ext +
-                                        "' (expected .ply, .pcd, .las, .xyz, .txt, .csv or .pts)");
+                                        "' (expected .ply, .pcd, .las, .laz, .xyz, .txt, .csv or .pts)");
 }
 
 namespace {

@@ -146,11 +146,12 @@ TEST(BadInput, UnknownExtensionLazAndE57) {
     test::TempDir d;
     write_bytes(d / "a.foo", "1 2 3\n");
     expect_error(d / "a.foo", "unknown point-cloud format");
+    // LAZ is read now: a LAZ file too short for a header is bad input like a LAS one.
     write_bytes(d / "a.laz", "LASF");
-    expect_error(d / "a.laz", "laszip");
+    expect_error(d / "a.laz", "truncated");
     write_bytes(d / "a.e57", "ASTM-E57");
     expect_error(d / "a.e57", "E57");
-    // A LAZ body behind a .las name: the compression bit of the point format.
+    // The compression bit of the point format without the laszip VLR that says how.
     PointCloud c = test::random_cloud(10);
     io::write_cloud(d / "ok.las", c);
     std::ifstream in(d / "ok.las", std::ios::binary);

@@ -1,6 +1,7 @@
 // Reading and writing point clouds, whatever the format: the format follows the file extension
-// (.ply, .pcd, .las, .xyz/.txt/.csv/.pts). LAZ and E57 are recognised and refused with a message that says
-// how to convert them (no decoder for them is packaged for Debian 12).
+// (.ply, .pcd, .las/.laz, .xyz/.txt/.csv/.pts). LAZ is LAS with LASzip-compressed points and goes through the
+// LAS reader (our own LAZ decoder, src/io/laz*.cpp). E57 is recognised and refused with a message that says
+// how to convert it.
 #pragma once
 
 #include "indoormap/core/point_cloud.hpp"
@@ -16,7 +17,8 @@ enum class CloudFormat { Ply, Pcd, Las, Xyz };
 
 std::string_view to_string(CloudFormat f);
 
-/// Format from the extension. Throws InputError for unknown extensions and for LAZ/E57 (with the hint).
+/// Format from the extension (.laz is CloudFormat::Las). Throws InputError for unknown extensions and for E57
+/// (with the hint).
 CloudFormat format_for_path(const std::filesystem::path& path);
 
 struct ReadOptions {

@@ -1,0 +1,90 @@
+// Internal: the pieces of the LAS reader and writer that the LAZ codec shares — the parsed header, the
+// conversion of LAS point records into a PointCloud, and the encoding of a PointCloud into LAS records. LAZ
+// compresses exactly these records, so going through the same code gives the same cloud for a LAS file and
+// its LAZ twin.
+#pragma once
+
+#include "indoormap/core/point_cloud.hpp"
+#include "indoormap/core/error.hpp"
+#include "indoormap/io/cloud_io.hpp"
+#include "indoormap/io/file.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace indoormap::io::detail {
+
+/// Size of the fixed part of each LAS point data record format 0-10.
+inline constexpr std::array<std::size_t, 11> kLasBaseSize = {20, 28, 26, 34, 57, 63, 30, 36, 38, 59, 67};
+
+struct LasExtraBytes {
+    std::string name;
+    ScalarType type;
+    std::size_t offset;  // from the start of the extra bytes
+    double scale = 1.0, add = 0.0;
+};
+
+struct LasHeader {
+    int major = 1, minor = 0;
+    int format = 0;           // point data record format, without the compression bits
+    bool compressed = false;  // LAZ: the format's top bits are set or a "laszip encoded" VLR is present
+    std::uint16_t header_size = 0, record_length = 0;
+    std::uint32_t point_offset = 0, vlr_count = 0;
+    std::uint64_t count = 0;       // points declared by the header
+    std::uint64_t evlr_start = 0;  // LAS 1.4: extended VLRs, 0 when none
+    double scale[3] = {1, 1, 1}, offset[3] = {0, 0, 0};
+    std::vector<LasExtraBytes> extras;
+    // The body of the "laszip encoded" VLR (record 22204) inside the mapped file, when there is one.
+    const std::byte* laszip_vlr = nullptr;
+    std::size_t laszip_vlr_size = 0;
+};
+
+/// Parse and check the header and the VLRs. Throws InputError naming the file.
+LasHeader parse_las_header(const MappedFile& file);
+
+/// Fills a PointCloud from LAS point records. add() may run concurrently for disjoint index ranges.
+class LasCloudBuilder {
+public:
+    /// `first_record` is the file's first point record (it picks the cloud's local origin); null when n = 0.
+    LasCloudBuilder(const LasHeader& header, std::size_t n, const std::byte* first_record);
+    /// Records [first, first + count) of the file, `header.record_length` bytes each, little endian.
+    void add(const std::byte* records, std::size_t first, std::size_t count);
+    /// The cloud with its colour depth and scan ids settled and its coordinates checked.
+    CloudFile finish(const std::string& path, const ReadOptions& options, std::string encoding);
+
+private:
+    const LasHeader& h_;
+    std::size_t classification_ = 15, psid_ = 18;
+    int time_ = -1, rgb_ = -1;
+    bool legacy_ = true;
+    double shift_[3] = {0, 0, 0};
+    CloudFile out_;
+    Array<std::uint16_t> psid_values_;
+    Array<std::uint16_t> rgb16_;  // kept until the file's colour depth is known
+};
+
+/// Decode the compressed points of a LAZ file (laz.cpp). Throws InputError naming the file.
+CloudFile read_laz_points(const MappedFile& file, const LasHeader& header, const ReadOptions& options);
+
+/// What the LAS writer puts in a file: a LAS 1.4 header of format 6 (7 with colour) with its VLRs, and the
+/// cloud's points as records of that format.
+struct LasLayoutOut {
+    int format = 6;
+    std::size_t record_length = 30;
+    double scale = 0.001;
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+};
+LasLayoutOut las_layout_for(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options);
+/// The header and VLRs; `extra_vlr` (the laszip VLR for LAZ) is appended after the extra-bytes VLR.
+std::vector<std::byte> las_header_bytes(const PointCloud& cloud, const LasLayoutOut& layout,
+                                        const std::vector<std::byte>& extra_vlr, bool compressed);
+/// Records for points [first, first + n) into `out` (n * record_length bytes).
+void las_encode_records(const PointCloud& cloud, const LasLayoutOut& layout, std::size_t first, std::size_t n,
+                        std::byte* out);
+
+}  // namespace indoormap::io::detail

@@ -1,0 +1,180 @@
+// Internal: the adaptive arithmetic (range) coder LAZ is built on — Amir Said's FastAC as LASzip adapted it:
+// 32-bit base and length, symbol models with periodic count updates and a decoding table, bit models, and
+// raw bit reads. A LAZ file decodes only when every model update happens exactly as the encoder did it, so
+// the constants and update rules below are those of the published coder, not tuning knobs.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+namespace indoormap::io::laz {
+
+/// Thrown by the coders for corrupt compressed data; the LAZ reader turns it into an InputError naming the
+/// file and the chunk.
+struct Corrupt : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+inline constexpr std::uint32_t kMinLength = 0x01000000u;  // renormalise below this interval length
+inline constexpr std::uint32_t kMaxLength = 0xFFFFFFFFu;
+inline constexpr int kBitLengthShift = 13;     // bit model probabilities have 13 bits
+inline constexpr std::uint32_t kBitMaxCount = 1u << kBitLengthShift;
+inline constexpr int kSymbolLengthShift = 15;  // symbol model distributions have 15 bits
+inline constexpr std::uint32_t kSymbolMaxCount = 1u << 16;
+
+/// An adaptive model of `symbols` symbols (2 to 2048). reset() returns it to the uniform start state that
+/// both coder sides begin every chunk with.
+class SymbolModel {
+public:
+    explicit SymbolModel(std::uint32_t symbols);
+    void reset();
+    /// Recompute the distribution from the counts (every `update_cycle` symbols, as the encoder does).
+    void update();
+
+    std::uint32_t symbols, last_symbol;
+    std::uint32_t table_size = 0, table_shift = 0;
+    std::uint32_t total_count = 0, update_cycle = 0, symbols_until_update = 0;
+    std::vector<std::uint32_t> distribution, symbol_count, decoder_table;
+};
+
+class BitModel {
+public:
+    BitModel() { reset(); }
+    void reset() {
+        bit_0_count = 1;
+        bit_count = 2;
+        bit_0_prob = 1u << (kBitLengthShift - 1);
+        update_cycle = bits_until_update = 4;
+    }
+    void update();
+
+    std::uint32_t bit_0_count, bit_count, bit_0_prob, update_cycle, bits_until_update;
+};
+
+/// Decodes one byte range (a chunk, or one layer of a chunk). It never reads outside [begin, end): a stream
+/// that asks for more bytes than it has is corrupt.
+class ArithDecoder {
+public:
+    /// Starts decoding at `begin` (reads the 4 bytes of the initial value).
+    void init(const std::byte* begin, const std::byte* end);
+
+    std::uint32_t decode_bit(BitModel& m) {
+        const std::uint32_t x = m.bit_0_prob * (length_ >> kBitLengthShift);
+        const std::uint32_t sym = value_ >= x;
+        if (sym == 0) {
+            length_ = x;
+            ++m.bit_0_count;
+        } else {
+            value_ -= x;
+            length_ -= x;
+        }
+        if (length_ < kMinLength) renorm();
+        if (--m.bits_until_update == 0) m.update();
+        return sym;
+    }
+
+    std::uint32_t decode_symbol(SymbolModel& m) {
+        std::uint32_t sym, n, x, y = length_;
+        if (!m.decoder_table.empty()) {
+            length_ >>= kSymbolLengthShift;
+            const std::uint32_t dv = value_ / length_;
+            // value < length holds for any input bytes, so t <= table_size; the clamp only makes that local.
+            std::uint32_t t = dv >> m.table_shift;
+            if (t > m.table_size) t = m.table_size;
+            sym = m.decoder_table[t];
+            n = m.decoder_table[t + 1] + 1;
+            while (n > sym + 1) {  // finish with a bisection between the table's bounds
+                const std::uint32_t k = (sym + n) >> 1;
+                if (m.distribution[k] > dv) n = k; else sym = k;
+            }
+            x = m.distribution[sym] * length_;
+            if (sym != m.last_symbol) y = m.distribution[sym + 1] * length_;
+        } else {
+            x = sym = 0;
+            length_ >>= kSymbolLengthShift;
+            std::uint32_t k = (n = m.symbols) >> 1;
+            do {
+                const std::uint32_t z = length_ * m.distribution[k];
+                if (z > value_) {
+                    n = k;
+                    y = z;
+                } else {
+                    sym = k;
+                    x = z;
+                }
+            } while ((k = (sym + n) >> 1) != sym);
+        }
+        value_ -= x;
+        length_ = y - x;
+        if (length_ < kMinLength) renorm();
+        ++m.symbol_count[sym];
+        if (--m.symbols_until_update == 0) m.update();
+        return sym;
+    }
+
+    /// `bits` (1..32) raw bits, coded with a uniform distribution.
+    std::uint32_t read_bits(std::uint32_t bits) {
+        if (bits > 19) {
+            const std::uint32_t low = read_short();
+            const std::uint32_t high = read_bits(bits - 16) << 16;
+            return high | low;
+        }
+        length_ >>= bits;
+        const std::uint32_t sym = value_ / length_;
+        value_ -= length_ * sym;
+        if (length_ < kMinLength) renorm();
+        return sym;
+    }
+    std::uint32_t read_short() {
+        length_ >>= 16;
+        const std::uint32_t sym = value_ / length_;
+        value_ -= length_ * sym;
+        if (length_ < kMinLength) renorm();
+        return sym & 0xFFFFu;
+    }
+    std::uint32_t read_int() {
+        const std::uint32_t low = read_short();
+        return (read_short() << 16) | low;
+    }
+
+private:
+    void renorm() {
+        do {
+            value_ = (value_ << 8) | next_byte();
+        } while ((length_ <<= 8) < kMinLength);
+    }
+    std::uint32_t next_byte() {
+        if (p_ == end_) past_end();
+        return std::uint32_t(std::to_integer<std::uint8_t>(*p_++));
+    }
+    [[noreturn]] static void past_end();
+
+    const std::byte* p_ = nullptr;
+    const std::byte* end_ = nullptr;
+    std::uint32_t value_ = 0, length_ = kMaxLength;
+};
+
+/// Encodes into a growing byte buffer; done() flushes so that a decoder reads exactly the bytes written.
+class ArithEncoder {
+public:
+    ArithEncoder() { out_.reserve(1 << 16); }
+    void encode_bit(BitModel& m, std::uint32_t bit);
+    void encode_symbol(SymbolModel& m, std::uint32_t sym);
+    void write_bits(std::uint32_t bits, std::uint32_t value);
+    void write_short(std::uint32_t value);
+    void write_int(std::uint32_t value);
+    /// Flush the interval; the bytes are in bytes() afterwards.
+    void done();
+    const std::vector<std::uint8_t>& bytes() const { return out_; }
+
+private:
+    void propagate_carry();
+    void renorm();
+
+    std::vector<std::uint8_t> out_;
+    std::uint32_t base_ = 0, length_ = kMaxLength;
+};
+
+}  // namespace indoormap::io::laz
