@@ -25,6 +25,8 @@ add_library(indoormap_io STATIC
   io/laz_integer.cpp
   io/laz_point10.cpp
   io/laz_point14.cpp
+  io/laz_point14_write.cpp
+  io/laz_write.cpp
   io/pcd.cpp
   io/ply.cpp
   io/record_codec.cpp

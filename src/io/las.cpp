@@ -1,7 +1,8 @@
 // LAS 1.0–1.4, point data record formats 0–10, read natively (no LAS library is packaged for Debian 12).
 // Kept: coordinates (scale/offset applied), intensity, classification, GPS time, RGB (16-bit scaled to 8),
 // point source id (as scan_id when any is non-zero) and "extra bytes" fields (LAS 1.4 VLR 4) as extras.
-// Written: LAS 1.4, format 6 (or 7 with colour), extras as documented extra bytes.
+// Written: LAS 1.4, format 6 (or 7 with colour), extras as documented extra bytes; to a .laz path the same
+// records LAZ-compressed (laz_write.cpp).
 // A file whose points are LAZ-compressed is handed to the LAZ decoder (laz.cpp) after its header is parsed.
 #include "binary.hpp"
 #include "las_internal.hpp"
@@ -373,7 +374,7 @@ CloudFile read_las(const std::filesystem::path& fspath, const ReadOptions& optio
 }
 
 void write_las(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options) {
-    if (lower_extension(path) == "laz") throw InputError(path.string(), "writing LAZ is not supported yet; write .las");
+    if (lower_extension(path) == "laz") return write_laz_points(path, cloud, options);
     const LasLayoutOut layout = las_layout_for(path, cloud, options);
     const std::vector<std::byte> header = las_header_bytes(cloud, layout, {}, false);
     AtomicFile f(path);

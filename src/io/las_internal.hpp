@@ -71,6 +71,9 @@ private:
 /// Decode the compressed points of a LAZ file (laz.cpp). Throws InputError naming the file.
 CloudFile read_laz_points(const MappedFile& file, const LasHeader& header, const ReadOptions& options);
 
+/// Write the cloud as LAZ (laz_write.cpp): LAS 1.4 format 6/7 records, layered compression.
+void write_laz_points(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options);
+
 /// What the LAS writer puts in a file: a LAS 1.4 header of format 6 (7 with colour) with its VLRs, and the
 /// cloud's points as records of that format.
 struct LasLayoutOut {

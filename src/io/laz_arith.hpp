@@ -22,7 +22,7 @@ inline constexpr std::uint32_t kMaxLength = 0xFFFFFFFFu;
 inline constexpr int kBitLengthShift = 13;     // bit model probabilities have 13 bits
 inline constexpr std::uint32_t kBitMaxCount = 1u << kBitLengthShift;
 inline constexpr int kSymbolLengthShift = 15;  // symbol model distributions have 15 bits
-inline constexpr std::uint32_t kSymbolMaxCount = 1u << 16;
+inline constexpr std::uint32_t kSymbolMaxCount = 1u << kSymbolLengthShift;  // keeps every symbol at least 1 wide
 
 /// An adaptive model of `symbols` symbols (2 to 2048). reset() returns it to the uniform start state that
 /// both coder sides begin every chunk with.

@@ -212,3 +212,51 @@ TEST(Laz, TruncatedInsideThePointsOrChunkTableIsRefused) {
         }
     }
 }
+
+namespace {
+
+// A cloud in the shape of a scan: points along scan lines (so the coordinate predictions matter), times that
+// mostly advance regularly with jumps, colour, classes, scan ids, extra fields — and its LAS and LAZ files.
+PointCloud scan_like_cloud(std::size_t n, unsigned seed) {
+    PointCloud c = test::random_cloud(n, Eigen::Vector3d(500000.0, 4000000.0, 100.0), seed);
+    std::mt19937 rng(seed);
+    c.scan_id.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const float t = float(i) * 0.001f;
+        c.x[i] = 3.0f * std::cos(t) + float(rng() % 100) * 1e-4f;
+        c.y[i] = 3.0f * std::sin(t);
+        c.z[i] = float(i % 977) * 0.003f;
+        c.time[i] = 1.7e9 + double(i) * 1e-5 + (i % 5000 == 0 ? 3.0 : 0.0);
+        c.scan_id[i] = std::uint16_t(i / 20000);
+        if (i % 3 == 0 && i > 0) c.rgb[i] = c.rgb[i - 1];  // runs of equal colour, as scanners give
+    }
+    return c;
+}
+
+}  // namespace
+
+TEST(LazWrite, WhatWeWriteDecodesToWhatWeEncoded) {
+    test::TempDir d;
+    // 120,000 points: three chunks, the last one partial.
+    for (const bool colour : {true, false}) {
+        PointCloud c = scan_like_cloud(120000, colour ? 7u : 8u);
+        if (!colour) c.rgb.clear();
+        io::write_cloud(d / "a.las", c);
+        io::write_cloud(d / "a.laz", c);
+        const auto las = io::read_cloud(d / "a.las");
+        const auto laz = io::read_cloud(d / "a.laz");
+        EXPECT_EQ(laz.encoding, colour ? "LAZ 1.4 format 7" : "LAZ 1.4 format 6");
+        expect_same_cloud(laz.cloud, las.cloud);
+        EXPECT_LT(std::filesystem::file_size(d / "a.laz"), std::filesystem::file_size(d / "a.las") / 2);
+    }
+}
+
+TEST(LazWrite, EmptyAndSinglePointClouds) {
+    test::TempDir d;
+    for (std::size_t n : {std::size_t(0), std::size_t(1), std::size_t(2), std::size_t(50001)}) {
+        const PointCloud c = scan_like_cloud(n, 3);
+        io::write_cloud(d / "a.las", c);
+        io::write_cloud(d / "a.laz", c);
+        expect_same_cloud(io::read_cloud(d / "a.laz").cloud, io::read_cloud(d / "a.las").cloud);
+    }
+}
