@@ -61,13 +61,24 @@ void decode_entries(const MappedFile& file, std::uint64_t table, std::uint64_t n
     }
 }
 
+// Arithmetic coding can store a point in a fraction of a byte, but not in a thousandth: a chunk that claims
+// more points than that is a lie, refused before the cloud is allocated for them.
+void check_density(const std::string& path, const LazChunk& c, std::size_t i, std::size_t n) {
+    if (c.points / 1000 > c.bytes)
+        throw InputError(path, fmt::format("LAZ chunk {} of {} claims {} points in {} bytes", i, n, c.points, c.bytes));
+}
+
 }  // namespace
 
 std::vector<LazChunk> laz_chunk_table(const MappedFile& file, const LasHeader& h, std::uint16_t compressor,
                                       std::uint32_t chunk_size) {
     const std::string& path = file.path();
     const std::uint64_t end = point_data_end(file, h);
-    if (compressor == 1) return {{0, h.count, h.point_offset, end - h.point_offset}};
+    if (compressor == 1) {
+        const LazChunk all{0, h.count, h.point_offset, end - h.point_offset};
+        check_density(path, all, 0, 1);
+        return {all};
+    }
     const std::uint64_t table = chunk_table_offset(file, h);
     const std::uint64_t chunks_start = std::uint64_t(h.point_offset) + 8;
     const auto version = le<std::uint32_t>(file.data() + table);
@@ -96,6 +107,7 @@ std::vector<LazChunk> laz_chunk_table(const MappedFile& file, const LasHeader& h
         if (points == 0 || sizes[i] < h.record_length || offset + sizes[i] > table)
             throw InputError(path, fmt::format("LAZ chunk {} of {} ({} points, {} bytes at {}) does not fit the point data",
                                                i, n_chunks, points, sizes[i], offset));
+        check_density(path, chunks[i], i, n_chunks);
         offset += sizes[i];
         first += points;
         if (first > h.count) break;
