@@ -22,7 +22,7 @@ struct RunOptions {
     ScanInput in;
     std::string out, config, title;
     std::vector<std::string> sets;
-    bool overwrite = false, json = false;
+    bool overwrite = false, json = false, laz = false;
     double memory_limit_gb = 0;
 };
 
@@ -40,6 +40,7 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     std::vector<std::string> files;
     for (const auto* list : {&outputs::kWallFiles, &outputs::kRoomFiles, &outputs::kNavFiles, &outputs::kExportFiles})
         files.insert(files.end(), list->begin(), list->end());
+    if (o.laz) std::replace(files.begin(), files.end(), std::string("classes.las"), std::string("classes.laz"));
     prepare_output_dir(dir, o.overwrite, o.in.paths(), files);
     std::vector<StageTime> times;
     auto t0 = std::chrono::steady_clock::now();
@@ -91,7 +92,7 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     outputs::write_navgraph(dir, graph);
     io::write_json(dir / "storeys.json", storeys_to_json(pre.storeys));
     const outputs::PointLabels labels = outputs::label_points(scans.points, pre.storeys, graph, &seg, cfg.navigation);
-    outputs::write_labelled_points(dir, scans.points, labels);
+    outputs::write_labelled_points(dir, scans.points, labels, o.laz);
     outputs::write_dxf(dir / "building.dxf", pre.storeys, plans, &seg, &graph);
     outputs::write_indoorgml(dir / "building.gml", pre.storeys, seg, graph);
     lap("exports");
@@ -173,6 +174,7 @@ void add_run(CLI::App& app, Runner* run) {
     cmd->add_option("--title", o->title, "Title of report.html (default: the input folder's name)");
     cmd->add_flag("--overwrite", o->overwrite, "Write into a non-empty --out folder");
     cmd->add_flag("--json", o->json, "Print the summary as JSON");
+    cmd->add_flag("--laz", o->laz, "Write the labelled points as classes.laz (LAZ-compressed, about a fifth of classes.las)");
     cmd->add_option("--memory-limit", o->memory_limit_gb, "Refuse (before the heavy stages) when the run would need more memory [GB]")
         ->check(CLI::NonNegativeNumber);
     cmd->callback([run, o] { *run = [o](const GlobalOptions& g) { return run_run(*o, g); }; });

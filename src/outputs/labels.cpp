@@ -91,12 +91,12 @@ PointLabels label_points(const PointCloud& cloud, const std::vector<StoreyInfo>&
     return out;
 }
 
-void write_labelled_points(const fs::path& dir, const PointCloud& cloud, const PointLabels& labels) {
+void write_labelled_points(const fs::path& dir, const PointCloud& cloud, const PointLabels& labels, bool laz) {
     PointCloud pts = cloud;
     pts.classification.assign(labels.cls.begin(), labels.cls.end());
     auto& room = pts.add_field("room", ScalarType::Int32);
     for (std::size_t i = 0; i < pts.size(); ++i) room.values[i] = float(labels.room[i]);
-    io::write_cloud(dir / "classes.las", pts);
+    io::write_cloud(dir / (laz ? "classes.laz" : "classes.las"), pts);
     io::write_cloud(dir / "classes.ply", pts);  // "classification" and "room" properties: CloudCompare scalar fields
 }
 

@@ -235,6 +235,14 @@ TEST(Cli, RunWritesEveryStageAndExportAndRefusesToOverwrite) {
     for (int c : codes) EXPECT_TRUE(c == 1 || (c >= 64 && c <= 69)) << c;
     EXPECT_TRUE(codes.count(64) && codes.count(66));  // floor and walls
     ASSERT_NE(las.cloud.find_field("room"), nullptr);
+    // --laz: the same labelled points as classes.laz instead of classes.las, a fraction of its size.
+    ASSERT_EQ(run("-q run " + in + " --out " + (d / "z").string() + " --laz", d).code, 0);
+    EXPECT_FALSE(std::filesystem::exists(d / "z" / "classes.las"));
+    const auto laz = io::read_cloud(d / "z" / "classes.laz");
+    ASSERT_EQ(laz.cloud.size(), las.cloud.size());
+    EXPECT_TRUE(std::equal(laz.cloud.classification.begin(), laz.cloud.classification.end(), las.cloud.classification.begin()));
+    EXPECT_TRUE(std::equal(laz.cloud.x.begin(), laz.cloud.x.end(), las.cloud.x.begin()));
+    EXPECT_LT(std::filesystem::file_size(d / "z" / "classes.laz"), std::filesystem::file_size(d / "o" / "classes.las") / 2);
     // Routes with alternatives between the two nodes in rooms farthest apart: shortest first, each at least
     // as long.
     std::size_t fa = 0, fb = 0;

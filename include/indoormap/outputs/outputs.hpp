@@ -52,8 +52,8 @@ PointLabels label_points(const PointCloud& cloud, const std::vector<StoreyInfo>&
                          const RoomSegmentation* rooms, const NavParams& nav);
 
 /// classes.ply (class, room as scalar fields) and classes.las (classification codes, room as an extra-bytes
-/// field, scan as point source id).
-void write_labelled_points(const fs::path& dir, const PointCloud& cloud, const PointLabels& labels);
+/// field, scan as point source id) — classes.laz instead with `laz`, the same records compressed.
+void write_labelled_points(const fs::path& dir, const PointCloud& cloud, const PointLabels& labels, bool laz = false);
 
 /// building.dxf: AutoCAD R12 ASCII; per storey layers S<n>_WALLS (lines extruded to the wall height),
 /// S<n>_ROOMS (closed polylines at the floor elevation), S<n>_DOORS, S<n>_NAVGRAPH, S<n>_LABELS.
