@@ -33,9 +33,42 @@ int room_at(const RoomVolume& V, const Eigen::Vector3d& p) {
     return best;
 }
 
+// A wall cell, or a cell no ray saw (R.rayless: the core of a wall): never stepped on, nor cut past at a corner.
+bool blocked(const NavRaster& R, std::size_t c) { return R.cls[c] == 2 || (!R.rayless.empty() && R.rayless[c]); }
+
+// A cell with a blocked cell among its eight neighbours (on a 5 cm raster: within a cell of a wall's face).
+bool next_to_blocked(const NavRaster& R, std::int64_t c) {
+    const int x = int(c % R.w), y = int(c / R.w);
+    for (int v = std::max(0, y - 1); v <= std::min(R.h - 1, y + 1); ++v)
+        for (int u = std::max(0, x - 1); u <= std::min(R.w - 1, x + 1); ++u)
+            if (blocked(R, std::size_t(v) * std::size_t(R.w) + std::size_t(u))) return true;
+    return false;
+}
+
+// Where a path through a door starts: the door's centre cell, or where that lies in or against a wall (a door's
+// centre is its contact's centroid, which can fall on a jamb or a wall's corner), the nearest cell within 0.5 m
+// that is open with its eight neighbours. -1 outside the raster.
+std::int64_t door_start(const NavRaster& R, const Eigen::Vector3d& centre) {
+    const std::int64_t c0 = R.cell_at(centre);
+    if (c0 < 0) return c0;
+    auto open = [&](std::int64_t c) { return !next_to_blocked(R, c); };
+    if (open(c0)) return c0;
+    const int x0 = int(c0 % R.w), y0 = int(c0 / R.w), r = int(std::ceil(0.5 / R.cell));
+    std::int64_t best = c0;
+    int best_d = std::numeric_limits<int>::max();
+    for (int y = std::max(0, y0 - r); y <= std::min(R.h - 1, y0 + r); ++y)
+        for (int x = std::max(0, x0 - r); x <= std::min(R.w - 1, x0 + r); ++x) {
+            const int d = (x - x0) * (x - x0) + (y - y0) * (y - y0);
+            const std::int64_t c = std::int64_t(y) * R.w + x;
+            if (d <= r * r && d < best_d && open(c)) best = c, best_d = d;
+        }
+    return best;
+}
+
 // Cheapest path over non-wall cells from any source cell to any target cell, within `reach_m` of the first
 // source: floor costs 1 per cell, objects and unobserved cells 5 (a squeeze past clutter, not a wall); never
-// over a cell no ray saw (R.rayless: the core of a wall).
+// over a cell no ray saw (R.rayless: the core of a wall), nor diagonally past the corner of such a cell or a wall's;
+// a cell next to one costs three times as much.
 // Returns the cells from the source to the target reached, empty when none is.
 std::vector<std::int64_t> raster_path(const NavRaster& R, const std::vector<std::int64_t>& sources, const std::vector<std::int64_t>& targets,
                                       double reach_m) {
@@ -68,13 +101,13 @@ std::vector<std::int64_t> raster_path(const NavRaster& R, const std::vector<std:
             for (int nx = ux - 1; nx <= ux + 1; ++nx) {
                 if (nx < 0 || ny < 0 || nx >= R.w || ny >= R.h || (nx == ux && ny == uy)) continue;
                 const std::int64_t v = std::int64_t(ny) * R.w + nx;
-                if (R.cls[std::size_t(v)] == 2 || (!R.rayless.empty() && R.rayless[std::size_t(v)]) || std::hypot(nx - cx, ny - cy) > limit)
-                    continue;
-                // No corner cutting between two wall cells.
+                if (blocked(R, std::size_t(v)) || std::hypot(nx - cx, ny - cy) > limit) continue;
                 if (nx != ux && ny != uy &&
-                    (R.cls[std::size_t(uy) * std::size_t(R.w) + std::size_t(nx)] == 2 || R.cls[std::size_t(ny) * std::size_t(R.w) + std::size_t(ux)] == 2))
+                    (blocked(R, std::size_t(uy) * std::size_t(R.w) + std::size_t(nx)) || blocked(R, std::size_t(ny) * std::size_t(R.w) + std::size_t(ux))))
                     continue;
-                const float step = (nx != ux && ny != uy ? 1.41421356f : 1.0f) * (R.cls[std::size_t(v)] == 1 ? 1.0f : 5.0f);
+                // Along a wall's face costs three times as much: a way through a door keeps off its jambs.
+                const float step = (nx != ux && ny != uy ? 1.41421356f : 1.0f) * (R.cls[std::size_t(v)] == 1 ? 1.0f : 5.0f) *
+                                   (next_to_blocked(R, v) ? 3.0f : 1.0f);
                 if (du + step < dist[std::size_t(v)]) {
                     dist[std::size_t(v)] = du + step;
                     prev[std::size_t(v)] = u;
@@ -200,7 +233,7 @@ void join_through_door(NavGraph& g, const DoorInfo& d) {
     const int storey = g.nodes[std::size_t(in_a.front())].storey;
     const NavRaster* R = g.raster(storey);
     if (!R) return;
-    const std::int64_t start = R->cell_at(d.centre);
+    const std::int64_t start = door_start(*R, d.centre);
     if (start < 0) return;
     NavNode door;
     door.id = int(g.nodes.size()) + 1;
