@@ -8,6 +8,7 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(Threads REQUIRED)
+find_package(pugixml REQUIRED)  # E57's XML section
 
 if(NOT INDOORMAP_IO_ONLY)
   find_package(CLI11 REQUIRED)

@@ -15,6 +15,11 @@ add_library(indoormap::core ALIAS indoormap_core)
 
 add_library(indoormap_io STATIC
   io/common.cpp
+  io/e57.cpp
+  io/e57_cv.cpp
+  io/e57_pages.cpp
+  io/e57_write.cpp
+  io/e57_xml.cpp
   io/file.cpp
   io/json_io.cpp
   io/las.cpp
@@ -23,7 +28,7 @@ add_library(indoormap_io STATIC
   io/record_codec.cpp
   io/scan_set_io.cpp
   io/xyz.cpp)
-target_link_libraries(indoormap_io PUBLIC indoormap_core PRIVATE nlohmann_json::nlohmann_json lzf)
+target_link_libraries(indoormap_io PUBLIC indoormap_core PRIVATE nlohmann_json::nlohmann_json lzf pugixml::pugixml)
 add_library(indoormap::io ALIAS indoormap_io)
 
 # The stages (not built in the sanitizer job, which covers core and io).

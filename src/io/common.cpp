@@ -53,6 +53,7 @@ std::string_view to_string(CloudFormat f) {
         case CloudFormat::Pcd: return "PCD";
         case CloudFormat::Las: return "LAS";
         case CloudFormat::Xyz: return "XYZ";
+        case CloudFormat::E57: return "E57";
     }
     return "?";
 }
@@ -67,16 +68,13 @@ CloudFormat format_for_path(const std::filesystem::path& path) {
         throw InputError(path.string(),
                          "LAZ (compressed LAS) is not supported; decompress it first, e.g. "
                          "'laszip -i in.laz -o out.las' or 'pdal translate in.laz out.las'");
-    if (ext == "e57")
-        throw InputError(path.string(),
-                         "E57 is not supported; convert it to PLY or LAS first, e.g. "
-                         "'pdal translate in.e57 out.las' or CloudCompare's 'Save as'");
+    if (ext == "e57") return CloudFormat::E57;
     throw InputError(path.string(), "unknown point-cloud format '." + ext +
-                                        "' (expected .ply, .pcd, .las, .xyz, .txt, .csv or .pts)");
+                                        "' (expected .ply, .pcd, .las, .e57, .xyz, .txt, .csv or .pts)");
 }
 
 namespace {
-// A file whose first bytes say it is LAZ, E57 or another format than its extension claims is refused early.
+// A file whose first bytes say it is another format than its extension claims is refused early.
 void sniff(const std::filesystem::path& path, CloudFormat claimed) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) return;  // the reader reports the real reason
@@ -84,9 +82,9 @@ void sniff(const std::filesystem::path& path, CloudFormat claimed) {
     const std::size_t n = std::fread(head, 1, sizeof head, f);
     std::fclose(f);
     const std::string_view h(head, n);
-    if (h.starts_with("ASTM-E57"))
-        throw InputError(path.string(), "this is an E57 file; convert it to PLY or LAS first "
-                                        "(e.g. 'pdal translate in.e57 out.las' or CloudCompare)");
+    if (claimed != CloudFormat::E57 && h.starts_with("ASTM-E57"))
+        throw InputError(path.string(), "content is E57 but the extension says " + std::string(to_string(claimed)) +
+                                            "; rename it to .e57");
     if (claimed != CloudFormat::Las && h.starts_with("LASF"))
         throw InputError(path.string(), "content is LAS but the extension says " + std::string(to_string(claimed)) +
                                             "; rename it to .las");
@@ -104,6 +102,7 @@ CloudFile read_cloud(const std::filesystem::path& path, const ReadOptions& optio
         case CloudFormat::Pcd: return read_pcd(path, options);
         case CloudFormat::Las: return read_las(path, options);
         case CloudFormat::Xyz: return read_xyz(path, options);
+        case CloudFormat::E57: return read_e57(path, options);
     }
     throw InputError(path.string(), "unsupported format");
 }
@@ -115,6 +114,7 @@ void write_cloud(const std::filesystem::path& path, const PointCloud& cloud, con
         case CloudFormat::Pcd: return write_pcd(path, cloud, options);
         case CloudFormat::Las: return write_las(path, cloud, options);
         case CloudFormat::Xyz: return write_xyz(path, cloud, options);
+        case CloudFormat::E57: return write_e57(path, cloud, options);
     }
 }
 

@@ -136,14 +136,14 @@ TEST(BadInput, NonFiniteCoordinates) {
     expect_error(d / "n.ply", "non-finite");
 }
 
-TEST(BadInput, UnknownExtensionLazAndE57) {
+TEST(BadInput, UnknownExtensionLazAndForeignContent) {
     test::TempDir d;
     write_bytes(d / "a.foo", "1 2 3\n");
     expect_error(d / "a.foo", "unknown point-cloud format");
     write_bytes(d / "a.laz", "LASF");
     expect_error(d / "a.laz", "laszip");
-    write_bytes(d / "a.e57", "ASTM-E57");
-    expect_error(d / "a.e57", "E57");
+    write_bytes(d / "a.e57", "ASTM-E57");  // read now, but 8 bytes are no E57 file
+    expect_error(d / "a.e57", "truncated");
     // A LAZ body behind a .las name: the compression bit of the point format.
     PointCloud c = test::random_cloud(10);
     io::write_cloud(d / "ok.las", c);

@@ -1,0 +1,314 @@
+// E57 (ASTM E2807) reader, written from the standard (no E57 library is packaged for Debian 12).
+//
+// Every /data3D entry is one scan. Read: cartesianX/Y/Z, or sphericalRange/Azimuth/Elevation (radians)
+// converted to cartesian; the scan's pose (rotation quaternion, translation) applied, taking its points into
+// the file's frame, the translation being the scan's viewpoint; intensity (as stored, ScaledInteger applied);
+// colorRed/Green/Blue mapped from colorLimits (or the fields' own range) to 8 bits; timeStamp as time.
+// Points whose cartesianInvalidState (sphericalInvalidState for spherical scans) is not 0 are dropped and
+// counted. Other fields (row/column indices, returns, normals, extensions) and images2D are not read.
+// Steps: e57_pages.cpp (header, page checksums), e57_xml.cpp (scans), e57_cv.cpp (packets, bit-packing);
+// this file decodes the records of every scan in parallel batches and assembles the cloud.
+#include "binary.hpp"
+#include "e57_format.hpp"
+#include "indoormap/io/cloud_io.hpp"
+#include "indoormap/io/file.hpp"
+
+#include <fmt/format.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <array>
+#include <cmath>
+#include <cstring>
+
+namespace indoormap::io {
+
+namespace {
+
+using e57::Field;
+using e57::PagedFile;
+using e57::ScanHeader;
+
+// The prototype fields a point is made of. Spherical scans put range, azimuth, elevation in kX, kY, kZ.
+enum Role { kX, kY, kZ, kIntensity, kRed, kGreen, kBlue, kTime, kInvalid, kRoleCount };
+
+// Records decoded per task: enough to amortise the stream look-ups, few enough for the values to stay in
+// the core's cache.
+constexpr std::size_t kBatch = 4096;
+
+// Per point of the cloud while decoding: kept, or why it is dropped.
+enum PointState : std::uint8_t { kKeep = 0, kFlagged = 1, kNonFinite = 2 };
+
+struct ScanPlan {
+    const ScanHeader* header = nullptr;
+    std::string label;
+    std::array<int, kRoleCount> field{};  // prototype index per role, -1 when absent
+    bool spherical = false;
+    e57::ByteStreams streams;
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+    std::size_t begin = 0;  // index of its first point in the cloud
+    bool has(Role r) const { return field[r] >= 0; }
+};
+
+int field_index(const ScanHeader& h, std::string_view name) {
+    for (std::size_t k = 0; k < h.fields.size(); ++k)
+        if (h.fields[k].name == name) return int(k);
+    return -1;
+}
+
+// Which prototype field plays which role, and where its bytestream lies.
+ScanPlan plan_scan(const PagedFile& file, const ScanHeader& h, std::size_t index) {
+    ScanPlan p;
+    p.header = &h;
+    p.label = fmt::format("scan {} ('{}')", index, h.name);
+    p.field.fill(-1);
+    const std::array<int, 3> cart = {field_index(h, "cartesianX"), field_index(h, "cartesianY"), field_index(h, "cartesianZ")};
+    const std::array<int, 3> sph = {field_index(h, "sphericalRange"), field_index(h, "sphericalAzimuth"),
+                                    field_index(h, "sphericalElevation")};
+    const auto all = [](const std::array<int, 3>& a) { return a[0] >= 0 && a[1] >= 0 && a[2] >= 0; };
+    if (all(cart)) {
+        std::copy(cart.begin(), cart.end(), p.field.begin());
+        p.field[kInvalid] = field_index(h, "cartesianInvalidState");
+    } else if (all(sph)) {
+        p.spherical = true;
+        std::copy(sph.begin(), sph.end(), p.field.begin());
+        p.field[kInvalid] = field_index(h, "sphericalInvalidState");
+    } else {
+        throw InputError(file.path(), p.label + ": its points have neither cartesianX/Y/Z nor "
+                                                "sphericalRange/Azimuth/Elevation");
+    }
+    p.field[kIntensity] = field_index(h, "intensity");
+    p.field[kRed] = field_index(h, "colorRed");
+    p.field[kGreen] = field_index(h, "colorGreen");
+    p.field[kBlue] = field_index(h, "colorBlue");
+    if (!(p.has(kRed) && p.has(kGreen) && p.has(kBlue))) p.field[kRed] = p.field[kGreen] = p.field[kBlue] = -1;
+    p.field[kTime] = field_index(h, "timeStamp");
+    if (h.pose) {
+        p.rotation = h.pose->orientation.toRotationMatrix();
+        p.translation = h.pose->position;
+    }
+    p.streams = e57::locate_bytestreams(file, h, p.label);
+    return p;
+}
+
+std::vector<ScanPlan> plan_scans(const PagedFile& file, const std::vector<ScanHeader>& headers) {
+    std::vector<ScanPlan> plans;
+    std::uint64_t records = 0, bytes = 0;
+    for (std::size_t k = 0; k < headers.size(); ++k) {
+        plans.push_back(plan_scan(file, headers[k], k));
+        plans.back().begin = std::size_t(records);
+        records += headers[k].record_count;
+        for (const Field& f : headers[k].fields) bytes += (headers[k].record_count * f.bits + 7) / 8;
+        // Each section was checked against its own length; scans that share one section must not
+        // multiply the points a small file can make us allocate.
+        if (records > 8 * file.logical_size() || bytes > file.logical_size())
+            throw InputError(file.path(), fmt::format("its scans declare {} points, more than the file's {} bytes can hold",
+                                                      records, file.logical_size()));
+    }
+    return plans;
+}
+
+struct Scratch {
+    std::vector<std::byte> bytes;
+    std::array<std::vector<double>, kRoleCount> values;
+};
+
+// Decodes records [r0, r0 + n) of the field playing `role` into s.values[role].
+void decode_role(const PagedFile& file, const ScanPlan& p, Role role, std::uint64_t r0, std::size_t n, Scratch& s) {
+    const Field& f = p.header->fields[std::size_t(p.field[role])];
+    const std::uint64_t bit0 = r0 * f.bits;
+    const std::uint64_t byte0 = bit0 / 8, byte1 = (bit0 + n * f.bits + 7) / 8;
+    const std::size_t len = std::size_t(byte1 - byte0);
+    s.bytes.resize(len + 16);
+    std::memset(s.bytes.data() + len, 0, 16);  // decode_values reads up to 8 bytes past the last value
+    e57::copy_stream(file, p.streams.pieces[std::size_t(p.field[role])], byte0, len, s.bytes.data());
+    s.values[role].resize(n);
+    e57::decode_values(f, s.bytes.data(), unsigned(bit0 % 8), n, s.values[role].data());
+}
+
+// Colour from its limits to 8 bits. Integer ranges keep the top 8 bits (0..65535 -> v >> 8, as the LAS
+// reader does; 0..255 as is); other ranges (0..1 floats) are scaled and rounded.
+struct ColourScale {
+    double lo = 0, factor = 1, bias = 0;
+    ColourScale() = default;
+    ColourScale(double min, double max) : lo(min) {
+        if (!(max > min)) return;  // no range: the values as they are
+        const bool integral = min == std::floor(min) && max == std::floor(max) && max - min < 1e15;
+        factor = integral ? 256.0 / (max - min + 1.0) : 255.0 / (max - min);
+        bias = integral ? 0.0 : 0.5;
+    }
+    std::uint8_t operator()(double v) const {
+        const double t = (v - lo) * factor + bias;
+        if (!(t > 0.0)) return 0;
+        if (t >= 255.0) return 255;
+        return std::uint8_t(t);  // truncation: the floor of a positive value
+    }
+};
+
+Eigen::Vector3d scan_point(const ScanPlan& p, const Scratch& s, std::size_t i) {
+    const double a = s.values[kX][i], b = s.values[kY][i], c = s.values[kZ][i];
+    if (!p.spherical) return {a, b, c};
+    // range a, azimuth b (from x towards y), elevation c (from the xy plane towards z)
+    const double ce = std::cos(c);
+    return {a * ce * std::cos(b), a * ce * std::sin(b), a * std::sin(c)};
+}
+
+// Decodes records [r0, r0 + n) of one scan into the cloud, in the cloud's local frame.
+void decode_batch(const PagedFile& file, const ScanPlan& p, std::uint64_t r0, std::size_t n, const Eigen::Vector3d& origin,
+                  Scratch& s, PointCloud& cloud, std::uint8_t* state) {
+    for (int r = 0; r < kRoleCount; ++r)
+        if (p.has(Role(r))) decode_role(file, p, Role(r), r0, n, s);
+    const Eigen::Vector3d shift = p.translation - origin;
+    const std::size_t first = p.begin + std::size_t(r0);
+    const ScanHeader& h = *p.header;
+    const ColourScale red(h.color_min[0], h.color_max[0]), green(h.color_min[1], h.color_max[1]),
+        blue(h.color_min[2], h.color_max[2]);
+    // Most scans are stored in the file's frame or only moved: no rotation to pay for then.
+    const bool rotated = p.rotation != Eigen::Matrix3d::Identity();
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t j = first + i;
+        const Eigen::Vector3d q = scan_point(p, s, i);
+        const Eigen::Vector3d w = rotated ? Eigen::Vector3d(p.rotation * q + shift) : Eigen::Vector3d(q + shift);
+        cloud.x[j] = float(w.x());
+        cloud.y[j] = float(w.y());
+        cloud.z[j] = float(w.z());
+        const bool finite = std::isfinite(cloud.x[j]) && std::isfinite(cloud.y[j]) && std::isfinite(cloud.z[j]);
+        state[j] = p.has(kInvalid) && s.values[kInvalid][i] != 0.0 ? kFlagged : finite ? kKeep : kNonFinite;
+        if (p.has(kIntensity)) cloud.intensity[j] = float(s.values[kIntensity][i]);
+        if (p.has(kTime)) cloud.time[j] = s.values[kTime][i];
+        if (p.has(kRed))
+            cloud.rgb[j] = Rgb{red(s.values[kRed][i]), green(s.values[kGreen][i]), blue(s.values[kBlue][i])};
+    }
+}
+
+// The cloud's origin from its first point (see local_origin_for), so far-off coordinates keep float precision.
+Eigen::Vector3d choose_origin(const PagedFile& file, const std::vector<ScanPlan>& plans) {
+    for (const ScanPlan& p : plans) {
+        if (p.header->record_count == 0) continue;
+        Scratch s;
+        for (Role r : {kX, kY, kZ}) decode_role(file, p, r, 0, 1, s);
+        const Eigen::Vector3d w = p.rotation * scan_point(p, s, 0) + p.translation;
+        return w.allFinite() ? detail::pick_origin(w.x(), w.y(), w.z()) : Eigen::Vector3d::Zero();
+    }
+    return Eigen::Vector3d::Zero();
+}
+
+// Sizes the cloud for every declared record; fields some scans lack are zero for their points (fields
+// every scan has are left for the decoding to fill).
+void allocate(PointCloud& cloud, const std::vector<ScanPlan>& plans, std::size_t total) {
+    cloud.resize_for_overwrite(total);
+    const auto count = [&](Role r) {
+        return std::count_if(plans.begin(), plans.end(), [r](const ScanPlan& p) { return p.has(r); });
+    };
+    const auto size = [&](auto& field, Role r, auto zero) {
+        const auto n = std::size_t(count(r));
+        if (n == plans.size()) field.resize(total);
+        else if (n > 0) field.resize(total, zero);
+    };
+    size(cloud.intensity, kIntensity, 0.0f);
+    size(cloud.rgb, kRed, Rgb{});
+    size(cloud.time, kTime, 0.0);
+    if (plans.size() > 1) {
+        cloud.scan_id.resize(total);
+        for (std::size_t k = 0; k < plans.size(); ++k)
+            std::fill_n(cloud.scan_id.begin() + std::ptrdiff_t(plans[k].begin), plans[k].header->record_count,
+                        std::uint16_t(k));
+    }
+}
+
+void decode_all(const PagedFile& file, const std::vector<ScanPlan>& plans, PointCloud& cloud, std::uint8_t* state) {
+    struct Task {
+        std::size_t scan;
+        std::uint64_t first;
+        std::size_t count;
+    };
+    std::vector<Task> tasks;
+    for (std::size_t k = 0; k < plans.size(); ++k)
+        for (std::uint64_t r = 0; r < plans[k].header->record_count; r += kBatch)
+            tasks.push_back({k, r, std::size_t(std::min<std::uint64_t>(kBatch, plans[k].header->record_count - r))});
+    tbb::enumerable_thread_specific<Scratch> scratch;
+    // Batches write disjoint ranges of the cloud: the result does not depend on the thread count.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tasks.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+        Scratch& s = scratch.local();
+        for (std::size_t t = r.begin(); t < r.end(); ++t)
+            decode_batch(file, plans[tasks[t].scan], tasks[t].first, tasks[t].count, cloud.origin, s, cloud, state);
+    });
+}
+
+// Drops flagged (always) and non-finite (with drop_invalid, else an error) points; fills out.scans.
+void drop_and_split(const std::string& path, const std::vector<ScanPlan>& plans, const Array<std::uint8_t>& state,
+                    bool drop_invalid, CloudFile& out) {
+    std::size_t kept_total = 0;
+    for (std::size_t k = 0; k < plans.size(); ++k) {
+        const ScanPlan& p = plans[k];
+        const std::size_t n = std::size_t(p.header->record_count);
+        std::size_t kept = 0, flagged = 0, non_finite = 0;
+        for (std::size_t i = p.begin; i < p.begin + n; ++i) {
+            kept += state[i] == kKeep;
+            flagged += state[i] == kFlagged;
+            non_finite += state[i] == kNonFinite;
+        }
+        if (non_finite > 0 && !drop_invalid) {
+            const std::size_t i = std::size_t(std::find(state.begin() + std::ptrdiff_t(p.begin), state.end(), kNonFinite) - state.begin());
+            throw InputError(path, fmt::format("{}: point {} has a non-finite coordinate; {} such points in the scan "
+                                               "(--drop-invalid skips them)",
+                                               p.label, i - p.begin, non_finite));
+        }
+        out.dropped_flagged += flagged;
+        out.dropped_invalid += non_finite;
+        FileScan fs;
+        fs.name = p.header->name;
+        fs.viewpoint = p.header->pose;
+        fs.begin = kept_total;
+        kept_total += kept;
+        fs.end = kept_total;
+        out.scans.push_back(std::move(fs));
+    }
+    if (kept_total != out.cloud.size()) {
+        std::vector<bool> mask(state.size());
+        for (std::size_t i = 0; i < state.size(); ++i) mask[i] = state[i] == kKeep;
+        out.cloud.filter(mask);
+    }
+}
+
+// Everything after the file header: the XML, every scan's packets, the decoded cloud.
+CloudFile decode_file(const PagedFile& file, const ReadOptions& options) {
+    const std::string& path = file.path();
+    std::string xml(std::size_t(file.xml_length()), '\0');  // its length was checked against the file's
+    file.read(file.xml_offset(), xml.size(), reinterpret_cast<std::byte*>(xml.data()));
+    const std::vector<ScanHeader> headers = e57::parse_xml(xml, path);
+    if (headers.size() > 65535) throw InputError(path, fmt::format("{} scans; at most 65535 are read", headers.size()));
+    const std::vector<ScanPlan> plans = plan_scans(file, headers);
+    std::size_t total = 0;
+    for (const ScanHeader& h : headers) total += std::size_t(h.record_count);
+
+    CloudFile out;
+    out.encoding = fmt::format("E57, {} scan{}", headers.size(), headers.size() == 1 ? "" : "s");
+    out.cloud.origin = choose_origin(file, plans);
+    allocate(out.cloud, plans, total);
+    Array<std::uint8_t> state;
+    state.resize(total);  // every entry is written by the decoding
+    decode_all(file, plans, out.cloud, state.data());
+    drop_and_split(path, plans, state, options.drop_invalid, out);
+    if (out.scans.size() == 1) out.viewpoint = out.scans.front().viewpoint;
+    return out;
+}
+
+}  // namespace
+
+CloudFile read_e57(const std::filesystem::path& fspath, const ReadOptions& options) {
+    const MappedFile mapped(fspath);
+    const PagedFile file(mapped);
+    CloudFile out;
+    try {
+        out = decode_file(file, options);
+    } catch (const InputError&) {
+        file.check_all_pages();  // a damaged page explains whatever went wrong after it
+        throw;
+    }
+    file.check_all_pages();  // the pages no read touched (unused fields, index packets)
+    return out;
+}
+
+}  // namespace indoormap::io

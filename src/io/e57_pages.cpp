@@ -1,0 +1,185 @@
+// E57 step 1: the paged file — the 48-byte header and the CRC-32C of every 1,024-byte page, verified as
+// pages are first read, and reading in logical offsets (checksums cut out).
+#include "e57_format.hpp"
+
+#include "indoormap/core/error.hpp"
+
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstring>
+#include <limits>
+
+namespace indoormap::io::e57 {
+
+namespace {
+
+constexpr std::uint32_t kCastagnoli = 0x82F63B78u;  // reflected polynomial
+
+// Slicing-by-8 tables for CPUs without the SSE 4.2 crc32 instruction.
+struct CrcTables {
+    std::array<std::array<std::uint32_t, 256>, 8> t{};
+    CrcTables() {
+        for (std::uint32_t i = 0; i < 256; ++i) {
+            std::uint32_t c = i;
+            for (int k = 0; k < 8; ++k) c = (c & 1) ? (c >> 1) ^ kCastagnoli : c >> 1;
+            t[0][i] = c;
+        }
+        for (std::size_t s = 1; s < 8; ++s)
+            for (std::size_t i = 0; i < 256; ++i) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xFF];
+    }
+};
+
+std::uint32_t crc32c_table(std::uint32_t crc, const std::byte* p, std::size_t n) {
+    static const CrcTables tables;
+    const auto& t = tables.t;
+    for (; n >= 8; n -= 8, p += 8) {
+        std::uint64_t w;
+        std::memcpy(&w, p, 8);
+        if constexpr (std::endian::native == std::endian::big) w = __builtin_bswap64(w);
+        w ^= crc;
+        crc = t[7][w & 0xFF] ^ t[6][(w >> 8) & 0xFF] ^ t[5][(w >> 16) & 0xFF] ^ t[4][(w >> 24) & 0xFF] ^
+              t[3][(w >> 32) & 0xFF] ^ t[2][(w >> 40) & 0xFF] ^ t[1][(w >> 48) & 0xFF] ^ t[0][w >> 56];
+    }
+    for (; n > 0; --n, ++p) crc = (crc >> 8) ^ t[0][(crc ^ std::uint32_t(*p)) & 0xFF];
+    return crc;
+}
+
+#if defined(__x86_64__)
+__attribute__((target("sse4.2"))) std::uint32_t crc32c_sse42(std::uint32_t crc, const std::byte* p, std::size_t n) {
+    std::uint64_t c = crc;
+    for (; n >= 8; n -= 8, p += 8) {
+        std::uint64_t w;
+        std::memcpy(&w, p, 8);
+        c = __builtin_ia32_crc32di(c, w);
+    }
+    auto c32 = std::uint32_t(c);
+    for (; n > 0; --n, ++p) c32 = __builtin_ia32_crc32qi(c32, std::uint8_t(*p));
+    return c32;
+}
+#endif
+
+std::uint64_t u64_at(const std::byte* p) {
+    std::uint64_t v;
+    std::memcpy(&v, p, 8);
+    if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap64(v);
+    return v;
+}
+
+std::uint32_t u32_at(const std::byte* p) {
+    std::uint32_t v;
+    std::memcpy(&v, p, 4);
+    if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap32(v);
+    return v;
+}
+
+}  // namespace
+
+std::uint32_t crc32c(const std::byte* data, std::size_t n) {
+#if defined(__x86_64__)
+    static const bool hw = __builtin_cpu_supports("sse4.2");
+    if (hw) return ~crc32c_sse42(~0u, data, n);
+#endif
+    return ~crc32c_table(~0u, data, n);
+}
+
+PagedFile::PagedFile(const MappedFile& file) : file_(file) {
+    check_header();
+    const std::size_t pages = std::size_t(physical_size_ / kPageSize);
+    page_state_ = std::make_unique<std::atomic<std::uint8_t>[]>(pages);
+    for (std::size_t p = 0; p < pages; ++p) page_state_[p].store(0, std::memory_order_relaxed);
+}
+
+void PagedFile::check_header() {
+    const std::string& path = file_.path();
+    const std::byte* d = file_.data();
+    const std::size_t size = file_.size();
+    if (size < 8 || std::memcmp(d, "ASTM-E57", 8) != 0) throw InputError(path, "not an E57 file (no 'ASTM-E57' signature)");
+    if (size < kFileHeaderSize) throw InputError(path, fmt::format("truncated: {} bytes is shorter than an E57 header", size));
+    const std::uint32_t major = u32_at(d + 8), minor = u32_at(d + 12);
+    physical_size_ = u64_at(d + 16);
+    const std::uint64_t xml_physical = u64_at(d + 24);
+    xml_length_ = u64_at(d + 32);
+    const std::uint64_t page_size = u64_at(d + 40);
+    if (major != 1) throw InputError(path, fmt::format("unsupported E57 version {}.{} (1.x is read)", major, minor));
+    if (page_size != kPageSize)
+        throw InputError(path, fmt::format("the header gives a page size of {} bytes; E57 pages are 1024", page_size));
+    if (physical_size_ > size)
+        throw InputError(path, fmt::format("truncated: the header declares {} bytes but the file has {}", physical_size_, size));
+    if (physical_size_ == 0 || physical_size_ % kPageSize != 0)
+        throw InputError(path, fmt::format("the header declares a length of {} bytes, not a whole number of 1024-byte "
+                                           "pages",
+                                           physical_size_));
+    logical_size_ = physical_size_ / kPageSize * kPagePayload;
+    xml_logical_offset_ = to_logical(xml_physical, "the XML section");
+    if (xml_length_ == 0 || xml_length_ > logical_size_ - xml_logical_offset_)
+        throw InputError(path, fmt::format("the XML section ({} bytes at offset {}) does not fit in the file", xml_length_,
+                                           xml_physical));
+}
+
+void PagedFile::verify_page(std::size_t p, const std::byte* page) const {
+    if (page_state_[p].load(std::memory_order_relaxed) != 0) return;
+    const std::uint32_t stored = std::uint32_t(std::uint8_t(page[1020])) << 24 | std::uint32_t(std::uint8_t(page[1021])) << 16 |
+                                 std::uint32_t(std::uint8_t(page[1022])) << 8 | std::uint32_t(std::uint8_t(page[1023]));
+    page_state_[p].store(crc32c(page, kPagePayload) == stored ? 1 : 2, std::memory_order_relaxed);
+}
+
+void PagedFile::check_all_pages() const {
+    const std::size_t pages = std::size_t(physical_size_ / kPageSize);
+    constexpr std::size_t none = std::numeric_limits<std::size_t>::max();
+    // Pages are independent: the ones no read has touched are verified in parallel; the lowest damaged
+    // page is reported, whatever the order in which threads found them.
+    const std::size_t bad = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, pages, 256), none,
+        [&](const tbb::blocked_range<std::size_t>& r, std::size_t found) {
+            for (std::size_t p = r.begin(); p < r.end() && p < found; ++p) {
+                verify_page(p, file_.data() + p * kPageSize);
+                if (page_state_[p].load(std::memory_order_relaxed) == 2) return p;
+            }
+            return found;
+        },
+        [](std::size_t a, std::size_t b) { return std::min(a, b); });
+    if (bad != none)
+        throw InputError(file_.path(), fmt::format("page {} (bytes {}..{}) fails its CRC-32C checksum: the file is damaged",
+                                                   bad, bad * kPageSize, bad * kPageSize + kPageSize - 1));
+}
+
+std::uint64_t PagedFile::to_logical(std::uint64_t physical, std::string_view what) const {
+    if (physical >= physical_size_ || physical % kPageSize >= kPagePayload)
+        throw InputError(file_.path(), fmt::format("{} is at offset {}, {} the file", what, physical,
+                                                   physical >= physical_size_ ? "past the end of" : "inside a checksum of"));
+    return physical_to_logical(physical);
+}
+
+void PagedFile::read(std::uint64_t logical, std::size_t n, std::byte* dst) const {
+    if (logical > logical_size_ || n > logical_size_ - logical)
+        throw InputError(file_.path(), fmt::format("truncated: {} bytes at logical offset {} run past the end of the file",
+                                                   n, logical));
+    if (n == 0) return;
+    const std::size_t first = std::size_t(logical / kPagePayload), last = std::size_t((logical + n - 1) / kPagePayload);
+    // Bulk reads copy whole pages with pread into a reused buffer: cheaper than faulting the mapping in page
+    // by page (as the LAS reader found); small ones (packet headers, the XML) use the mapping.
+    const std::byte* pages = file_.data() + first * kPageSize;
+    thread_local std::vector<std::byte> buffer;
+    if (n >= kPagePayload) {
+        buffer.resize((last - first + 1) * kPageSize);
+        file_.read_at(first * kPageSize, buffer.size(), buffer.data());
+        pages = buffer.data();
+    }
+    std::size_t in_page = std::size_t(logical % kPagePayload);
+    for (std::size_t p = first; p <= last; ++p) {
+        const std::byte* page = pages + (p - first) * kPageSize;
+        verify_page(p, page);
+        const std::size_t take = std::min(n, kPagePayload - in_page);
+        std::memcpy(dst, page + in_page, take);
+        dst += take;
+        n -= take;
+        in_page = 0;
+    }
+}
+
+}  // namespace indoormap::io::e57
