@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -42,6 +43,7 @@ int run_info(const InfoOptions& o, const GlobalOptions& g) {
         j["scans"] = nlohmann::json::array();
         for (const auto& s : set.scans) {
             nlohmann::json e{{"file", s.source}, {"points", s.size()}};
+            if (!s.name.empty()) e["name"] = s.name;
             if (s.viewpoint) e["viewpoint"] = {s.viewpoint->position.x(), s.viewpoint->position.y(), s.viewpoint->position.z()};
             else e["viewpoint"] = nullptr;
             j["scans"].push_back(e);
@@ -58,10 +60,12 @@ int run_info(const InfoOptions& o, const GlobalOptions& g) {
         return 0;
     }
     std::string out;
-    if (set.scans.size() > 1) {
+    const bool named = std::any_of(set.scans.begin(), set.scans.end(), [](const Scan& s) { return !s.name.empty(); });
+    if (set.scans.size() > 1 || named) {
         out += fmt::format("{:<40} {:>12}  {}\n", "scan", "points", "viewpoint");
         for (const auto& s : set.scans) {
-            const std::string name = std::filesystem::path(s.source).filename().string();
+            std::string name = std::filesystem::path(s.source).filename().string();
+            if (!s.name.empty()) name += ": " + s.name;  // a scan within the file (E57 data3D)
             out += fmt::format("{:<40} {:>12}  {}\n", name, s.size(),
                                s.viewpoint ? fmt::format("{:.3f} {:.3f} {:.3f}", s.viewpoint->position.x(),
                                                          s.viewpoint->position.y(), s.viewpoint->position.z())

@@ -21,7 +21,7 @@ std::unique_ptr<Context> make_context(const GlobalOptions& g) {
 }
 
 void ScanInput::add_to(CLI::App* cmd) {
-    cmd->add_option("files", files, "Point-cloud files (PLY, PCD, LAS, XYZ/TXT/CSV/PTS), one scan each")->required();
+    cmd->add_option("files", files, "Point-cloud files (PLY, PCD, LAS, E57, XYZ/TXT/CSV/PTS), one scan each (E57: one per data3D)")->required();
     cmd->add_option("--viewpoints", viewpoints, "Viewpoints file: one 'x y z' line per scan, or JSON");
     cmd->add_option("--trajectory", trajectory, "Trajectory file: 'time x y z [qx qy qz qw]' per line");
     cmd->add_flag("--drop-invalid", drop_invalid, "Skip points with NaN/Inf coordinates instead of failing");

@@ -158,10 +158,34 @@ void write_trajectory(const std::filesystem::path& path, const Trajectory& traje
     write_text_file(path, s);
 }
 
+namespace {
+
+// The scans one file contributes: itself, or each scan it holds (E57 /data3D), with their viewpoints.
+std::vector<Scan> scans_of(const std::filesystem::path& file, const CloudFile& part) {
+    std::vector<Scan> out;
+    if (part.scans.empty()) {
+        Scan s;
+        s.source = file.string();
+        s.viewpoint = part.viewpoint;
+        s.end = part.cloud.size();
+        out.push_back(std::move(s));
+    }
+    for (const FileScan& fs : part.scans) {
+        Scan s;
+        s.source = file.string();
+        s.name = fs.name;
+        s.viewpoint = fs.viewpoint;
+        s.begin = fs.begin;
+        s.end = fs.end;
+        out.push_back(std::move(s));
+    }
+    return out;
+}
+
+}  // namespace
+
 ScanSet read_scan_set(const std::vector<std::filesystem::path>& files, const ScanSetOptions& options, Context& ctx) {
     if (files.empty()) throw UsageError("no input files");
-    if (files.size() > std::numeric_limits<std::uint16_t>::max())
-        throw UsageError(fmt::format("{} input files; at most 65535 scans are supported", files.size()));
     std::vector<CloudFile> parts(files.size());
     {
         Progress progress(ctx, "reading", files.size());
@@ -173,28 +197,37 @@ ScanSet read_scan_set(const std::vector<std::filesystem::path>& files, const Sca
         });
     }
     ScanSet set;
-    std::size_t total = 0;
-    for (const auto& p : parts) total += p.cloud.size();
+    std::size_t total = 0, scan_count = 0;
+    for (const auto& p : parts) {
+        total += p.cloud.size();
+        scan_count += std::max<std::size_t>(1, p.scans.size());
+    }
+    if (scan_count > std::numeric_limits<std::uint16_t>::max())
+        throw UsageError(fmt::format("{} scans in the input files; at most 65535 scans are supported", scan_count));
     set.points.reserve(total);
     for (std::size_t k = 0; k < parts.size(); ++k) {
         PointCloud& c = parts[k].cloud;
         if (parts[k].dropped_invalid)
             ctx.log().warn("{}: skipped {} points with non-finite coordinates", files[k].string(), parts[k].dropped_invalid);
-        c.scan_id.assign(c.size(), std::uint16_t(k));
-        Scan s;
-        s.source = files[k].string();
-        s.viewpoint = parts[k].viewpoint;
-        s.begin = set.points.size();
+        if (parts[k].dropped_flagged)
+            ctx.log().info("{}: skipped {} points the file marks invalid", files[k].string(), parts[k].dropped_flagged);
+        const std::size_t base = set.points.size();
+        c.scan_id.resize(c.size());
+        for (Scan& s : scans_of(files[k], parts[k])) {
+            std::fill(c.scan_id.begin() + std::ptrdiff_t(s.begin), c.scan_id.begin() + std::ptrdiff_t(s.end),
+                      std::uint16_t(set.scans.size()));
+            s.begin += base;
+            s.end += base;
+            set.scans.push_back(std::move(s));
+        }
         set.points.append(c);
-        s.end = set.points.size();
-        set.scans.push_back(std::move(s));
         c = PointCloud{};  // release as we go
     }
     if (!options.viewpoints_file.empty()) {
         const auto vps = read_viewpoints(options.viewpoints_file);
-        if (vps.size() != files.size())
+        if (vps.size() != set.scans.size())
             throw InputError(options.viewpoints_file.string(),
-                             fmt::format("lists {} viewpoints for {} input files", vps.size(), files.size()));
+                             fmt::format("lists {} viewpoints for {} scans", vps.size(), set.scans.size()));
         for (std::size_t k = 0; k < vps.size(); ++k) set.scans[k].viewpoint = vps[k];
     }
     if (!options.trajectory_file.empty()) {

@@ -43,6 +43,7 @@ public:
 
 struct Scan {
     std::string source;                   ///< file the scan came from
+    std::string name;                     ///< its name within its file (E57 data3D name), empty for formats without scans
     std::optional<Viewpoint> viewpoint;   ///< scanner position, when known
     std::size_t begin = 0, end = 0;       ///< its points are [begin, end) of ScanSet::points
     std::size_t size() const { return end - begin; }
@@ -50,7 +51,7 @@ struct Scan {
 
 struct ScanSet {
     PointCloud points;        ///< all scans, concatenated; points.scan_id indexes `scans`
-    std::vector<Scan> scans;  ///< one entry per input file, in input order
+    std::vector<Scan> scans;  ///< one entry per input file (per scan of a multi-scan file), in input order
     Trajectory trajectory;    ///< mobile mapping: sensor poses (empty for static scans)
 
     std::size_t viewpoint_count() const;

@@ -27,8 +27,10 @@ struct ScanSetOptions {
     std::filesystem::path trajectory_file;  ///< mobile mapping poses; points need a time field
 };
 
-/// Read each file as one scan (files are read in parallel, concatenated in the given order); points get
-/// scan_id = file index. A viewpoints file must list exactly one viewpoint per input file.
+/// Read each file as one scan, or as each of the scans it holds (an E57 file gives one scan per /data3D entry,
+/// its viewpoint from the entry's pose); files are read in parallel and concatenated in the given order, and
+/// points get scan_id = their scan's index in the set. A viewpoints file must list exactly one viewpoint per
+/// scan and overrides what the files say.
 ScanSet read_scan_set(const std::vector<std::filesystem::path>& files, const ScanSetOptions& options, Context& ctx);
 
 }  // namespace indoormap::io
