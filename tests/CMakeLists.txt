@@ -19,7 +19,7 @@ indoormap_test(test_core
   LIBS indoormap_core)
 
 indoormap_test(test_io
-  SOURCES io/test_roundtrip.cpp io/test_handmade.cpp io/test_bad_input.cpp io/test_scan_set.cpp
+  SOURCES io/test_roundtrip.cpp io/test_handmade.cpp io/test_bad_input.cpp io/test_scan_set.cpp io/test_e57.cpp
   LIBS indoormap_io nlohmann_json::nlohmann_json lzf)
 
 if(NOT INDOORMAP_IO_ONLY)
