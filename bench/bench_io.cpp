@@ -1,4 +1,5 @@
-// Read throughput of the point-cloud readers on a generated cloud (default 10 M points, x y z + rgb).
+// Read (and E57 write) throughput of the point-cloud readers on a generated cloud (default 10 M points,
+// x y z + rgb).
 //   build/bin/bench_io [--points N] [--threads N] [google-benchmark flags, e.g. --benchmark_repetitions=5]
 // Reports points/s ("items_per_second") per format; the files are written once to a temporary folder.
 #include "indoormap/core/context.hpp"
@@ -44,6 +45,11 @@ void read_file(benchmark::State& state, const std::string& name) {
     state.counters["MB"] = double(std::filesystem::file_size(path)) / 1e6;
 }
 
+void write_e57(benchmark::State& state, const PointCloud* cloud) {
+    for (auto _ : state) io::write_cloud(g_dir / "written.e57", *cloud);
+    state.SetItemsProcessed(std::int64_t(state.iterations() * cloud->size()));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -57,11 +63,12 @@ int main(int argc, char** argv) {
     Context ctx(ContextOptions{threads, spdlog::level::warn, ProgressStyle::None});
     g_dir = std::filesystem::temp_directory_path() / ("indoormap-bench-io-" + std::to_string(::getpid()));
     std::filesystem::create_directories(g_dir);
+    const PointCloud c = make_cloud(g_points);
     {
-        const PointCloud c = make_cloud(g_points);
         io::write_cloud(g_dir / "cloud.ply", c);
         io::write_cloud(g_dir / "cloud.las", c);
         io::write_cloud(g_dir / "cloud.xyz", c);
+        io::write_cloud(g_dir / "cloud.e57", c);
         io::WriteOptions ascii;
         ascii.encoding = io::Encoding::Binary;
         io::write_cloud(g_dir / "cloud.pcd", c, ascii);
@@ -71,6 +78,8 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark("read/pcd_binary", read_file, "cloud.pcd")->Unit(benchmark::kMillisecond)->UseRealTime();
     benchmark::RegisterBenchmark("read/las_1.4", read_file, "cloud.las")->Unit(benchmark::kMillisecond)->UseRealTime();
     benchmark::RegisterBenchmark("read/xyz_ascii", read_file, "cloud.xyz")->Unit(benchmark::kMillisecond)->UseRealTime();
+    benchmark::RegisterBenchmark("read/e57_double", read_file, "cloud.e57")->Unit(benchmark::kMillisecond)->UseRealTime();
+    benchmark::RegisterBenchmark("write/e57_double", write_e57, &c)->Unit(benchmark::kMillisecond)->UseRealTime();
     int rc = int(rest.size());
     benchmark::Initialize(&rc, rest.data());
     benchmark::RunSpecifiedBenchmarks();
