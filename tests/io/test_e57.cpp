@@ -282,10 +282,12 @@ TEST(E57Handmade, IntegersOfEveryBitWidthAcrossPackets) {
         const std::int64_t hi = w == 64 ? std::numeric_limits<std::int64_t>::max() : lo + (std::int64_t(1) << (w - 1)) + (std::int64_t(1) << (w - 1)) - 1;
         const std::size_t n = 97 + w;
         std::vector<std::int64_t> v(n);
-        for (std::size_t i = 0; i < n; ++i)
-            v[i] = i == 0 ? lo : i == 1 ? hi : std::int64_t(std::uint64_t(lo) + rng() % (std::uint64_t(hi - lo) + (w < 64)));
-        if (w == 64)
-            for (std::size_t i = 2; i < n; ++i) v[i] = std::int64_t(rng());
+        // Values over the whole range, its ends included (64 bits: any value).
+        const std::uint64_t span = std::uint64_t(hi) - std::uint64_t(lo);
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::uint64_t r = w == 64 ? rng() : rng() % (span + 1);
+            v[i] = i == 0 ? lo : i == 1 ? hi : std::int64_t(std::uint64_t(lo) + r);
+        }
         std::vector<double> xs(n, 1.0);
         e57t::Scan s;
         s.fields = {e57t::float_field("cartesianX", xs), e57t::float_field("cartesianY", xs),
