@@ -180,6 +180,8 @@ void PagedFile::read(std::uint64_t logical, std::size_t n, std::byte* dst) const
         n -= take;
         in_page = 0;
     }
+    // Batches reuse the buffer; a one-off large read (a big XML section) should not stay with the thread.
+    if (buffer.capacity() > (std::size_t(4) << 20)) std::vector<std::byte>().swap(buffer);
 }
 
 }  // namespace indoormap::io::e57

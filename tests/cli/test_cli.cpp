@@ -362,3 +362,41 @@ TEST(Cli, RunClassesAgreeWithTheSynthTruth) {
     EXPECT_GE(share(9), 0.6) << "stair";
     std::printf("truth -> ours: floor %.3f, ceiling %.3f, wall %.3f, stair %.3f\n", share(1), share(2), share(3), share(9));
 }
+
+TEST(Cli, InfoOnAnE57FileListsItsScansWithTheirViewpoints) {
+    test::TempDir d;
+    PointCloud c = test::random_cloud(1000);
+    io::WriteOptions o;
+    Viewpoint a, b;
+    a.position = {1, 2, 1.5};
+    b.position = {-4, 3, 1.25};
+    o.scans = {{"hall", a, 0, 600}, {"kitchen", b, 600, 1000}};
+    io::write_cloud(d / "two.e57", c, o);
+    auto r = run("info --json " + (d / "two.e57").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["points"], 1000);
+    EXPECT_EQ(j["viewpoints"], 2);
+    ASSERT_EQ(j["scans"].size(), 2u);
+    EXPECT_EQ(j["scans"][0]["name"], "hall");
+    EXPECT_EQ(j["scans"][1]["name"], "kitchen");
+    EXPECT_EQ(j["scans"][1]["points"], 400);
+    EXPECT_EQ(j["scans"][1]["viewpoint"][0], -4.0);
+    r = run("info " + (d / "two.e57").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("two.e57: kitchen"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("scans:       2 (2 with a viewpoint)"), std::string::npos) << r.out;
+}
+
+TEST(Cli, SharedE57FilesExitAsTheirReadmeSays) {
+    INDOORMAP_REQUIRE_SHARED(dir, "e57");
+    test::TempDir d;
+    EXPECT_EQ(run("info " + (dir / "ZeroPoints.e57").string(), d).code, 0);
+    EXPECT_EQ(run("info " + (dir / "bunnyDouble.e57").string(), d).code, 0);
+    for (const char* f : {"ZeroPointsInvalid.e57", "InvalidCVHeader.e57", "bad-crc.e57", "empty.e57"}) {
+        const auto r = run("info " + (dir / f).string(), d);
+        EXPECT_EQ(r.code, 1) << f;
+        EXPECT_EQ(lines(r.err), 1u) << f << ": " << r.err;
+        EXPECT_NE(r.err.find(f), std::string::npos) << r.err;
+    }
+}
