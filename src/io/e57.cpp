@@ -34,7 +34,7 @@ enum Role { kX, kY, kZ, kIntensity, kRed, kGreen, kBlue, kTime, kInvalid, kRoleC
 
 // Records decoded per task: enough to amortise the stream look-ups, few enough for the values to stay in
 // the core's cache.
-constexpr std::size_t kBatch = 4096;
+constexpr std::size_t kBatch = 8192;
 
 // Per point of the cloud while decoding: kept, or why it is dropped.
 enum PointState : std::uint8_t { kKeep = 0, kFlagged = 1, kNonFinite = 2 };
@@ -110,21 +110,47 @@ std::vector<ScanPlan> plan_scans(const PagedFile& file, const std::vector<ScanHe
 }
 
 struct Scratch {
+    e57::PageWindow window;
     std::vector<std::byte> bytes;
     std::array<std::vector<double>, kRoleCount> values;
 };
 
-// Decodes records [r0, r0 + n) of the field playing `role` into s.values[role].
-void decode_role(const PagedFile& file, const ScanPlan& p, Role role, std::uint64_t r0, std::size_t n, Scratch& s) {
-    const Field& f = p.header->fields[std::size_t(p.field[role])];
+// Byte range of records [r0, r0 + n) in the bytestream of `f`.
+std::pair<std::uint64_t, std::uint64_t> byte_range(const Field& f, std::uint64_t r0, std::size_t n) {
     const std::uint64_t bit0 = r0 * f.bits;
-    const std::uint64_t byte0 = bit0 / 8, byte1 = (bit0 + n * f.bits + 7) / 8;
+    return {bit0 / 8, (bit0 + n * f.bits + 7) / 8};
+}
+
+// Reads the file range that holds every used field's bytes of the batch at once (they lie in a few
+// consecutive packets), unless the fields' bytes lie far apart.
+const e57::PageWindow* load_window(const PagedFile& file, const ScanPlan& p, std::uint64_t r0, std::size_t n, Scratch& s) {
+    constexpr std::uint64_t kMaxWindow = std::uint64_t(8) << 20;
+    std::uint64_t lo = ~std::uint64_t(0), hi = 0;
+    for (int r = 0; r < kRoleCount; ++r) {
+        if (!p.has(Role(r))) continue;
+        const auto k = std::size_t(p.field[r]);
+        const auto [b0, b1] = byte_range(p.header->fields[k], r0, n);
+        if (b1 == b0) continue;
+        const auto [l0, l1] = e57::stream_span(p.streams.pieces[k], b0, std::size_t(b1 - b0));
+        lo = std::min(lo, l0);
+        hi = std::max(hi, l1);
+    }
+    if (hi <= lo || hi - lo > kMaxWindow) return nullptr;
+    s.window.load(file, lo, hi);
+    return &s.window;
+}
+
+// Decodes records [r0, r0 + n) of the field playing `role` into s.values[role].
+void decode_role(const PagedFile& file, const ScanPlan& p, Role role, std::uint64_t r0, std::size_t n, Scratch& s,
+                 const e57::PageWindow* window = nullptr) {
+    const Field& f = p.header->fields[std::size_t(p.field[role])];
+    const auto [byte0, byte1] = byte_range(f, r0, n);
     const std::size_t len = std::size_t(byte1 - byte0);
     s.bytes.resize(len + 16);
     std::memset(s.bytes.data() + len, 0, 16);  // decode_values reads up to 8 bytes past the last value
-    e57::copy_stream(file, p.streams.pieces[std::size_t(p.field[role])], byte0, len, s.bytes.data());
+    e57::copy_stream(file, p.streams.pieces[std::size_t(p.field[role])], byte0, len, s.bytes.data(), window);
     s.values[role].resize(n);
-    e57::decode_values(f, s.bytes.data(), unsigned(bit0 % 8), n, s.values[role].data());
+    e57::decode_values(f, s.bytes.data(), unsigned(r0 * f.bits % 8), n, s.values[role].data());
 }
 
 // Colour from its limits to 8 bits. Integer ranges keep the top 8 bits (0..65535 -> v >> 8, as the LAS
@@ -157,8 +183,9 @@ Eigen::Vector3d scan_point(const ScanPlan& p, const Scratch& s, std::size_t i) {
 // Decodes records [r0, r0 + n) of one scan into the cloud, in the cloud's local frame.
 void decode_batch(const PagedFile& file, const ScanPlan& p, std::uint64_t r0, std::size_t n, const Eigen::Vector3d& origin,
                   Scratch& s, PointCloud& cloud, std::uint8_t* state) {
+    const e57::PageWindow* window = load_window(file, p, r0, n, s);
     for (int r = 0; r < kRoleCount; ++r)
-        if (p.has(Role(r))) decode_role(file, p, Role(r), r0, n, s);
+        if (p.has(Role(r))) decode_role(file, p, Role(r), r0, n, s, window);
     const Eigen::Vector3d shift = p.translation - origin;
     const std::size_t first = p.begin + std::size_t(r0);
     const ScanHeader& h = *p.header;

@@ -142,20 +142,31 @@ ByteStreams locate_bytestreams(const PagedFile& file, const ScanHeader& scan, st
     return out;
 }
 
-void copy_stream(const PagedFile& file, const std::vector<StreamPiece>& pieces, std::uint64_t begin, std::size_t n,
-                 std::byte* dst) {
-    // The last piece that starts at or before `begin`, then forward through the pieces.
-    auto it = std::upper_bound(pieces.begin(), pieces.end(), begin,
+namespace {
+// The last piece that starts at or before stream byte `at`.
+std::vector<StreamPiece>::const_iterator piece_at(const std::vector<StreamPiece>& pieces, std::uint64_t at) {
+    auto it = std::upper_bound(pieces.begin(), pieces.end(), at,
                                [](std::uint64_t b, const StreamPiece& p) { return b < p.stream_begin; });
-    if (it != pieces.begin()) --it;
-    for (; n > 0 && it != pieces.end(); ++it) {
+    return it == pieces.begin() ? it : it - 1;
+}
+}  // namespace
+
+void copy_stream(const PagedFile& file, const std::vector<StreamPiece>& pieces, std::uint64_t begin, std::size_t n,
+                 std::byte* dst, const PageWindow* window) {
+    for (auto it = piece_at(pieces, begin); n > 0 && it != pieces.end(); ++it) {
         const std::uint64_t skip = begin - it->stream_begin;
         const std::size_t take = std::min<std::size_t>(n, std::size_t(it->size - skip));
-        file.read(it->logical + skip, take, dst);
+        if (window) window->read(file, it->logical + skip, take, dst);
+        else file.read(it->logical + skip, take, dst);
         dst += take;
         begin += take;
         n -= take;
     }
+}
+
+std::pair<std::uint64_t, std::uint64_t> stream_span(const std::vector<StreamPiece>& pieces, std::uint64_t begin, std::size_t n) {
+    const auto a = piece_at(pieces, begin), b = piece_at(pieces, begin + n - 1);
+    return {a->logical + (begin - a->stream_begin), b->logical + (begin + n - b->stream_begin)};
 }
 
 void decode_values(const Field& f, const std::byte* bytes, unsigned first_bit, std::size_t n, double* out) {

@@ -17,6 +17,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace indoormap::io::e57 {
@@ -59,6 +60,9 @@ public:
     /// call from several threads.
     void read(std::uint64_t logical, std::size_t n, std::byte* dst) const;
 
+    /// Whole pages [first, first + count) copied to `out` (count * 1,024 bytes), their checksums verified.
+    void read_pages(std::size_t first, std::size_t count, std::vector<std::byte>& out) const;
+
     /// Throws InputError naming the lowest page whose CRC-32C does not match, if any.
     void check_all_pages() const;
 
@@ -71,6 +75,20 @@ private:
     std::uint64_t xml_logical_offset_ = 0, xml_length_ = 0;
     // Per page: 0 not verified yet, 1 good, 2 damaged. Written by whichever thread verifies it first.
     std::unique_ptr<std::atomic<std::uint8_t>[]> page_state_;
+};
+
+/// Many nearby reads served by one: the pages holding logical [begin, end) read at once (a batch of records
+/// finds all its bytestreams in a few consecutive packets, so one read replaces one per field).
+class PageWindow {
+public:
+    void load(const PagedFile& file, std::uint64_t begin, std::uint64_t end);
+    /// As PagedFile::read: from the window when the bytes lie in it, else from the file.
+    void read(const PagedFile& file, std::uint64_t logical, std::size_t n, std::byte* dst) const;
+
+private:
+    std::vector<std::byte> pages_;
+    std::uint64_t begin_ = 0, end_ = 0;  // logical bytes the window holds
+    std::size_t first_page_ = 0;
 };
 
 enum class FieldKind { Float, Integer, ScaledInteger };
@@ -115,9 +133,13 @@ struct ByteStreams {
 /// about its length or runs out of the section, and streams that end early.
 ByteStreams locate_bytestreams(const PagedFile& file, const ScanHeader& scan, std::string_view label);
 
-/// Copies bytes [begin, begin + n) of a bytestream (already known to lie within it) to dst.
+/// Copies bytes [begin, begin + n) of a bytestream (already known to lie within it) to dst, through `window`
+/// when given.
 void copy_stream(const PagedFile& file, const std::vector<StreamPiece>& pieces, std::uint64_t begin, std::size_t n,
-                 std::byte* dst);
+                 std::byte* dst, const PageWindow* window = nullptr);
+
+/// The logical range of the file that holds bytes [begin, begin + n) (n > 0) of a bytestream.
+std::pair<std::uint64_t, std::uint64_t> stream_span(const std::vector<StreamPiece>& pieces, std::uint64_t begin, std::size_t n);
 
 /// Decodes n values of `field` whose bits start `first_bit` (0..7) into `bytes` (which must hold 8 readable
 /// bytes past the last value's) as doubles, with integer minimum and ScaledInteger scale/offset applied.

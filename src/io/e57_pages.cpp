@@ -184,4 +184,34 @@ void PagedFile::read(std::uint64_t logical, std::size_t n, std::byte* dst) const
     if (buffer.capacity() > (std::size_t(4) << 20)) std::vector<std::byte>().swap(buffer);
 }
 
+void PagedFile::read_pages(std::size_t first, std::size_t count, std::vector<std::byte>& out) const {
+    out.resize(count * kPageSize);
+    file_.read_at(first * kPageSize, out.size(), out.data());
+    for (std::size_t k = 0; k < count; ++k) verify_page(first + k, out.data() + k * kPageSize);
+}
+
+void PageWindow::load(const PagedFile& file, std::uint64_t begin, std::uint64_t end) {
+    end = std::min(end, file.logical_size());
+    begin_ = end_ = 0;
+    if (begin >= end) return;
+    first_page_ = std::size_t(begin / kPagePayload);
+    const std::size_t last = std::size_t((end - 1) / kPagePayload);
+    file.read_pages(first_page_, last - first_page_ + 1, pages_);
+    begin_ = std::uint64_t(first_page_) * kPagePayload;
+    end_ = std::uint64_t(last + 1) * kPagePayload;
+}
+
+void PageWindow::read(const PagedFile& file, std::uint64_t logical, std::size_t n, std::byte* dst) const {
+    if (logical < begin_ || logical > end_ || n > end_ - logical) return file.read(logical, n, dst);
+    std::size_t page = std::size_t(logical / kPagePayload) - first_page_, in_page = std::size_t(logical % kPagePayload);
+    while (n > 0) {
+        const std::size_t take = std::min(n, kPagePayload - in_page);
+        std::memcpy(dst, pages_.data() + page * kPageSize + in_page, take);
+        dst += take;
+        n -= take;
+        ++page;
+        in_page = 0;
+    }
+}
+
 }  // namespace indoormap::io::e57
