@@ -1,5 +1,5 @@
-// Read throughput of the point-cloud readers on a generated cloud (default 10 M points, x y z + rgb), and
-// the LAZ writer's throughput. The cloud's points are in random order: the worst case for LAZ's predictions.
+// Read throughput of the point-cloud readers on a generated cloud (default 10 M points, x y z + rgb), and the
+// LAZ and E57 writers' throughput. The cloud's points are in random order: the worst case for LAZ's predictions.
 //   build/bin/bench_io [--points N] [--threads N] [google-benchmark flags, e.g. --benchmark_repetitions=5]
 // Reports points/s ("items_per_second") per format; the files are written once to a temporary folder.
 #include "indoormap/core/context.hpp"
@@ -50,6 +50,11 @@ void write_laz(benchmark::State& state, const PointCloud* cloud) {
     state.SetItemsProcessed(std::int64_t(state.iterations() * cloud->size()));
 }
 
+void write_e57(benchmark::State& state, const PointCloud* cloud) {
+    for (auto _ : state) io::write_cloud(g_dir / "written.e57", *cloud);
+    state.SetItemsProcessed(std::int64_t(state.iterations() * cloud->size()));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -69,6 +74,7 @@ int main(int argc, char** argv) {
         io::write_cloud(g_dir / "cloud.las", c);
         io::write_cloud(g_dir / "cloud.laz", c);
         io::write_cloud(g_dir / "cloud.xyz", c);
+        io::write_cloud(g_dir / "cloud.e57", c);
         io::WriteOptions ascii;
         ascii.encoding = io::Encoding::Binary;
         io::write_cloud(g_dir / "cloud.pcd", c, ascii);
@@ -80,6 +86,8 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark("read/xyz_ascii", read_file, "cloud.xyz")->Unit(benchmark::kMillisecond)->UseRealTime();
     benchmark::RegisterBenchmark("read/laz_1.4", read_file, "cloud.laz")->Unit(benchmark::kMillisecond)->UseRealTime();
     benchmark::RegisterBenchmark("write/laz_1.4", write_laz, &c)->Unit(benchmark::kMillisecond)->UseRealTime();
+    benchmark::RegisterBenchmark("read/e57_double", read_file, "cloud.e57")->Unit(benchmark::kMillisecond)->UseRealTime();
+    benchmark::RegisterBenchmark("write/e57_double", write_e57, &c)->Unit(benchmark::kMillisecond)->UseRealTime();
     int rc = int(rest.size());
     benchmark::Initialize(&rc, rest.data());
     benchmark::RunSpecifiedBenchmarks();

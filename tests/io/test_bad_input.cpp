@@ -142,15 +142,15 @@ TEST(BadInput, NonFiniteCoordinates) {
     expect_error(d / "n.ply", "non-finite");
 }
 
-TEST(BadInput, UnknownExtensionLazAndE57) {
+TEST(BadInput, UnknownExtensionLazAndForeignContent) {
     test::TempDir d;
     write_bytes(d / "a.foo", "1 2 3\n");
     expect_error(d / "a.foo", "unknown point-cloud format");
     // LAZ is read now: a LAZ file too short for a header is bad input like a LAS one.
     write_bytes(d / "a.laz", "LASF");
     expect_error(d / "a.laz", "truncated");
-    write_bytes(d / "a.e57", "ASTM-E57");
-    expect_error(d / "a.e57", "E57");
+    write_bytes(d / "a.e57", "ASTM-E57");  // read now, but 8 bytes are no E57 file
+    expect_error(d / "a.e57", "truncated");
     // The compression bit of the point format without the laszip VLR that says how.
     PointCloud c = test::random_cloud(10);
     io::write_cloud(d / "ok.las", c);
