@@ -261,7 +261,7 @@ public:
         }
         for (auto& c : ctx_) c.used = false;
         cur_ = context;
-        start(cur_, raw);
+        ctx_[cur_].start(raw, n_);
     }
 
     void read(std::uint8_t* out, std::uint32_t& context) override {
@@ -269,11 +269,11 @@ public:
         if (cur_ != context) {
             cur_ = context;
             if (!ctx_[cur_].used) {
-                start(cur_, last);
+                ctx_[cur_].start(last, n_);
                 last = ctx_[cur_].last.data();
             }
         }
-        Context& c = ctx_[cur_];
+        Byte14Context& c = ctx_[cur_];
         for (std::size_t i = 0; i < n_; ++i) {
             if (changed_[i]) last[i] = fold(std::int32_t(last[i]) + std::int32_t(dec_[i].decode_symbol(c.models[i])));
             out[i] = last[i];
@@ -281,25 +281,10 @@ public:
     }
 
 private:
-    struct Context {
-        bool used = false;
-        std::vector<std::uint8_t> last;
-        std::vector<SymbolModel> models;
-    };
-
-    void start(std::uint32_t ch, const std::uint8_t* from) {
-        Context& c = ctx_[ch];
-        c.models.clear();
-        c.models.reserve(n_);
-        for (std::size_t i = 0; i < n_; ++i) c.models.emplace_back(256);
-        c.last.assign(from, from + n_);
-        c.used = true;
-    }
-
     std::size_t n_;
     std::vector<ArithDecoder> dec_;
     std::vector<char> changed_;
-    Context ctx_[4];
+    Byte14Context ctx_[4];
     std::uint32_t cur_ = 0;
 };
 

@@ -31,6 +31,22 @@ struct Point14 {
     void to(std::uint8_t* p) const;
 };
 
+/// The byte14 item's state on one scanner channel, the same for decoding and encoding: the last bytes seen on it
+/// and one 256-symbol model per byte, made when the channel is first met.
+struct Byte14Context {
+    bool used = false;
+    std::vector<std::uint8_t> last;
+    std::vector<SymbolModel> models;
+
+    void start(const std::uint8_t* from, std::size_t n) {
+        models.clear();
+        models.reserve(n);
+        for (std::size_t i = 0; i < n; ++i) models.emplace_back(256);
+        last.assign(from, from + n);
+        used = true;
+    }
+};
+
 /// A symbol model per previous value, created when that value first occurs (as LASzip does).
 struct LazySymbolModels {
     std::array<std::unique_ptr<SymbolModel>, 64> m;

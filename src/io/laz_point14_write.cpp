@@ -176,7 +176,7 @@ public:
 
     void init(const std::uint8_t* raw, std::uint32_t& context) override {
         cur_ = context;
-        start(cur_, raw);
+        ctx_[cur_].start(raw, n_);
     }
 
     void write(const std::uint8_t* raw, std::uint32_t& context) override {
@@ -184,7 +184,7 @@ public:
         if (cur_ != context) {
             cur_ = context;
             if (!ctx_[cur_].used) {
-                start(cur_, last);
+                ctx_[cur_].start(last, n_);
                 last = ctx_[cur_].last.data();
             }
         }
@@ -203,24 +203,10 @@ public:
     }
 
 private:
-    struct Context {
-        bool used = false;
-        std::vector<std::uint8_t> last;
-        std::vector<SymbolModel> models;
-    };
-    void start(std::uint32_t ch, const std::uint8_t* from) {
-        Context& c = ctx_[ch];
-        c.models.clear();
-        c.models.reserve(n_);
-        for (std::size_t i = 0; i < n_; ++i) c.models.emplace_back(256);
-        c.last.assign(from, from + n_);
-        c.used = true;
-    }
-
     std::size_t n_;
     std::vector<ArithEncoder> enc_;
     std::vector<char> changed_;
-    Context ctx_[4];
+    Byte14Context ctx_[4];
     std::uint32_t cur_ = 0;
 };
 
