@@ -3,6 +3,7 @@
 
 #include "indoormap/io/scan_set_io.hpp"
 #include "indoormap/preprocess/height_histogram.hpp"
+#include "indoormap/preprocess/storeys.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -30,7 +31,10 @@ int run_info(const InfoOptions& o, const GlobalOptions& g) {
     const ScanSet set = o.in.read(*ctx);
     const PointCloud& pc = set.points;
     const Bounds b = pc.bounds();
-    const auto peaks = height_peaks(pc);
+    // A cloud too tall to hold storeys (a file whose z scale or offset is wrong) is still described; it just
+    // has no storey guess, and says why.
+    const auto too_tall = find_too_tall(set);
+    const auto peaks = too_tall ? std::vector<HeightPeak>{} : height_peaks(pc);
     const auto storeys = guess_storeys(peaks);
     std::vector<std::string> fields = pc.field_names();
     fields.erase(std::remove(fields.begin(), fields.end(), "scan_id"), fields.end());
@@ -54,6 +58,7 @@ int run_info(const InfoOptions& o, const GlobalOptions& g) {
         for (const auto& p : peaks) j["height_peaks"].push_back({{"z", p.z}, {"share", p.share}});
         j["storeys_guess"] = nlohmann::json::array();
         for (const auto& s : storeys) j["storeys_guess"].push_back({{"floor_z", s.floor_z}, {"ceiling_z", s.ceiling_z}});
+        if (too_tall) j["no_storey_guess"] = too_tall->what();
         std::printf("%s\n", j.dump(2).c_str());
         return 0;
     }
@@ -82,7 +87,8 @@ int run_info(const InfoOptions& o, const GlobalOptions& g) {
     std::string pk;
     for (const auto& p : peaks) pk += fmt::format("{}{:.2f} ({:.0f}%)", pk.empty() ? "" : ", ", p.z, 100 * p.share);
     out += fmt::format("z peaks:     {}\n", pk.empty() ? "-" : pk);
-    if (storeys.empty()) out += "storeys:     no floor/ceiling pair found\n";
+    if (too_tall) out += fmt::format("storeys:     no guess: {}\n", too_tall->what());
+    else if (storeys.empty()) out += "storeys:     no floor/ceiling pair found\n";
     for (const auto& s : storeys)
         out += fmt::format("storey:      floor {:.2f} m, ceiling {:.2f} m (height {:.2f} m)\n", s.floor_z, s.ceiling_z,
                            s.ceiling_z - s.floor_z);

@@ -5,6 +5,7 @@
 #include "indoormap/preprocess/voxel_grid.hpp"
 
 #include <Eigen/Dense>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>
 
@@ -42,8 +43,80 @@ std::vector<Peak> histogram_peaks(const std::vector<double>& area, const std::ve
 
 }  // namespace
 
+std::string TooTall::files_text() const {
+    std::string s;
+    for (std::size_t i = 0; i < files.size() && i < 3; ++i) s += (i ? ", " : "") + files[i];
+    if (files.size() > 3) s += fmt::format(" and {} more", files.size() - 3);
+    return s;
+}
+
+std::string TooTall::what() const { return files.empty() ? problem : files_text() + ": " + problem; }
+
+std::optional<TooTall> find_too_tall(const ScanSet& scans) {
+    const PointCloud& c = scans.points;
+    if (c.empty()) return std::nullopt;
+    const auto [lo_it, hi_it] = std::minmax_element(c.z.begin(), c.z.end());
+    const double oz = c.origin.z(), lo = oz + *lo_it, hi = oz + *hi_it;
+    if (hi - lo < kMaxStoreyCloudHeightM) return std::nullopt;
+    // The culprits: scans with points more than half the limit from the median of the scans' median heights
+    // (one wrong file among many lies far from the others, whatever its point count). As the cloud spans
+    // more than the limit, at least one point, and so one scan, lies that far from any height.
+    struct Range {
+        double lo = 0, hi = 0, median = 0;
+        bool any = false;
+    };
+    std::vector<Range> r(scans.scans.size());
+    std::vector<float> z;
+    std::vector<double> medians;
+    for (std::size_t k = 0; k < r.size(); ++k) {
+        const Scan& s = scans.scans[k];
+        if (s.size() == 0 || s.end > c.size()) continue;
+        z.assign(c.z.begin() + std::ptrdiff_t(s.begin), c.z.begin() + std::ptrdiff_t(s.end));
+        const auto [a, b] = std::minmax_element(z.begin(), z.end());
+        r[k].lo = oz + *a, r[k].hi = oz + *b, r[k].any = true;
+        std::nth_element(z.begin(), z.begin() + std::ptrdiff_t(z.size() / 2), z.end());
+        r[k].median = oz + z[z.size() / 2];
+        medians.push_back(r[k].median);
+    }
+    TooTall t;
+    double rest_lo = 1e300, rest_hi = -1e300, bad_lo = 1e300, bad_hi = -1e300;
+    if (!medians.empty()) {
+        // Of two middle values (an even number of scans), the one nearer sea level: heights on Earth lie
+        // within kilometres of it, so two scans apart by more than the limit are told apart.
+        std::sort(medians.begin(), medians.end());
+        const std::size_t h = medians.size() / 2;
+        double m = medians[h];
+        if (medians.size() % 2 == 0 && std::abs(medians[h - 1]) < std::abs(m)) m = medians[h - 1];
+        for (std::size_t k = 0; k < r.size(); ++k) {
+            if (!r[k].any) continue;
+            if (r[k].hi - m >= kMaxStoreyCloudHeightM / 2 || m - r[k].lo >= kMaxStoreyCloudHeightM / 2) {
+                t.files.push_back(scans.scans[k].source);
+                bad_lo = std::min(bad_lo, r[k].lo), bad_hi = std::max(bad_hi, r[k].hi);
+            } else {
+                rest_lo = std::min(rest_lo, r[k].lo), rest_hi = std::max(rest_hi, r[k].hi);
+            }
+        }
+    }
+    const bool one = t.files.size() <= 1;
+    if (!t.files.empty() && rest_lo <= rest_hi)
+        t.problem = fmt::format("{} at z {:.4g} .. {:.4g} m, the other scans at {:.4g} .. {:.4g} m: the points span {:.3g} m in height; "
+                                "the storey detector needs under {:.0f} m (is {} z scale or offset right?)",
+                                one ? "its points lie" : "their points lie", bad_lo, bad_hi, rest_lo, rest_hi, hi - lo,
+                                kMaxStoreyCloudHeightM, one ? "the file's" : "each file's");
+    else
+        t.problem = fmt::format("the points span {:.3g} m in height (z {:.4g} .. {:.4g} m); the storey detector needs under {:.0f} m "
+                                "(is {} z scale or offset right?)",
+                                hi - lo, lo, hi, kMaxStoreyCloudHeightM, one ? "the file's" : "each file's");
+    return t;
+}
+
+void check_storey_height(const ScanSet& scans) {
+    if (const auto t = find_too_tall(scans)) throw InputError(t->files_text(), t->problem);
+}
+
 std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams& p, Context& ctx) {
     if (!(p.analysis_voxel_m > 0) || !(p.bin_m > 0)) throw UsageError("storeys: voxel and bin must be positive");
+    check_storey_height(scans);
     auto timer = ctx.timer("storeys");
     const PointCloud& full = scans.points;
     if (full.size() < 100) return {};

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <set>
@@ -98,6 +99,70 @@ TEST(Cli, EachBadInputGivesOneLineAndExit1) {
         EXPECT_TRUE(r.out.empty()) << r.out;
     }
     EXPECT_EQ(run("info --drop-invalid " + (d / "nan.xyz").string(), d).code, 0);
+}
+
+// A LAS file whose header's z scale or offset was corrupted: its points kilometres apart in height, or
+// kilometres above the other scans'. Bad input (exit 1, one line naming the file), never bad usage; `info`
+// still describes it and says why it has no storey guess.
+TEST(Cli, ACloudTooTallForStoreysIsBadInputNamingItsFile) {
+    test::TempDir d;
+    io::write_cloud(d / "good.las", test::random_cloud(3000));
+    auto patch = [&](const std::string& name, std::size_t at, double factor, double add) {
+        std::ifstream f(d / "good.las", std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+        double v;
+        std::memcpy(&v, bytes.data() + at, 8);
+        v = v * factor + add;
+        std::memcpy(bytes.data() + at, &v, 8);
+        std::ofstream(d / name, std::ios::binary) << bytes;
+    };
+    patch("tall.las", 131 + 16, 1e4, 0);      // z scale 0.001 -> 10: 10 m of points span 100 km
+    patch("shifted.las", 155 + 16, 1, 1e7);   // z offset + 10,000 km
+    const std::string tall = (d / "tall.las").string(), good = (d / "good.las").string(), shifted = (d / "shifted.las").string();
+
+    for (const std::string cmd : {"run", "walls", "rooms", "navgraph", "preprocess"}) {
+        const auto out = d / ("out_" + cmd);
+        auto r = run("-q " + cmd + " " + tall + " --out " + out.string(), d);
+        EXPECT_EQ(r.code, 1) << cmd << ": " << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << cmd << ": " << r.err;
+        EXPECT_NE(r.err.find("tall.las: "), std::string::npos) << cmd << ": " << r.err;
+        EXPECT_NE(r.err.find("in height"), std::string::npos) << cmd << ": " << r.err;
+        EXPECT_NE(r.err.find("z scale or offset"), std::string::npos) << cmd << ": " << r.err;
+        EXPECT_FALSE(std::filesystem::exists(out)) << cmd << ": an output folder was left";
+        // Among several scans, the one out of the others' range is named, the others are not.
+        r = run("-q " + cmd + " " + good + " " + shifted + " --out " + out.string(), d);
+        EXPECT_EQ(r.code, 1) << cmd << ": " << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << cmd << ": " << r.err;
+        EXPECT_NE(r.err.find("shifted.las: "), std::string::npos) << cmd << ": " << r.err;
+        EXPECT_EQ(r.err.find("good.las"), std::string::npos) << cmd << ": " << r.err;
+        EXPECT_FALSE(std::filesystem::exists(out)) << cmd << ": an output folder was left";
+    }
+    // The memory estimate does not get there first (it would call a wrong file bad usage).
+    auto r = run("-q run " + tall + " --memory-limit 0.5 --out " + (d / "m").string(), d);
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("tall.las: "), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(d / "m"));
+
+    r = run("info " + tall, d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(r.err.empty()) << r.err;
+    EXPECT_NE(r.out.find("points:      3000"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("bounds:"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("storeys:     no guess: " + tall + ": "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("z scale or offset"), std::string::npos) << r.out;
+    r = run("info --json " + good + " " + shifted, d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["points"], 6000);
+    EXPECT_GT(j["bounds"]["max"][2].get<double>() - j["bounds"]["min"][2].get<double>(), 9e6);
+    EXPECT_TRUE(j["storeys_guess"].empty());
+    const std::string why = j["no_storey_guess"].get<std::string>();
+    EXPECT_EQ(why.rfind(shifted + ": ", 0), 0u) << why;
+    EXPECT_EQ(why.find("good.las"), std::string::npos) << why;
+    // A cloud of ordinary height has no such note.
+    r = run("info --json " + good, d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_FALSE(nlohmann::json::parse(r.out).contains("no_storey_guess"));
 }
 
 TEST(Cli, ApartmentInfo) {

@@ -16,6 +16,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <optional>
+#include <string>
 #include <vector>
 
 namespace indoormap {
@@ -39,6 +41,26 @@ struct StoreyInfo {
     double z_min = 0, z_max = 0;      ///< the storey's slice of the building: [floor - 0.3, next floor - 0.3)
 };
 
+/// The tallest cloud the storey detector takes [m]. The tallest building stands 828 m; a cloud taller than
+/// this is not one building's, but a file whose z scale or offset is wrong (its points kilometres apart).
+inline constexpr double kMaxStoreyCloudHeightM = 2000.0;
+
+/// Why a cloud is too tall for storey detection: the files whose points make it so tall (those whose z range
+/// lies outside the other scans' range; every file when there is one) and the problem in user terms.
+struct TooTall {
+    std::vector<std::string> files;
+    std::string problem;
+    std::string files_text() const;  ///< "a.las", "a.las, b.las" or "a.las, b.las, c.las and 2 more"
+    std::string what() const;        ///< "<files>: <problem>", one line
+};
+
+/// std::nullopt when the points span less than kMaxStoreyCloudHeightM in height.
+std::optional<TooTall> find_too_tall(const ScanSet& scans);
+
+/// Throws InputError naming the file(s) when find_too_tall finds the cloud too tall.
+void check_storey_height(const ScanSet& scans);
+
+/// Throws InputError (check_storey_height) for a cloud too tall to hold storeys.
 std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams& params, Context& ctx);
 
 /// Index of the storey whose [z_min, z_max) holds z (the nearest at the ends).
