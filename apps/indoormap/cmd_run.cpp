@@ -53,7 +53,7 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     Progress bar(*ctx, "run", 7);
     const ScanSet scans = o.in.read(*ctx);
     lap("read");
-    check_storey_height(scans);  // before the memory estimate, which a wrongly tall cloud would fail
+    check_cloud_extent(scans);  // before the memory estimate, which a wrongly tall or wide cloud would fail
     if (o.memory_limit_gb > 0) {
         // Peak memory of a run, measured (docs/benchmarks.md): about 90 bytes per point (the scans, the
         // cleaned cloud, labels and the export copies) plus the room volume (16 bytes per voxel of the bounding

@@ -52,17 +52,22 @@ std::string TooTall::files_text() const {
 
 std::string TooTall::what() const { return files.empty() ? problem : files_text() + ": " + problem; }
 
-std::optional<TooTall> find_too_tall(const ScanSet& scans) {
+namespace {
+
+// The scans that make the cloud span `limit` or more along `axis` (0 x, 1 y, 2 z), and the problem in user
+// terms; std::nullopt when it spans less.
+std::optional<TooTall> out_of_range(const ScanSet& scans, int axis, double limit, const char* limit_text) {
     const PointCloud& c = scans.points;
     if (c.empty()) return std::nullopt;
-    const auto [lo_it, hi_it] = std::minmax_element(c.z.begin(), c.z.end());
-    const double oz = c.origin.z(), lo = oz + *lo_it, hi = oz + *hi_it;
-    if (hi - lo < kMaxStoreyCloudHeightM) return std::nullopt;
-    // The culprits: scans with points more than half the limit from the median of the scans' median heights
-    // (one wrong file among many lies far from the others, whatever its point count). As the cloud spans
-    // more than the limit, at least one point, and so one scan, lies that far from any height.
+    const auto& v = axis == 0 ? c.x : axis == 1 ? c.y : c.z;
+    const auto [lo_it, hi_it] = std::minmax_element(v.begin(), v.end());
+    const double o = c.origin[axis], lo = o + *lo_it, hi = o + *hi_it;
+    if (hi - lo < limit) return std::nullopt;
+    // The culprits: scans with points at least half the limit from the median of the scans' medians (one
+    // wrong file among many lies far from the others, whatever its point count). As the cloud spans the
+    // limit or more, at least one point, and so one scan, lies that far from any value.
     struct Range {
-        double lo = 0, hi = 0, median = 0;
+        double lo = 0, hi = 0;
         bool any = false;
     };
     std::vector<Range> r(scans.scans.size());
@@ -71,25 +76,25 @@ std::optional<TooTall> find_too_tall(const ScanSet& scans) {
     for (std::size_t k = 0; k < r.size(); ++k) {
         const Scan& s = scans.scans[k];
         if (s.size() == 0 || s.end > c.size()) continue;
-        z.assign(c.z.begin() + std::ptrdiff_t(s.begin), c.z.begin() + std::ptrdiff_t(s.end));
+        z.assign(v.begin() + std::ptrdiff_t(s.begin), v.begin() + std::ptrdiff_t(s.end));
         const auto [a, b] = std::minmax_element(z.begin(), z.end());
-        r[k].lo = oz + *a, r[k].hi = oz + *b, r[k].any = true;
+        r[k].lo = o + *a, r[k].hi = o + *b, r[k].any = true;
         std::nth_element(z.begin(), z.begin() + std::ptrdiff_t(z.size() / 2), z.end());
-        r[k].median = oz + z[z.size() / 2];
-        medians.push_back(r[k].median);
+        medians.push_back(o + z[z.size() / 2]);
     }
     TooTall t;
     double rest_lo = 1e300, rest_hi = -1e300, bad_lo = 1e300, bad_hi = -1e300;
     if (!medians.empty()) {
-        // Of two middle values (an even number of scans), the one nearer sea level: heights on Earth lie
-        // within kilometres of it, so two scans apart by more than the limit are told apart.
+        // Of two middle values (an even number of scans), the one nearer zero: coordinates on Earth lie
+        // within kilometres of sea level (and within its size of the frame's origin), so two scans apart
+        // by more than the limit are told apart.
         std::sort(medians.begin(), medians.end());
         const std::size_t h = medians.size() / 2;
         double m = medians[h];
         if (medians.size() % 2 == 0 && std::abs(medians[h - 1]) < std::abs(m)) m = medians[h - 1];
         for (std::size_t k = 0; k < r.size(); ++k) {
             if (!r[k].any) continue;
-            if (r[k].hi - m >= kMaxStoreyCloudHeightM / 2 || m - r[k].lo >= kMaxStoreyCloudHeightM / 2) {
+            if (r[k].hi - m >= limit / 2 || m - r[k].lo >= limit / 2) {
                 t.files.push_back(scans.scans[k].source);
                 bad_lo = std::min(bad_lo, r[k].lo), bad_hi = std::max(bad_hi, r[k].hi);
             } else {
@@ -97,26 +102,40 @@ std::optional<TooTall> find_too_tall(const ScanSet& scans) {
             }
         }
     }
-    const bool one = t.files.size() <= 1;
+    const char name = "xyz"[axis];
+    const std::string span = axis == 2 ? "in height" : fmt::format("in {}", name);
+    const std::string question = fmt::format("(is {} {} scale or offset right?)", t.files.size() <= 1 ? "the file's" : "each file's", name);
     if (!t.files.empty() && rest_lo <= rest_hi)
-        t.problem = fmt::format("{} at z {:.4g} .. {:.4g} m, the other scans at {:.4g} .. {:.4g} m: the points span {:.3g} m in height; "
-                                "the storey detector needs under {:.0f} m (is {} z scale or offset right?)",
-                                one ? "its points lie" : "their points lie", bad_lo, bad_hi, rest_lo, rest_hi, hi - lo,
-                                kMaxStoreyCloudHeightM, one ? "the file's" : "each file's");
+        t.problem = fmt::format("{} at {} {:.4g} .. {:.4g} m, the other scans at {:.4g} .. {:.4g} m: the points span {:.3g} m {}; {} {}",
+                                t.files.size() == 1 ? "its points lie" : "their points lie", name, bad_lo, bad_hi, rest_lo, rest_hi,
+                                hi - lo, span, limit_text, question);
     else
-        t.problem = fmt::format("the points span {:.3g} m in height (z {:.4g} .. {:.4g} m); the storey detector needs under {:.0f} m "
-                                "(is {} z scale or offset right?)",
-                                hi - lo, lo, hi, kMaxStoreyCloudHeightM, one ? "the file's" : "each file's");
+        t.problem = fmt::format("the points span {:.3g} m {} ({} {:.4g} .. {:.4g} m); {} {}", hi - lo, span, name, lo, hi, limit_text, question);
     return t;
 }
 
-void check_storey_height(const ScanSet& scans) {
-    if (const auto t = find_too_tall(scans)) throw InputError(t->files_text(), t->problem);
+}  // namespace
+
+std::optional<TooTall> find_too_tall(const ScanSet& scans) {
+    return out_of_range(scans, 2, kMaxStoreyCloudHeightM,
+                        fmt::format("the storey detector needs under {:.0f} m", kMaxStoreyCloudHeightM).c_str());
+}
+
+std::optional<TooTall> find_too_wide(const ScanSet& scans) {
+    for (int axis = 0; axis < 2; ++axis)
+        if (auto t = out_of_range(scans, axis, kMaxCloudWidthM, "no building is that wide")) return t;
+    return std::nullopt;
+}
+
+void check_cloud_extent(const ScanSet& scans) {
+    auto t = find_too_tall(scans);
+    if (!t) t = find_too_wide(scans);
+    if (t) throw InputError(t->files_text(), t->problem);
 }
 
 std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams& p, Context& ctx) {
     if (!(p.analysis_voxel_m > 0) || !(p.bin_m > 0)) throw UsageError("storeys: voxel and bin must be positive");
-    check_storey_height(scans);
+    check_cloud_extent(scans);
     auto timer = ctx.timer("storeys");
     const PointCloud& full = scans.points;
     if (full.size() < 100) return {};

@@ -102,9 +102,9 @@ TEST(Cli, EachBadInputGivesOneLineAndExit1) {
 }
 
 // A LAS file whose header's z scale or offset was corrupted: its points kilometres apart in height, or
-// kilometres above the other scans'. Bad input (exit 1, one line naming the file), never bad usage; `info`
+// kilometres above the other scans' (or, with a corrupted y scale, farther apart than the Earth is wide). Bad input (exit 1, one line naming the file), never bad usage; `info`
 // still describes it and says why it has no storey guess.
-TEST(Cli, ACloudTooTallForStoreysIsBadInputNamingItsFile) {
+TEST(Cli, ACloudTooTallOrWideIsBadInputNamingItsFile) {
     test::TempDir d;
     io::write_cloud(d / "good.las", test::random_cloud(3000));
     auto patch = [&](const std::string& name, std::size_t at, double factor, double add) {
@@ -118,6 +118,7 @@ TEST(Cli, ACloudTooTallForStoreysIsBadInputNamingItsFile) {
     };
     patch("tall.las", 131 + 16, 1e4, 0);      // z scale 0.001 -> 10: 10 m of points span 100 km
     patch("shifted.las", 155 + 16, 1, 1e7);   // z offset + 10,000 km
+    patch("wide.las", 131 + 8, 1e8, 0);       // y scale 0.001 -> 1e5: 10 m of points span 10^6 km
     const std::string tall = (d / "tall.las").string(), good = (d / "good.las").string(), shifted = (d / "shifted.las").string();
 
     for (const std::string cmd : {"run", "walls", "rooms", "navgraph", "preprocess"}) {
@@ -135,6 +136,13 @@ TEST(Cli, ACloudTooTallForStoreysIsBadInputNamingItsFile) {
         EXPECT_EQ(lines(r.err), 1u) << cmd << ": " << r.err;
         EXPECT_NE(r.err.find("shifted.las: "), std::string::npos) << cmd << ": " << r.err;
         EXPECT_EQ(r.err.find("good.las"), std::string::npos) << cmd << ": " << r.err;
+        EXPECT_FALSE(std::filesystem::exists(out)) << cmd << ": an output folder was left";
+        // Too wide is the same (the voxel grids would call it bad usage).
+        r = run("-q " + cmd + " " + (d / "wide.las").string() + " --out " + out.string(), d);
+        EXPECT_EQ(r.code, 1) << cmd << ": " << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << cmd << ": " << r.err;
+        EXPECT_NE(r.err.find("wide.las: "), std::string::npos) << cmd << ": " << r.err;
+        EXPECT_NE(r.err.find("y scale or offset"), std::string::npos) << cmd << ": " << r.err;
         EXPECT_FALSE(std::filesystem::exists(out)) << cmd << ": an output folder was left";
     }
     // The memory estimate does not get there first (it would call a wrong file bad usage).

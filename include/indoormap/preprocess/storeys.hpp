@@ -44,9 +44,12 @@ struct StoreyInfo {
 /// The tallest cloud the storey detector takes [m]. The tallest building stands 828 m; a cloud taller than
 /// this is not one building's, but a file whose z scale or offset is wrong (its points kilometres apart).
 inline constexpr double kMaxStoreyCloudHeightM = 2000.0;
+/// The widest cloud taken [m]: 10,000 km, most of the Earth's diameter (and within what the voxel grids at
+/// 0.1 m hold). A cloud wider than this is a file whose x or y scale or offset is wrong.
+inline constexpr double kMaxCloudWidthM = 1e7;
 
-/// Why a cloud is too tall for storey detection: the files whose points make it so tall (those whose z range
-/// lies outside the other scans' range; every file when there is one) and the problem in user terms.
+/// Why a cloud cannot hold storeys: the files whose points make it so tall (or wide) -- those whose range
+/// lies outside the other scans' range; every file when there is one -- and the problem in user terms.
 struct TooTall {
     std::vector<std::string> files;
     std::string problem;
@@ -56,11 +59,13 @@ struct TooTall {
 
 /// std::nullopt when the points span less than kMaxStoreyCloudHeightM in height.
 std::optional<TooTall> find_too_tall(const ScanSet& scans);
+/// std::nullopt when the points span less than kMaxCloudWidthM in x and in y.
+std::optional<TooTall> find_too_wide(const ScanSet& scans);
 
-/// Throws InputError naming the file(s) when find_too_tall finds the cloud too tall.
-void check_storey_height(const ScanSet& scans);
+/// Throws InputError naming the file(s) when the cloud is too tall or too wide (find_too_tall, find_too_wide).
+void check_cloud_extent(const ScanSet& scans);
 
-/// Throws InputError (check_storey_height) for a cloud too tall to hold storeys.
+/// Throws InputError (check_cloud_extent) for a cloud too tall or too wide to hold storeys.
 std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams& params, Context& ctx);
 
 /// Index of the storey whose [z_min, z_max) holds z (the nearest at the ends).
