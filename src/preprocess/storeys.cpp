@@ -133,6 +133,57 @@ void check_cloud_extent(const ScanSet& scans) {
     if (t) throw InputError(t->files_text(), t->problem);
 }
 
+namespace {
+
+// The 0.5 m column of element i (both the blind orientation and the table-top test work on such columns).
+std::uint64_t column_key(const PointCloud& c, std::size_t i) {
+    return (std::uint64_t(std::int64_t(std::floor(c.x[i] / 0.5)) + (1 << 20)) << 22) ^
+           std::uint64_t(std::int64_t(std::floor(c.y[i] / 0.5)) + (1 << 20));
+}
+
+// Without sensor positions, orientation is inferred column by column: from the bottom, the lowest horizontal
+// surface (facing 0) is a floor, the first one at least min_ceiling_height above it a ceiling (what lies
+// between is furniture), a surface less than 1.2 m above a ceiling the next floor, and so on.
+void infer_facing_by_column(const PointCloud& c, std::vector<int>& facing, double min_ceiling_height_m) {
+    const std::size_t n = c.size();
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cols;
+    for (std::size_t i = 0; i < n; ++i)
+        if (facing[i] == 0) cols[column_key(c, i)].push_back(std::uint32_t(i));
+    for (auto& [key, v] : cols) {
+        std::sort(v.begin(), v.end(), [&](std::uint32_t a, std::uint32_t b) { return c.z[a] < c.z[b]; });
+        enum { Floor, Between, Slab } state = Floor;
+        double floor = 0, ceiling = 0;
+        for (std::uint32_t i : v) {
+            const double z = c.z[i];
+            if (state == Floor) {
+                floor = z;
+                facing[i] = 1;
+                state = Between;
+            } else if (state == Between) {
+                if (z - floor < 0.15) facing[i] = 1;                        // the same floor
+                else if (z - floor < min_ceiling_height_m) facing[i] = 1;  // furniture tops
+                else {
+                    ceiling = z;
+                    facing[i] = -1;
+                    state = Slab;
+                }
+            } else {
+                if (z - ceiling < 0.15) facing[i] = -1;  // the same ceiling
+                else if (z - ceiling < 1.2) {
+                    floor = z;
+                    facing[i] = 1;
+                    state = Between;
+                } else {
+                    facing[i] = -1;  // a higher ceiling (a double-height space)
+                    ceiling = z;
+                }
+            }
+        }
+    }
+}
+
+}  // namespace
+
 std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams& p, Context& ctx) {
     if (!(p.analysis_voxel_m > 0) || !(p.bin_m > 0)) throw UsageError("storeys: voxel and bin must be positive");
     check_cloud_extent(scans);
@@ -159,52 +210,9 @@ std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams&
             s = scans.trajectory.position_at(c.time[i]);
         if (s) facing[i] = s->z() > c.origin.z() + c.z[i] ? 1 : -1;
     });
-    // Without sensor positions, orientation is inferred column by column (0.5 m): from the bottom, the lowest
-    // horizontal surface is a floor, the first one at least min_ceiling_height above it a ceiling (what lies
-    // between is furniture), a surface less than 1.2 m above a ceiling the next floor, and so on.
-    // Both the inference below and the table-top test work on 0.5 m columns.
-    auto col_key = [&](std::size_t i) {
-        return (std::uint64_t(std::int64_t(std::floor(c.x[i] / 0.5)) + (1 << 20)) << 22) ^
-               std::uint64_t(std::int64_t(std::floor(c.y[i] / 0.5)) + (1 << 20));
-    };
     bool any_oriented = false;
     for (std::size_t i = 0; i < n && !any_oriented; ++i) any_oriented = facing[i] == 1 || facing[i] == -1;
-    if (!any_oriented) {
-        std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cols;
-        for (std::size_t i = 0; i < n; ++i)
-            if (facing[i] == 0) cols[col_key(i)].push_back(std::uint32_t(i));
-        for (auto& [key, v] : cols) {
-            std::sort(v.begin(), v.end(), [&](std::uint32_t a, std::uint32_t b) { return c.z[a] < c.z[b]; });
-            enum { Floor, Between, Slab } state = Floor;
-            double floor = 0, ceiling = 0;
-            for (std::uint32_t i : v) {
-                const double z = c.z[i];
-                if (state == Floor) {
-                    floor = z;
-                    facing[i] = 1;
-                    state = Between;
-                } else if (state == Between) {
-                    if (z - floor < 0.15) facing[i] = 1;                        // the same floor
-                    else if (z - floor < p.min_ceiling_height_m) facing[i] = 1;  // furniture tops
-                    else {
-                        ceiling = z;
-                        facing[i] = -1;
-                        state = Slab;
-                    }
-                } else {
-                    if (z - ceiling < 0.15) facing[i] = -1;  // the same ceiling
-                    else if (z - ceiling < 1.2) {
-                        floor = z;
-                        facing[i] = 1;
-                        state = Between;
-                    } else {
-                        facing[i] = -1;  // a higher ceiling (a double-height space)
-                        ceiling = z;
-                    }
-                }
-            }
-        }
-    }
+    if (!any_oriented) infer_facing_by_column(c, facing, p.min_ceiling_height_m);
     float zlo = *std::min_element(c.z.begin(), c.z.end()), zhi = *std::max_element(c.z.begin(), c.z.end());
     const std::size_t bins = std::size_t((zhi - zlo) / p.bin_m) + 2;
     std::vector<double> up(bins, 0), up_z(bins, 0), down(bins, 0), down_z(bins, 0);
@@ -223,11 +231,11 @@ std::vector<StoreyInfo> detect_storeys(const ScanSet& scans, const StoreyParams&
     // Table tops: up-facing elements with another up-facing element 0.3-1.8 m below in their 0.5 m column.
     std::unordered_map<std::uint64_t, std::vector<float>> columns;
     for (std::size_t i = 0; i < n; ++i)
-        if (facing[i] == 1) columns[col_key(i)].push_back(c.z[i]);
+        if (facing[i] == 1) columns[column_key(c, i)].push_back(c.z[i]);
     std::vector<double> raised(bins, 0);
     for (std::size_t i = 0; i < n; ++i) {
         if (facing[i] != 1) continue;
-        const auto& v = columns[col_key(i)];
+        const auto& v = columns[column_key(c, i)];
         const bool above_other = std::any_of(v.begin(), v.end(), [&](float z) { return c.z[i] - z > 0.3f && c.z[i] - z < 1.8f; });
         if (above_other) raised[std::size_t((c.z[i] - zlo) / p.bin_m)] += cell_area;
     }

@@ -168,10 +168,10 @@ std::vector<WallSegment> Extractor::cluster(const std::vector<Piece>& pieces, st
         std::vector<std::size_t> members;
     };
     std::vector<Short> shorts;  // shorter than a wall: a jamb if in line with one across a doorway
-    auto add = [&](const WallFit& fit, const WallExtent& ext, const std::vector<std::size_t>& members, double keeps) {
+    auto add = [&](const WallFit& fit, const WallExtent& ext, const std::vector<std::size_t>& members, WallSegment seg, double keeps) {
         const std::vector<WallOpening> ops = wall_openings(fit, ext, int(walls.size()));
         openings.insert(openings.end(), ops.begin(), ops.end());
-        walls.push_back(segment(fit, ext));
+        walls.push_back(std::move(seg));
         shortest.push_back(keeps);
         auto& wp = wall_points.emplace_back();
         for (auto m : members)
@@ -189,12 +189,12 @@ std::vector<WallSegment> Extractor::cluster(const std::vector<Piece>& pieces, st
         if (length < p.min_length_m / 2) continue;
         if (!sharp_band(*fit, ext) || !runs_up(*fit, ext)) continue;
         if (length < keeps) shorts.push_back({std::move(*fit), ext, members});
-        else add(*fit, ext, members, keeps);
+        else add(*fit, ext, members, segment(*fit, ext), keeps);
     }
     const std::size_t walls_found = walls.size();
     for (const Short& s : shorts)
-        if (in_line_across_a_doorway(walls, walls_found, segment(s.fit, s.ext), p.cluster_angle_deg, p.max_doorway_m))
-            add(s.fit, s.ext, s.members, p.min_length_m / 2);
+        if (WallSegment seg = segment(s.fit, s.ext); in_line_across_a_doorway(walls, walls_found, seg, p.cluster_angle_deg, p.max_doorway_m))
+            add(s.fit, s.ext, s.members, std::move(seg), p.min_length_m / 2);
     return drop_seen_again(walls, wall_points, shortest, openings);
 }
 
