@@ -81,6 +81,12 @@ void add_rooms(CLI::App& app, Runner* run) {
     cmd->add_option("--unseen-close", o->p.unseen_close_m,
                     "Walls seen in pieces close over gaps up to twice this; the unknown space they enclose beside free space is free (0 = off) [m]")
         ->capture_default_str();
+    cmd->add_option("--unseen-pocket", o->p.unseen_pocket_m2,
+                    "... when its pocket is no larger than this (the shadow of a room's corner) [m2]")
+        ->capture_default_str();
+    cmd->add_option("--unseen-span", o->p.unseen_span_m,
+                    "... or where it lies in line between seen free space at most this far apart (a corridor between the fans of its doors) [m]")
+        ->capture_default_str();
     cmd->add_option("--passage-min-peak", o->p.passage_min_peak_m, "A space of smaller clearance is no room of its own [m]")->capture_default_str();
     cmd->add_option("--min-room", o->p.min_room_m3, "A smaller room joins the room it touches most (0 = off) [m3]")->capture_default_str();
     cmd->add_option("--overlap", o->p.overlap, "Max overlap degree of two spheres")->capture_default_str();

@@ -91,6 +91,8 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"rooms", "passage_ratio", "a passage narrower than this share of the clearance of both spaces it joins is a doorway; 0 = off [1]", &r.passage_ratio},
         {"rooms", "passage_pinch_ratio", "the same for a narrowing that is no gap in a wall (a corridor's pinch, a shelf beside a wall) [1]", &r.passage_pinch_ratio},
         {"rooms", "unseen_close_m", "walls seen in pieces close over gaps up to twice this; the unknown space they enclose beside free space is free; 0 = off [m]", &r.unseen_close_m},
+        {"rooms", "unseen_pocket_m2", "... when its pocket is no larger than this (the shadow of a room's corner) [m2]", &r.unseen_pocket_m2},
+        {"rooms", "unseen_span_m", "... or where it lies in line between seen free space at most this far apart (a corridor between the fans of its doors) [m]", &r.unseen_span_m},
         {"rooms", "passage_min_peak_m", "a space of smaller clearance is no room of its own [m]", &r.passage_min_peak_m},
         {"rooms", "overlap", "max overlap degree of two spheres", &r.overlap},
         {"rooms", "min_sphere_m", "packing stops at spheres this small, or a voxel if larger [m]", &r.min_sphere_m},

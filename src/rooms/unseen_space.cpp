@@ -61,6 +61,64 @@ std::vector<std::uint8_t> reached(const RoomVolume& V, const BandPlan& B, const 
         [&](int x, int y, std::size_t c) { return V.stored(x, y) && !walls[c] && B.state[c] == 0; });
 }
 
+/// Unknown cells that lie in line between two free cells at most `span` cells apart, over unknown cells outside
+/// the widened walls, in one of eight directions (every 22.5°): the gap between two fans of free space in a
+/// corridor, not the inside of a solid block that free space touches on one side only. Two sweeps per direction
+/// give each cell its distance to the nearest free cell behind and ahead of it.
+std::vector<std::uint8_t> between_free(const BandPlan& B, const std::vector<std::uint8_t>& walls, double span) {
+    const int w = B.nx, h = B.ny;
+    const std::size_t n = std::size_t(w) * std::size_t(h);
+    constexpr float inf = 1e30f;
+    std::vector<std::uint8_t> out(n, 0);
+    std::vector<float> ahead(n), behind(n);
+    auto sweep = [&](int dx, int dy, std::vector<float>& d) {
+        const float step = float(std::hypot(dx, dy));
+        for (int k = 0; k < h; ++k) {
+            const int y = dy > 0 ? k : h - 1 - k;
+            for (int j = 0; j < w; ++j) {
+                const int x = dx > 0 ? j : w - 1 - j;
+                const std::size_t c = std::size_t(y) * std::size_t(w) + std::size_t(x);
+                if (B.state[c] == 1) d[c] = 0.0f;
+                else if (B.state[c] == 2 || walls[c]) d[c] = inf;
+                else if (const int px = x - dx, py = y - dy; px < 0 || py < 0 || px >= w || py >= h) d[c] = inf;
+                else d[c] = d[std::size_t(py) * std::size_t(w) + std::size_t(px)] + step;
+            }
+        }
+    };
+    for (const auto& [dx, dy] : {std::pair{1, 0}, {0, 1}, {1, 1}, {1, -1}, {2, 1}, {1, 2}, {2, -1}, {1, -2}}) {
+        sweep(dx, dy, behind);
+        sweep(-dx, -dy, ahead);
+        for (std::size_t c = 0; c < n; ++c) out[c] |= B.state[c] == 0 && behind[c] + ahead[c] <= float(span);
+    }
+    return out;
+}
+
+/// Clears the set cells of `mask` whose 4-connected component is larger than `max_cells` and not `keep`: a
+/// pocket of unseen space is the shadow of a room's corner, a larger one only where it lies between seen space.
+void small_pockets_or(std::vector<std::uint8_t>& mask, const std::vector<std::uint8_t>& keep, int w, int h, std::size_t max_cells) {
+    std::vector<std::uint8_t> done(mask.size(), 0);
+    std::vector<std::size_t> part, stack;
+    for (std::size_t s = 0; s < mask.size(); ++s) {
+        if (!mask[s] || done[s]) continue;
+        part.clear();
+        stack.assign(1, s);
+        done[s] = 1;
+        while (!stack.empty()) {
+            const std::size_t c = stack.back();
+            stack.pop_back();
+            part.push_back(c);
+            const int x = int(c % std::size_t(w)), y = int(c / std::size_t(w));
+            for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+                if (x + dx < 0 || y + dy < 0 || x + dx >= w || y + dy >= h) continue;
+                const std::size_t n = std::size_t(y + dy) * std::size_t(w) + std::size_t(x + dx);
+                if (mask[n] && !done[n]) done[n] = 1, stack.push_back(n);
+            }
+        }
+        if (part.size() > max_cells)
+            for (const std::size_t c : part) mask[c] = keep[c];
+    }
+}
+
 }  // namespace
 
 void fill_enclosed_cells(std::vector<std::uint8_t>& mask, int w, int h) {
@@ -88,8 +146,10 @@ std::size_t free_unseen_interior(RoomVolume& V, const std::vector<StoreyInfo>& s
         for (std::size_t c = 0; c < occupied.size(); ++c) occupied[c] = B.state[c] == 2;
         const auto walls = within(occupied, B.nx, B.ny, r);
         const auto outside = reached(V, B, walls, false), inside = reached(V, B, walls, true);
+        const auto between = between_free(B, walls, p.unseen_span_m / vox);
         std::vector<std::uint8_t> interior(B.state.size());
         for (std::size_t c = 0; c < interior.size(); ++c) interior[c] = B.state[c] == 0 && inside[c] && !outside[c];
+        small_pockets_or(interior, between, B.nx, B.ny, std::size_t(p.unseen_pocket_m2 / (vox * vox)));
         const auto unseen = within(interior, B.nx, B.ny, r);
         const int f = std::max(0, int(std::floor((st.floor_z - V.origin.z()) / vox)) + 1);
         const int t = std::min(V.nz - 1, int(std::floor((st.ceiling_z - V.origin.z()) / vox)) - 1);

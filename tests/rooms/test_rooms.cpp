@@ -429,6 +429,51 @@ TEST(Rooms, TheUnseenInteriorBesideFreeSpaceIsFreeButNotTheOutsideOrAPillarsCore
     EXPECT_EQ(free_unseen_interior(W, {st}, p), 0u);
 }
 
+TEST(Rooms, ASolidBlockTheCorridorTouchesWhereNoRaySawItsFaceStaysUnknown) {
+    // 0.1 m voxels: a corridor 2 m wide and 10 m long (y 1.0–3.0 m) seen only in the fans of two doors at its
+    // ends (x 0.5–2.0 and 9.0–10.5 m), the 7 m between them unknown; above it a solid block of 10 × 10 m
+    // whose faces were seen from the room beyond it, but whose face on the corridor no ray reached over 2 m
+    // (x 5.0–7.0): one unknown pocket of 114 m² through that gap.
+    RoomVolume V;
+    V.voxel = 0.1;
+    V.nx = 112, V.ny = 156, V.nz = 30;
+    V.origin = Eigen::Vector3d(0, 0, -0.15);
+    V.state.assign(std::size_t(V.nx) * std::size_t(V.ny) * std::size_t(V.nz), 0);
+    auto set = [&](int x, int y, std::uint8_t s) {
+        for (int z = 0; z < V.nz; ++z) V.state[V.index(x, y, z)] = s;
+    };
+    for (int y = 9; y <= 151; ++y)
+        for (int x = 4; x <= 106; ++x) {
+            const bool outer = x == 4 || x == 106 || y == 9 || y == 151;
+            const bool block_face = (y == 31 && !(x >= 50 && x < 70)) || y == 131;
+            if (outer || block_face) set(x, y, 2);
+            else if (y > 9 && y < 31 && (x <= 20 || x >= 90)) set(x, y, 1);  // the fans
+            else if (y > 131) set(x, y, 1);                                  // the room beyond the block
+        }
+    StoreyInfo st;
+    st.floor_z = 0.0;
+    st.ceiling_z = 2.6;
+    st.z_min = -0.3;
+    st.z_max = 3.0;
+    RoomParams p;
+    RoomVolume W = V;
+    EXPECT_GT(free_unseen_interior(W, {st}, p), 0u);
+    EXPECT_EQ(W.state[W.index(55, 20, 12)], 1);  // the corridor between the fans
+    EXPECT_EQ(W.state[W.index(30, 12, 12)], 1);  // ... beside its wall
+    EXPECT_EQ(W.state[W.index(55, 80, 12)], 0);  // the block's core
+    EXPECT_EQ(W.state[W.index(10, 120, 12)], 0);  // ... its far corner
+    // Taken for a pocket (the old rule: whatever unknown space free space reaches), the block would be free.
+    p.unseen_pocket_m2 = 200;
+    W = V;
+    free_unseen_interior(W, {st}, p);
+    EXPECT_EQ(W.state[W.index(55, 80, 12)], 1);
+    // Fans farther apart than the span leave the corridor's middle unknown.
+    p.unseen_pocket_m2 = 20;
+    p.unseen_span_m = 5;
+    W = V;
+    free_unseen_interior(W, {st}, p);
+    EXPECT_EQ(W.state[W.index(55, 20, 12)], 0);
+}
 namespace {
 
 // Two boxes of free space, 1.4 × 0.9 × 0.7 m each at 0.1 m voxels, parted by a wall with a one-voxel hole in

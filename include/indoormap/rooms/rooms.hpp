@@ -70,6 +70,8 @@ struct RoomParams {
     double wall_door_max_m = 1.5;   ///< with the walls' plans: door openings up to this width cut rooms (see 8.); 0 = off [m]
     double min_part_m2 = 2.0;       ///< ... into parts of at least this floor area each [m²]
     double unseen_close_m = 0.4;    ///< 1b: walls seen in pieces are closed over gaps up to twice this, and the unknown space they enclose beside free space is free; 0 = off (rooms/unseen_space.hpp) [m]
+    double unseen_pocket_m2 = 20.0; ///< 1b: ... when its pocket is no larger than this (the shadow of a room's corner), [m²]
+    double unseen_span_m = 10.0;    ///< 1b: ... or where it lies in line between seen free space at most this far apart (a corridor between the fans its doors let the stations see) [m]
     double passage_ratio = 0.6;     ///< 8b, with the walls' plans (0.9 for floor plans empty at shoulder height, docs/rooms.md): a passage narrower than this share of the clearance of both spaces it joins is a doorway; 0 = off (rooms/passages.hpp)
     double passage_pinch_ratio = 0;  ///< 8b (0.5 for floor plans empty at shoulder height): ... the same for a narrowing that is no gap in a wall (a corridor's pinch, a shelf beside a wall)
     double passage_min_peak_m = 0.3;  ///< 8b: a space of smaller clearance (narrower than twice this) is no room of its own [m]

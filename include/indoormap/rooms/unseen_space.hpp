@@ -7,9 +7,13 @@
 // are a barrier (a wall seen in pieces, with gaps up to 2r; the core of a wall between its two faces), and an
 // unknown column is the storey's unseen interior when a flood from free columns over unknown columns outside
 // the barrier reaches it and one from the volume's border or from space no ray crossed (the outside, a
-// courtyard) does not; widened by r again (up to the walls), its unknown voxels between the storey's floor and
-// ceiling become free. A pillar's or a thick wall's core touches no free column and stays unknown. Cost: three
-// 2D distance transforms and two floods per storey.
+// courtyard) does not, is a candidate. A candidate pocket (4-connected) of at most unseen_pocket_m2 is free
+// whole (the shadow of a room's corner); in a larger one, only the columns that lie in line between two free
+// columns at most unseen_span_m apart (in one of eight directions, over unknown columns outside the barrier):
+// the corridor between two fans, not the core of a solid block that free space reaches through one unseen
+// stretch of its face. Widened by r again (up to the walls), their unknown voxels between the storey's floor
+// and ceiling become free. A pillar's or a thick wall's core touches no free column and stays unknown. Cost:
+// three 2D distance transforms, two floods and sixteen sweeps per storey.
 #pragma once
 
 #include "indoormap/preprocess/storeys.hpp"
