@@ -79,6 +79,7 @@ if(NOT INDOORMAP_IO_ONLY)
     walls/junctions.cpp
     walls/openings.cpp
     walls/ransac.cpp
+    walls/seen_faces.cpp
     walls/slice.cpp
     walls/walls.cpp)
   target_link_libraries(indoormap_walls PUBLIC indoormap_preprocess PRIVATE CGAL::CGAL)

@@ -9,6 +9,7 @@
 //  openings.cpp    8. openings: gaps along a wall, doors open to the floor
 //  doorways.cpp    9. free ends across a doorway to the wall ahead or to a wall in line, where that parts two scanned spaces
 //  faces.cpp       the room faces of the plan (planar arrangement)
+//  seen_faces.cpp  ... those a sensor saw into (a solid block the walls enclose is no room)
 // walls.cpp calls them in order (extract_walls).
 #pragma once
 
@@ -30,6 +31,10 @@ namespace indoormap {
 
 /// The closed regions bounded by the walls, of at least `min_area_m2` (faces.cpp).
 std::vector<RoomFace> wall_faces(const std::vector<WallSegment>& walls, double min_area_m2);
+
+/// Drops the faces (world coordinates) whose inside, away from their walls, holds no point of the storey between
+/// its floor and ceiling (seen_faces.cpp).
+void keep_seen_faces(std::vector<RoomFace>& faces, const PointCloud& cloud, const StoreyInfo& st);
 
 namespace walls::detail {
 

@@ -89,6 +89,7 @@ std::vector<FloorPlan> extract_walls(const PointCloud& cloud, const std::vector<
         ex.close_doorways(fp.walls, fp.openings, storey_stations(stations, st, cloud.origin));  // 9. doorways
         to_world(fp, st, cloud.origin, p);
         fp.faces = wall_faces(fp.walls, 1.0);
+        keep_seen_faces(fp.faces, cloud, st);
         ctx.log().debug("storey {}: {} slice points, {} pieces, {} walls, {} faces", st.index, ex.pts.size(), pieces.size(),
                         fp.walls.size(), fp.faces.size());
         plans.push_back(std::move(fp));

@@ -208,6 +208,39 @@ TEST(Walls, ThreeWallsMeetingAtOnePointCloseTheirFaces) {
     EXPECT_EQ(m.found, r.building.rooms.size());
 }
 
+TEST(Walls, AFaceNoSensorSawIntoIsNoRoom) {
+    // A row of three faces along y = 0..3 m: a room of 4 × 3 m with floor points, a solid block of 4 × 3 m
+    // beside it (the points of the walls that bound it only, and of the room's floor up to the wall's half
+    // thickness beyond it), and a WC of 1 × 1.1 m whose floor was seen. The block is no room; the WC is one.
+    auto wall = [](double ax, double ay, double bx, double by) {
+        WallSegment w;
+        w.a = {ax, ay}, w.b = {bx, by};
+        return w;
+    };
+    const std::vector<WallSegment> walls{wall(0, 0, 9, 0), wall(0, 3, 9, 3), wall(0, 0, 0, 3), wall(4, 0, 4, 3),
+                                         wall(8, 0, 8, 3), wall(9, 0, 9, 1.1), wall(8, 1.1, 9, 1.1)};
+    std::vector<RoomFace> faces = wall_faces(walls, 0.5);
+    ASSERT_EQ(faces.size(), 3u);  // the room, the block, the WC (open above it)
+    PointCloud c;
+    auto add = [&](double x, double y, double z) {
+        c.resize(c.size() + 1);
+        c.x[c.size() - 1] = float(x), c.y[c.size() - 1] = float(y), c.z[c.size() - 1] = float(z);
+    };
+    for (double x = 0.05; x < 4.2; x += 0.1)  // the room's floor, 0.15 m into the wall at x = 4
+        for (double y = 0.05; y < 3; y += 0.1) add(x, y, 0.0);
+    for (double y = 0.05; y < 3; y += 0.1)  // the block's walls, both heights
+        for (double z : {0.5, 1.5}) add(4.02, y, z), add(7.98, y, z);
+    for (double x = 8.05; x < 9; x += 0.1)  // the WC's floor
+        for (double y = 0.05; y < 1.1; y += 0.1) add(x, y, 0.0);
+    StoreyInfo st;
+    st.floor_z = 0, st.ceiling_z = 2.6, st.z_min = -0.3, st.z_max = 3;
+    keep_seen_faces(faces, c, st);
+    ASSERT_EQ(faces.size(), 2u);
+    for (const auto& f : faces) EXPECT_FALSE(f.contains({6, 1.5}));  // the block is gone
+    EXPECT_TRUE(std::any_of(faces.begin(), faces.end(), [](const RoomFace& f) { return f.contains({8.5, 0.5}); }));
+    EXPECT_TRUE(std::any_of(faces.begin(), faces.end(), [](const RoomFace& f) { return f.contains({2, 1.5}); }));
+}
+
 TEST(Walls, ANestedRoomIsAHoleOfTheFaceAroundIt) {
     // The hall's nested room stands free of the hall's walls: the hall's face has it as a hole, so no place of
     // the plan lies in two faces, and the faces are the rooms.
