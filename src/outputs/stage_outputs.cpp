@@ -12,6 +12,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 namespace indoormap::outputs {
 
@@ -126,6 +128,25 @@ std::map<int, MultiPolygon> to_wall_surfaces(const std::vector<std::int32_t>& co
             out[std::size_t(y) * std::size_t(w) + std::size_t(x)] = best;
         }
     return label_outlines(out, w, h, V.origin.head<2>(), V.voxel / 2);
+}
+
+/// OpenVDB gives every file a random UUID (36 characters after the 21-byte header start): it is replaced by one
+/// derived from the rest of the file, so that the same run writes the same rooms.vdb.
+void content_uuid(const fs::path& path) {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    constexpr std::size_t at = 21, len = 36;
+    if (bytes.size() < at + len || bytes[at + 8] != '-' || bytes[at + 13] != '-' || bytes[at + 18] != '-' || bytes[at + 23] != '-') return;
+    std::uint64_t h[2] = {1469598103934665603ull, 1099511628211ull * 7};
+    for (std::size_t i = at + len; i < bytes.size(); ++i) {
+        h[0] = (h[0] ^ std::uint8_t(bytes[i])) * 1099511628211ull;
+        h[1] = (h[1] ^ std::uint8_t(bytes[i])) * 0x100000001b3ull + (h[0] >> 29);
+    }
+    const std::string id = fmt::format("{:08x}-{:04x}-4{:03x}-8{:03x}-{:012x}", std::uint32_t(h[0] >> 32), std::uint32_t(h[0] >> 16) & 0xffff,
+                                       std::uint32_t(h[0]) & 0xfff, std::uint32_t(h[1] >> 52) & 0xfff, h[1] & 0xffffffffffffull);
+    f.clear();
+    f.seekp(std::streamoff(at));
+    f.write(id.data(), std::streamsize(len));
 }
 
 }  // namespace
@@ -252,6 +273,7 @@ void write_rooms(const fs::path& dir, const PointCloud& points, const std::vecto
         openvdb::io::File f(tmp.string());
         f.write({grid});
         f.close();
+        content_uuid(tmp);
         fs::rename(tmp, dir / "rooms.vdb");
     } catch (const std::exception& e) {
         std::error_code ec;
