@@ -1,6 +1,7 @@
 add_executable(indoormap
   main.cpp
   cmd_compare.cpp
+  cmd_convert.cpp
   cmd_eval.cpp
   cmd_info.cpp
   cmd_navgraph.cpp

@@ -481,3 +481,41 @@ TEST(Cli, SharedE57FilesExitAsTheirReadmeSays) {
         EXPECT_NE(r.err.find(f), std::string::npos) << r.err;
     }
 }
+
+// `convert` keeps the scans and their viewpoints: the synth apartment's PLY scans as one E57 (a data3D per
+// scan with its pose) give a run whose walls, rooms, doors, graph and room grid are byte for byte those of the
+// PLY run, without --viewpoints. (classes.ply and rooms.ply differ by the synth's `instance` field, which E57
+// cannot hold.) A one-cloud format refuses several scans unless --merge; a folder gets a file per scan.
+TEST(Cli, ConvertedToE57TheScansGiveTheSameRun) {
+    test::TempDir d;
+    const std::string syn = (d / "syn").string();
+    ASSERT_EQ(run("-q synth --preset apartment --points 60000 --no-render --out " + syn, d).code, 0);
+    std::string plys;
+    for (const auto& e : std::filesystem::directory_iterator(d / "syn"))
+        if (e.path().extension() == ".ply") plys += " " + e.path().string();
+    auto r = run("-q convert" + plys + " --out " + (d / "all.e57").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    r = run("info " + (d / "all.e57").string() + " --json", d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto info = nlohmann::json::parse(r.out);
+    EXPECT_GT(info["scans"].size(), 1u);
+    for (const auto& s : info["scans"]) EXPECT_TRUE(s.contains("viewpoint") && !s["viewpoint"].is_null()) << s.dump();
+
+    r = run("-q convert" + plys + " --out " + (d / "all.las").string(), d);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("--merge"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(d / "all.las"));
+    EXPECT_EQ(run("-q convert" + plys + " --merge --out " + (d / "all.laz").string(), d).code, 0);
+    EXPECT_EQ(io::read_cloud(d / "all.laz").cloud.size(), io::read_cloud(d / "all.e57").cloud.size());
+    r = run("-q convert " + (d / "all.e57").string() + " --format pcd --out " + (d / "each").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(std::size_t(std::distance(std::filesystem::directory_iterator(d / "each"), {})), info["scans"].size() + 1);  // + viewpoints.json
+    EXPECT_TRUE(io::read_cloud(d / "each" / "scan_001.pcd").viewpoint.has_value());
+
+    ASSERT_EQ(run("-q run" + plys + " --out " + (d / "from_ply").string(), d).code, 0);
+    ASSERT_EQ(run("-q run " + (d / "all.e57").string() + " --threads 1 --out " + (d / "from_e57").string(), d).code, 0);
+    for (const char* f : {"storeys.json", "walls.geojson", "rooms_from_walls.geojson", "openings.geojson", "rooms.json", "rooms.geojson",
+                          "doors.geojson", "rooms.vdb", "navgraph.json", "navgraph.geojson"})
+        EXPECT_EQ(slurp(d / "from_ply" / f), slurp(d / "from_e57" / f)) << f;
+}
