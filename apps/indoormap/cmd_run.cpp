@@ -120,7 +120,7 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     for (const auto& t : times) total += t.seconds;
     // The report shows the summary as computed so far; its own writing time is added below.
     nlohmann::json shown = summary;
-    shown["seconds (before report)"] = total;
+    shown["seconds_before_report"] = total;
     outputs::ReportInput ri;
     ri.title = o.title.empty() ? std::filesystem::path(o.in.files.front()).parent_path().filename().string() : o.title;
     if (ri.title.empty()) ri.title = "indoormap";
@@ -132,6 +132,12 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     ri.graph = &graph;
     ri.max_points = cfg.report_points;
     ri.summary = shown;
+    // Every file of the folder so far, and the summary written after the report.
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        if (e.is_regular_file() && e.path().filename() != "report.html") ri.files.push_back(e.path().filename().string());
+    ri.files.push_back("summary.json");
+    std::sort(ri.files.begin(), ri.files.end());
+    ri.files.erase(std::unique(ri.files.begin(), ri.files.end()), ri.files.end());
     outputs::write_report_html(dir / "report.html", ri);
     lap("report");
     bar.advance();

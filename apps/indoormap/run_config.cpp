@@ -114,7 +114,7 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"navigation", "shortcut_max_m", "straight links between nodes up to this far apart that see each other (0: none) [m]", &n.shortcut_max_m},
         {"navigation", "shortcut_min_saving", "... when they shorten the graph's way between them by this share", &n.shortcut_min_saving},
         {"navigation", "lattice_m", "open floor: lattice nodes this far apart, linked to what they see within 2.3x (0: none) [m]", &n.lattice_m},
-        {"report", "max_points", "points shown in report.html at most (decimated)", &c.report_points},
+        {"report", "max_points", "points drawn in report.html at most, chosen evenly over the building", &c.report_points},
     };
 }
 

@@ -23,7 +23,7 @@ struct RunConfig {
     WallParams walls;
     RoomParams rooms;
     NavParams navigation;
-    std::size_t report_points = 400000;  ///< points shown in report.html at most
+    std::size_t report_points = 2000000;  ///< points drawn in report.html at most, evenly over the building
     bool rooms_use_walls = true;          ///< refine rooms by the walls stage's room faces
     bool navigation_wall_barriers = true; ///< the walls stage's walls are barriers of the walkable raster
     bool navigation_rays = true;          ///< the rooms stage's rays: unobserved cells they prove free are floor, cells no ray saw are not filled

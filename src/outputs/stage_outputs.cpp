@@ -130,7 +130,7 @@ std::map<int, MultiPolygon> to_wall_surfaces(const std::vector<std::int32_t>& co
 
 }  // namespace
 
-std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, double z1) {
+std::vector<std::int32_t> column_rooms(const RoomVolume& V, double z0, double z1) {
     const int k0 = std::max(0, int((z0 - V.origin.z()) / V.voxel)), k1 = std::min(V.nz - 1, int((z1 - V.origin.z()) / V.voxel));
     std::vector<std::int32_t> col(std::size_t(V.nx) * std::size_t(V.ny), 0);
     std::vector<std::pair<int, int>> counts;
@@ -150,6 +150,12 @@ std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, doub
                 if (n > best_n || (n == best_n && l < best)) best = l, best_n = n;
             col[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)] = best;
         }
+    return col;
+}
+
+std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, double z1) {
+    const int k0 = std::max(0, int((z0 - V.origin.z()) / V.voxel)), k1 = std::min(V.nz - 1, int((z1 - V.origin.z()) / V.voxel));
+    const std::vector<std::int32_t> col = column_rooms(V, z0, z1);
     // Gaps between ray fans: far from a scanner, free space is known only along its rays, and columns between
     // them stay unknown inside the room. A column with no room and nothing occupied in the band that lies
     // between two columns of one room, within 0.5 m on each side along a row, a column or a diagonal with

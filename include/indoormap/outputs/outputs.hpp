@@ -32,6 +32,9 @@ void write_rooms(const fs::path& dir, const PointCloud& points, const std::vecto
 /// navgraph.geojson, navgraph.json, navgraph.graphml, walkable_<storey>.png
 void write_navgraph(const fs::path& dir, const NavGraph& graph);
 
+/// Room of every column (y · nx + x) of the label volume between z0 and z1: the room holding most of its
+/// voxels there (ties to the smaller id), 0 for none.
+std::vector<std::int32_t> column_rooms(const RoomVolume& V, double z0, double z1);
 /// Room footprints of one storey: each column of the label volume between z0 and z1 goes to the room
 /// holding most of its voxels there; outlines per room.
 std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, double z1);
@@ -65,8 +68,10 @@ void write_dxf(const fs::path& path, const std::vector<StoreyInfo>& storeys, con
 void write_indoorgml(const fs::path& path, const std::vector<StoreyInfo>& storeys, const RoomSegmentation& rooms,
                      const NavGraph& graph);
 
-/// report.html: one self-contained page (three.js inlined) with the points coloured by room and class, walls,
-/// room footprints with names and areas, doors, the navigation graph, storey toggles and click-to-route.
+/// report.html: one self-contained page (three.js inlined): a plan view (ceilings hidden) and a 3D view of the
+/// points, walls, room footprints, doors and the navigation graph; a summary, a rooms table, route and measure
+/// tools, a diagnostics layer (open wall ends, unseen floor, links through closed doors, rooms found by one
+/// stage only) and links to the run's files (docs/outputs.md).
 struct ReportInput {
     std::string title;
     const PointCloud* points = nullptr;  ///< decimated for display to at most `max_points`
@@ -75,8 +80,9 @@ struct ReportInput {
     const std::vector<FloorPlan>* plans = nullptr;
     const RoomSegmentation* rooms = nullptr;
     const NavGraph* graph = nullptr;
-    std::size_t max_points = 400000;
-    nlohmann::json summary;  ///< shown as a table
+    std::size_t max_points = 2000000;  ///< points drawn at most, evenly over the building
+    nlohmann::json summary;  ///< points, scans, seconds: shown in the summary table
+    std::vector<std::string> files;  ///< the run folder's files (beside the report) to link, with what opens them
 };
 void write_report_html(const fs::path& path, const ReportInput& in);
 
