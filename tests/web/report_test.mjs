@@ -77,7 +77,7 @@ async function checkPlanPixels(page) {
     const walls = d.walls.filter((w) => im.storeyVisible(w.storey));
     const wallOk = walls.filter((w) => {
       const px = im.pixel(...im.toScreen([(w.a[0] + w.b[0]) / 2, (w.a[1] + w.b[1]) / 2, w.z0]));
-      return px[0] + px[1] + px[2] < 3 * 90;
+      return [32, 32, 48].every((v, k) => Math.abs(px[k] - v) < 30);  // the wall's colour, 0x202030
     }).length;
     const spots = d.rooms.filter((r) => im.storeyVisible(r.storeys[0])).map((r) => im.toScreen(r.centroid));
     const before = spots.map((s) => im.pixel(...s));
@@ -88,7 +88,7 @@ async function checkPlanPixels(page) {
     const tinted = before.filter((p, i) => p.some((v, k) => Math.abs(v - after[i][k]) > 12)).length;
     return { nodes: nodes.length, nodeOk, walls: walls.length, wallOk, rooms: spots.length, tinted };
   });
-  console.log(`plan pixels: ${r.nodeOk}/${r.nodes} graph nodes in their colour, ${r.wallOk}/${r.walls} wall middles dark, ${r.tinted}/${r.rooms} room centroids tinted`);
+  console.log(`plan pixels: ${r.nodeOk}/${r.nodes} graph nodes in their colour, ${r.wallOk}/${r.walls} wall middles in the walls' colour, ${r.tinted}/${r.rooms} room centroids tinted`);
   check(r.nodes === 0 || r.nodeOk >= 0.8 * r.nodes, 'the graph is not drawn on top in the plan');
   check(r.walls === 0 || r.wallOk >= 0.8 * r.walls, 'the walls are not drawn over the floor points in the plan');
   check(r.rooms === 0 || r.tinted >= 0.6 * r.rooms, 'the room footprints are not drawn over the floor points');
@@ -177,12 +177,13 @@ async function checkRoomsTable(page) {
     const other = im.data.rooms.find((x) => x.id !== id).id;
     return { selected: im.selected(), rowSel: document.querySelector(`#rooms-table tr[data-room="${id}"]`).classList.contains('selected'),
       opacity: im.roomOpacity(id), otherOpacity: im.roomOpacity(other), inside: minx >= c.left - 2 && maxx <= c.right + 2 && miny >= c.top - 2 && maxy <= c.bottom + 2,
-      fill: Math.max((maxx - minx) / c.width, (maxy - miny) / c.height) };
+      fill: Math.max((maxx - minx) / c.width, (maxy - miny) / c.height),
+      offCentre: Math.max(Math.abs((minx + maxx) / 2 - (c.left + c.right) / 2) / c.width, Math.abs((miny + maxy) / 2 - (c.top + c.bottom) / 2) / c.height) };
   }, target);
-  console.log(`row of room ${target} clicked: selected ${r.selected}, opacity ${r.opacity} vs ${r.otherOpacity}, framed ${r.inside} filling ${(r.fill * 100).toFixed(0)} %`);
+  console.log(`row of room ${target} clicked: selected ${r.selected}, opacity ${r.opacity} vs ${r.otherOpacity}, framed ${r.inside} filling ${(r.fill * 100).toFixed(0)} %, ${(r.offCentre * 100).toFixed(0)} % off centre`);
   check(r.selected === target && r.rowSel, 'clicking a row does not select its room');
   check(r.opacity > r.otherOpacity, 'the selected room is not highlighted');
-  check(r.inside && r.fill > 0.3, 'the selected room is not framed in the view');
+  check(r.inside && r.fill > 0.3 && r.offCentre < 0.1, 'the selected room is not framed in the view');
   const withPrint = await page.evaluate(() => window.indoormap.data.rooms.filter((x) => Object.keys(x.footprints).length).map((x) => x.id));
   await checkClickRoomInView(page, withPrint.find((id) => id !== target) ?? withPrint[0]);
 }
