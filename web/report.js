@@ -27,6 +27,7 @@ const S = {};  // the page's state, filled by main()
 
 // ---------- helpers ----------
 function decode(b64, Type) {
+  if (Uint8Array.fromBase64) return new Type(Uint8Array.fromBase64(b64).buffer);
   const bin = atob(b64);
   const bytes = new Uint8Array(bin.length);
   for (let i = 0; i < bin.length; ++i) bytes[i] = bin.charCodeAt(i);
@@ -188,49 +189,54 @@ function setupScene() {
 }
 
 // Which cloud a point goes to: the plan hides the ceiling class and all above the storey's ceiling band.
-function pointKind(i) {
-  const s = S.storeyByIndex.get(S.pts.st[i]);
-  const z = S.pts.xyz[3 * i + 2] + S.origin.z;
-  return S.pts.cls[i] === CEILING || (s && z >= s.plan_cut_z) ? 'ceilings' : 'points';
-}
-
 // Coordinates relative to the page's origin from their 16-bit steps over the drawn points' extent.
 function dequantise(q, offset, step) {
   const out = new Float32Array(q.length);
-  for (let i = 0; i < q.length; i += 3)
-    for (let k = 0; k < 3; ++k) out[i + k] = offset[k] + q[i + k] * step[k];
+  for (let i = 0; i < q.length; i += 3) {
+    out[i] = offset[0] + q[i] * step[0];
+    out[i + 1] = offset[1] + q[i + 1] * step[1];
+    out[i + 2] = offset[2] + q[i + 2] * step[2];
+  }
   return out;
+}
+
+// Cloud of each point: 2 · storey + 1 for the ceiling class and all from the storey's ceiling band up (the plan
+// hides those), 2 · storey for the rest.
+function cloudKeys() {
+  const { xyz, cls, st } = S.pts, n = st.length, keys = new Uint16Array(n);
+  const cut = new Float64Array(256).fill(Infinity);
+  for (const s of S.data.storeys) cut[s.index] = s.plan_cut_z - S.origin.z;
+  for (let i = 0; i < n; ++i) keys[i] = 2 * st[i] + (cls[i] === CEILING || xyz[3 * i + 2] >= cut[st[i]] ? 1 : 0);
+  return keys;
 }
 
 function makeClouds() {
   const d = S.data.points;
   S.pts = { xyz: dequantise(decode(d.xyz, Uint16Array), d.xyz_offset, d.xyz_step), room: decode(d.room, Uint16Array),
     cls: decode(d.cls, Uint8Array), st: decode(d.storey, Uint8Array) };
-  const n = S.pts.st.length, kinds = new Uint8Array(n), counts = {};
-  for (let i = 0; i < n; ++i) {
-    kinds[i] = pointKind(i) === 'ceilings' ? 1 : 0;
-    const key = 2 * S.pts.st[i] + kinds[i];
-    counts[key] = (counts[key] || 0) + 1;
-  }
-  const idx = {}, fill = {};
-  for (const [key, c] of Object.entries(counts)) { idx[key] = new Int32Array(c); fill[key] = 0; }
-  for (let i = 0; i < n; ++i) {
-    const key = 2 * S.pts.st[i] + kinds[i];
-    idx[key][fill[key]++] = i;
-  }
+  const keys = cloudKeys(), counts = new Int32Array(512);
+  for (let i = 0; i < keys.length; ++i) ++counts[keys[i]];
+  const idx = [], fill = new Int32Array(512);
+  counts.forEach((c, key) => { if (c) idx[key] = new Int32Array(c); });
+  for (let i = 0; i < keys.length; ++i) idx[keys[i]][fill[keys[i]]++] = i;
   S.clouds = [];
-  for (const [key, ids] of Object.entries(idx)) {
-    const storey = Math.floor(Number(key) / 2);
-    if (S.groups[storey]) S.clouds.push(makeCloud(ids, storey, Number(key) % 2 ? 'ceilings' : 'points'));
-  }
+  idx.forEach((ids, key) => {
+    const storey = key >> 1;
+    if (ids && S.groups[storey]) S.clouds.push(makeCloud(ids, storey, key & 1 ? 'ceilings' : 'points'));
+  });
 }
 
 function makeCloud(ids, storey, layer) {
-  const pos = new Float32Array(ids.length * 3);
-  ids.forEach((i, k) => pos.set(S.pts.xyz.subarray(3 * i, 3 * i + 3), 3 * k));
+  const pos = new Float32Array(ids.length * 3), xyz = S.pts.xyz;
+  for (let k = 0; k < ids.length; ++k) {
+    const i = 3 * ids[k];
+    pos[3 * k] = xyz[i];
+    pos[3 * k + 1] = xyz[i + 1];
+    pos[3 * k + 2] = xyz[i + 2];
+  }
   const geo = new THREE.BufferGeometry();
   geo.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-  geo.setAttribute('color', new THREE.BufferAttribute(new Float32Array(ids.length * 3), 3));
+  geo.setAttribute('color', new THREE.BufferAttribute(new Uint8Array(ids.length * 3), 3, true));
   geo.computeBoundingSphere();
   const cloud = new THREE.Points(geo, new THREE.PointsMaterial({ size: 2, sizeAttenuation: false, vertexColors: true }));
   cloud.userData = { idx: ids, storey, layer };
@@ -238,22 +244,39 @@ function makeCloud(ids, storey, layer) {
   return cloud;
 }
 
-function pointColour(mode, i) {
-  if (mode === 'class') return CLASS_COLOURS[S.pts.cls[i]] || CLASS_COLOURS[1];
-  if (mode === 'room') {
-    let c = S.roomRgb.get(S.pts.room[i]);
-    if (!c) S.roomRgb.set(S.pts.room[i], (c = roomColour(S.pts.room[i]).toArray()));
-    return c;
+const bytes = (rgb) => rgb.map((v) => Math.round(v * 255));
+
+// The colour of every point as a table lookup: by class code, room id or one of 64 height steps.
+function colourTable(mode) {
+  const { cls, room, xyz } = S.pts;
+  if (mode === 'class') {
+    const table = Array.from({ length: 256 }, (_, c) => bytes(CLASS_COLOURS[c] || CLASS_COLOURS[1]));
+    return (i) => table[cls[i]];
   }
-  const t = Math.min(1, Math.max(0, (S.pts.xyz[3 * i + 2] + S.origin.z - S.zmin) / Math.max(0.1, S.zmax - S.zmin)));
-  return S.heightRgb[Math.round(t * 63)];
+  if (mode === 'room') {
+    const table = new Map();
+    return (i) => {
+      let c = table.get(room[i]);
+      if (!c) table.set(room[i], (c = bytes(roomColour(room[i]).toArray())));
+      return c;
+    };
+  }
+  const steps = Array.from({ length: 64 }, (_, k) => bytes(new THREE.Color().setHSL(0.66 * (1 - k / 63), 0.8, 0.5).toArray()));
+  const z0 = S.zmin - S.origin.z, span = Math.max(0.1, S.zmax - S.zmin);
+  return (i) => steps[Math.round(Math.min(1, Math.max(0, (xyz[3 * i + 2] - z0) / span)) * 63)];
 }
 
 function colourPoints(mode) {
   S.colourMode = mode;
+  const colour = colourTable(mode);
   for (const cloud of S.clouds) {
-    const col = cloud.geometry.getAttribute('color');
-    cloud.userData.idx.forEach((i, k) => col.array.set(pointColour(mode, i), 3 * k));
+    const col = cloud.geometry.getAttribute('color'), arr = col.array, ids = cloud.userData.idx;
+    for (let k = 0; k < ids.length; ++k) {
+      const c = colour(ids[k]);
+      arr[3 * k] = c[0];
+      arr[3 * k + 1] = c[1];
+      arr[3 * k + 2] = c[2];
+    }
     col.needsUpdate = true;
   }
   drawLegend(mode);
@@ -323,27 +346,36 @@ function makeDoors() {
   }
 }
 
+// The graph in a few draw calls: per storey, one set of line segments per kind of link, one instanced mesh per
+// kind of node (drawn over the links' ends).
 function makeGraph() {
   const data = S.data;
   S.graph = { nodes: data.nodes, links: data.links, adj: data.nodes.map(() => []) };
   data.links.forEach((l, i) => { S.graph.adj[l.a].push(i); S.graph.adj[l.b].push(i); });
-  const mats = { plain: overlayMat(THREE.LineBasicMaterial, { color: 0x1133dd }, 'graph'), door: overlayMat(THREE.LineBasicMaterial, { color: 0xcc22cc }, 'graph'),
-    stair: overlayMat(THREE.LineBasicMaterial, { color: 0x119944 }, 'graph') };
+  const colours = { plain: 0x1133dd, door: 0xcc22cc, stair: 0x119944 }, segs = {};
   for (const l of data.links) {
     const st = data.nodes[l.a].storey;
-    if (!S.groups[st]) continue;
     const kind = l.via === 'stair' ? 'stair' : l.via && l.via !== 'shortcut' && l.via !== 'lattice' ? 'door' : 'plain';
-    add(new THREE.Line(new THREE.BufferGeometry().setFromPoints(l.pl.map((p) => S.P([p[0], p[1], p[2] + 0.05]))), mats[kind]), st, 'graph');
+    const list = (segs[`${st}/${kind}`] ||= []);
+    for (let k = 1; k < l.pl.length; ++k) list.push(S.P([l.pl[k - 1][0], l.pl[k - 1][1], l.pl[k - 1][2] + 0.05]), S.P([l.pl[k][0], l.pl[k][1], l.pl[k][2] + 0.05]));
   }
-  const geo = new THREE.SphereGeometry(0.06, 8, 6);
-  const nodeMat = { junction: overlayMat(THREE.MeshBasicMaterial, { color: 0xdd1111 }, 'graph'),
-    door: overlayMat(THREE.MeshBasicMaterial, { color: 0xcc22cc }, 'graph'), other: overlayMat(THREE.MeshBasicMaterial, { color: 0x222222 }, 'graph') };
-  for (const n of data.nodes) {
-    if (!S.groups[n.storey]) continue;
-    const m = new THREE.Mesh(geo, nodeMat[n.kind] || nodeMat.other);
-    m.position.copy(S.P([n.p[0], n.p[1], n.p[2] + 0.05]));
-    m.userData = { node: n.id };
-    add(m, n.storey, 'graph').renderOrder = ORDER.graph + 0.5;  // the nodes over the links' ends
+  for (const [key, pts] of Object.entries(segs)) {
+    const [st, kind] = key.split('/');
+    if (S.groups[st]) add(new THREE.LineSegments(new THREE.BufferGeometry().setFromPoints(pts), overlayMat(THREE.LineBasicMaterial, { color: colours[kind] }, 'graph')), st, 'graph');
+  }
+  makeNodes();
+}
+
+function makeNodes() {
+  const colours = { junction: 0xdd1111, door: 0xcc22cc, other: 0x222222 }, byKey = {};
+  for (const n of S.data.nodes) (byKey[`${n.storey}/${colours[n.kind] ? n.kind : 'other'}`] ||= []).push(n);
+  const geo = new THREE.SphereGeometry(0.06, 8, 6), m4 = new THREE.Matrix4();
+  for (const [key, nodes] of Object.entries(byKey)) {
+    const [st, kind] = key.split('/');
+    if (!S.groups[st]) continue;
+    const mesh = new THREE.InstancedMesh(geo, overlayMat(THREE.MeshBasicMaterial, { color: colours[kind] }, 'graph'), nodes.length);
+    nodes.forEach((n, i) => mesh.setMatrixAt(i, m4.makeTranslation(S.P([n.p[0], n.p[1], n.p[2] + 0.05]))));
+    add(mesh, st, 'graph').renderOrder = ORDER.graph + 0.5;
   }
 }
 
@@ -456,8 +488,10 @@ function resize() {
 }
 
 function render() {
+  const t = performance.now();
   S.renderer.render(S.scene, camera());
   if (!window.indoormap.ready) {
+    S.timings.push(['first frame', Math.round(performance.now() - t)]);
     window.indoormap.ready = true;
     window.indoormap.readyMs = performance.now();
   }
@@ -810,6 +844,7 @@ function exposeApi() {
     setColour: (mode) => colourPoints(mode),
     view: () => S.mode, setView, setStorey, setTool, setLayer, selectRoom: (id) => selectRoom(id, true),
     selected: () => S.selected ?? null,
+    timings: () => S.timings,
     frameAll: () => frameBox(buildingBox()),
     measured: () => S.measure ?? null,
     toScreen: (p) => toScreen(p),
@@ -847,7 +882,9 @@ function pixelAt(clientX, clientY) {
 }
 
 function main() {
+  const t0 = performance.now();
   S.data = JSON.parse(document.getElementById('indoormap-data').textContent);
+  S.timings = [['parse', Math.round(performance.now() - t0)]];
   S.overlayMats = [];
   S.origin = new THREE.Vector3(...S.data.origin);
   S.P = (p) => new THREE.Vector3(p[0] - S.origin.x, p[1] - S.origin.y, (p[2] ?? 0) - S.origin.z);
@@ -855,23 +892,14 @@ function main() {
   const st = S.data.storeys;
   S.zmin = st.length ? st[0].floor_z : 0;
   S.zmax = st.length ? st[st.length - 1].ceiling_z : 3;
-  S.roomRgb = new Map();
-  S.heightRgb = Array.from({ length: 64 }, (_, k) => new THREE.Color().setHSL(0.66 * (1 - k / 63), 0.8, 0.5).toArray());
   exposeApi();
-  setupScene();
-  makeClouds();
-  makeWalls();
-  makeRooms();
-  makeDoors();
-  makeGraph();
-  drawDiagnostics();
-  setupCameras();
-  setupPanel();
-  colourPoints('class');
-  setView('plan');
-  setTool('select');
-  resize();
-  frameBox(buildingBox());
+  const steps = [setupScene, makeClouds, makeWalls, makeRooms, makeDoors, makeGraph, drawDiagnostics, setupCameras, setupPanel,
+    () => colourPoints('class'), () => setView('plan'), () => setTool('select'), resize, () => frameBox(buildingBox())];
+  for (const f of steps) {
+    const t = performance.now();
+    f();
+    S.timings.push([f.name || 'view', Math.round(performance.now() - t)]);
+  }
 }
 
 try {

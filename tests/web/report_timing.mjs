@@ -28,13 +28,14 @@ try {
     await page.goto(pathToFileURL(path.resolve(report)).href, { timeout: 120000 });
     await page.waitForFunction(() => window.indoormap && window.indoormap.ready, null, { timeout: 120000, polling: 50 });
     const wall = (Date.now() - t0) / 1000;
-    const s = await page.evaluate(() => ({ ms: window.indoormap.readyMs, drawn: window.indoormap.data.points.count, total: window.indoormap.data.points.total }));
+    const s = await page.evaluate(() => ({ ms: window.indoormap.readyMs, drawn: window.indoormap.data.points.count, total: window.indoormap.data.points.total,
+      steps: window.indoormap.timings().map(([k, v]) => `${k} ${v}`).join(', ') }));
     // The page answers: a click on the 3D button switches the view at once.
     const t1 = Date.now();
     await page.click('#view-mode button[data-mode="3d"]');
     await page.waitForFunction(() => window.indoormap.view() === '3d');
     console.log(`run ${k + 1}: interactive after ${(s.ms / 1000).toFixed(2)} s (page), ${wall.toFixed(2)} s (wall); ` +
-      `${s.drawn} of ${s.total} points drawn; view switched in ${((Date.now() - t1) / 1000).toFixed(2)} s${errors.length ? `; errors: ${errors}` : ''}`);
+      `${s.drawn} of ${s.total} points drawn; view switched in ${((Date.now() - t1) / 1000).toFixed(2)} s (ms: ${s.steps})${errors.length ? `; errors: ${errors}` : ''}`);
     await page.close();
   }
 } finally {
