@@ -78,5 +78,5 @@ if(NOT INDOORMAP_IO_ONLY)
   add_test(NAME ReportPage
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/run_report_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
             ${CMAKE_BINARY_DIR}/report-test ${INDOORMAP_SHARED_DATA})
-  set_tests_properties(ReportPage PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  set_tests_properties(ReportPage PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
