@@ -391,6 +391,20 @@ TEST(Rooms, ARoomWithANicheAndAWideJointStaysOneRoom) {
     }
 }
 
+namespace {
+
+// A storey from 0 to 2.6 m, its points 0.3 m below to 3.0 m.
+StoreyInfo one_storey() {
+    StoreyInfo st;
+    st.floor_z = 0.0;
+    st.ceiling_z = 2.6;
+    st.z_min = -0.3;
+    st.z_max = 3.0;
+    return st;
+}
+
+}  // namespace
+
 TEST(Rooms, TheUnseenInteriorBesideFreeSpaceIsFreeButNotTheOutsideOrAPillarsCore) {
     // One storey (floor 0, ceiling 2.6 m) in a dense 60 × 40 column volume of 0.1 m voxels: walls seen all round
     // (x = 5 and 55, y = 5 and 35, with a 0.6 m gap in the top wall no station saw), free space seen in the
@@ -412,11 +426,7 @@ TEST(Rooms, TheUnseenInteriorBesideFreeSpaceIsFreeButNotTheOutsideOrAPillarsCore
             if (wall || pillar_face) set(x, y, 2);
             else if (x < 30 && !pillar) set(x, y, 1);
         }
-    StoreyInfo st;
-    st.floor_z = 0.0;
-    st.ceiling_z = 2.6;
-    st.z_min = -0.3;
-    st.z_max = 3.0;
+    const StoreyInfo st = one_storey();
     RoomParams p;
     EXPECT_GT(free_unseen_interior(V, {st}, p), 0u);
     EXPECT_EQ(V.state[V.index(40, 10, 12)], 1);  // the unseen right half, 1.35 m above the floor
@@ -450,11 +460,7 @@ TEST(Rooms, ASolidBlockTheCorridorTouchesWhereNoRaySawItsFaceStaysUnknown) {
             else if (y > 9 && y < 31 && (x <= 20 || x >= 90)) set(x, y, 1);  // the fans
             else if (y > 131) set(x, y, 1);                                  // the room beyond the block
         }
-    StoreyInfo st;
-    st.floor_z = 0.0;
-    st.ceiling_z = 2.6;
-    st.z_min = -0.3;
-    st.z_max = 3.0;
+    const StoreyInfo st = one_storey();
     RoomParams p;
     RoomVolume W = V;
     EXPECT_GT(free_unseen_interior(W, {st}, p), 0u);
