@@ -21,6 +21,17 @@ if(NOT INDOORMAP_IO_ONLY)
   find_package(CGAL REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+  # IfcPlusPlus (Debian's libifcplusplus-dev: IFC4 classes, STEP reader and writer, carve geometry) installs
+  # its libraries under /usr/lib/ifcplusplus without a CMake or pkg-config file.
+  find_path(IFCPP_INCLUDE_DIR ifcpp/model/BuildingModel.h REQUIRED)
+  find_library(IFCPP_LIBRARY IfcPlusPlus PATHS /usr/lib/ifcplusplus REQUIRED)
+  find_library(IFCPP_CARVE_LIBRARY carve PATHS /usr/lib/ifcplusplus REQUIRED)
+  add_library(IfcPlusPlus::IfcPlusPlus UNKNOWN IMPORTED)
+  set_target_properties(IfcPlusPlus::IfcPlusPlus PROPERTIES IMPORTED_LOCATION ${IFCPP_LIBRARY}
+                        INTERFACE_INCLUDE_DIRECTORIES ${IFCPP_INCLUDE_DIR})
+  add_library(IfcPlusPlus::carve UNKNOWN IMPORTED)
+  set_target_properties(IfcPlusPlus::carve PROPERTIES IMPORTED_LOCATION ${IFCPP_CARVE_LIBRARY}
+                        INTERFACE_INCLUDE_DIRECTORIES ${IFCPP_INCLUDE_DIR})
   # report.html inlines three.js: the viewer in web/ is bundled by esbuild from the npm packages that
   # scripts/install-deps.sh installs there (npm ci, from web/package-lock.json).
   find_program(INDOORMAP_ESBUILD esbuild PATHS ${PROJECT_SOURCE_DIR}/web/node_modules/.bin NO_DEFAULT_PATH)

@@ -10,6 +10,7 @@ PACKAGES=(
   # libraries (see docs/DESIGN.md §3)
   libeigen3-dev libtbb-dev libfmt-dev libspdlog-dev nlohmann-json3-dev libcli11-dev libnanoflann-dev
   libboost-graph-dev libpcl-dev libopenvdb-dev libembree-dev libcgal-dev libcairo2-dev libpng-dev liblzf-dev libyaml-cpp-dev libpugixml-dev
+  libifcplusplus-dev  # IFC4 classes, STEP writer and reader (building.ifc)
   # tests and benchmarks (Chromium for the report page, GDAL and xmllint read our exports as QGIS would)
   libgtest-dev libgmock-dev libbenchmark-dev chromium libxml2-utils gdal-bin
 )

@@ -139,12 +139,19 @@ if(NOT INDOORMAP_IO_ONLY)
 
   add_library(indoormap_outputs STATIC
     outputs/dxf.cpp
+    outputs/ifc.cpp
+    outputs/ifc_doors_stairs.cpp
+    outputs/ifc_input.cpp
+    outputs/ifc_project.cpp
+    outputs/ifc_spaces.cpp
+    outputs/ifc_walls.cpp
     outputs/indoorgml.cpp
     outputs/labels.cpp
     outputs/report_html.cpp
     outputs/stage_outputs.cpp
     ${REPORT_ASSETS})
   target_link_libraries(indoormap_outputs PUBLIC indoormap_navigation indoormap_walls nlohmann_json::nlohmann_json
-                                          PRIVATE indoormap_report indoormap_io OpenVDB::openvdb fmt::fmt)
+                                          PRIVATE indoormap_report indoormap_io OpenVDB::openvdb fmt::fmt IfcPlusPlus::IfcPlusPlus)
+  target_compile_definitions(indoormap_outputs PRIVATE INDOORMAP_VERSION="${PROJECT_VERSION}")
   add_library(indoormap::outputs ALIAS indoormap_outputs)
 endif()

@@ -2,6 +2,7 @@ add_executable(indoormap
   main.cpp
   cmd_compare.cpp
   cmd_eval.cpp
+  cmd_export_ifc.cpp
   cmd_info.cpp
   cmd_navgraph.cpp
   cmd_preprocess.cpp

@@ -1,11 +1,12 @@
 // indoormap run IN... --out DIR — the whole building: preprocess → storeys → walls → rooms → navigation,
 // the stages sharing ids (graph nodes know their room, doors of the rooms stage are portal nodes), then the
-// exports (labelled points, DXF, IndoorGML) and report.html. indoormap config --defaults prints every parameter.
+// exports (labelled points, DXF, IndoorGML, IFC) and report.html. indoormap config --defaults prints every parameter.
 #include "commands.hpp"
 #include "run_config.hpp"
 
 #include "indoormap/core/error.hpp"
 #include "indoormap/io/json_io.hpp"
+#include "indoormap/outputs/ifc.hpp"
 #include "indoormap/outputs/outputs.hpp"
 
 #include <fmt/format.h>
@@ -96,6 +97,8 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     outputs::write_labelled_points(dir, scans.points, labels, o.laz);
     outputs::write_dxf(dir / "building.dxf", pre.storeys, plans, &seg, &graph);
     outputs::write_indoorgml(dir / "building.gml", pre.storeys, seg, graph);
+    // From the files just written, as export-ifc rebuilds it.
+    outputs::write_ifc(dir / "building.ifc", outputs::read_bim_input(dir));
     lap("exports");
     bar.advance();
 

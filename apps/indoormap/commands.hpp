@@ -52,5 +52,6 @@ void add_rooms(CLI::App& app, Runner* run);
 void add_compare(CLI::App& app, Runner* run);
 void add_navgraph(CLI::App& app, Runner* run);
 void add_run(CLI::App& app, Runner* run);
+void add_export_ifc(CLI::App& app, Runner* run);
 
 }  // namespace indoormap::cli

@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
     cli::add_compare(app, &run);
     cli::add_navgraph(app, &run);
     cli::add_run(app, &run);
+    cli::add_export_ifc(app, &run);
 
     try {
         app.parse(argc, argv);

@@ -18,7 +18,7 @@ namespace indoormap::outputs {
 const std::vector<std::string> kWallFiles{"walls.geojson", "rooms_from_walls.geojson", "openings.geojson", "floorplan.png", "floorplan.svg"};
 const std::vector<std::string> kRoomFiles{"rooms.json", "rooms.geojson", "doors.geojson", "rooms.ply", "rooms.vdb"};
 const std::vector<std::string> kNavFiles{"navgraph.geojson", "navgraph.json", "navgraph.graphml"};
-const std::vector<std::string> kExportFiles{"classes.ply", "classes.las", "building.dxf", "building.gml", "report.html", "summary.json"};
+const std::vector<std::string> kExportFiles{"classes.ply", "classes.las", "building.dxf", "building.gml", "building.ifc", "report.html", "summary.json"};
 
 namespace {
 
