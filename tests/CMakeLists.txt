@@ -65,6 +65,11 @@ if(NOT INDOORMAP_IO_ONLY)
   indoormap_test(test_outputs
     SOURCES outputs/test_outputs.cpp
     LIBS indoormap_outputs indoormap_io)
+  # building.ifc read back with IfcPlusPlus; the CLI's run and export-ifc.
+  indoormap_test(test_ifc
+    SOURCES outputs/test_ifc.cpp
+    LIBS indoormap_outputs indoormap_io IfcPlusPlus::IfcPlusPlus nlohmann_json::nlohmann_json)
+  add_dependencies(test_ifc indoormap)
 endif()
 
 if(NOT INDOORMAP_IO_ONLY)

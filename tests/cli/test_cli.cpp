@@ -278,7 +278,7 @@ TEST(Cli, RunWritesEveryStageAndExportAndRefusesToOverwrite) {
     ASSERT_EQ(r.code, 0) << r.err;
     for (const char* f : {"walls.geojson", "rooms_from_walls.geojson", "openings.geojson", "floorplan.png", "floorplan.svg", "rooms.json",
                           "rooms.geojson", "doors.geojson", "rooms.ply", "rooms.vdb", "navgraph.geojson", "navgraph.json", "navgraph.graphml",
-                          "storeys.json", "classes.ply", "classes.las", "building.dxf", "building.gml", "report.html", "summary.json"})
+                          "storeys.json", "classes.ply", "classes.las", "building.dxf", "building.gml", "building.ifc", "report.html", "summary.json"})
         EXPECT_TRUE(std::filesystem::exists(d / "o" / f)) << f;
     const auto summary = nlohmann::json::parse(r.out);
     EXPECT_EQ(summary["storeys"], 1);
@@ -397,7 +397,7 @@ TEST(Cli, RunGivesTheSameFilesForAnyThreadCount) {
     const std::string in = (d / "in").string() + "/scan.ply --trajectory " + (d / "in").string() + "/trajectory.txt";
     for (int t : {1, 2}) ASSERT_EQ(run("-q --threads " + std::to_string(t) + " run " + in + " --out " + (d / ("t" + std::to_string(t))).string(), d).code, 0);
     for (const char* f : {"walls.geojson", "rooms.json", "rooms.geojson", "doors.geojson", "navgraph.json", "building.gml", "building.dxf",
-                          "classes.las", "storeys.json"})
+                          "building.ifc", "classes.las", "storeys.json"})
         EXPECT_EQ(slurp(d / "t1" / f), slurp(d / "t2" / f)) << f;
 }
 
