@@ -182,6 +182,7 @@ void check_references(const fs::path& ifc, const ReadBack& rb) {
         for (auto it = std::sregex_iterator(args.begin(), args.end(), ref); it != std::sregex_iterator(); ++it) used.insert(std::stol((*it)[1]));
     }
     for (long id : used) EXPECT_TRUE(defined.count(id)) << "#" << id << " is referenced but not defined";
+    EXPECT_EQ(s.find("IFCSIUNIT($"), std::string::npos) << "IfcSIUnit's Dimensions is derived: '*'";
     EXPECT_EQ(defined.size(), rb.model->getMapIfcEntities().size());
 }
 
