@@ -69,7 +69,7 @@ BimInput read_bim_input(const std::filesystem::path& run_dir);
 
 /// Sizes the run's files do not hold, with the values written when they are missing.
 struct IfcParams {
-    double default_thickness_m = 0.1;  ///< a wall seen from one face only (said in its Pset_WallCommon note) [m]
+    double default_thickness_m = 0.1;  ///< a wall seen from one face only (said in its Indoormap_Wall properties) [m]
     double door_height_m = 2.0;        ///< an opening of the walls stage open to the floor [m, capped below the ceiling]
     double window_sill_m = 0.9;        ///< an opening above a sill: from here ... [m above the floor]
     double window_head_m = 2.1;        ///< ... to here [m above the floor, capped below the ceiling]
