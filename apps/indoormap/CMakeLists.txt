@@ -3,6 +3,7 @@ add_executable(indoormap
   cmd_compare.cpp
   cmd_convert.cpp
   cmd_eval.cpp
+  cmd_export_ifc.cpp
   cmd_info.cpp
   cmd_navgraph.cpp
   cmd_preprocess.cpp

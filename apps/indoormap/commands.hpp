@@ -53,5 +53,6 @@ void add_compare(CLI::App& app, Runner* run);
 void add_navgraph(CLI::App& app, Runner* run);
 void add_run(CLI::App& app, Runner* run);
 void add_convert(CLI::App& app, Runner* run);
+void add_export_ifc(CLI::App& app, Runner* run);
 
 }  // namespace indoormap::cli
