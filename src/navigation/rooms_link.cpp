@@ -215,10 +215,42 @@ void reach_every_room(NavGraph& g, const RoomSegmentation& seg) {
     }
 }
 
-// A door whose two rooms the graph does not connect: a door node and links along the cheapest non-wall
-// paths to the nearest node of each room (marked via = "door").
-void join_through_door(NavGraph& g, const DoorInfo& d) {
+// Whether the graph joins the door's two rooms at all (a node of one and a node of the other in one component).
+bool rooms_connected(const NavGraph& g, const DoorInfo& d) {
     const auto cc = node_components(g);
+    std::set<int> ca;
+    for (std::size_t i = 0; i < g.nodes.size(); ++i)
+        if (on_door_storey(g.nodes[i], d) && g.nodes[i].room == d.room_a) ca.insert(cc[i]);
+    for (std::size_t i = 0; i < g.nodes.size(); ++i)
+        if (on_door_storey(g.nodes[i], d) && g.nodes[i].room == d.room_b && ca.count(cc[i])) return true;
+    return false;
+}
+
+// Whether a link of the graph joins the door's two rooms directly: from a node of one to a node of the other,
+// or through a node in the door itself.
+bool door_passed(const NavGraph& g, const DoorInfo& d) {
+    std::vector<std::set<int>> rooms_next(g.nodes.size());
+    for (const auto& l : g.links) {
+        const auto& na = g.nodes[std::size_t(l.a)];
+        const auto& nb = g.nodes[std::size_t(l.b)];
+        if (!on_door_storey(na, d) || !on_door_storey(nb, d)) continue;
+        if ((na.room == d.room_a && nb.room == d.room_b) || (na.room == d.room_b && nb.room == d.room_a)) return true;
+        rooms_next[std::size_t(l.a)].insert(nb.room);
+        rooms_next[std::size_t(l.b)].insert(na.room);
+    }
+    for (std::size_t i = 0; i < g.nodes.size(); ++i)
+        if (g.nodes[i].door == d.id && rooms_next[i].count(d.room_a) && rooms_next[i].count(d.room_b)) return true;
+    return false;
+}
+
+// A door no link passes (closed, too narrow for the agent's clearance, under a lintel below the head, or its
+// two rooms joined only the long way round): a door node and links along the cheapest non-wall paths to the
+// nearest node of each room (marked via = "door").
+void join_through_door(NavGraph& g, const DoorInfo& d) {
+    // A contact a person could not pass upright or stooping (a gap under a wall, a crack beside a jamb) only
+    // when the graph has no other way between its rooms.
+    const bool passable = d.width_m >= 0.6 && d.height_m >= 1.5;
+    if (passable ? door_passed(g, d) : rooms_connected(g, d)) return;
     std::vector<int> in_a, in_b;
     for (std::size_t i = 0; i < g.nodes.size(); ++i) {
         const auto& n = g.nodes[i];
@@ -227,9 +259,6 @@ void join_through_door(NavGraph& g, const DoorInfo& d) {
         if (n.room == d.room_b) in_b.push_back(int(i));
     }
     if (in_a.empty() || in_b.empty()) return;
-    for (int a : in_a)
-        for (int b : in_b)
-            if (cc[std::size_t(a)] == cc[std::size_t(b)]) return;
     const int storey = g.nodes[std::size_t(in_a.front())].storey;
     const NavRaster* R = g.raster(storey);
     if (!R) return;

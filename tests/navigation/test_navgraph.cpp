@@ -124,6 +124,20 @@ TEST(NavGraph, JoinedToTheRoomsStageEveryDoorIsCrossedAndNoMarkedLinkCrossesAWal
             bool joined = false;
             for (int c : ca) joined = joined || cb.count(c);
             EXPECT_TRUE(joined) << preset << ": door " << d.id << " between rooms " << d.room_a << " and " << d.room_b;
+            // A door a person passes is crossed by a link of its own: from one room to the other, or through a
+            // node in it — not only the long way round through other rooms.
+            if (d.width_m < 0.6 || d.height_m < 1.5) continue;
+            std::vector<std::set<int>> next(g.nodes.size());
+            bool direct = false;
+            for (const auto& l : g.links) {
+                const int ra = g.nodes[std::size_t(l.a)].room, rb = g.nodes[std::size_t(l.b)].room;
+                direct = direct || (ra == d.room_a && rb == d.room_b) || (ra == d.room_b && rb == d.room_a);
+                next[std::size_t(l.a)].insert(rb);
+                next[std::size_t(l.b)].insert(ra);
+            }
+            for (std::size_t i = 0; i < g.nodes.size(); ++i)
+                direct = direct || (g.nodes[i].door == d.id && next[i].count(d.room_a) && next[i].count(d.room_b));
+            EXPECT_TRUE(direct) << preset << ": door " << d.id << " between rooms " << d.room_a << " and " << d.room_b << " has no link through it";
         }
         // Against the truth: every pair of rooms joined by an open door is joined by the graph.
         const NavMetrics m = evaluate_navgraph(g, sc.truth, 0.3);
