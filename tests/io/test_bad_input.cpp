@@ -173,3 +173,72 @@ TEST(BadInput, FailedWriteLeavesNoFile) {
     EXPECT_TRUE(std::filesystem::is_empty(d.path()));
     EXPECT_THROW(io::write_cloud(d / "no" / "such" / "dir.ply", test::random_cloud(3)), InputError);
 }
+
+// Mutated files of every format — bytes flipped, cut short, header digits changed, a header line doubled or
+// dropped — end in a cloud that is consistent or in one InputError line naming the file; never a crash, a hang
+// or another exception (this file runs under ASan/UBSan in scripts/test.sh).
+TEST(BadInput, MutatedFilesOfEveryFormatGiveACloudOrOneLine) {
+    test::TempDir d;
+    PointCloud c = test::random_cloud(200, Eigen::Vector3d(1000, 2000, 10), 7);
+    c.intensity.resize(c.size());
+    c.classification.resize(c.size());
+    for (std::size_t i = 0; i < c.size(); ++i) c.intensity[i] = float(i % 97), c.classification[i] = std::uint8_t(i % 7);
+    std::vector<std::pair<std::string, std::string>> sources;  // name, bytes
+    for (const char* name : {"b.ply", "a.ply", "b.pcd", "a.pcd", "p.las", "p.laz", "t.xyz"}) {
+        io::WriteOptions w;
+        w.encoding = name[0] == 'a' ? io::Encoding::Ascii : io::Encoding::Binary;
+        io::write_cloud(d / name, c, w);
+        std::ifstream f(d / name, std::ios::binary);
+        sources.push_back({name, std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>())});
+    }
+    std::mt19937 rng(2026);
+    auto pick = [&](std::size_t n) { return n ? std::size_t(rng() % n) : 0; };
+    auto mutate = [&](std::string s, int kind) {
+        switch (kind) {
+            case 0:  // flip bytes anywhere
+                for (int k = 0; k < 4; ++k) s[pick(s.size())] ^= char(1 << (rng() % 8));
+                return s;
+            case 1:  // cut short
+                return s.substr(0, pick(s.size()));
+            case 2: {  // a digit of the header (the first 400 bytes) changed
+                for (int k = 0; k < 40; ++k)
+                    if (const std::size_t at = pick(std::min<std::size_t>(400, s.size())); s[at] >= '0' && s[at] <= '9') {
+                        s[at] = char('0' + rng() % 10);
+                        break;
+                    }
+                return s;
+            }
+            case 3: {  // a byte of the binary header (LAS: counts, offsets, scales) set to 0xFF
+                s[pick(std::min<std::size_t>(375, s.size()))] = char(0xFF);
+                return s;
+            }
+            default: {  // a line of the first 400 bytes doubled or dropped
+                const std::size_t a = s.find('\n', pick(std::min<std::size_t>(400, s.size())));
+                if (a == std::string::npos) return s;
+                const std::size_t b = s.find('\n', a + 1);
+                if (b == std::string::npos) return s;
+                return rng() % 2 ? s.substr(0, a + 1) + s.substr(b + 1) : s.substr(0, b + 1) + s.substr(a + 1);
+            }
+        }
+    };
+    std::size_t files = 0, errors = 0;
+    for (const auto& [name, bytes] : sources)
+        for (int m = 0; m < 60; ++m) {
+            const std::filesystem::path p = d / ("m" + std::to_string(files++) + "_" + name);
+            write_bytes(p, mutate(bytes, m % 5));
+            try {
+                const io::CloudFile f = io::read_cloud(p);
+                f.cloud.check_consistent();
+            } catch (const InputError& e) {
+                ++errors;
+                const std::string msg = e.what();
+                EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+                EXPECT_NE(msg.find(p.string()), std::string::npos) << msg;
+            } catch (const std::exception& e) {
+                ADD_FAILURE() << name << " mutation " << m << ": not an InputError: " << e.what();
+            }
+            std::filesystem::remove(p);
+        }
+    EXPECT_EQ(files, 420u);
+    EXPECT_GT(errors, files / 4) << "most cut-short files at least should be refused";
+}
