@@ -3,25 +3,11 @@
 // are built around) that the walls happen to enclose, not a room. See steps.hpp.
 #include "steps.hpp"
 
+#include "indoormap/core/geometry2d.hpp"
+
 #include <cmath>
-#include <limits>
 
 namespace indoormap {
-
-namespace {
-
-/// The distance from q to the nearest edge of the closed ring r.
-double distance_to_ring(const std::vector<Eigen::Vector2d>& r, const Eigen::Vector2d& q) {
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < r.size(); ++i) {
-        const Eigen::Vector2d a = r[i], d = r[(i + 1) % r.size()] - a;
-        const double t = d.squaredNorm() > 0 ? std::clamp((q - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-        best = std::min(best, (a + t * d - q).norm());
-    }
-    return best;
-}
-
-}  // namespace
 
 void keep_seen_faces(std::vector<RoomFace>& faces, const PointCloud& cloud, const StoreyInfo& st) {
     if (faces.empty() || cloud.empty()) return;
@@ -50,8 +36,8 @@ void keep_seen_faces(std::vector<RoomFace>& faces, const PointCloud& cloud, cons
         for (int y = std::max(0, int((flo.y() - lo.y()) / cell)); y < std::min(ny, int((fhi.y() - lo.y()) / cell) + 1); ++y)
             for (int x = std::max(0, int((flo.x() - lo.x()) / cell)); x < std::min(nx, int((fhi.x() - lo.x()) / cell) + 1); ++x) {
                 const Eigen::Vector2d c = lo + Eigen::Vector2d(x + 0.5, y + 0.5) * cell;
-                if (!f.contains(c) || distance_to_ring(f.ring, c) < margin) continue;
-                if (std::any_of(f.holes.begin(), f.holes.end(), [&](const auto& h) { return distance_to_ring(h, c) < margin; })) continue;
+                if (!f.contains(c) || distance_to_edges(f.ring, c) < margin) continue;
+                if (std::any_of(f.holes.begin(), f.holes.end(), [&](const auto& h) { return distance_to_edges(h, c) < margin; })) continue;
                 ++inside;
                 n += seen[std::size_t(y) * std::size_t(nx) + std::size_t(x)];
             }

@@ -25,12 +25,16 @@ inline double distance_to_segment(const Eigen::Vector2d& q, const Eigen::Vector2
     return (a + t * ab - q).norm();
 }
 
-/// Plan distance from q to a ring's area: 0 inside, else to its nearest edge.
-inline double distance_to_ring(const std::vector<Eigen::Vector2d>& r, const Eigen::Vector2d& q) {
-    if (point_in_ring(r, q)) return 0.0;
+/// Plan distance from q to a ring's nearest edge, inside or outside it.
+inline double distance_to_edges(const std::vector<Eigen::Vector2d>& r, const Eigen::Vector2d& q) {
     double best = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) best = std::min(best, distance_to_segment(q, r[j], r[i]));
     return best;
+}
+
+/// Plan distance from q to a ring's area: 0 inside, else to its nearest edge.
+inline double distance_to_ring(const std::vector<Eigen::Vector2d>& r, const Eigen::Vector2d& q) {
+    return point_in_ring(r, q) ? 0.0 : distance_to_edges(r, q);
 }
 
 }  // namespace indoormap
