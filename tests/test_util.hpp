@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -33,6 +35,18 @@ public:
 private:
     std::filesystem::path path_;
 };
+
+/// The bytes of a file ("" when it cannot be read).
+inline std::string slurp(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// Writes `s` to `p`, byte for byte.
+inline void write_bytes(const std::filesystem::path& p, const std::string& s) {
+    std::ofstream f(p, std::ios::binary);
+    f.write(s.data(), std::streamsize(s.size()));
+}
 
 /// A cloud of n points in a 10 m box around `origin`, with every optional field and two extra fields.
 inline PointCloud random_cloud(std::size_t n, Eigen::Vector3d origin = Eigen::Vector3d::Zero(), unsigned seed = 1) {

@@ -25,12 +25,7 @@ struct Result {
     std::string out, err;
 };
 
-std::string slurp(const std::filesystem::path& p) {
-    std::ifstream f(p);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
+using test::slurp;
 
 Result run(const std::string& args, const test::TempDir& dir, const std::string& env = "") {
     const auto out = dir / "stdout.txt", err = dir / "stderr.txt";

@@ -3,6 +3,7 @@
 #include "indoormap/io/cloud_io.hpp"
 #include "indoormap/io/file.hpp"
 
+#include "read_error.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -13,23 +14,8 @@ using namespace indoormap;
 
 namespace {
 
-void write_bytes(const std::filesystem::path& p, const std::string& s) {
-    std::ofstream f(p, std::ios::binary);
-    f.write(s.data(), std::streamsize(s.size()));
-}
-
-// Reads `p` expecting an InputError whose one-line message names the file and contains `needle`.
-void expect_error(const std::filesystem::path& p, const std::string& needle, io::ReadOptions o = {}) {
-    try {
-        io::read_cloud(p, o);
-        FAIL() << "no error for " << p;
-    } catch (const InputError& e) {
-        const std::string m = e.what();
-        EXPECT_NE(m.find(p.string()), std::string::npos) << m;
-        EXPECT_NE(m.find(needle), std::string::npos) << "expected '" << needle << "' in: " << m;
-        EXPECT_EQ(m.find('\n'), std::string::npos) << "message is not one line: " << m;
-    }
-}
+using test::expect_read_error;
+using test::write_bytes;
 
 std::string binary_ply(std::size_t declared, std::size_t actual) {
     std::string s = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(declared) +
@@ -42,55 +28,55 @@ std::string binary_ply(std::size_t declared, std::size_t actual) {
 
 TEST(BadInput, MissingFile) {
     test::TempDir d;
-    expect_error(d / "nothing.ply", "no such file");
+    expect_read_error(d / "nothing.ply", "no such file");
 }
 
 TEST(BadInput, EmptyFile) {
     test::TempDir d;
     for (const char* name : {"e.ply", "e.pcd", "e.las", "e.xyz"}) {
         write_bytes(d / name, "");
-        expect_error(d / name, "empty");
+        expect_read_error(d / name, "empty");
     }
 }
 
 TEST(BadInput, Directory) {
     test::TempDir d;
     std::filesystem::create_directories(d / "dir.ply");
-    expect_error(d / "dir.ply", "directory");
+    expect_read_error(d / "dir.ply", "directory");
 }
 
 TEST(BadInput, TruncatedBinaryBodies) {
     test::TempDir d;
     write_bytes(d / "t.ply", binary_ply(100, 60));
-    expect_error(d / "t.ply", "truncated");
+    expect_read_error(d / "t.ply", "truncated");
     std::string pcd = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 50\nHEIGHT 1\nPOINTS 50\nDATA binary\n";
     pcd.append(12 * 10, '\0');
     write_bytes(d / "t.pcd", pcd);
-    expect_error(d / "t.pcd", "truncated");
+    expect_read_error(d / "t.pcd", "truncated");
     // A LAS file cut in its point data: write a valid one, then chop it.
     PointCloud c = test::random_cloud(100);
     io::write_cloud(d / "ok.las", c);
     std::ifstream in(d / "ok.las", std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(in)), {});
     write_bytes(d / "t.las", bytes.substr(0, bytes.size() - 500));
-    expect_error(d / "t.las", "truncated");
+    expect_read_error(d / "t.las", "truncated");
     write_bytes(d / "h.las", bytes.substr(0, 100));
-    expect_error(d / "h.las", "truncated");
+    expect_read_error(d / "h.las", "truncated");
 }
 
 TEST(BadInput, HeaderThatLiesAboutItsCount) {
     test::TempDir d;
     write_bytes(d / "more.ply", binary_ply(10, 40));
-    expect_error(d / "more.ply", "declares 10 vertices");
+    expect_read_error(d / "more.ply", "declares 10 vertices");
     write_bytes(d / "a.ply", "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\n"
                              "property float z\nend_header\n1 2 3\n4 5 6\n");
-    expect_error(d / "a.ply", "declares 5 vertices");
+    expect_read_error(d / "a.ply", "declares 5 vertices");
     write_bytes(d / "p.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
                              "POINTS 4\nDATA ascii\n1 2 3\n1 2 3\n1 2 3\n1 2 3\n");
-    expect_error(d / "p.pcd", "inconsistent");
+    expect_read_error(d / "p.pcd", "inconsistent");
     write_bytes(d / "q.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
                              "POINTS 2\nDATA ascii\n1 2 3\n1 2 3\n1 2 3\n");
-    expect_error(d / "q.pcd", "more data");
+    expect_read_error(d / "q.pcd", "more data");
     PointCloud c = test::random_cloud(10);
     io::write_cloud(d / "ok.las", c);
     std::ifstream in(d / "ok.las", std::ios::binary);
@@ -100,7 +86,7 @@ TEST(BadInput, HeaderThatLiesAboutItsCount) {
     std::uint64_t liar = 30;
     std::memcpy(bytes.data() + 247, &liar, 8);
     write_bytes(d / "l.las", bytes);
-    expect_error(d / "l.las", "declares 30 points");
+    expect_read_error(d / "l.las", "declares 30 points");
     liar = 3;
     std::memcpy(bytes.data() + 247, &liar, 8);
     write_bytes(d / "fewer.las", bytes);
@@ -113,25 +99,25 @@ TEST(BadInput, GarbageBytes) {
     std::mt19937 rng(3);
     for (int i = 0; i < 5000; ++i) junk += char(rng());
     write_bytes(d / "g.ply", junk);
-    expect_error(d / "g.ply", "not a PLY");
+    expect_read_error(d / "g.ply", "not a PLY");
     write_bytes(d / "g.las", junk);
-    expect_error(d / "g.las", "not a LAS");
+    expect_read_error(d / "g.las", "not a LAS");
     write_bytes(d / "g.xyz", junk);
-    expect_error(d / "g.xyz", "binary data");
+    expect_read_error(d / "g.xyz", "binary data");
     write_bytes(d / "g.pcd", "hello world\nthis is text\n");
-    expect_error(d / "g.pcd", "not a PCD");
+    expect_read_error(d / "g.pcd", "not a PCD");
     write_bytes(d / "h.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty quux x\nend_header\n");
-    expect_error(d / "h.ply", "unknown property type");
+    expect_read_error(d / "h.ply", "unknown property type");
     write_bytes(d / "w.xyz", "1 2 3\n4 five 6\n");
-    expect_error(d / "w.xyz", "line 2");
+    expect_read_error(d / "w.xyz", "line 2");
     write_bytes(d / "c.xyz", "1 2 3\n4 5\n");
-    expect_error(d / "c.xyz", "expected 3 values");
+    expect_read_error(d / "c.xyz", "expected 3 values");
 }
 
 TEST(BadInput, NonFiniteCoordinates) {
     test::TempDir d;
     write_bytes(d / "n.xyz", "1 2 3\nnan 2 3\n4 inf 6\n7 8 9\n");
-    expect_error(d / "n.xyz", "non-finite");
+    expect_read_error(d / "n.xyz", "non-finite");
     io::ReadOptions drop;
     drop.drop_invalid = true;
     const auto f = io::read_cloud(d / "n.xyz", drop);
@@ -139,18 +125,18 @@ TEST(BadInput, NonFiniteCoordinates) {
     EXPECT_EQ(f.dropped_invalid, 2u);
     write_bytes(d / "n.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
                              "property float z\nend_header\n1 NaN 2\n");
-    expect_error(d / "n.ply", "non-finite");
+    expect_read_error(d / "n.ply", "non-finite");
 }
 
 TEST(BadInput, UnknownExtensionLazAndForeignContent) {
     test::TempDir d;
     write_bytes(d / "a.foo", "1 2 3\n");
-    expect_error(d / "a.foo", "unknown point-cloud format");
+    expect_read_error(d / "a.foo", "unknown point-cloud format");
     // LAZ is read now: a LAZ file too short for a header is bad input like a LAS one.
     write_bytes(d / "a.laz", "LASF");
-    expect_error(d / "a.laz", "truncated");
+    expect_read_error(d / "a.laz", "truncated");
     write_bytes(d / "a.e57", "ASTM-E57");  // read now, but 8 bytes are no E57 file
-    expect_error(d / "a.e57", "truncated");
+    expect_read_error(d / "a.e57", "truncated");
     // The compression bit of the point format without the laszip VLR that says how.
     PointCloud c = test::random_cloud(10);
     io::write_cloud(d / "ok.las", c);
@@ -158,9 +144,9 @@ TEST(BadInput, UnknownExtensionLazAndForeignContent) {
     std::string bytes((std::istreambuf_iterator<char>(in)), {});
     bytes[104] = char(std::uint8_t(bytes[104]) | 0x80);
     write_bytes(d / "z.las", bytes);
-    expect_error(d / "z.las", "LAZ");
+    expect_read_error(d / "z.las", "LAZ");
     write_bytes(d / "e.ply", "ASTM-E57 pretending");
-    expect_error(d / "e.ply", "E57");
+    expect_read_error(d / "e.ply", "E57");
 }
 
 TEST(BadInput, FailedWriteLeavesNoFile) {
@@ -188,8 +174,7 @@ TEST(BadInput, MutatedFilesOfEveryFormatGiveACloudOrOneLine) {
         io::WriteOptions w;
         w.encoding = name[0] == 'a' ? io::Encoding::Ascii : io::Encoding::Binary;
         io::write_cloud(d / name, c, w);
-        std::ifstream f(d / name, std::ios::binary);
-        sources.push_back({name, std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>())});
+        sources.push_back({name, test::slurp(d / name)});
     }
     std::mt19937 rng(2026);
     auto pick = [&](std::size_t n) { return n ? std::size_t(rng() % n) : 0; };

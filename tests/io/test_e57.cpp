@@ -6,6 +6,7 @@
 #include "indoormap/io/scan_set_io.hpp"
 
 #include "e57_test_file.hpp"
+#include "read_error.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -24,28 +25,9 @@ namespace e57t = indoormap::test::e57;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-}
-
-void write_bytes(const fs::path& p, const std::string& s) {
-    std::ofstream f(p, std::ios::binary);
-    f.write(s.data(), std::streamsize(s.size()));
-}
-
-// Reads `p` expecting one InputError line that names the file and contains `needle`.
-void expect_error(const fs::path& p, const std::string& needle) {
-    try {
-        io::read_cloud(p);
-        ADD_FAILURE() << "no error for " << p;
-    } catch (const InputError& e) {
-        const std::string m = e.what();
-        EXPECT_NE(m.find(p.string()), std::string::npos) << m;
-        EXPECT_NE(m.find(needle), std::string::npos) << "expected '" << needle << "' in: " << m;
-        EXPECT_EQ(m.find('\n'), std::string::npos) << "message is not one line: " << m;
-    }
-}
+using test::expect_read_error;
+using test::slurp;
+using test::write_bytes;
 
 template <class T>
 T get(const std::string& s, std::size_t at) {
@@ -142,11 +124,11 @@ TEST(E57Shared, ZeroPointsIsAValidEmptyScan) {
 
 TEST(E57Shared, BrokenFilesAreRefusedWithOneLine) {
     INDOORMAP_REQUIRE_SHARED(dir, "e57");
-    expect_error(dir / "ZeroPointsInvalid.e57", "invalid CompressedVector header");
-    expect_error(dir / "InvalidCVHeader.e57", "invalid CompressedVector header");
-    expect_error(dir / "bad-crc.e57", "page 0");
-    expect_error(dir / "bad-crc.e57", "CRC-32C");
-    expect_error(dir / "empty.e57", "no 3D scans");
+    expect_read_error(dir / "ZeroPointsInvalid.e57", "invalid CompressedVector header");
+    expect_read_error(dir / "InvalidCVHeader.e57", "invalid CompressedVector header");
+    expect_read_error(dir / "bad-crc.e57", "page 0");
+    expect_read_error(dir / "bad-crc.e57", "CRC-32C");
+    expect_read_error(dir / "empty.e57", "no 3D scans");
 }
 
 TEST(E57Shared, TruncatedAndLyingBunniesAreRefused) {
@@ -154,21 +136,21 @@ TEST(E57Shared, TruncatedAndLyingBunniesAreRefused) {
     test::TempDir d;
     const std::string bunny = slurp(dir / "bunnyDouble.e57");
     write_bytes(d / "cut.e57", bunny.substr(0, 500000));
-    expect_error(d / "cut.e57", "truncated");
+    expect_read_error(d / "cut.e57", "truncated");
     write_bytes(d / "head.e57", bunny.substr(0, 30));
-    expect_error(d / "head.e57", "truncated");
+    expect_read_error(d / "head.e57", "truncated");
     // Whole pages kept and the header's length made to match: the XML is then past the end.
     std::string pages = bunny.substr(0, 100 * 1024);
     const std::uint64_t len = pages.size();
     std::memcpy(pages.data() + 16, &len, 8);
     e57t::fix_checksums(pages);
     write_bytes(d / "pages.e57", pages);
-    expect_error(d / "pages.e57", "XML section");
+    expect_read_error(d / "pages.e57", "XML section");
     // One byte changed in the points: the page it is on is named.
     std::string flipped = bunny;
     flipped[5 * 1024 + 17] ^= 0x20;
     write_bytes(d / "flip.e57", flipped);
-    expect_error(d / "flip.e57", "page 5 ");
+    expect_read_error(d / "flip.e57", "page 5 ");
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -325,43 +307,43 @@ TEST(E57Handmade, LyingFilesAreRefusedWithOneLine) {
         return d / name;
     };
     // recordCounts larger than the sections hold: refused before anything is allocated for them.
-    expect_error(xml("more.e57", "recordCount=\"5000\"", "recordCount=\"5001\""), "section ends before field");
-    expect_error(xml("count.e57", "recordCount=\"5000\"", "recordCount=\"9999\""), "declares 9999 points");
-    expect_error(xml("huge.e57", "recordCount=\"3001\"", "recordCount=\"18446744073709551615\""), "declares");
-    expect_error(xml("notint.e57", "recordCount=\"3001\"", "recordCount=\"3e3\""), "recordCount");
-    expect_error(xml("offset.e57", "fileOffset=\"48\"", "fileOffset=\"99999999\""), "past the end");
-    expect_error(xml("nocoords.e57", "cartesianZ", "cartesianW"), "neither cartesianX/Y/Z");
-    expect_error(xml("minmax.e57", "minimum=\"0\" maximum=\"4095\"", "minimum=\"4095\" maximum=\"0\""), "above its maximum");
-    expect_error(xml("pose.e57", "<w type=\"Float\">", "<w type=\"Float\">x"), "not a finite number");
+    expect_read_error(xml("more.e57", "recordCount=\"5000\"", "recordCount=\"5001\""), "section ends before field");
+    expect_read_error(xml("count.e57", "recordCount=\"5000\"", "recordCount=\"9999\""), "declares 9999 points");
+    expect_read_error(xml("huge.e57", "recordCount=\"3001\"", "recordCount=\"18446744073709551615\""), "declares");
+    expect_read_error(xml("notint.e57", "recordCount=\"3001\"", "recordCount=\"3e3\""), "recordCount");
+    expect_read_error(xml("offset.e57", "fileOffset=\"48\"", "fileOffset=\"99999999\""), "past the end");
+    expect_read_error(xml("nocoords.e57", "cartesianZ", "cartesianW"), "neither cartesianX/Y/Z");
+    expect_read_error(xml("minmax.e57", "minimum=\"0\" maximum=\"4095\"", "minimum=\"4095\" maximum=\"0\""), "above its maximum");
+    expect_read_error(xml("pose.e57", "<w type=\"Float\">", "<w type=\"Float\">x"), "not a finite number");
     std::string nest;
     for (int k = 0; k < 40; ++k) nest += "<s type=\"Structure\">";
     for (int k = 0; k < 40; ++k) nest += "</s>";
-    expect_error(xml("deep.e57", "<prototype type=\"Structure\">", "<prototype type=\"Structure\">" + nest), "too deeply");
-    expect_error(with("garbage.e57", [](std::string& s) { s.replace(s.find("<data3D"), 7, "<data3D<"); }), "XML section");
-    expect_error(with("xmllen.e57", [](std::string& s) {
+    expect_read_error(xml("deep.e57", "<prototype type=\"Structure\">", "<prototype type=\"Structure\">" + nest), "too deeply");
+    expect_read_error(with("garbage.e57", [](std::string& s) { s.replace(s.find("<data3D"), 7, "<data3D<"); }), "XML section");
+    expect_read_error(with("xmllen.e57", [](std::string& s) {
                      const std::uint64_t n = 1ull << 40;
                      std::memcpy(s.data() + 32, &n, 8);
                  }),
                  "does not fit");
-    expect_error(with("xmloff.e57", [](std::string& s) {
+    expect_read_error(with("xmloff.e57", [](std::string& s) {
                      const std::uint64_t n = 1021;  // inside page 0's checksum
                      std::memcpy(s.data() + 24, &n, 8);
                  }),
                  "checksum");
-    expect_error(with("len.e57", [](std::string& s) {
+    expect_read_error(with("len.e57", [](std::string& s) {
                      const std::uint64_t n = s.size() + 1024;
                      std::memcpy(s.data() + 16, &n, 8);
                  }),
                  "truncated");
     // The first data packet's first bytestream length made larger than the packet.
-    expect_error(with("stream.e57", [](std::string& s) {
+    expect_read_error(with("stream.e57", [](std::string& s) {
                      const std::size_t packet = 48 + 32 + 8;  // header, section header, the empty packet
                      s[packet + 6] = char(0xFF);
                      s[packet + 7] = char(0xFF);
                  }),
                  "overrun");
-    expect_error(with("ptype.e57", [](std::string& s) { s[48 + 32 + 8] = 7; }), "unknown packet type");
-    expect_error(with("proto.e57", [](std::string& s) { s.replace(s.find("type=\"ScaledInteger\""), 20, "type=\"String\"       "); }),
+    expect_read_error(with("ptype.e57", [](std::string& s) { s[48 + 32 + 8] = 7; }), "unknown packet type");
+    expect_read_error(with("proto.e57", [](std::string& s) { s.replace(s.find("type=\"ScaledInteger\""), 20, "type=\"String\"       "); }),
                  "cannot hold");
 }
 

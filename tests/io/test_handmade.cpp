@@ -20,10 +20,7 @@ using namespace indoormap;
 
 namespace {
 
-void write_bytes(const std::filesystem::path& p, const std::string& s) {
-    std::ofstream f(p, std::ios::binary);
-    f.write(s.data(), std::streamsize(s.size()));
-}
+using test::write_bytes;
 
 template <class T>
 void put(std::string& s, T v, bool big_endian = false) {

@@ -106,10 +106,7 @@ std::string read_bytes(const std::filesystem::path& p) {
     return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
-void write_bytes(const std::filesystem::path& p, const std::string& s) {
-    std::ofstream f(p, std::ios::binary);
-    f.write(s.data(), std::streamsize(s.size()));
-}
+using test::write_bytes;
 
 template <class T>
 T get_at(const std::string& s, std::size_t off) {

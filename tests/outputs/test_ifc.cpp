@@ -54,12 +54,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
+using test::slurp;
 
 nlohmann::json json_of(const fs::path& p) { return nlohmann::json::parse(slurp(p)); }
 
