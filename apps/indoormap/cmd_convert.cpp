@@ -52,15 +52,6 @@ std::string scan_file_stem(const Scan& s, std::size_t index, std::set<std::strin
     return stem;
 }
 
-/// The points of one scan, every field with them.
-PointCloud scan_points(const ScanSet& set, const Scan& s) {
-    PointCloud c = set.points;
-    std::vector<bool> mask(c.size(), false);
-    for (std::size_t i = s.begin; i < s.end; ++i) mask[i] = true;
-    c.filter(mask);
-    return c;
-}
-
 void refuse_inputs(const fs::path& out, const std::vector<fs::path>& inputs) {
     std::error_code ec;
     for (const auto& in : inputs)
@@ -103,7 +94,7 @@ int convert_to_folder(const ConvertOptions& o, const ScanSet& set) {
     std::vector<Scan> written;
     for (std::size_t k = 0; k < set.scans.size(); ++k) {
         w.viewpoint = set.scans[k].viewpoint;
-        io::write_cloud(dir / names[k], scan_points(set, set.scans[k]), w);
+        io::write_cloud(dir / names[k], set.points.slice(set.scans[k].begin, set.scans[k].end), w);
         written.push_back(set.scans[k]);
         written.back().source = names[k];  // viewpoints.json lists them in order, by name
     }

@@ -197,7 +197,29 @@ void filter_field(Array<T>& v, const std::vector<bool>& keep) {
         if (keep[i]) v[j++] = v[i];
     v.resize(j);
 }
+
+template <class T>
+Array<T> slice_field(const Array<T>& v, std::size_t begin, std::size_t end) {
+    if (v.empty()) return {};
+    return Array<T>(v.begin() + std::ptrdiff_t(begin), v.begin() + std::ptrdiff_t(end));
+}
 }  // namespace
+
+PointCloud PointCloud::slice(std::size_t begin, std::size_t end) const {
+    if (begin > end || end > size()) throw std::logic_error("PointCloud::slice: range outside the cloud");
+    PointCloud c;
+    c.origin = origin;
+    c.x = slice_field(x, begin, end);
+    c.y = slice_field(y, begin, end);
+    c.z = slice_field(z, begin, end);
+    c.intensity = slice_field(intensity, begin, end);
+    c.rgb = slice_field(rgb, begin, end);
+    c.time = slice_field(time, begin, end);
+    c.scan_id = slice_field(scan_id, begin, end);
+    c.classification = slice_field(classification, begin, end);
+    for (const auto& f : extra) c.extra.push_back({f.name, f.type, slice_field(f.values, begin, end)});
+    return c;
+}
 
 void PointCloud::filter(const std::vector<bool>& mask) {
     if (mask.size() != size()) throw std::logic_error("PointCloud::filter: mask size differs from point count");

@@ -55,6 +55,23 @@ TEST(PointCloud, FilterKeepsOrderAndAllFields) {
     EXPECT_NO_THROW(c.check_consistent());
 }
 
+TEST(PointCloud, ASliceIsTheFilterOfItsRange) {
+    const PointCloud c = test::random_cloud(100, Eigen::Vector3d(500, 0, 0));
+    std::vector<bool> keep(100, false);
+    for (std::size_t i = 20; i < 45; ++i) keep[i] = true;
+    PointCloud f = c;
+    f.filter(keep);
+    const PointCloud s = c.slice(20, 45);
+    ASSERT_EQ(s.size(), 25u);
+    EXPECT_EQ(s.origin, c.origin);
+    EXPECT_EQ(s.field_names(), f.field_names());
+    EXPECT_TRUE(s.x == f.x && s.y == f.y && s.z == f.z && s.rgb == f.rgb && s.time == f.time && s.intensity == f.intensity);
+    EXPECT_EQ(s.find_field("label")->values, f.find_field("label")->values);
+    EXPECT_NO_THROW(s.check_consistent());
+    EXPECT_EQ(c.slice(100, 100).size(), 0u);
+    EXPECT_THROW(c.slice(50, 101), std::logic_error);
+}
+
 TEST(PointCloud, BoundsAreInWorldCoordinates) {
     PointCloud c;
     c.origin = {1000.0, 2000.0, 0.0};

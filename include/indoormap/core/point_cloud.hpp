@@ -110,6 +110,8 @@ public:
 
     /// Keep the points whose mask entry is true (mask.size() == size()), in order.
     void filter(const std::vector<bool>& mask);
+    /// The points [begin, end), every field with them, in the same origin.
+    PointCloud slice(std::size_t begin, std::size_t end) const;
 
     /// Throws std::logic_error if a present field's length differs from size().
     void check_consistent() const;
