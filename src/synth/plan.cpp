@@ -94,8 +94,11 @@ void label_rooms(PlanGrid& g, const std::vector<std::uint8_t>& truth_free, int m
     }
 }
 
-/// Doors: components of free plan cells outside every room that touch two or more rooms; a door joins the
-/// two it touches most. `door_of` gets each cell's door (1-based index into the result), 0 elsewhere.
+/// Doors: components of free plan cells outside every room that touch two or more rooms. A door joins the
+/// two it touches most, and a third (fourth, ...) it touches at least half as much as the second: a gap at a
+/// partition's end opens onto both rooms beside the partition and the room across (a pair of doors per pair
+/// of rooms, at the same place). `door_of` gets each cell's first door (1-based index into the result), 0
+/// elsewhere.
 std::vector<Door> find_doors(const PlanGrid& g, std::vector<std::int32_t>& door_of) {
     std::vector<std::uint8_t> gap(g.room.size());
     for (std::size_t k = 0; k < gap.size(); ++k) gap[k] = !g.occupied[k] && g.room[k] == 0;
@@ -121,10 +124,9 @@ std::vector<Door> find_doors(const PlanGrid& g, std::vector<std::int32_t>& door_
         std::vector<std::pair<int, int>> by_count;  // (−count, room): most touched first, then the lower id
         for (const auto& [r, n] : touches[l]) by_count.emplace_back(-n, r);
         std::sort(by_count.begin(), by_count.end());
+        std::size_t joined = 2;
+        while (joined < by_count.size() && -by_count[joined].first * 2 >= -by_count[1].first) ++joined;
         Door d;
-        d.id = int(doors.size()) + 1;
-        d.room_a = std::min(by_count[0].second, by_count[1].second);
-        d.room_b = std::max(by_count[0].second, by_count[1].second);
         Vec2 mean = Vec2::Zero();
         for (const auto& p : cells[l]) mean += p;
         mean /= double(cells[l].size());
@@ -138,8 +140,14 @@ std::vector<Door> find_doors(const PlanGrid& g, std::vector<std::int32_t>& door_
         }
         d.centre = mean;
         d.width = hi - lo + g.res;
-        door_index[l] = d.id;
-        doors.push_back(d);
+        door_index[l] = int(doors.size()) + 1;
+        for (std::size_t a = 0; a < joined; ++a)
+            for (std::size_t b = a + 1; b < joined; ++b) {
+                d.id = int(doors.size()) + 1;
+                d.room_a = std::min(by_count[a].second, by_count[b].second);
+                d.room_b = std::max(by_count[a].second, by_count[b].second);
+                doors.push_back(d);
+            }
     }
     door_of.assign(comp.size(), 0);
     for (std::size_t k = 0; k < comp.size(); ++k) door_of[k] = door_index[std::size_t(comp[k])];

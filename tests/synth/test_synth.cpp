@@ -332,6 +332,38 @@ TEST(SynthPlan, RoomsDoorsAndStationsComeFromTheImages) {
     EXPECT_GT(floor_points, 1000u);
 }
 
+TEST(SynthPlan, AGapAtAPartitionsEndJoinsAllThreeRoomsItOpensOnto) {
+    // Two rooms side by side above a third; their partition ends at a 1 m gap in the wall to the room below,
+    // and the truth strokes the gap. A person passes from any of the three rooms to any other through it:
+    // a door for each pair, at the same place.
+    test::TempDir dir;
+    HandPlan plan(128, 100);
+    plan.fill(0, 0, 128, 4, 0);
+    plan.fill(0, 96, 128, 100, 0);
+    plan.fill(0, 0, 4, 100, 0);
+    plan.fill(124, 0, 128, 100, 0);
+    plan.fill(4, 48, 54, 52, 0);  // the wall above the lower room, a gap at columns 54-73
+    plan.fill(74, 48, 124, 52, 0);
+    plan.fill(62, 4, 66, 48, 0);  // the partition, ending at the gap
+    HandPlan truth = plan;
+    truth.fill(54, 48, 74, 52, 0);  // the stroke across the gap
+    write_png_grey(dir.path() / "plan.png", plan.im);
+    write_png_grey(dir.path() / "gt.png", truth.im);
+    PlanParams pp;
+    pp.plan = dir.path() / "plan.png";
+    pp.truth = dir.path() / "gt.png";
+    const Building b = building_from_plan(pp);
+    ASSERT_EQ(b.rooms.size(), 3u);
+    std::set<std::pair<int, int>> pairs;
+    for (const auto& d : b.doors) {
+        pairs.insert({d.room_a, d.room_b});
+        EXPECT_NEAR(d.centre.x(), 3.2, 0.05);
+        EXPECT_NEAR(d.width, 1.0, 0.06);
+    }
+    EXPECT_EQ(b.doors.size(), 3u);
+    EXPECT_EQ(pairs, (std::set<std::pair<int, int>>{{1, 2}, {1, 3}, {2, 3}}));
+}
+
 TEST(SynthPlan, TheMobileWalkStartsWhereDoorsLeadOn) {
     // Two rooms joined by a doorway, and a closet at the bottom left that no door leads to: it is room 1 (the
     // first in raster order), and a walk started there would go nowhere.
