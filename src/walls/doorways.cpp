@@ -1,5 +1,5 @@
 // Step 9 of the wall extraction: doorways close the faces. A wall end that meets no wall after the junction
-// step and points at a wall, or at another such end in line, across a gap up to `max_doorway_m` is a
+// step and points at a wall (or just past a wall's end where it turns a corner with a wall in line with this one), or at another such end in line, across a gap up to `max_doorway_m` is a
 // doorway's jamb: the wall runs on across the gap with a door opening there (a door or open passage up to the
 // ceiling, no lintel in the slice), or the two walls in line are one wall with the opening between them.
 // Not a way's mouth: where walls run on square to the gap from both its ends, a corridor opens into a room
@@ -37,6 +37,21 @@ bool mouth(const std::vector<WallSegment>& walls, const V2& P, const V2& Q) {
     return false;
 }
 
+// End `end` of wall j is a corner with a third wall in line with the wall (other than `skip`) whose end at P
+// points along `out`: that wall lies ahead of P, parallel within 10° and within 0.35 m of P's line.
+bool corner_in_line(const std::vector<WallSegment>& walls, std::size_t j, int end, std::size_t skip, const V2& P, const V2& out) {
+    const V2 C = end ? walls[j].b : walls[j].a;
+    for (std::size_t k = 0; k < walls.size(); ++k) {
+        if (k == j || k == skip) continue;
+        const V2 d = (walls[k].b - walls[k].a).normalized();
+        if (!d.allFinite() || std::abs(d.dot(out)) < std::cos(10 * M_PI / 180)) continue;
+        const V2 near_end = (walls[k].a - C).norm() < (walls[k].b - C).norm() ? walls[k].a : walls[k].b;
+        const V2 g = near_end - P;
+        if ((near_end - C).norm() <= 0.2 && g.dot(out) > 0 && std::abs(out.x() * g.y() - out.y() * g.x()) <= 0.35) return true;
+    }
+    return false;
+}
+
 }  // namespace
 
 std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, double max_doorway) {
@@ -70,9 +85,12 @@ std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, d
             if (!clear(e.at, f.at, e.wall, f.wall)) continue;
             if (!mouth(walls, e.at, f.at)) cand.push_back({along, e.wall, e.end, f.wall, f.end, e.at, f.at, true});
         }
-        // The first wall ahead, met at 20° or more within its extent.
+        // The first wall ahead, met at 20° or more within its extent, or up to 0.35 m past an end of it that is a
+        // corner with a wall in line with this one (a door beside the corner: the corner's wall ahead runs on to
+        // meet this one, other_end says which of its ends).
         double best = max_doorway;
         std::size_t hit = walls.size();
+        int hit_end = -1;
         V2 X = e.at;
         for (std::size_t j = 0; j < walls.size(); ++j) {
             if (j == e.wall) continue;
@@ -81,10 +99,15 @@ std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, d
             if (len < 1e-9 || std::abs(den) < std::sin(20 * M_PI / 180) * len) continue;
             const V2 q = walls[j].a - e.at;
             const double t = (q.x() * s.y() - q.y() * s.x()) / den, u = (q.x() * e.out.y() - q.y() * e.out.x()) / den;
-            if (t <= 0.1 || t >= best || u * len < -0.1 || u * len > len + 0.1) continue;
-            best = t, hit = j, X = e.at + e.out * t;
+            if (t <= 0.1 || t >= best) continue;
+            int end = -1;
+            if (u * len < -0.1 || u * len > len + 0.1) {
+                end = u < 0 ? 0 : 1;
+                if ((u < 0 ? -u * len : (u - 1) * len) > 0.35 || !corner_in_line(walls, j, end, e.wall, e.at, e.out)) continue;
+            }
+            best = t, hit = j, hit_end = end, X = e.at + e.out * t;
         }
-        if (hit < walls.size() && clear(e.at, X, e.wall, hit) && !mouth(walls, e.at, X)) cand.push_back({best, e.wall, e.end, hit, -1, e.at, X, false});
+        if (hit < walls.size() && clear(e.at, X, e.wall, hit) && !mouth(walls, e.at, X)) cand.push_back({best, e.wall, e.end, hit, hit_end, e.at, X, false});
     }
     // Closest first; each end closes once.
     std::sort(cand.begin(), cand.end(), [](const Doorway& a, const Doorway& b) {
@@ -191,7 +214,11 @@ std::vector<char> doorways_parting_scanned_spaces(const std::vector<WallSegment>
     for (int round = 0; round < 200; ++round) {
         std::vector<V2> from, to;
         for (std::size_t k = 0; k < doorways.size(); ++k)
-            if (keep[k]) from.push_back(doorways[k].from), to.push_back(doorways[k].to);
+            if (keep[k]) {
+                from.push_back(doorways[k].from), to.push_back(doorways[k].to);
+                if (const Doorway& c = doorways[k]; !c.in_line && c.other_end >= 0)  // the corner's wall run on
+                    from.push_back(c.other_end ? walls[c.other].b : walls[c.other].a), to.push_back(c.to);
+            }
         const SpaceGrid grid(walls, from, to, stations);
         // Spaces that count: a station in them, and room to stand (a room's minimum area, as the faces', and
         // wider than a door leaf somewhere: not the strip between a stair's side walls).
@@ -258,6 +285,11 @@ void Extractor::close_doorways(std::vector<WallSegment>& walls, std::vector<Wall
         if (!c.in_line) {
             // On across the gap to the wall ahead; the opening stops at that wall's face.
             const double gap = (c.to - E).norm(), to_face = std::max(0.0, gap - walls[oi].thickness_m / 2);
+            if (c.other_end == 0) {  // the corner's wall runs on to meet this one
+                shift(oi, -(walls[oi].a - c.to).norm());
+                walls[oi].a = c.to;
+            }
+            if (c.other_end == 1) walls[oi].b = c.to;
             if (end) {
                 const double len = w.length();
                 w.b = c.to;

@@ -471,6 +471,30 @@ TEST(Walls, TwoWallsInLineAcrossADoorwayAreOneWallWithItsDoor) {
     EXPECT_EQ(doors_at(fp, {4, 2.5}), 1u);
 }
 
+TEST(Walls, ADoorwayBesideACornerClosesTheRoom) {
+    // A corridor west of two rooms. Room A's 2 m doorway runs from its west wall's free end at (4, 3) to the
+    // corner where the partition between A and B meets B's west wall; that wall stands 0.2 m further east
+    // than A's (a wall seen a little off its line), so the jamb points 0.2 m past the partition's end. The
+    // partition runs on to meet A's wall, the doorway is a door opening, and A is a face of its own.
+    HandScene s;
+    s.wall({0, 0}, {10, 0});
+    s.wall({10, 0}, {10, 10});
+    s.wall({10, 10}, {0, 10});
+    s.wall({0, 10}, {0, 0});
+    s.wall({4, 0}, {4, 3});
+    s.wall({4.2, 5}, {4.2, 10});
+    s.wall({4.2, 5}, {10, 5});
+    s.floor({0.05, 0.05}, {9.95, 9.95});
+    const FloorPlan fp = s.plan({{2, 5, 1.5}, {7, 2.5, 1.5}, {7, 7.5, 1.5}});
+    ASSERT_EQ(fp.faces.size(), 3u);
+    std::vector<double> areas;
+    for (const auto& f : fp.faces) areas.push_back(f.area());
+    std::sort(areas.begin(), areas.end());
+    EXPECT_NEAR(areas[0], 5.8 * 5, 0.3);  // B
+    EXPECT_NEAR(areas[1], 6 * 5, 0.3);    // A
+    EXPECT_EQ(doors_at(fp, {4, 4}), 1u);
+}
+
 TEST(Walls, AJambBetweenADoorAndACornerKeepsTheCorridorWhole) {
     // Two rooms north of a corridor 1.6 m wide, scanned from the rooms and once from the corridor's east end. Room
     // A's 1.8 m door leaves a 0.6 m jamb (shorter than a wall) before the partition, which meets the corridor wall
