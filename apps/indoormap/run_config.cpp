@@ -159,6 +159,8 @@ void apply_json(RunConfig& c, const nlohmann::json& j, const std::string& where)
     }
 }
 
+}  // namespace
+
 nlohmann::json yaml_to_json(const YAML::Node& n) {
     switch (n.Type()) {
         case YAML::NodeType::Map: {
@@ -183,8 +185,6 @@ nlohmann::json yaml_to_json(const YAML::Node& n) {
         default: return nullptr;
     }
 }
-
-}  // namespace
 
 std::string default_config_text() {
     RunConfig c;

@@ -9,6 +9,7 @@
 #include "indoormap/walls/walls.hpp"
 
 #include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include <cstdint>
 #include <filesystem>
@@ -47,5 +48,9 @@ void apply_config_file(RunConfig& c, const std::filesystem::path& path);
 void apply_overrides(RunConfig& c, const std::vector<std::string>& sets);
 
 nlohmann::json config_to_json(RunConfig& c);
+
+/// A YAML document as JSON: maps, sequences, and scalars typed as JSON would type them (true/false, integers,
+/// numbers, else strings). The config file and the batch manifest read YAML through it.
+nlohmann::json yaml_to_json(const YAML::Node& n);
 
 }  // namespace indoormap::cli
