@@ -1,5 +1,6 @@
 add_executable(indoormap
   main.cpp
+  cmd_batch.cpp
   cmd_compare.cpp
   cmd_convert.cpp
   cmd_eval.cpp
@@ -13,4 +14,5 @@ add_executable(indoormap
   cmd_walls.cpp
   run_config.cpp)
 target_link_libraries(indoormap PRIVATE indoormap_io indoormap_preprocess indoormap_walls indoormap_rooms indoormap_navigation indoormap_eval indoormap_synth indoormap_report indoormap_outputs CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json OpenVDB::openvdb)
-target_compile_definitions(indoormap PRIVATE INDOORMAP_VERSION="${PROJECT_VERSION}")
+# INDOORMAP_SOURCE_DIR: where `batch` finds its driver, batch/indoormap_batch.py, when none lies beside the binary.
+target_compile_definitions(indoormap PRIVATE INDOORMAP_VERSION="${PROJECT_VERSION}" INDOORMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

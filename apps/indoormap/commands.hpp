@@ -54,5 +54,6 @@ void add_navgraph(CLI::App& app, Runner* run);
 void add_run(CLI::App& app, Runner* run);
 void add_convert(CLI::App& app, Runner* run);
 void add_export_ifc(CLI::App& app, Runner* run);
+void add_batch(CLI::App& app, Runner* run);
 
 }  // namespace indoormap::cli

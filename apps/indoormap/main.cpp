@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
     cli::add_run(app, &run);
     cli::add_convert(app, &run);
     cli::add_export_ifc(app, &run);
+    cli::add_batch(app, &run);
 
     try {
         app.parse(argc, argv);
