@@ -187,7 +187,7 @@ def run_building(job, meta, attempt):
         return {**result, "status": "failed", "error": error_line(failed_log, code), "log": str(failed_log)}
     os.rename(log, run_dir / "run.log")
     result.update(status="done", key=job_key(job), summary=summary_of(run_dir),
-                  finished=datetime.datetime.now().astimezone().isoformat(timespec="seconds"))
+                  finished=datetime.datetime.now().astimezone().isoformat(sep=" ", timespec="seconds"))
     write_json_atomic(run_dir / MARKER, result)
     if done_marker(out, job):  # another attempt of this building finished first (a task run twice)
         shutil.rmtree(tmp, ignore_errors=True)
@@ -239,7 +239,7 @@ td:nth-child(n+3):nth-child(-n+8) {{ text-align: right; }}
 <tr>{"".join(f"<th>{h}</th>" for h in heads)}</tr>
 {rows}
 </table>
-<p>Each building's name opens its report. Written {datetime.datetime.now().astimezone().isoformat(timespec="seconds")}.</p>
+<p>Each building's name opens its report. Written {datetime.datetime.now().astimezone().isoformat(sep=" ", timespec="seconds")}.</p>
 </body></html>
 """
     tmp = Path(out) / f".index.html.{os.getpid()}.tmp"
@@ -360,15 +360,15 @@ def cmd_run(args):
         write_index(out, jobs)
         print(f"batch: nothing to do: all {n} buildings are done ({Path(out) / 'index.html'})", flush=True)
         return 0
-    if not args.quiet:
-        print(f"batch: {n} buildings in {jobs['manifest']}, {n - len(pending)} done before; "
-              f"running {len(pending)} on {where_it_runs(args)}", flush=True)
     try:
         import distributed  # noqa: F401
     except ImportError:
         print(f"error: {sys.executable} cannot import distributed (Debian: apt-get install python3-distributed; "
               "or set INDOORMAP_PYTHON to a python3 that has it)", file=sys.stderr)
         return 3
+    if not args.quiet:
+        print(f"batch: {n} buildings in {jobs['manifest']}, {n - len(pending)} done before; "
+              f"running {len(pending)} on {where_it_runs(args)}", flush=True)
     t0 = time.monotonic()
     client, cluster = start_client(args, out)
     try:
