@@ -13,6 +13,8 @@ PACKAGES=(
   libifcplusplus-dev  # IFC4 classes, STEP writer and reader (building.ifc)
   # tests and benchmarks (Chromium for the report page, GDAL and xmllint read our exports as QGIS would)
   libgtest-dev libgmock-dev libbenchmark-dev chromium libxml2-utils gdal-bin
+  # indoormap batch: its driver runs the buildings on Dask distributed (batch/), tested with pytest
+  python3-distributed python3-pytest
 )
 
 # report.html: three.js and its bundler come from npm. A machine's own Node.js (often not Debian's) is used

@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# The whole test suite: the Release build's tests, then the I/O tests under AddressSanitizer + UBSan.
+# The whole test suite: the Release build's tests, the batch driver's (pytest), then the I/O tests under
+# AddressSanitizer + UBSan.
 # Exits non-zero when any test fails. Tests that need ../shared/data skip with a message when it is absent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 status=0
 bash scripts/build.sh
 (cd build && ctest --output-on-failure --parallel "$(nproc)") || status=1
+# indoormap batch end to end (batch/tests): Debian's python3, where python3-distributed is, unless $INDOORMAP_PYTHON.
+"${INDOORMAP_PYTHON:-/usr/bin/python3}" -m pytest -q -p no:cacheprovider batch/tests || status=1
 bash scripts/build.sh --asan
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --output-on-failure --parallel "$(nproc)") || status=1

@@ -32,7 +32,7 @@ if(NOT INDOORMAP_IO_ONLY)
     SOURCES preprocess/test_height_histogram.cpp
     LIBS indoormap_preprocess indoormap_io)
   indoormap_test(test_cli
-    SOURCES cli/test_cli.cpp
+    SOURCES cli/test_cli.cpp cli/test_batch.cpp
     LIBS indoormap_io nlohmann_json::nlohmann_json)
   add_dependencies(test_cli indoormap)
 endif()
