@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
 # The batch row of docs/batch.md: 6 synth buildings by `indoormap batch` on a local cluster of 2 workers
 # against the same 6 by `indoormap run` one after another (each run then has every core), median of REPS.
-# Usage: bash batch/bench_batch.sh [POINTS=300000] [REPS=3]   (after scripts/build.sh; temporary files in $TMPDIR)
+# Usage: bash batch/bench_batch.sh [POINTS=300000] [REPS=3] [PRESET=apartment]   (after scripts/build.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${INDOORMAP_BIN:-build/bin/indoormap}
 POINTS=${1:-300000}
 REPS=${2:-3}
+PRESET=${3:-apartment}
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 
 echo "buildings:" > "$WORK/buildings.yaml"
 for i in 1 2 3 4 5 6; do
-  "$BIN" -q synth --preset apartment --points "$POINTS" --seed "$i" --no-render --out "$WORK/scenes/b$i"
+  "$BIN" -q synth --preset "$PRESET" --points "$POINTS" --seed "$i" --no-render --out "$WORK/scenes/b$i"
   printf '  - name: b%s\n    scans: scenes/b%s/*.ply\n' "$i" "$i" >> "$WORK/buildings.yaml"
 done
 
@@ -31,4 +32,4 @@ done
 s=$(printf '%s\n' "${seq_times[@]}" | median)
 b=$(printf '%s\n' "${batch_times[@]}" | median)
 echo "one after another: ${seq_times[*]} s; batch on 2 workers: ${batch_times[*]} s"
-awk -v p="$POINTS" -v s="$s" -v b="$b" 'BEGIN { printf "| 6 x apartment tls, %d points | %.1f s | %.1f s | x%.2f |\n", p, s, b, s / b }'
+awk -v k="$PRESET" -v p="$POINTS" -v s="$s" -v b="$b" 'BEGIN { printf "| 6 x %s tls, %d points | %.1f s | %.1f s | x%.2f |\n", k, p, s, b, s / b }'

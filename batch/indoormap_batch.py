@@ -160,8 +160,9 @@ def summary_of(run_dir):
 def run_building(job, meta, attempt):
     """Runs `indoormap run` for one building in a fresh attempt folder; publishes it when it succeeded."""
     out, name = meta["out"], job["name"]
-    if done_marker(out, job):
-        return {"name": name, "status": "done", "skipped": True}
+    marker = done_marker(out, job)
+    if marker:  # done before this task started (run again after its worker was lost, or a Slurm task resubmitted)
+        return {**marker, "skipped": True}
     attempts = batch_dir(out) / "attempts"
     attempts.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f"{name}.", dir=attempts))
@@ -211,9 +212,10 @@ def index_row(out, job):
                  s.get("storeys", ""), s.get("rooms", ""), s.get("walls", ""), s.get("doors", ""), s.get("points", ""),
                  f'{marker.get("seconds", 0):.1f}', esc(marker.get("finished", "")), ""]
     elif failure:
-        logrel = os.path.relpath(failure.get("log", ""), out)
-        cells = [esc(name), '<span class="failed">failed</span>', "", "", "", "", "", f'{failure.get("seconds", 0):.1f}', "",
-                 f'{esc(failure.get("error", ""))} (<a href="{urllib.parse.quote(logrel)}">log</a>)']
+        note = esc(failure.get("error", ""))
+        if failure.get("log"):
+            note += f' (<a href="{urllib.parse.quote(os.path.relpath(failure["log"], out))}">log</a>)'
+        cells = [esc(name), '<span class="failed">failed</span>', "", "", "", "", "", f'{failure.get("seconds", 0):.1f}', "", note]
     else:
         cells = [esc(name), "not run", "", "", "", "", "", "", "", ""]
     return "<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>"
@@ -252,11 +254,10 @@ td:nth-child(n+3):nth-child(-n+8) {{ text-align: right; }}
 class Batch:
     """Submits the pending buildings, retries a failure once, prints a line as each building ends."""
 
-    def __init__(self, client, jobs, meta, quiet):
+    def __init__(self, client, jobs, pending, meta, quiet):
         from distributed import as_completed
-        self.client, self.jobs, self.meta, self.quiet = client, jobs, meta, quiet
+        self.client, self.jobs, self.pending, self.meta, self.quiet = client, jobs, pending, meta, quiet
         self.by_name = {j["name"]: j for j in jobs["buildings"]}
-        self.pending = [j for j in jobs["buildings"] if not done_marker(meta["out"], j)]
         self.finished, self.failed = 0, []
         self.futures = as_completed()
 
@@ -370,10 +371,14 @@ def cmd_run(args):
         print(f"batch: {n} buildings in {jobs['manifest']}, {n - len(pending)} done before; "
               f"running {len(pending)} on {where_it_runs(args)}", flush=True)
     t0 = time.monotonic()
-    client, cluster = start_client(args, out)
+    try:
+        client, cluster = start_client(args, out)
+    except (OSError, TimeoutError) as e:
+        print(f"error: cannot start or reach the cluster ({where_it_runs(args)}): {e}", file=sys.stderr)
+        return 1
     try:
         write_worker_pids(client, out)
-        batch = Batch(client, jobs, meta, args.quiet)
+        batch = Batch(client, jobs, pending, meta, args.quiet)
         batch.run()
     finally:
         client.close()

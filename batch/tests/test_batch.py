@@ -25,7 +25,8 @@ try:
 except ImportError as e:
     NO_DASK = f"{sys.executable} cannot import distributed ({e}): apt-get install python3-distributed"
 
-pytestmark = pytest.mark.skipif(bool(NO_DASK), reason=NO_DASK)
+pytestmark = [pytest.mark.skipif(bool(NO_DASK), reason=NO_DASK),
+              pytest.mark.filterwarnings("ignore::DeprecationWarning")]  # tornado's, inside distributed
 
 NAMES = [f"b{i}" for i in range(1, 7)]
 
@@ -110,6 +111,37 @@ def test_a_worker_killing_itself_mid_run_still_gives_six_reports(scenes, tmp_pat
     assert_reports(out)
 
 
+def children(pid):
+    """The processes whose parent is `pid`, with their command lines."""
+    found = {}
+    for status in Path("/proc").glob("[0-9]*/status"):
+        try:
+            if f"\nPPid:\t{pid}\n" in status.read_text():
+                found[int(status.parent.name)] = (status.parent / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            pass
+    return found
+
+
+def worker_in_a_run(out, deadline):
+    """A worker process (its pid) with an `indoormap run` under way, and that run's pid."""
+    while time.monotonic() < deadline:
+        pids = read_json_or_none(out / ".batch" / "workers.json") or {}
+        for pid in sorted(pids.values()):
+            runs = [c for c, cmd in children(pid).items() if " run " in cmd]
+            if runs:
+                return pid, runs[0]
+        time.sleep(0.05)
+    raise AssertionError("no worker was running a building")
+
+
+def read_json_or_none(path):
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+
+
 def test_a_worker_killed_by_pid_still_gives_six_reports(scenes, tmp_path):
     manifest, out = write_manifest(tmp_path, scenes), tmp_path / "out"
     env = dict(os.environ, INDOORMAP_PYTHON=sys.executable)
@@ -121,9 +153,8 @@ def test_a_worker_killed_by_pid_still_gives_six_reports(scenes, tmp_path):
             lines.append(line)
             if line.startswith("[1/6]"):
                 break
-        pids = json.loads((out / ".batch" / "workers.json").read_text())
-        victim = sorted(pids.values())[0]
-        os.kill(victim, signal.SIGKILL)
+        worker, run = worker_in_a_run(out, time.monotonic() + 30)
+        os.kill(worker, signal.SIGKILL)
         lines += proc.stdout.readlines()
         assert proc.wait(timeout=240) == 0, "".join(lines)
     finally:
@@ -131,6 +162,8 @@ def test_a_worker_killed_by_pid_still_gives_six_reports(scenes, tmp_path):
             proc.kill()
     assert_reports(out)
     assert len(re.findall(r"^\[\d/6\] b\d: done", "".join(lines), re.M)) == 6, "".join(lines)
+    assert run not in children(worker), "the killed worker's run went on"
+    assert not Path(f"/proc/{run}").exists() or " run " not in Path(f"/proc/{run}/cmdline").read_text().replace("\0", " ")
 
 
 def test_a_failing_building_is_retried_once_and_reported(scenes, tmp_path):
@@ -167,3 +200,14 @@ def test_slurm_array_tasks_run_one_building_each(scenes, tmp_path):
     assert_reports(out, NAMES[:2])
     r = indoormap("batch", manifest, "--out", out)
     assert "nothing to do" in r.stdout, r.stdout + r.stderr
+
+
+def test_an_existing_scheduler_runs_the_batch(scenes, tmp_path):
+    from distributed import LocalCluster
+    manifest, out = write_manifest(tmp_path, scenes, names=NAMES[:2]), tmp_path / "out"
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1", memory_limit=0,
+                      dashboard_address="127.0.0.1:0", worker_dashboard_address="127.0.0.1:0") as cluster:
+        r = indoormap("batch", manifest, "--out", out, "--scheduler", cluster.scheduler_address)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert f"scheduler {cluster.scheduler_address}" in r.stdout
+    assert_reports(out, NAMES[:2])
