@@ -14,5 +14,6 @@ add_executable(indoormap
   cmd_walls.cpp
   run_config.cpp)
 target_link_libraries(indoormap PRIVATE indoormap_io indoormap_preprocess indoormap_walls indoormap_rooms indoormap_navigation indoormap_eval indoormap_synth indoormap_report indoormap_outputs CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json OpenVDB::openvdb)
-# INDOORMAP_SOURCE_DIR: where `batch` finds its driver, batch/indoormap_batch.py, when none lies beside the binary.
-target_compile_definitions(indoormap PRIVATE INDOORMAP_VERSION="${PROJECT_VERSION}" INDOORMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(indoormap PRIVATE INDOORMAP_VERSION="${PROJECT_VERSION}")
+# Where `batch` finds its driver, batch/indoormap_batch.py, when none lies beside the binary.
+set_source_files_properties(cmd_batch.cpp PROPERTIES COMPILE_DEFINITIONS INDOORMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
