@@ -135,6 +135,33 @@ def worker_in_a_run(out, deadline):
     raise AssertionError("no worker was running a building")
 
 
+def descendants(pid):
+    out = []
+    for c in children(pid):
+        out += [c, *descendants(c)]
+    return out
+
+
+def listening_hosts(pids):
+    """The local addresses of the TCP sockets these processes listen on (hex, as /proc/net/tcp has them)."""
+    inodes = set()
+    for pid in pids:
+        for fd in Path(f"/proc/{pid}/fd").glob("*"):
+            try:
+                target = os.readlink(fd)
+            except OSError:
+                continue
+            if target.startswith("socket:["):
+                inodes.add(target[8:-1])
+    hosts = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        for line in Path(table).read_text().splitlines()[1:]:
+            f = line.split()
+            if f[3] == "0A" and f[9] in inodes:  # LISTEN
+                hosts.add(f[1].split(":")[0])
+    return hosts
+
+
 def read_json_or_none(path):
     try:
         return json.loads(path.read_text())
@@ -154,6 +181,8 @@ def test_a_worker_killed_by_pid_still_gives_six_reports(scenes, tmp_path):
             if line.startswith("[1/6]"):
                 break
         worker, run = worker_in_a_run(out, time.monotonic() + 30)
+        # The scheduler (in the driver), nannies, workers and their dashboards: loopback only.
+        assert listening_hosts([proc.pid, *descendants(proc.pid)]) == {"0100007F"}
         os.kill(worker, signal.SIGKILL)
         lines += proc.stdout.readlines()
         assert proc.wait(timeout=240) == 0, "".join(lines)
