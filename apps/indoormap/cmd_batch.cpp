@@ -235,14 +235,15 @@ std::vector<Building> parse_manifest(const fs::path& manifest) {
     if (!m.contains("buildings") || !m["buildings"].is_array() || m["buildings"].empty())
         refuse(manifest, "'buildings' must be a non-empty list");
     std::vector<Building> out;
-    std::map<std::string, std::string> seen;  // lower-cased: folders that differ only in case collide on some file systems
+    std::map<std::string, std::size_t> seen;  // lower-cased: folders that differ only in case collide on some file systems
     for (std::size_t i = 0; i < m["buildings"].size(); ++i) {
         Building b = parse_building(m["buildings"][i], defaults, i, manifest);
         std::string key = b.name;
         std::transform(key.begin(), key.end(), key.begin(), [](unsigned char c) { return char(std::tolower(c)); });
         if (auto it = seen.find(key); it != seen.end())
-            refuse(manifest, fmt::format("building {} '{}': the name is taken by '{}' before it", i + 1, b.name, it->second));
-        seen[key] = b.name;
+            refuse(manifest, fmt::format("building {} '{}': duplicate name (building {} is '{}')", i + 1, b.name, it->second + 1,
+                                         m["buildings"][it->second]["name"].get<std::string>()));
+        seen[key] = i;
         out.push_back(std::move(b));
     }
     return out;
