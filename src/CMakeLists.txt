@@ -149,10 +149,22 @@ if(NOT INDOORMAP_IO_ONLY)
     outputs/indoorgml.cpp
     outputs/labels.cpp
     outputs/report_html.cpp
+    outputs/routes.cpp
     outputs/stage_outputs.cpp
     ${REPORT_ASSETS})
   target_link_libraries(indoormap_outputs PUBLIC indoormap_navigation indoormap_walls nlohmann_json::nlohmann_json
                                           PRIVATE indoormap_report indoormap_io OpenVDB::openvdb fmt::fmt IfcPlusPlus::IfcPlusPlus)
   target_compile_definitions(indoormap_outputs PRIVATE INDOORMAP_VERSION="${PROJECT_VERSION}")
   add_library(indoormap::outputs ALIAS indoormap_outputs)
+
+  # indoormap run as functions (the stages wired as run wires them, the run folder) and its configuration
+  # table: the CLI and the Python module both call them.
+  add_library(indoormap_pipeline STATIC
+    pipeline/output_dir.cpp
+    pipeline/run_config.cpp
+    pipeline/run_folder.cpp
+    pipeline/stages.cpp)
+  target_link_libraries(indoormap_pipeline PUBLIC indoormap_outputs indoormap_navigation indoormap_rooms indoormap_walls
+                                           nlohmann_json::nlohmann_json PRIVATE indoormap_io yaml-cpp fmt::fmt)
+  add_library(indoormap::pipeline ALIAS indoormap_pipeline)
 endif()

@@ -10,7 +10,6 @@ add_executable(indoormap
   cmd_rooms.cpp
   cmd_run.cpp
   cmd_synth.cpp
-  cmd_walls.cpp
-  run_config.cpp)
-target_link_libraries(indoormap PRIVATE indoormap_io indoormap_preprocess indoormap_walls indoormap_rooms indoormap_navigation indoormap_eval indoormap_synth indoormap_report indoormap_outputs CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json OpenVDB::openvdb)
+  cmd_walls.cpp)
+target_link_libraries(indoormap PRIVATE indoormap_io indoormap_preprocess indoormap_walls indoormap_rooms indoormap_navigation indoormap_eval indoormap_synth indoormap_report indoormap_outputs indoormap_pipeline CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json OpenVDB::openvdb)
 target_compile_definitions(indoormap PRIVATE INDOORMAP_VERSION="${PROJECT_VERSION}")

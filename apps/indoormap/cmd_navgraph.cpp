@@ -7,6 +7,7 @@
 #include "indoormap/navigation/navgraph.hpp"
 #include "indoormap/preprocess/pipeline.hpp"
 #include "indoormap/outputs/outputs.hpp"
+#include "indoormap/outputs/stage_json.hpp"
 
 #include <fmt/format.h>
 
@@ -22,10 +23,6 @@ struct NavOptions {
     bool overwrite = false;
     NavParams p;
 };
-
-nlohmann::json xyz(const Eigen::Vector3d& v) {
-    return {std::round(v.x() * 1e3) / 1e3, std::round(v.y() * 1e3) / 1e3, std::round(v.z() * 1e3) / 1e3};
-}
 
 int run_navgraph(const NavOptions& o, const GlobalOptions& gl) {
     auto ctx = make_context(gl);
@@ -75,16 +72,9 @@ int run_route(const RouteOptions& o) {
         std::fprintf(stderr, "error: no route between the two points for this agent\n");
         return 1;
     }
-    nlohmann::json feats = nlohmann::json::array();
-    for (std::size_t k = 0; k < routes.size(); ++k) {
-        const Route& r = routes[k];
-        nlohmann::json line = nlohmann::json::array();
-        for (const auto& q : r.polyline) line.push_back(xyz(q));
-        feats.push_back(io::geojson_feature({{"type", "LineString"}, {"coordinates", line}},
-                                            {{"rank", k + 1}, {"length_m", r.length_m}, {"nodes", r.nodes}, {"links", r.links}}));
-        std::fprintf(stderr, "route %zu: %.2f m over %zu nodes\n", k + 1, r.length_m, r.nodes.size());
-    }
-    std::printf("%s\n", io::geojson_collection(feats, "route").dump().c_str());
+    for (std::size_t k = 0; k < routes.size(); ++k)
+        std::fprintf(stderr, "route %zu: %.2f m over %zu nodes\n", k + 1, routes[k].length_m, routes[k].nodes.size());
+    std::printf("%s\n", outputs::routes_geojson(routes).dump().c_str());
     return 0;
 }
 

@@ -4,6 +4,7 @@
 
 #include "indoormap/core/context.hpp"
 #include "indoormap/core/scan_set.hpp"
+#include "indoormap/pipeline/output_dir.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -25,10 +26,7 @@ struct GlobalOptions {
 
 std::unique_ptr<Context> make_context(const GlobalOptions& g);
 
-/// An output folder that may be written: refused (UsageError) when it is a file, when it is not empty
-/// and `overwrite` is off, or when one of the files to be written there is one of the inputs.
-void prepare_output_dir(const std::filesystem::path& dir, bool overwrite, const std::vector<std::filesystem::path>& inputs,
-                        const std::vector<std::string>& outputs);
+using pipeline::prepare_output_dir;
 
 /// The inputs of every command that reads scans: files, their viewpoints or trajectory.
 struct ScanInput {

@@ -1,5 +1,6 @@
 // The files of the walls, rooms and navigation stages.
 #include "indoormap/outputs/outputs.hpp"
+#include "indoormap/outputs/stage_json.hpp"
 
 #include "indoormap/core/error.hpp"
 #include "indoormap/io/cloud_io.hpp"
@@ -43,7 +44,7 @@ nlohmann::json multipolygon_json(const MultiPolygon& mp) {
 
 }  // namespace
 
-void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans) {
+WallsJson walls_json(const std::vector<FloorPlan>& plans) {
     nlohmann::json walls = nlohmann::json::array(), faces = nlohmann::json::array(), ops = nlohmann::json::array();
     for (const auto& fp : plans) {
         for (const auto& w : fp.walls) {
@@ -68,6 +69,12 @@ void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans) {
                                               {{"wall", o.wall}, {"storey", fp.storey}, {"kind", o.door ? "door" : "window"},
                                                {"width_m", o.s1 - o.s0}}));
         }
+    }
+    return {io::geojson_collection(walls, "walls"), io::geojson_collection(faces, "rooms_from_walls"), io::geojson_collection(ops, "openings")};
+}
+
+void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans) {
+    for (const auto& fp : plans) {
         // Picture: slice points in grey, walls in colour with ids, openings, a scale bar.
         const Bounds b = fp.slice.bounds();
         if (b.empty()) continue;
@@ -94,9 +101,10 @@ void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans) {
             canvas.write_svg(dir / "floorplan.svg");
         }
     }
-    io::write_json(dir / "walls.geojson", io::geojson_collection(walls, "walls"));
-    io::write_json(dir / "rooms_from_walls.geojson", io::geojson_collection(faces, "rooms_from_walls"));
-    io::write_json(dir / "openings.geojson", io::geojson_collection(ops, "openings"));
+    const WallsJson j = walls_json(plans);
+    io::write_json(dir / "walls.geojson", j.walls);
+    io::write_json(dir / "rooms_from_walls.geojson", j.faces);
+    io::write_json(dir / "openings.geojson", j.openings);
 }
 
 std::pair<double, double> footprint_band(const StoreyInfo& s) { return {s.floor_z + 0.2, std::min(s.z_max, s.floor_z + 2.0)}; }
@@ -215,7 +223,7 @@ std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, doub
     return to_wall_surfaces(filled, blocked, V);
 }
 
-void write_rooms(const fs::path& dir, const PointCloud& points, const std::vector<StoreyInfo>& storeys, const RoomSegmentation& seg) {
+RoomsJson rooms_json(const std::vector<StoreyInfo>& storeys, const RoomSegmentation& seg) {
     const RoomVolume& V = seg.volume;
     std::vector<std::map<int, MultiPolygon>> prints;
     for (const auto& st : storeys) {
@@ -254,9 +262,16 @@ void write_rooms(const fs::path& dir, const PointCloud& points, const std::vecto
                                              {"room_b", d.room_b}, {"width_m", d.width_m}, {"height_m", d.height_m}}));
         dj.push_back({{"id", d.id}, {"rooms", {d.room_a, d.room_b}}, {"centre", xyz(d.centre)}, {"width_m", d.width_m}, {"height_m", d.height_m}});
     }
-    io::write_json(dir / "rooms.json", {{"voxel_m", V.voxel}, {"rooms", rooms}, {"doors", dj}});
-    io::write_json(dir / "rooms.geojson", io::geojson_collection(feats, "rooms"));
-    io::write_json(dir / "doors.geojson", io::geojson_collection(doors, "doors"));
+    return {{{"voxel_m", V.voxel}, {"rooms", rooms}, {"doors", dj}}, io::geojson_collection(feats, "rooms"),
+            io::geojson_collection(doors, "doors")};
+}
+
+void write_rooms(const fs::path& dir, const PointCloud& points, const std::vector<StoreyInfo>& storeys, const RoomSegmentation& seg) {
+    const RoomVolume& V = seg.volume;
+    const RoomsJson j = rooms_json(storeys, seg);
+    io::write_json(dir / "rooms.json", j.rooms);
+    io::write_json(dir / "rooms.geojson", j.footprints);
+    io::write_json(dir / "doors.geojson", j.doors);
     // Points with their room, for CloudCompare.
     PointCloud pts = points;
     auto& room = pts.add_field("room", ScalarType::Int32);
@@ -309,7 +324,7 @@ void write_rooms(const fs::path& dir, const PointCloud& points, const std::vecto
     }
 }
 
-void write_navgraph(const fs::path& dir, const NavGraph& g) {
+NavGraphJson navgraph_json(const NavGraph& g) {
     nlohmann::json feats = nlohmann::json::array(), nodes = nlohmann::json::array(), links = nlohmann::json::array();
     for (const auto& n : g.nodes) {
         nlohmann::json props{{"id", n.id}, {"storey", n.storey}, {"kind", n.kind}, {"room", n.room}, {"door", n.door}};
@@ -326,7 +341,6 @@ void write_navgraph(const fs::path& dir, const NavGraph& g) {
         props["polyline"] = line;
         links.push_back(props);
     }
-    io::write_json(dir / "navgraph.geojson", io::geojson_collection(feats, "navgraph"));
     // The walkable area per storey, run-length coded row by row from cell (0, 0): `route` snaps points to
     // links they see across it.
     nlohmann::json walk = nlohmann::json::array();
@@ -346,7 +360,13 @@ void write_navgraph(const fs::path& dir, const NavGraph& g) {
         walk.push_back({{"storey", R.storey}, {"origin", {R.origin.x(), R.origin.y()}}, {"cell_m", R.cell}, {"width", R.w}, {"height", R.h},
                         {"runs", runs}});
     }
-    io::write_json(dir / "navgraph.json", {{"nodes", nodes}, {"links", links}, {"walkable", walk}});
+    return {io::geojson_collection(feats, "navgraph"), {{"nodes", nodes}, {"links", links}, {"walkable", walk}}};
+}
+
+void write_navgraph(const fs::path& dir, const NavGraph& g) {
+    const NavGraphJson j = navgraph_json(g);
+    io::write_json(dir / "navgraph.geojson", j.geojson);
+    io::write_json(dir / "navgraph.json", j.graph);
     std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<graphml xmlns=\"http://graphml.graphdrawing.org/xmlns\">\n"
                     "  <key id=\"x\" for=\"node\" attr.name=\"x\" attr.type=\"double\"/>\n"
                     "  <key id=\"y\" for=\"node\" attr.name=\"y\" attr.type=\"double\"/>\n"

@@ -1,4 +1,4 @@
-// The parameters of every stage of `indoormap run` in one table: the config file (JSON with // comments, or
+// The parameters of every stage of `indoormap run` (and of the Python module's stages) in one table: the config file (JSON with // comments, or
 // YAML), `indoormap config --defaults` and `--set key=value` all read and write them through it, so a
 // parameter is declared once, with its help text.
 #pragma once
@@ -16,7 +16,7 @@
 #include <variant>
 #include <vector>
 
-namespace indoormap::cli {
+namespace indoormap::pipeline {
 
 struct RunConfig {
     PreprocessParams preprocess;
@@ -41,6 +41,9 @@ std::vector<ConfigEntry> config_entries(RunConfig& c);
 /// The defaults as a commented JSON file (what `indoormap config --defaults` prints).
 std::string default_config_text();
 
+/// Apply {"section": {"key": value}}; an unknown section or key, or a value of the wrong type, is an
+/// InputError naming `where` (a file, "--set").
+void apply_config_json(RunConfig& c, const nlohmann::json& j, const std::string& where);
 /// Apply a config file (.json, or .yaml/.yml); unknown sections or keys and wrong types are errors naming the file.
 void apply_config_file(RunConfig& c, const std::filesystem::path& path);
 /// Apply "section.key=value" overrides (`--set`).
@@ -48,4 +51,4 @@ void apply_overrides(RunConfig& c, const std::vector<std::string>& sets);
 
 nlohmann::json config_to_json(RunConfig& c);
 
-}  // namespace indoormap::cli
+}  // namespace indoormap::pipeline

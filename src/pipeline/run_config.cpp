@@ -1,4 +1,4 @@
-#include "run_config.hpp"
+#include "indoormap/pipeline/run_config.hpp"
 
 #include "indoormap/core/error.hpp"
 #include "indoormap/io/file.hpp"
@@ -10,7 +10,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace indoormap::cli {
+namespace indoormap::pipeline {
 
 RunConfig::RunConfig() {
     // As the walls stage runs by default: dynamic objects and the voxel grid; statistical outlier removal
@@ -146,7 +146,9 @@ void set_value(const ConfigEntry& e, const nlohmann::json& v, const std::string&
         e.value);
 }
 
-void apply_json(RunConfig& c, const nlohmann::json& j, const std::string& where) {
+}  // namespace
+
+void apply_config_json(RunConfig& c, const nlohmann::json& j, const std::string& where) {
     if (!j.is_object()) throw InputError(where, "a config file holds one object of sections");
     auto entries = config_entries(c);
     for (const auto& [section, keys] : j.items()) {
@@ -158,6 +160,8 @@ void apply_json(RunConfig& c, const nlohmann::json& j, const std::string& where)
         }
     }
 }
+
+namespace {
 
 nlohmann::json yaml_to_json(const YAML::Node& n) {
     switch (n.Type()) {
@@ -227,7 +231,7 @@ void apply_config_file(RunConfig& c, const std::filesystem::path& path) {
             throw InputError(path.string(), std::string("not valid JSON: ") + e.what());
         }
     }
-    apply_json(c, j, path.string());
+    apply_config_json(c, j, path.string());
 }
 
 void apply_overrides(RunConfig& c, const std::vector<std::string>& sets) {
@@ -243,7 +247,7 @@ void apply_overrides(RunConfig& c, const std::vector<std::string>& sets) {
         }
         const nlohmann::json j = {{s.substr(0, dot), {{s.substr(dot + 1, eq - dot - 1), v}}}};
         try {
-            apply_json(c, j, "--set");
+            apply_config_json(c, j, "--set");
         } catch (const InputError& e) {
             throw UsageError(e.what());
         }
@@ -256,4 +260,4 @@ nlohmann::json config_to_json(RunConfig& c) {
     return j;
 }
 
-}  // namespace indoormap::cli
+}  // namespace indoormap::pipeline
