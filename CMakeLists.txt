@@ -37,11 +37,26 @@ if(INDOORMAP_SANITIZE)
 endif()
 
 include(cmake/Dependencies.cmake)
+# The Python module (python/, `import indoormap`): on when pybind11 and numpy are found, never in the
+# sanitizer job. Its libraries are linked into a shared object, so every static library is then built as
+# position-independent code.
+if(NOT INDOORMAP_IO_ONLY)
+  include(cmake/Python.cmake)
+endif()
+include(CMakeDependentOption)
+cmake_dependent_option(INDOORMAP_BUILD_PYTHON "Build the Python module (python/, import indoormap)" ON
+                       "INDOORMAP_PYTHON_FOUND;NOT INDOORMAP_IO_ONLY;NOT INDOORMAP_SANITIZE" OFF)
+if(INDOORMAP_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 add_subdirectory(src)
 if(INDOORMAP_BUILD_APPS AND NOT INDOORMAP_IO_ONLY)
   add_subdirectory(apps/indoormap)
   add_subdirectory(apps/ifc_render)
+endif()
+if(INDOORMAP_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(INDOORMAP_BUILD_TESTS)
   enable_testing()
