@@ -16,4 +16,4 @@ set_target_properties(_indoormap PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${INDOORMAP
 add_custom_command(TARGET _indoormap POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/indoormap/__init__.py ${INDOORMAP_PY_PACKAGE}/__init__.py)
 # The interpreter the module is built for, for scripts/test.sh.
-file(WRITE ${CMAKE_BINARY_DIR}/python/python3 "${Python3_EXECUTABLE}\n")
+file(WRITE ${CMAKE_BINARY_DIR}/python/interpreter "${Python3_EXECUTABLE}\n")

@@ -13,6 +13,8 @@ PACKAGES=(
   libifcplusplus-dev  # IFC4 classes, STEP writer and reader (building.ifc)
   # tests and benchmarks (Chromium for the report page, GDAL and xmllint read our exports as QGIS would)
   libgtest-dev libgmock-dev libbenchmark-dev chromium libxml2-utils gdal-bin
+  # the Python module (python/, docs/python.md), its tests and examples/notebook.py
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib
 )
 
 # report.html: three.js and its bundler come from npm. A machine's own Node.js (often not Debian's) is used
