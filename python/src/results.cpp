@@ -57,7 +57,7 @@ py::array route_polyline(const Route& r) {
 void bind_results(py::module_& m) {
     py::class_<Preprocessed, std::shared_ptr<Preprocessed>>(m, "Preprocessed", "The cleaned cloud and the storeys")
         .def_property_readonly("points", [](const Preprocessed& p) { return world_points(p.pre.cloud); }, "(N, 3) float64 world coordinates of the cleaned cloud")
-        .def_property_readonly("storeys", [](const Preprocessed& p) { return to_python(storeys_to_json(p.pre.storeys)); }, "storeys.json")
+        .def_property_readonly("storeys", [](const Preprocessed& p) { return to_python(storeys_to_json(p.pre.storeys)["storeys"]); }, "storeys.json's storeys")
         .def("__len__", [](const Preprocessed& p) { return p.pre.cloud.size(); })
         .def("__repr__", [](const Preprocessed& p) { return fmt::format("<indoormap.Preprocessed {} points, {} storeys>", p.pre.cloud.size(), p.pre.storeys.size()); });
 
@@ -82,6 +82,7 @@ void bind_results(py::module_& m) {
         .def_property_readonly("rooms", [](Rooms& r) { return to_python(r.files().rooms["rooms"]); }, "rooms.json's rooms")
         .def_property_readonly("doors", [](Rooms& r) { return to_python(r.files().rooms["doors"]); }, "rooms.json's doors")
         .def_property_readonly("voxel_m", [](const Rooms& r) { return r.seg.volume.voxel; })
+        .def_property_readonly("storeys", [](const Rooms& r) { return to_python(storeys_to_json(r.storeys)["storeys"]); }, "storeys.json's storeys: those the rooms were found in")
         .def("to_json", [](Rooms& r) { return to_python(r.files().rooms); }, "rooms.json as a dict")
         .def("to_geojson", [](Rooms& r) { return to_python(r.files().footprints); }, "rooms.geojson (footprints per room and storey) as a dict")
         .def("doors_geojson", [](Rooms& r) { return to_python(r.files().doors); }, "doors.geojson as a dict")
