@@ -52,15 +52,15 @@ py::array route_polyline(const Route& r) {
     return a;
 }
 
-}  // namespace
-
-void bind_results(py::module_& m) {
+void bind_preprocessed(py::module_& m) {
     py::class_<Preprocessed, std::shared_ptr<Preprocessed>>(m, "Preprocessed", "The cleaned cloud and the storeys")
         .def_property_readonly("points", [](const Preprocessed& p) { return world_points(p.pre.cloud); }, "(N, 3) float64 world coordinates of the cleaned cloud")
         .def_property_readonly("storeys", [](const Preprocessed& p) { return to_python(storeys_to_json(p.pre.storeys)["storeys"]); }, "storeys.json's storeys")
         .def("__len__", [](const Preprocessed& p) { return p.pre.cloud.size(); })
         .def("__repr__", [](const Preprocessed& p) { return fmt::format("<indoormap.Preprocessed {} points, {} storeys>", p.pre.cloud.size(), p.pre.storeys.size()); });
+}
 
+void bind_walls(py::module_& m) {
     py::class_<Walls, std::shared_ptr<Walls>>(m, "Walls", "Wall segments, room faces and openings per storey")
         .def_property_readonly("segments", &wall_segments, "(K, 2, 2) float64: each wall's two ends (x, y), in walls.geojson's order")
         .def_property_readonly("walls", [](Walls& w) { return feature_properties(w.geojson().walls); }, "each wall's properties in walls.geojson")
@@ -73,7 +73,9 @@ void bind_results(py::module_& m) {
             for (const auto& fp : w.plans) n += fp.walls.size();
             return fmt::format("<indoormap.Walls {} walls on {} storeys>", n, w.plans.size());
         });
+}
 
+void bind_rooms(py::module_& m) {
     py::class_<Rooms, std::shared_ptr<Rooms>>(m, "Rooms", "3D rooms, their doors and the room of every input point")
         .def_property_readonly("labels", [](const py::object& self) {
             const auto& r = *self.cast<std::shared_ptr<Rooms>>();
@@ -88,7 +90,9 @@ void bind_results(py::module_& m) {
         .def("doors_geojson", [](Rooms& r) { return to_python(r.files().doors); }, "doors.geojson as a dict")
         .def("__len__", [](const Rooms& r) { return r.seg.rooms.size(); })
         .def("__repr__", [](const Rooms& r) { return fmt::format("<indoormap.Rooms {} rooms, {} doors>", r.seg.rooms.size(), r.seg.doors.size()); });
+}
 
+void bind_graph(py::module_& m) {
     py::class_<Graph, std::shared_ptr<Graph>>(m, "NavGraph", "The navigation graph: nodes (with their rooms and doors) and links")
         .def_property_readonly("nodes", [](Graph& g) { return to_python(g.files().graph["nodes"]); }, "navgraph.json's nodes")
         .def_property_readonly("links", [](Graph& g) { return to_python(g.files().graph["links"]); }, "navgraph.json's links")
@@ -101,14 +105,18 @@ void bind_results(py::module_& m) {
         .def("to_json", [](Graph& g) { return to_python(g.files().graph); }, "navgraph.json as a dict")
         .def("to_geojson", [](Graph& g) { return to_python(g.files().geojson); }, "navgraph.geojson as a dict")
         .def("__repr__", [](const Graph& g) { return fmt::format("<indoormap.NavGraph {} nodes, {} links>", g.graph.nodes.size(), g.graph.links.size()); });
+}
 
+void bind_route(py::module_& m) {
     py::class_<Route>(m, "Route", "One route: its length, nodes, links and polyline")
         .def_readonly("length_m", &Route::length_m)
         .def_property_readonly("nodes", [](const Route& r) { return py::cast(r.nodes); })
         .def_property_readonly("links", [](const Route& r) { return py::cast(r.links); })
         .def_property_readonly("polyline", &route_polyline, "(points, 3) float64")
         .def("__repr__", [](const Route& r) { return fmt::format("<indoormap.Route {:.2f} m over {} nodes>", r.length_m, r.nodes.size()); });
+}
 
+void bind_routes(py::module_& m) {
     py::class_<Routes, std::shared_ptr<Routes>>(m, "Routes", "The shortest route and its alternatives, shortest first")
         .def("__len__", [](const Routes& r) { return r.routes.size(); })
         .def("__getitem__", [](const Routes& r, py::ssize_t i) {
@@ -118,6 +126,17 @@ void bind_results(py::module_& m) {
         })
         .def("to_geojson", [](const Routes& r) { return to_python(outputs::routes_geojson(r.routes)); }, "what indoormap route prints, as a dict")
         .def("__repr__", [](const Routes& r) { return fmt::format("<indoormap.Routes {}>", r.routes.size()); });
+}
+
+}  // namespace
+
+void bind_results(py::module_& m) {
+    bind_preprocessed(m);
+    bind_walls(m);
+    bind_rooms(m);
+    bind_graph(m);
+    bind_route(m);
+    bind_routes(m);
 }
 
 }  // namespace indoormap::py
