@@ -3,7 +3,7 @@
 // known, every name a folder of its own inside --out), writes the resolved jobs to DIR/.batch/jobs.json and
 // hands over to the Python driver (batch/indoormap_batch.py), which runs them on a cluster (docs/batch.md).
 #include "commands.hpp"
-#include "run_config.hpp"
+#include "indoormap/pipeline/run_config.hpp"
 
 #include "indoormap/core/error.hpp"
 #include "indoormap/io/cloud_io.hpp"
@@ -32,6 +32,10 @@ namespace indoormap::cli {
 namespace {
 
 namespace fs = std::filesystem;
+using pipeline::apply_config_file;
+using pipeline::apply_overrides;
+using pipeline::RunConfig;
+using pipeline::yaml_to_json;
 using nlohmann::json;
 
 struct BatchOptions {
