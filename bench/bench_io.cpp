@@ -1,14 +1,19 @@
 // Read throughput of the point-cloud readers on a generated cloud (default 10 M points, x y z + rgb), and the
 // LAZ and E57 writers' throughput. The cloud's points are in random order: the worst case for LAZ's predictions.
-//   build/bin/bench_io [--points N] [--threads N] [google-benchmark flags, e.g. --benchmark_repetitions=5]
-// Reports points/s ("items_per_second") per format; the files are written once to a temporary folder.
+//   build/bin/bench_io [--points N] [--threads N] [google-benchmark flags, e.g. --benchmark_repetitions=5,
+//                      --benchmark_filter=e57]
+// Reports points/s ("items_per_second") per format; each file is written to a temporary folder the first time
+// a benchmark reads it. The LAZ and E57 rows run twice: on one thread (".../threads:1") and on all the
+// threads the run allows (".../threads:all", --threads or every core).
 #include "indoormap/core/context.hpp"
 #include "indoormap/io/cloud_io.hpp"
 
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <random>
 
 using namespace indoormap;
@@ -17,6 +22,7 @@ namespace {
 
 std::size_t g_points = 10'000'000;
 std::filesystem::path g_dir;
+const PointCloud* g_cloud = nullptr;
 
 PointCloud make_cloud(std::size_t n) {
     std::mt19937 rng(42);
@@ -33,8 +39,26 @@ PointCloud make_cloud(std::size_t n) {
     return c;
 }
 
-void read_file(benchmark::State& state, const std::string& name) {
+// The cloud written as `name` (its extension names the format), once per run.
+std::filesystem::path file_for(const std::string& name) {
     const auto path = g_dir / name;
+    if (!std::filesystem::exists(path)) {
+        io::WriteOptions options;
+        if (name.ends_with(".pcd")) options.encoding = io::Encoding::Binary;
+        io::write_cloud(path, *g_cloud, options);
+    }
+    return path;
+}
+
+// Limits TBB to one thread for a benchmark when `one` is set, else leaves the run's limit.
+std::unique_ptr<tbb::global_control> threads_for(bool one) {
+    if (!one) return nullptr;
+    return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, 1);
+}
+
+void read_file(benchmark::State& state, const std::string& name, bool one_thread) {
+    const auto path = file_for(name);
+    const auto limit = threads_for(one_thread);
     std::size_t n = 0;
     for (auto _ : state) {
         const auto f = io::read_cloud(path);
@@ -45,14 +69,15 @@ void read_file(benchmark::State& state, const std::string& name) {
     state.counters["MB"] = double(std::filesystem::file_size(path)) / 1e6;
 }
 
-void write_laz(benchmark::State& state, const PointCloud* cloud) {
-    for (auto _ : state) io::write_cloud(g_dir / "written.laz", *cloud);
-    state.SetItemsProcessed(std::int64_t(state.iterations() * cloud->size()));
+void write_file(benchmark::State& state, const std::string& name, bool one_thread) {
+    const auto limit = threads_for(one_thread);
+    for (auto _ : state) io::write_cloud(g_dir / name, *g_cloud);
+    state.SetItemsProcessed(std::int64_t(state.iterations() * g_cloud->size()));
 }
 
-void write_e57(benchmark::State& state, const PointCloud* cloud) {
-    for (auto _ : state) io::write_cloud(g_dir / "written.e57", *cloud);
-    state.SetItemsProcessed(std::int64_t(state.iterations() * cloud->size()));
+void add(const char* label, void (*f)(benchmark::State&, const std::string&, bool), const std::string& name,
+         bool one_thread) {
+    benchmark::RegisterBenchmark(label, f, name, one_thread)->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
 }  // namespace
@@ -69,25 +94,22 @@ int main(int argc, char** argv) {
     g_dir = std::filesystem::temp_directory_path() / ("indoormap-bench-io-" + std::to_string(::getpid()));
     std::filesystem::create_directories(g_dir);
     const PointCloud c = make_cloud(g_points);
-    {
-        io::write_cloud(g_dir / "cloud.ply", c);
-        io::write_cloud(g_dir / "cloud.las", c);
-        io::write_cloud(g_dir / "cloud.laz", c);
-        io::write_cloud(g_dir / "cloud.xyz", c);
-        io::write_cloud(g_dir / "cloud.e57", c);
-        io::WriteOptions ascii;
-        ascii.encoding = io::Encoding::Binary;
-        io::write_cloud(g_dir / "cloud.pcd", c, ascii);
-    }
+    g_cloud = &c;
     std::printf("%zu points, %d threads\n", g_points, ctx.threads());
-    benchmark::RegisterBenchmark("read/ply_binary", read_file, "cloud.ply")->Unit(benchmark::kMillisecond)->UseRealTime();
-    benchmark::RegisterBenchmark("read/pcd_binary", read_file, "cloud.pcd")->Unit(benchmark::kMillisecond)->UseRealTime();
-    benchmark::RegisterBenchmark("read/las_1.4", read_file, "cloud.las")->Unit(benchmark::kMillisecond)->UseRealTime();
-    benchmark::RegisterBenchmark("read/xyz_ascii", read_file, "cloud.xyz")->Unit(benchmark::kMillisecond)->UseRealTime();
-    benchmark::RegisterBenchmark("read/laz_1.4", read_file, "cloud.laz")->Unit(benchmark::kMillisecond)->UseRealTime();
-    benchmark::RegisterBenchmark("write/laz_1.4", write_laz, &c)->Unit(benchmark::kMillisecond)->UseRealTime();
-    benchmark::RegisterBenchmark("read/e57_double", read_file, "cloud.e57")->Unit(benchmark::kMillisecond)->UseRealTime();
-    benchmark::RegisterBenchmark("write/e57_double", write_e57, &c)->Unit(benchmark::kMillisecond)->UseRealTime();
+    add("read/ply_binary", read_file, "cloud.ply", false);
+    add("read/pcd_binary", read_file, "cloud.pcd", false);
+    add("read/las_1.4", read_file, "cloud.las", false);
+    add("read/xyz_ascii", read_file, "cloud.xyz", false);
+    for (bool one : {true, false}) {
+        const std::string t = one ? "/threads:1" : "/threads:all";
+        add(("read/laz_1.4" + t).c_str(), read_file, "cloud.laz", one);
+        add(("write/laz_1.4" + t).c_str(), write_file, "written.laz", one);
+    }
+    for (bool one : {true, false}) {
+        const std::string t = one ? "/threads:1" : "/threads:all";
+        add(("read/e57_double" + t).c_str(), read_file, "cloud.e57", one);
+        add(("write/e57_double" + t).c_str(), write_file, "written.e57", one);
+    }
     int rc = int(rest.size());
     benchmark::Initialize(&rc, rest.data());
     benchmark::RunSpecifiedBenchmarks();
