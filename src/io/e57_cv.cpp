@@ -76,23 +76,20 @@ std::vector<std::uint64_t> needed_bytes(const PagedFile& file, const ScanHeader&
     return need;
 }
 
-// One data packet: the lengths of its bytestream buffers, then the buffers, back to back.
+// One data packet: the lengths of its bytestream buffers, then the buffers, back to back. `head` holds the
+// packet's first bytes: its header and, when the packet is long enough, the table of buffer lengths.
 void add_data_packet(const PagedFile& file, const ScanHeader& scan, std::uint64_t pos, std::size_t length,
-                     std::vector<std::byte>& table, ByteStreams& out, std::string_view label) {
-    std::byte head[6];
+                     const std::vector<std::byte>& head, ByteStreams& out, std::string_view label) {
     if (length < 6) throw InputError(file.path(), fmt::format("{}: data packet at offset {} is shorter than its header", label, pos));
-    file.read(pos, 6, head);
-    const std::size_t streams = le16(head + 4);
+    const std::size_t streams = le16(head.data() + 4);
     if (streams != scan.fields.size())
         throw InputError(file.path(), fmt::format("{}: data packet at offset {} holds {} bytestreams for {} fields", label,
                                                   pos, streams, scan.fields.size()));
     if (6 + 2 * streams > length)
         throw InputError(file.path(), fmt::format("{}: data packet at offset {} is too short for its bytestream table", label, pos));
-    table.resize(2 * streams);
-    file.read(pos + 6, 2 * streams, table.data());
     std::uint64_t at = pos + 6 + 2 * streams;
     for (std::size_t k = 0; k < streams; ++k) {
-        const std::uint32_t n = le16(table.data() + 2 * k);
+        const std::uint32_t n = le16(head.data() + 6 + 2 * k);
         if (at + n > pos + length)
             throw InputError(file.path(), fmt::format("{}: data packet at offset {}: its bytestream buffers overrun the "
                                                       "packet",
@@ -117,7 +114,9 @@ ByteStreams locate_bytestreams(const PagedFile& file, const ScanHeader& scan, st
         return true;
     };
     std::uint64_t pos = s.data;
-    std::vector<std::byte> table;
+    // A data packet's header and table of buffer lengths are read at once (one read per packet).
+    const std::size_t head_size = 6 + 2 * scan.fields.size();
+    std::vector<std::byte> head;
     while (!complete()) {
         if (s.end - pos < 4) {
             std::size_t k = 0;
@@ -125,14 +124,14 @@ ByteStreams locate_bytestreams(const PagedFile& file, const ScanHeader& scan, st
             throw InputError(file.path(), fmt::format("{}: its section ends before field {} has its {} bytes ({} found)",
                                                       label, scan.fields[k].name, need[k], out.size[k]));
         }
-        std::byte head[4];
-        file.read(pos, 4, head);
+        head.resize(std::size_t(std::min<std::uint64_t>(head_size, s.end - pos)));
+        file.read(pos, head.size(), head.data());
         const auto type = std::uint8_t(head[0]);
-        const std::size_t length = std::size_t(le16(head + 2)) + 1;
+        const std::size_t length = std::size_t(le16(head.data() + 2)) + 1;
         if (length > s.end - pos)
             throw InputError(file.path(), fmt::format("{}: packet at offset {} ({} bytes) runs past the end of its section",
                                                       label, pos, length));
-        if (type == kDataPacket) add_data_packet(file, scan, pos, length, table, out, label);
+        if (type == kDataPacket) add_data_packet(file, scan, pos, length, head, out, label);
         else if ((type == kIndexPacket && length < 16) || (type == kEmptyPacket && length < 4))
             throw InputError(file.path(), fmt::format("{}: packet at offset {} is shorter than its header", label, pos));
         else if (type != kIndexPacket && type != kEmptyPacket)

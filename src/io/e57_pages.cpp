@@ -131,14 +131,22 @@ void PagedFile::verify_page(std::size_t p, const std::byte* page) const {
 void PagedFile::check_all_pages() const {
     const std::size_t pages = std::size_t(physical_size_ / kPageSize);
     constexpr std::size_t none = std::numeric_limits<std::size_t>::max();
-    // Pages are independent: the ones no read has touched are verified in parallel; the lowest damaged
-    // page is reported, whatever the order in which threads found them.
+    constexpr std::size_t kBlock = 256;
+    // Pages are independent: the ones no read has touched are verified in parallel, a block at a time
+    // through one pread (faulting the mapping in costs more than the copy); the lowest damaged page is
+    // reported, whatever the order in which threads found them.
     const std::size_t bad = tbb::parallel_reduce(
-        tbb::blocked_range<std::size_t>(0, pages, 256), none,
+        tbb::blocked_range<std::size_t>(0, (pages + kBlock - 1) / kBlock, 1), none,
         [&](const tbb::blocked_range<std::size_t>& r, std::size_t found) {
-            for (std::size_t p = r.begin(); p < r.end() && p < found; ++p) {
-                verify_page(p, file_.data() + p * kPageSize);
-                if (page_state_[p].load(std::memory_order_relaxed) == 2) return p;
+            std::vector<std::byte> buffer;
+            for (std::size_t b = r.begin(); b < r.end(); ++b) {
+                const std::size_t first = b * kBlock, last = std::min(pages, first + kBlock);
+                if (first >= found) break;
+                std::size_t p = first;
+                while (p < last && page_state_[p].load(std::memory_order_relaxed) != 0) ++p;
+                if (p < last) read_pages(p, last - p, buffer);
+                for (p = first; p < last; ++p)
+                    if (page_state_[p].load(std::memory_order_relaxed) == 2) return std::min(found, p);
             }
             return found;
         },
@@ -161,21 +169,15 @@ void PagedFile::read(std::uint64_t logical, std::size_t n, std::byte* dst) const
                                                    n, logical));
     if (n == 0) return;
     const std::size_t first = std::size_t(logical / kPagePayload), last = std::size_t((logical + n - 1) / kPagePayload);
-    // Bulk reads copy whole pages with pread into a reused buffer: cheaper than faulting the mapping in page
-    // by page (as the LAS reader found); small ones (packet headers, the XML) use the mapping.
-    const std::byte* pages = file_.data() + first * kPageSize;
+    // Whole pages are copied with pread into a reused buffer and verified there, even for a packet header:
+    // faulting the mapping in costs more than the copy (as the LAS reader found), most of all for reads
+    // 64 KiB apart, one per packet, which fault a new stretch of the mapping each.
     thread_local std::vector<std::byte> buffer;
-    if (n >= kPagePayload) {
-        buffer.resize((last - first + 1) * kPageSize);
-        file_.read_at(first * kPageSize, buffer.size(), buffer.data());
-        pages = buffer.data();
-    }
+    read_pages(first, last - first + 1, buffer);
     std::size_t in_page = std::size_t(logical % kPagePayload);
     for (std::size_t p = first; p <= last; ++p) {
-        const std::byte* page = pages + (p - first) * kPageSize;
-        verify_page(p, page);
         const std::size_t take = std::min(n, kPagePayload - in_page);
-        std::memcpy(dst, page + in_page, take);
+        std::memcpy(dst, buffer.data() + (p - first) * kPageSize + in_page, take);
         dst += take;
         n -= take;
         in_page = 0;
