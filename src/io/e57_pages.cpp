@@ -49,6 +49,28 @@ std::uint32_t crc32c_table(std::uint32_t crc, const std::byte* p, std::size_t n)
     return crc;
 }
 
+// Appending n zero bytes to a message maps its CRC register through a linear function (over GF(2)): a
+// table per byte of the register gives it, built from where each of the register's 32 bits goes.
+struct ZeroShift {
+    std::array<std::array<std::uint32_t, 256>, 4> t{};
+    explicit ZeroShift(std::size_t zeros) {
+        static const CrcTables tables;
+        std::array<std::uint32_t, 32> bit{};
+        for (unsigned b = 0; b < 32; ++b) {
+            std::uint32_t c = std::uint32_t(1) << b;
+            for (std::size_t k = 0; k < zeros; ++k) c = (c >> 8) ^ tables.t[0][c & 0xFF];
+            bit[b] = c;
+        }
+        for (unsigned byte = 0; byte < 4; ++byte)
+            for (unsigned v = 0; v < 256; ++v)
+                for (unsigned b = 0; b < 8; ++b)
+                    if (v >> b & 1) t[byte][v] ^= bit[8 * byte + b];
+    }
+    std::uint32_t operator()(std::uint32_t c) const {
+        return t[0][c & 0xFF] ^ t[1][(c >> 8) & 0xFF] ^ t[2][(c >> 16) & 0xFF] ^ t[3][c >> 24];
+    }
+};
+
 #if defined(__x86_64__)
 __attribute__((target("sse4.2"))) std::uint32_t crc32c_sse42(std::uint32_t crc, const std::byte* p, std::size_t n) {
     std::uint64_t c = crc;
@@ -60,6 +82,35 @@ __attribute__((target("sse4.2"))) std::uint32_t crc32c_sse42(std::uint32_t crc, 
     auto c32 = std::uint32_t(c);
     for (; n > 0; --n, ++p) c32 = __builtin_ia32_crc32qi(c32, std::uint8_t(*p));
     return c32;
+}
+
+// A page's 1,020 bytes as three lanes of 340 whose crc32 instructions overlap (one lane waits on the
+// instruction's latency; three keep it busy), joined as crc(A B C) = shift680(crc(A)) ^ shift340(crc0(B)) ^
+// crc0(C), crc0 starting from a zero register.
+constexpr std::size_t kLane = kPagePayload / 3;
+static_assert(kLane * 3 == kPagePayload && kLane % 4 == 0);
+
+__attribute__((target("sse4.2"))) std::uint32_t crc32c_page_sse42(std::uint32_t crc, const std::byte* p) {
+    static const ZeroShift one_lane(kLane), two_lanes(2 * kLane);
+    std::uint64_t a = crc, b = 0, c = 0;
+    const std::byte *pb = p + kLane, *pc = p + 2 * kLane;
+    for (std::size_t k = 0; k + 8 <= kLane; k += 8) {
+        std::uint64_t wa, wb, wc;
+        std::memcpy(&wa, p + k, 8);
+        std::memcpy(&wb, pb + k, 8);
+        std::memcpy(&wc, pc + k, 8);
+        a = __builtin_ia32_crc32di(a, wa);
+        b = __builtin_ia32_crc32di(b, wb);
+        c = __builtin_ia32_crc32di(c, wc);
+    }
+    std::uint32_t ta, tb, tc;  // each lane's last 4 bytes (340 = 42 * 8 + 4)
+    std::memcpy(&ta, p + kLane - 4, 4);
+    std::memcpy(&tb, pb + kLane - 4, 4);
+    std::memcpy(&tc, pc + kLane - 4, 4);
+    const std::uint32_t ra = __builtin_ia32_crc32si(std::uint32_t(a), ta);
+    const std::uint32_t rb = __builtin_ia32_crc32si(std::uint32_t(b), tb);
+    const std::uint32_t rc = __builtin_ia32_crc32si(std::uint32_t(c), tc);
+    return two_lanes(ra) ^ one_lane(rb) ^ rc;
 }
 #endif
 
@@ -82,7 +133,7 @@ std::uint32_t u32_at(const std::byte* p) {
 std::uint32_t crc32c(const std::byte* data, std::size_t n) {
 #if defined(__x86_64__)
     static const bool hw = __builtin_cpu_supports("sse4.2");
-    if (hw) return ~crc32c_sse42(~0u, data, n);
+    if (hw) return ~(n == kPagePayload ? crc32c_page_sse42(~0u, data) : crc32c_sse42(~0u, data, n));
 #endif
     return ~crc32c_table(~0u, data, n);
 }

@@ -5,6 +5,7 @@
 #include "indoormap/io/cloud_io.hpp"
 #include "indoormap/io/scan_set_io.hpp"
 
+#include "../../src/io/e57_format.hpp"
 #include "e57_test_file.hpp"
 #include "read_error.hpp"
 #include "test_util.hpp"
@@ -44,6 +45,24 @@ void expect_bounds(const Bounds& b, const double lo[3], const double hi[3], doub
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------------------
+// The page checksum.
+
+TEST(E57Pages, Crc32cOfPagesAndOtherLengthsMatchesItsDefinition) {
+    std::mt19937 rng(7);
+    std::string bytes(2100, '\0');
+    const auto check = [&](std::size_t n) {
+        for (char& c : bytes) c = char(rng());
+        const auto got = io::e57::crc32c(reinterpret_cast<const std::byte*>(bytes.data()), n);
+        EXPECT_EQ(got, e57t::crc32c(bytes.data(), n)) << n << " bytes";
+    };
+    for (int k = 0; k < 200; ++k) check(1020);  // a page's payload: the three-lane path
+    for (std::size_t n = 0; n <= 2100; n += 7) check(n);
+    std::fill(bytes.begin(), bytes.end(), '\xFF');
+    EXPECT_EQ(io::e57::crc32c(reinterpret_cast<const std::byte*>(bytes.data()), 1020), e57t::crc32c(bytes.data(), 1020));
+    EXPECT_EQ(io::e57::crc32c(reinterpret_cast<const std::byte*>("123456789"), 9), 0xE3069283u);  // the check value
+}
 
 // ---------------------------------------------------------------------------------------------------------
 // Files written by other programs.
