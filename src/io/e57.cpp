@@ -18,6 +18,7 @@
 #include <tbb/parallel_for.h>
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstring>
 
@@ -140,16 +141,22 @@ const e57::PageWindow* load_window(const PagedFile& file, const ScanPlan& p, std
     return &s.window;
 }
 
-// Decodes records [r0, r0 + n) of the field playing `role` into s.values[role].
+// Decodes records [r0, r0 + n) of the field playing `role` into s.values[role]. Double Floats are the
+// values' own bytes on a little-endian host: they are copied there straight from the pages.
 void decode_role(const PagedFile& file, const ScanPlan& p, Role role, std::uint64_t r0, std::size_t n, Scratch& s,
                  const e57::PageWindow* window = nullptr) {
     const Field& f = p.header->fields[std::size_t(p.field[role])];
+    const auto& pieces = p.streams.pieces[std::size_t(p.field[role])];
     const auto [byte0, byte1] = byte_range(f, r0, n);
     const std::size_t len = std::size_t(byte1 - byte0);
+    s.values[role].resize(n);
+    if (std::endian::native == std::endian::little && f.kind == e57::FieldKind::Float && f.bits == 64) {
+        e57::copy_stream(file, pieces, byte0, len, reinterpret_cast<std::byte*>(s.values[role].data()), window);
+        return;
+    }
     s.bytes.resize(len + 16);
     std::memset(s.bytes.data() + len, 0, 16);  // decode_values reads up to 8 bytes past the last value
-    e57::copy_stream(file, p.streams.pieces[std::size_t(p.field[role])], byte0, len, s.bytes.data(), window);
-    s.values[role].resize(n);
+    e57::copy_stream(file, pieces, byte0, len, s.bytes.data(), window);
     e57::decode_values(f, s.bytes.data(), unsigned(r0 * f.bits % 8), n, s.values[role].data());
 }
 
@@ -180,33 +187,76 @@ Eigen::Vector3d scan_point(const ScanPlan& p, const Scratch& s, std::size_t i) {
     return {a * ce * std::cos(b), a * ce * std::sin(b), a * std::sin(c)};
 }
 
+// Coordinates of the batch's n points, from s.values into the cloud's local frame at `first`. The common
+// case (cartesian, not rotated) is one plain loop per axis.
+void place_points(const ScanPlan& p, const Scratch& s, std::size_t n, const Eigen::Vector3d& shift, std::size_t first,
+                  PointCloud& cloud) {
+    float* __restrict x = cloud.x.data() + first;
+    float* __restrict y = cloud.y.data() + first;
+    float* __restrict z = cloud.z.data() + first;
+    // Most scans are stored in the file's frame or only moved: no rotation to pay for then.
+    const bool rotated = p.rotation != Eigen::Matrix3d::Identity();
+    if (!p.spherical && !rotated) {
+        const double *a = s.values[kX].data(), *b = s.values[kY].data(), *c = s.values[kZ].data();
+        const double sx = shift.x(), sy = shift.y(), sz = shift.z();
+        for (std::size_t i = 0; i < n; ++i) x[i] = float(a[i] + sx);
+        for (std::size_t i = 0; i < n; ++i) y[i] = float(b[i] + sy);
+        for (std::size_t i = 0; i < n; ++i) z[i] = float(c[i] + sz);
+        return;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d q = scan_point(p, s, i);
+        const Eigen::Vector3d w = rotated ? Eigen::Vector3d(p.rotation * q + shift) : Eigen::Vector3d(q + shift);
+        x[i] = float(w.x());
+        y[i] = float(w.y());
+        z[i] = float(w.z());
+    }
+}
+
+// Whether each of the batch's points is kept: flagged by its invalid state, else kept when finite.
+void mark_points(const ScanPlan& p, const Scratch& s, std::size_t n, std::size_t first, const PointCloud& cloud,
+                 std::uint8_t* __restrict state) {
+    const float *x = cloud.x.data() + first, *y = cloud.y.data() + first, *z = cloud.z.data() + first;
+    // A float is not finite when its exponent bits are all set: tested on the bits, without a branch, so
+    // that the loop vectorises.
+    constexpr std::uint32_t kExponent = 0x7F800000u;
+    const auto non_finite = [](float v) { return std::uint8_t((std::bit_cast<std::uint32_t>(v) & kExponent) == kExponent); };
+    for (std::size_t i = 0; i < n; ++i)
+        state[i] = std::uint8_t((non_finite(x[i]) | non_finite(y[i]) | non_finite(z[i])) * kNonFinite);
+    if (!p.has(kInvalid)) return;
+    const double* invalid = s.values[kInvalid].data();
+    for (std::size_t i = 0; i < n; ++i)
+        if (invalid[i] != 0.0) state[i] = kFlagged;
+}
+
+// Intensity, time and colour of the batch's points.
+void copy_attributes(const ScanPlan& p, const Scratch& s, std::size_t n, std::size_t first, PointCloud& cloud) {
+    if (p.has(kIntensity)) {
+        const double* v = s.values[kIntensity].data();
+        float* __restrict out = cloud.intensity.data() + first;
+        for (std::size_t i = 0; i < n; ++i) out[i] = float(v[i]);
+    }
+    if (p.has(kTime)) std::copy_n(s.values[kTime].data(), n, cloud.time.data() + first);
+    if (p.has(kRed)) {
+        const ScanHeader& h = *p.header;
+        const ColourScale red(h.color_min[0], h.color_max[0]), green(h.color_min[1], h.color_max[1]),
+            blue(h.color_min[2], h.color_max[2]);
+        const double *r = s.values[kRed].data(), *g = s.values[kGreen].data(), *b = s.values[kBlue].data();
+        Rgb* __restrict out = cloud.rgb.data() + first;
+        for (std::size_t i = 0; i < n; ++i) out[i] = Rgb{red(r[i]), green(g[i]), blue(b[i])};
+    }
+}
+
 // Decodes records [r0, r0 + n) of one scan into the cloud, in the cloud's local frame.
 void decode_batch(const PagedFile& file, const ScanPlan& p, std::uint64_t r0, std::size_t n, const Eigen::Vector3d& origin,
                   Scratch& s, PointCloud& cloud, std::uint8_t* state) {
     const e57::PageWindow* window = load_window(file, p, r0, n, s);
     for (int r = 0; r < kRoleCount; ++r)
         if (p.has(Role(r))) decode_role(file, p, Role(r), r0, n, s, window);
-    const Eigen::Vector3d shift = p.translation - origin;
     const std::size_t first = p.begin + std::size_t(r0);
-    const ScanHeader& h = *p.header;
-    const ColourScale red(h.color_min[0], h.color_max[0]), green(h.color_min[1], h.color_max[1]),
-        blue(h.color_min[2], h.color_max[2]);
-    // Most scans are stored in the file's frame or only moved: no rotation to pay for then.
-    const bool rotated = p.rotation != Eigen::Matrix3d::Identity();
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t j = first + i;
-        const Eigen::Vector3d q = scan_point(p, s, i);
-        const Eigen::Vector3d w = rotated ? Eigen::Vector3d(p.rotation * q + shift) : Eigen::Vector3d(q + shift);
-        cloud.x[j] = float(w.x());
-        cloud.y[j] = float(w.y());
-        cloud.z[j] = float(w.z());
-        const bool finite = std::isfinite(cloud.x[j]) && std::isfinite(cloud.y[j]) && std::isfinite(cloud.z[j]);
-        state[j] = p.has(kInvalid) && s.values[kInvalid][i] != 0.0 ? kFlagged : finite ? kKeep : kNonFinite;
-        if (p.has(kIntensity)) cloud.intensity[j] = float(s.values[kIntensity][i]);
-        if (p.has(kTime)) cloud.time[j] = s.values[kTime][i];
-        if (p.has(kRed))
-            cloud.rgb[j] = Rgb{red(s.values[kRed][i]), green(s.values[kGreen][i]), blue(s.values[kBlue][i])};
-    }
+    place_points(p, s, n, p.translation - origin, first, cloud);
+    mark_points(p, s, n, first, cloud, state + first);
+    copy_attributes(p, s, n, first, cloud);
 }
 
 // The cloud's origin from its first point (see local_origin_for), so far-off coordinates keep float precision.
