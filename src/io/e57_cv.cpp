@@ -168,6 +168,27 @@ std::pair<std::uint64_t, std::uint64_t> stream_span(const std::vector<StreamPiec
     return {a->logical + (begin - a->stream_begin), b->logical + (begin + n - b->stream_begin)};
 }
 
+namespace {
+// Integers 8 or 16 bits wide that start on a byte, whose values minimum + raw all fit in 32 bits: read as
+// such, converted through int32 (exact, as through int64, and a loop the compiler vectorises).
+template <class U>
+void decode_small_integers(const std::byte* bytes, std::size_t n, std::int64_t minimum, double scale, double offset,
+                           double* __restrict out) {
+    const auto min = std::int32_t(minimum);
+    for (std::size_t i = 0; i < n; ++i) {
+        U u;
+        std::memcpy(&u, bytes + sizeof(U) * i, sizeof(U));
+        if constexpr (sizeof(U) == 2 && std::endian::native == std::endian::big) u = U(__builtin_bswap16(u));
+        out[i] = double(min + std::int32_t(u)) * scale + offset;
+    }
+}
+
+bool small_integers(const Field& f, unsigned first_bit) {
+    constexpr std::int64_t lo = -(std::int64_t(1) << 31), hi = (std::int64_t(1) << 31) - (std::int64_t(1) << 16);
+    return (f.bits == 8 || f.bits == 16) && first_bit == 0 && f.minimum >= lo && f.minimum <= hi;
+}
+}  // namespace
+
 void decode_values(const Field& f, const std::byte* bytes, unsigned first_bit, std::size_t n, double* out) {
     if (f.kind == FieldKind::Float) {
         // Float values are whole bytes: IEEE little endian, 4 or 8 bytes each.
@@ -188,6 +209,11 @@ void decode_values(const Field& f, const std::byte* bytes, unsigned first_bit, s
     const unsigned w = f.bits;
     if (w == 0) {
         std::fill(out, out + n, double(f.minimum) * scale + offset);
+        return;
+    }
+    if (small_integers(f, first_bit)) {
+        if (w == 8) decode_small_integers<std::uint8_t>(bytes, n, f.minimum, scale, offset, out);
+        else decode_small_integers<std::uint16_t>(bytes, n, f.minimum, scale, offset, out);
         return;
     }
     const std::uint64_t mask = w == 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << w) - 1;
