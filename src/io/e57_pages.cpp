@@ -49,6 +49,28 @@ std::uint32_t crc32c_table(std::uint32_t crc, const std::byte* p, std::size_t n)
     return crc;
 }
 
+// Appending n zero bytes to a message maps its CRC register through a linear function (over GF(2)): a
+// table per byte of the register gives it, built from where each of the register's 32 bits goes.
+struct ZeroShift {
+    std::array<std::array<std::uint32_t, 256>, 4> t{};
+    explicit ZeroShift(std::size_t zeros) {
+        static const CrcTables tables;
+        std::array<std::uint32_t, 32> bit{};
+        for (unsigned b = 0; b < 32; ++b) {
+            std::uint32_t c = std::uint32_t(1) << b;
+            for (std::size_t k = 0; k < zeros; ++k) c = (c >> 8) ^ tables.t[0][c & 0xFF];
+            bit[b] = c;
+        }
+        for (unsigned byte = 0; byte < 4; ++byte)
+            for (unsigned v = 0; v < 256; ++v)
+                for (unsigned b = 0; b < 8; ++b)
+                    if (v >> b & 1) t[byte][v] ^= bit[8 * byte + b];
+    }
+    std::uint32_t operator()(std::uint32_t c) const {
+        return t[0][c & 0xFF] ^ t[1][(c >> 8) & 0xFF] ^ t[2][(c >> 16) & 0xFF] ^ t[3][c >> 24];
+    }
+};
+
 #if defined(__x86_64__)
 __attribute__((target("sse4.2"))) std::uint32_t crc32c_sse42(std::uint32_t crc, const std::byte* p, std::size_t n) {
     std::uint64_t c = crc;
@@ -60,6 +82,35 @@ __attribute__((target("sse4.2"))) std::uint32_t crc32c_sse42(std::uint32_t crc, 
     auto c32 = std::uint32_t(c);
     for (; n > 0; --n, ++p) c32 = __builtin_ia32_crc32qi(c32, std::uint8_t(*p));
     return c32;
+}
+
+// A page's 1,020 bytes as three lanes of 340 whose crc32 instructions overlap (one lane waits on the
+// instruction's latency; three keep it busy), joined as crc(A B C) = shift680(crc(A)) ^ shift340(crc0(B)) ^
+// crc0(C), crc0 starting from a zero register.
+constexpr std::size_t kLane = kPagePayload / 3;
+static_assert(kLane * 3 == kPagePayload && kLane % 4 == 0);
+
+__attribute__((target("sse4.2"))) std::uint32_t crc32c_page_sse42(std::uint32_t crc, const std::byte* p) {
+    static const ZeroShift one_lane(kLane), two_lanes(2 * kLane);
+    std::uint64_t a = crc, b = 0, c = 0;
+    const std::byte *pb = p + kLane, *pc = p + 2 * kLane;
+    for (std::size_t k = 0; k + 8 <= kLane; k += 8) {
+        std::uint64_t wa, wb, wc;
+        std::memcpy(&wa, p + k, 8);
+        std::memcpy(&wb, pb + k, 8);
+        std::memcpy(&wc, pc + k, 8);
+        a = __builtin_ia32_crc32di(a, wa);
+        b = __builtin_ia32_crc32di(b, wb);
+        c = __builtin_ia32_crc32di(c, wc);
+    }
+    std::uint32_t ta, tb, tc;  // each lane's last 4 bytes (340 = 42 * 8 + 4)
+    std::memcpy(&ta, p + kLane - 4, 4);
+    std::memcpy(&tb, pb + kLane - 4, 4);
+    std::memcpy(&tc, pc + kLane - 4, 4);
+    const std::uint32_t ra = __builtin_ia32_crc32si(std::uint32_t(a), ta);
+    const std::uint32_t rb = __builtin_ia32_crc32si(std::uint32_t(b), tb);
+    const std::uint32_t rc = __builtin_ia32_crc32si(std::uint32_t(c), tc);
+    return two_lanes(ra) ^ one_lane(rb) ^ rc;
 }
 #endif
 
@@ -82,7 +133,7 @@ std::uint32_t u32_at(const std::byte* p) {
 std::uint32_t crc32c(const std::byte* data, std::size_t n) {
 #if defined(__x86_64__)
     static const bool hw = __builtin_cpu_supports("sse4.2");
-    if (hw) return ~crc32c_sse42(~0u, data, n);
+    if (hw) return ~(n == kPagePayload ? crc32c_page_sse42(~0u, data) : crc32c_sse42(~0u, data, n));
 #endif
     return ~crc32c_table(~0u, data, n);
 }
@@ -131,14 +182,22 @@ void PagedFile::verify_page(std::size_t p, const std::byte* page) const {
 void PagedFile::check_all_pages() const {
     const std::size_t pages = std::size_t(physical_size_ / kPageSize);
     constexpr std::size_t none = std::numeric_limits<std::size_t>::max();
-    // Pages are independent: the ones no read has touched are verified in parallel; the lowest damaged
-    // page is reported, whatever the order in which threads found them.
+    constexpr std::size_t kBlock = 256;
+    // Pages are independent: the ones no read has touched are verified in parallel, a block at a time
+    // through one pread (faulting the mapping in costs more than the copy); the lowest damaged page is
+    // reported, whatever the order in which threads found them.
     const std::size_t bad = tbb::parallel_reduce(
-        tbb::blocked_range<std::size_t>(0, pages, 256), none,
+        tbb::blocked_range<std::size_t>(0, (pages + kBlock - 1) / kBlock, 1), none,
         [&](const tbb::blocked_range<std::size_t>& r, std::size_t found) {
-            for (std::size_t p = r.begin(); p < r.end() && p < found; ++p) {
-                verify_page(p, file_.data() + p * kPageSize);
-                if (page_state_[p].load(std::memory_order_relaxed) == 2) return p;
+            std::vector<std::byte> buffer;
+            for (std::size_t b = r.begin(); b < r.end(); ++b) {
+                const std::size_t first = b * kBlock, last = std::min(pages, first + kBlock);
+                if (first >= found) break;
+                std::size_t p = first;
+                while (p < last && page_state_[p].load(std::memory_order_relaxed) != 0) ++p;
+                if (p < last) read_pages(p, last - p, buffer);
+                for (p = first; p < last; ++p)
+                    if (page_state_[p].load(std::memory_order_relaxed) == 2) return std::min(found, p);
             }
             return found;
         },
@@ -161,21 +220,15 @@ void PagedFile::read(std::uint64_t logical, std::size_t n, std::byte* dst) const
                                                    n, logical));
     if (n == 0) return;
     const std::size_t first = std::size_t(logical / kPagePayload), last = std::size_t((logical + n - 1) / kPagePayload);
-    // Bulk reads copy whole pages with pread into a reused buffer: cheaper than faulting the mapping in page
-    // by page (as the LAS reader found); small ones (packet headers, the XML) use the mapping.
-    const std::byte* pages = file_.data() + first * kPageSize;
+    // Whole pages are copied with pread into a reused buffer and verified there, even for a packet header:
+    // faulting the mapping in costs more than the copy (as the LAS reader found), most of all for reads
+    // 64 KiB apart, one per packet, which fault a new stretch of the mapping each.
     thread_local std::vector<std::byte> buffer;
-    if (n >= kPagePayload) {
-        buffer.resize((last - first + 1) * kPageSize);
-        file_.read_at(first * kPageSize, buffer.size(), buffer.data());
-        pages = buffer.data();
-    }
+    read_pages(first, last - first + 1, buffer);
     std::size_t in_page = std::size_t(logical % kPagePayload);
     for (std::size_t p = first; p <= last; ++p) {
-        const std::byte* page = pages + (p - first) * kPageSize;
-        verify_page(p, page);
         const std::size_t take = std::min(n, kPagePayload - in_page);
-        std::memcpy(dst, page + in_page, take);
+        std::memcpy(dst, buffer.data() + (p - first) * kPageSize + in_page, take);
         dst += take;
         n -= take;
         in_page = 0;
