@@ -273,6 +273,16 @@ HandPlan two_rooms() {
     return p;
 }
 
+// The storey of a plan and its truth image, written as PNGs into dir.
+Building building_of(const HandPlan& plan, const HandPlan& truth, const test::TempDir& dir) {
+    write_png_grey(dir.path() / "plan.png", plan.im);
+    write_png_grey(dir.path() / "gt.png", truth.im);
+    PlanParams pp;
+    pp.plan = dir.path() / "plan.png";
+    pp.truth = dir.path() / "gt.png";
+    return building_from_plan(pp);
+}
+
 }  // namespace
 
 TEST(SynthPlan, RoomsDoorsAndStationsComeFromTheImages) {
@@ -347,12 +357,7 @@ TEST(SynthPlan, AGapAtAPartitionsEndJoinsAllThreeRoomsItOpensOnto) {
     plan.fill(62, 4, 66, 48, 0);  // the partition, ending at the gap
     HandPlan truth = plan;
     truth.fill(54, 48, 74, 52, 0);  // the stroke across the gap
-    write_png_grey(dir.path() / "plan.png", plan.im);
-    write_png_grey(dir.path() / "gt.png", truth.im);
-    PlanParams pp;
-    pp.plan = dir.path() / "plan.png";
-    pp.truth = dir.path() / "gt.png";
-    const Building b = building_from_plan(pp);
+    const Building b = building_of(plan, truth, dir);
     ASSERT_EQ(b.rooms.size(), 3u);
     std::set<std::pair<int, int>> pairs;
     for (const auto& d : b.doors) {
@@ -373,12 +378,7 @@ TEST(SynthPlan, TheMobileWalkStartsWhereDoorsLeadOn) {
     plan.fill(30, 44, 34, 68, 0);
     HandPlan truth = plan;
     truth.fill(63, 24, 65, 44, 0);
-    write_png_grey(dir.path() / "plan.png", plan.im);
-    write_png_grey(dir.path() / "gt.png", truth.im);
-    PlanParams pp;
-    pp.plan = dir.path() / "plan.png";
-    pp.truth = dir.path() / "gt.png";
-    const Building b = building_from_plan(pp);
+    const Building b = building_of(plan, truth, dir);
     ASSERT_EQ(b.rooms.size(), 3u);
     ASSERT_EQ(b.doors.size(), 1u);
     EXPECT_EQ(b.room_at(b.walk.front() + Vec3(0, 0, 1)), b.doors[0].room_a);
