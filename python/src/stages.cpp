@@ -80,61 +80,39 @@ ScanSetPtr scans_arg(const ScanSetPtr& scans) {
     return scans;
 }
 
-std::shared_ptr<Preprocessed> run_preprocess(const ScanSetPtr& s, const py::object& progress, int threads, const py::kwargs& params) {
-    const auto cfg = make_config(params, "preprocess", "preprocess");
+/// The stages up to `last`, as run wires them, for the stage function `function` whose own parameters are
+/// `section`'s; the GIL released, a progress lap per stage.
+pipeline::Building built(const ScanSetPtr& s, const py::object& progress, int threads, const py::kwargs& params, const char* section,
+                         const char* function, pipeline::Stage last) {
+    const auto cfg = make_config(params, section, function);
     const auto scans = scans_arg(s);
-    Call call(progress, threads, 1);
+    Call call(progress, threads, pipeline::stage_count(cfg, last));
+    return call.run([&] { return pipeline::build(*scans, cfg, call.ctx(), call.clock(), last); });
+}
+
+std::shared_ptr<Preprocessed> run_preprocess(const ScanSetPtr& s, const py::object& progress, int threads, const py::kwargs& params) {
     auto out = std::make_shared<Preprocessed>();
-    out->pre = call.run([&] {
-        auto pre = pipeline::run_preprocess(*scans, cfg, call.ctx());
-        call.clock().lap("preprocess");
-        return pre;
-    });
+    out->pre = built(s, progress, threads, params, "preprocess", "preprocess", pipeline::Stage::Preprocess).pre;
     return out;
 }
 
 std::shared_ptr<Walls> run_walls(const ScanSetPtr& s, const py::object& progress, int threads, const py::kwargs& params) {
-    const auto cfg = make_config(params, "walls", "walls");
-    const auto scans = scans_arg(s);
-    Call call(progress, threads, 2);
     auto out = std::make_shared<Walls>();
-    out->plans = call.run([&] {
-        const auto pre = pipeline::run_preprocess(*scans, cfg, call.ctx());
-        call.clock().lap("preprocess");
-        auto plans = pipeline::run_walls(*scans, pre, cfg, call.ctx());
-        call.clock().lap("walls");
-        return plans;
-    });
+    out->plans = built(s, progress, threads, params, "walls", "walls", pipeline::Stage::Walls).plans;
     return out;
 }
 
 std::shared_ptr<Rooms> run_rooms(const ScanSetPtr& s, const py::object& progress, int threads, const py::kwargs& params) {
-    const auto cfg = make_config(params, "rooms", "rooms");
-    const auto scans = scans_arg(s);
-    Call call(progress, threads, cfg.rooms_use_walls ? 3 : 2);
+    pipeline::Building b = built(s, progress, threads, params, "rooms", "rooms", pipeline::Stage::Rooms);
     auto out = std::make_shared<Rooms>();
-    call.run([&] {
-        const auto pre = pipeline::run_preprocess(*scans, cfg, call.ctx());
-        call.clock().lap("preprocess");
-        std::vector<FloorPlan> plans;
-        if (cfg.rooms_use_walls) {
-            plans = pipeline::run_walls(*scans, pre, cfg, call.ctx());
-            call.clock().lap("walls");
-        }
-        out->seg = pipeline::run_rooms(*scans, pre, plans, cfg, call.ctx());
-        out->storeys = pre.storeys;
-        call.clock().lap("rooms");
-        return true;
-    });
+    out->seg = std::move(b.rooms);
+    out->storeys = std::move(b.pre.storeys);
     return out;
 }
 
 std::shared_ptr<Graph> run_navgraph(const ScanSetPtr& s, const py::object& progress, int threads, const py::kwargs& params) {
-    const auto cfg = make_config(params, "navigation", "navgraph");
-    const auto scans = scans_arg(s);
-    Call call(progress, threads, 4);
     auto out = std::make_shared<Graph>();
-    out->graph = call.run([&] { return pipeline::build(*scans, cfg, call.ctx(), call.clock()).graph; });
+    out->graph = built(s, progress, threads, params, "navigation", "navgraph", pipeline::Stage::Navigation).graph;
     return out;
 }
 
@@ -170,7 +148,7 @@ py::object run_run(const ScanSetPtr& s, const std::filesystem::path& dir, bool o
     for (const auto& scan : scans->scans)
         if (scan.source != "points") inputs.push_back(scan.source);
     pipeline::prepare_output_dir(dir, overwrite, inputs, pipeline::run_files(laz));
-    Call call(progress, threads, 6);
+    Call call(progress, threads, pipeline::stage_count(cfg, pipeline::Stage::Navigation) + 2);  // and the exports, the report
     pipeline::RunFolderOptions fo;
     fo.title = title;
     fo.laz = laz;
@@ -184,16 +162,15 @@ py::object run_run(const ScanSetPtr& s, const std::filesystem::path& dir, bool o
 }  // namespace
 
 void bind_stages(py::module_& m) {
-    const auto common = [](const char* doc) { return doc; };
     m.def("preprocess", &run_preprocess, py::arg("scans"), py::kw_only(), py::arg("progress") = py::none(), py::arg("threads") = 0,
-          common("Storeys, dynamic objects, voxel grid (as indoormap run). Parameters: the preprocess section of "
-                 "indoormap.defaults(), or 'section.key'"));
+          "Storeys, dynamic objects, voxel grid (as indoormap run). Parameters: the preprocess section of "
+          "indoormap.defaults(), or 'section.key'");
     m.def("walls", &run_walls, py::arg("scans"), py::kw_only(), py::arg("progress") = py::none(), py::arg("threads") = 0,
-          common("Preprocess, then wall segments, room faces and openings per storey. Parameters: the walls section, or 'section.key'"));
+          "Preprocess, then wall segments, room faces and openings per storey. Parameters: the walls section, or 'section.key'");
     m.def("rooms", &run_rooms, py::arg("scans"), py::kw_only(), py::arg("progress") = py::none(), py::arg("threads") = 0,
-          common("Preprocess, walls (with use_walls), then the 3D rooms and doors. Parameters: the rooms section, or 'section.key'"));
+          "Preprocess, walls (with use_walls), then the 3D rooms and doors. Parameters: the rooms section, or 'section.key'");
     m.def("navgraph", &run_navgraph, py::arg("scans"), py::kw_only(), py::arg("progress") = py::none(), py::arg("threads") = 0,
-          common("Every stage up to the navigation graph, the rooms attached. Parameters: the navigation section, or 'section.key'"));
+          "Every stage up to the navigation graph, the rooms attached. Parameters: the navigation section, or 'section.key'");
     m.def("route", &run_route, py::arg("graph"), py::arg("a"), py::arg("b"), py::kw_only(), py::arg("alternatives") = 1,
           py::arg("agent_radius") = 0.0, py::arg("max_step") = std::numeric_limits<double>::infinity(),
           "Shortest route from a to b (x, y, z) and alternatives-1 more, as indoormap route --alternatives --agent-radius --max-step");

@@ -45,14 +45,24 @@ NavGraph run_navigation(const PreprocessResult& pre, const std::vector<FloorPlan
     return graph;
 }
 
-Building build(const ScanSet& scans, const RunConfig& cfg, Context& ctx, StageClock& clock) {
+bool builds_walls(const RunConfig& cfg, Stage last) { return last != Stage::Preprocess && (last != Stage::Rooms || cfg.rooms_use_walls); }
+
+std::size_t stage_count(const RunConfig& cfg, Stage last) {
+    return 1 + std::size_t(builds_walls(cfg, last)) + std::size_t(last >= Stage::Rooms) + std::size_t(last >= Stage::Navigation);
+}
+
+Building build(const ScanSet& scans, const RunConfig& cfg, Context& ctx, StageClock& clock, Stage last) {
     Building b;
     b.pre = run_preprocess(scans, cfg, ctx);
     clock.lap("preprocess");
-    b.plans = run_walls(scans, b.pre, cfg, ctx);
-    clock.lap("walls");
+    if (builds_walls(cfg, last)) {
+        b.plans = run_walls(scans, b.pre, cfg, ctx);
+        clock.lap("walls");
+    }
+    if (last < Stage::Rooms) return b;
     b.rooms = run_rooms(scans, b.pre, b.plans, cfg, ctx);
     clock.lap("rooms");
+    if (last < Stage::Navigation) return b;
     b.graph = run_navigation(b.pre, b.plans, b.rooms, cfg, ctx);
     clock.lap("navigation");
     return b;

@@ -57,8 +57,16 @@ RoomSegmentation run_rooms(const ScanSet& scans, const PreprocessResult& pre, co
 NavGraph run_navigation(const PreprocessResult& pre, const std::vector<FloorPlan>& plans, const RoomSegmentation& rooms,
                         const RunConfig& cfg, Context& ctx);
 
-/// The four stages in turn, a lap of `clock` each ("preprocess", "walls", "rooms", "navigation").
-Building build(const ScanSet& scans, const RunConfig& cfg, Context& ctx, StageClock& clock);
+enum class Stage { Preprocess, Walls, Rooms, Navigation };
+
+/// Whether a build up to `last` runs the walls stage: always, but for rooms that do not use the walls.
+bool builds_walls(const RunConfig& cfg, Stage last);
+/// The laps of a build up to `last`.
+std::size_t stage_count(const RunConfig& cfg, Stage last);
+
+/// The stages up to `last` in turn, a lap of `clock` each ("preprocess", "walls", "rooms", "navigation"); the
+/// members of the stages not run stay empty.
+Building build(const ScanSet& scans, const RunConfig& cfg, Context& ctx, StageClock& clock, Stage last = Stage::Navigation);
 
 struct RunFolderOptions {
     std::string title = "indoormap";  ///< of report.html
