@@ -1,6 +1,6 @@
 // Step 9 of the wall extraction: doorways close the faces. A wall end that meets no wall after the junction
-// step and points at a wall (or just past a wall's end where it turns a corner with a wall in line with this one), or at another such end in line, across a gap up to `max_doorway_m` is a
-// doorway's jamb: the wall runs on across the gap with a door opening there (a door or open passage up to the
+// step and points at a wall (or just past a wall's end where it turns a corner with a wall in line with this
+// one), or at another such end in line, across a gap up to `max_doorway_m` is a doorway's jamb: the wall runs on across the gap with a door opening there (a door or open passage up to the
 // ceiling, no lintel in the slice), or the two walls in line are one wall with the opening between them.
 // Not a way's mouth: where walls run on square to the gap from both its ends, a corridor opens into a room
 // without narrowing and stays open to it.
@@ -37,6 +37,9 @@ bool mouth(const std::vector<WallSegment>& walls, const V2& P, const V2& Q) {
     return false;
 }
 
+// The end of w nearer to q (b when both are as near).
+V2 nearest_end(const WallSegment& w, const V2& q) { return (w.a - q).norm() < (w.b - q).norm() ? w.a : w.b; }
+
 // End `end` of wall j is a corner with a third wall in line with the wall (other than `skip`) whose end at P
 // points along `out`: that wall lies ahead of P, parallel within 10° and within 0.35 m of P's line.
 bool corner_in_line(const std::vector<WallSegment>& walls, std::size_t j, int end, std::size_t skip, const V2& P, const V2& out) {
@@ -45,7 +48,7 @@ bool corner_in_line(const std::vector<WallSegment>& walls, std::size_t j, int en
         if (k == j || k == skip) continue;
         const V2 d = (walls[k].b - walls[k].a).normalized();
         if (!d.allFinite() || std::abs(d.dot(out)) < std::cos(10 * M_PI / 180)) continue;
-        const V2 near_end = (walls[k].a - C).norm() < (walls[k].b - C).norm() ? walls[k].a : walls[k].b;
+        const V2 near_end = nearest_end(walls[k], C);
         const V2 g = near_end - P;
         if ((near_end - C).norm() <= 0.2 && g.dot(out) > 0 && std::abs(out.x() * g.y() - out.y() * g.x()) <= 0.35) return true;
     }
@@ -87,7 +90,7 @@ std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, d
         }
         // The first wall ahead, met at 20° or more within its extent, or up to 0.35 m past an end of it that is a
         // corner with a wall in line with this one (a door beside the corner: the corner's wall ahead runs on to
-        // meet this one, other_end says which of its ends).
+        // meet this one; other_end ≥ 0 says so).
         double best = max_doorway;
         std::size_t hit = walls.size();
         int hit_end = -1;
@@ -217,7 +220,7 @@ std::vector<char> doorways_parting_scanned_spaces(const std::vector<WallSegment>
             if (keep[k]) {
                 from.push_back(doorways[k].from), to.push_back(doorways[k].to);
                 if (const Doorway& c = doorways[k]; !c.in_line && c.other_end >= 0)  // the corner's wall run on
-                    from.push_back(c.other_end ? walls[c.other].b : walls[c.other].a), to.push_back(c.to);
+                    from.push_back(nearest_end(walls[c.other], c.to)), to.push_back(c.to);
             }
         const SpaceGrid grid(walls, from, to, stations);
         // Spaces that count: a station in them, and room to stand (a room's minimum area, as the faces', and
@@ -285,11 +288,17 @@ void Extractor::close_doorways(std::vector<WallSegment>& walls, std::vector<Wall
         if (!c.in_line) {
             // On across the gap to the wall ahead; the opening stops at that wall's face.
             const double gap = (c.to - E).norm(), to_face = std::max(0.0, gap - walls[oi].thickness_m / 2);
-            if (c.other_end == 0) {  // the corner's wall runs on to meet this one
-                shift(oi, -(walls[oi].a - c.to).norm());
-                walls[oi].a = c.to;
+            // The corner's wall runs on to meet this one, from its end nearer the meeting point (not by the
+            // candidate's end index: joined in line since, the wall may run the other way).
+            if (c.other_end >= 0) {
+                WallSegment& o = walls[oi];
+                if ((o.a - c.to).norm() < (o.b - c.to).norm()) {
+                    shift(oi, -(o.a - c.to).norm());
+                    o.a = c.to;
+                } else {
+                    o.b = c.to;
+                }
             }
-            if (c.other_end == 1) walls[oi].b = c.to;
             if (end) {
                 const double len = w.length();
                 w.b = c.to;
