@@ -2,12 +2,11 @@
 // the manifest and the problem, and leaves --out untouched. (The runs themselves: batch/tests, pytest.)
 #include "indoormap/io/cloud_io.hpp"
 
+#include "cli_run.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <fstream>
@@ -19,25 +18,9 @@ using namespace indoormap;
 
 namespace {
 
-struct Result {
-    int code = -1;
-    std::string out, err;
-};
+using test::lines;
 
-Result batch(const std::string& args, const test::TempDir& dir) {
-    const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = std::string(INDOORMAP_BIN_DIR) + "/indoormap batch " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = test::slurp(out);
-    r.err = test::slurp(err);
-    std::filesystem::remove(out);
-    std::filesystem::remove(err);
-    return r;
-}
-
-std::size_t lines(const std::string& s) { return std::size_t(std::count(s.begin(), s.end(), '\n')); }
+test::CliResult batch(const std::string& args, const test::TempDir& dir) { return test::run_indoormap("batch " + args, dir); }
 
 // Two small scans in a/ and one in b/, beside the manifests.
 void write_scans(const test::TempDir& d) {

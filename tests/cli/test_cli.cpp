@@ -1,12 +1,11 @@
 // The indoormap binary as a user runs it: exit codes, one-line errors, JSON output.
 #include "indoormap/io/cloud_io.hpp"
 
+#include "cli_run.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
@@ -20,47 +19,28 @@ using namespace indoormap;
 
 namespace {
 
-struct Result {
-    int code = -1;
-    std::string out, err;
-};
-
+using test::lines;
+using test::run_indoormap;
 using test::slurp;
-
-Result run(const std::string& args, const test::TempDir& dir, const std::string& env = "") {
-    const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = env + (env.empty() ? "" : " ") + std::string(INDOORMAP_BIN_DIR) + "/indoormap " + args + " >" + out.string() + " 2>" +
-                            err.string() + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    std::filesystem::remove(out);
-    std::filesystem::remove(err);
-    return r;
-}
-
-std::size_t lines(const std::string& s) { return std::size_t(std::count(s.begin(), s.end(), '\n')); }
 
 }  // namespace
 
 TEST(Cli, VersionAndHelp) {
     test::TempDir d;
-    auto r = run("--version", d);
+    auto r = run_indoormap("--version", d);
     EXPECT_EQ(r.code, 0);
     EXPECT_NE(r.out.find("indoormap "), std::string::npos);
-    r = run("--help", d);
+    r = run_indoormap("--help", d);
     EXPECT_EQ(r.code, 0);
     EXPECT_NE(r.out.find("info"), std::string::npos);
 }
 
 TEST(Cli, BadUsageExitsWith2) {
     test::TempDir d;
-    EXPECT_EQ(run("", d).code, 2);
-    EXPECT_EQ(run("frobnicate", d).code, 2);
-    EXPECT_EQ(run("info", d).code, 2);  // no files
-    EXPECT_EQ(run("--threads -3 info x.ply", d).code, 2);
+    EXPECT_EQ(run_indoormap("", d).code, 2);
+    EXPECT_EQ(run_indoormap("frobnicate", d).code, 2);
+    EXPECT_EQ(run_indoormap("info", d).code, 2);  // no files
+    EXPECT_EQ(run_indoormap("--threads -3 info x.ply", d).code, 2);
 }
 
 TEST(Cli, InfoJsonReportsPointsFieldsAndViewpoint) {
@@ -68,7 +48,7 @@ TEST(Cli, InfoJsonReportsPointsFieldsAndViewpoint) {
     io::WriteOptions w;
     w.viewpoint = Viewpoint{{1, 2, 1.5}, Eigen::Quaterniond::Identity()};
     io::write_cloud(d / "a.ply", test::random_cloud(1234), w);
-    const auto r = run("info --json " + (d / "a.ply").string(), d);
+    const auto r = run_indoormap("info --json " + (d / "a.ply").string(), d);
     ASSERT_EQ(r.code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["points"], 1234);
@@ -87,13 +67,13 @@ TEST(Cli, EachBadInputGivesOneLineAndExit1) {
     std::ofstream(d / "a.e57") << "ASTM-E57";
     std::ofstream(d / "a.foo") << "1 2 3\n";
     for (const std::string f : {"missing.ply", "empty.ply", "junk.las", "a.laz", "nan.xyz", "a.e57", "a.foo"}) {
-        const auto r = run("info " + (d / f).string(), d);
+        const auto r = run_indoormap("info " + (d / f).string(), d);
         EXPECT_EQ(r.code, 1) << f;
         EXPECT_EQ(lines(r.err), 1u) << f << ": " << r.err;
         EXPECT_NE(r.err.find(f), std::string::npos) << r.err;
         EXPECT_TRUE(r.out.empty()) << r.out;
     }
-    EXPECT_EQ(run("info --drop-invalid " + (d / "nan.xyz").string(), d).code, 0);
+    EXPECT_EQ(run_indoormap("info --drop-invalid " + (d / "nan.xyz").string(), d).code, 0);
 }
 
 // A LAS file whose header's z scale or offset was corrupted: its points kilometres apart in height, or
@@ -118,7 +98,7 @@ TEST(Cli, ACloudTooTallOrWideIsBadInputNamingItsFile) {
 
     for (const std::string cmd : {"run", "walls", "rooms", "navgraph", "preprocess"}) {
         const auto out = d / ("out_" + cmd);
-        auto r = run("-q " + cmd + " " + tall + " --out " + out.string(), d);
+        auto r = run_indoormap("-q " + cmd + " " + tall + " --out " + out.string(), d);
         EXPECT_EQ(r.code, 1) << cmd << ": " << r.err;
         EXPECT_EQ(lines(r.err), 1u) << cmd << ": " << r.err;
         EXPECT_NE(r.err.find("tall.las: "), std::string::npos) << cmd << ": " << r.err;
@@ -126,14 +106,14 @@ TEST(Cli, ACloudTooTallOrWideIsBadInputNamingItsFile) {
         EXPECT_NE(r.err.find("z scale or offset"), std::string::npos) << cmd << ": " << r.err;
         EXPECT_FALSE(std::filesystem::exists(out)) << cmd << ": an output folder was left";
         // Among several scans, the one out of the others' range is named, the others are not.
-        r = run("-q " + cmd + " " + good + " " + shifted + " --out " + out.string(), d);
+        r = run_indoormap("-q " + cmd + " " + good + " " + shifted + " --out " + out.string(), d);
         EXPECT_EQ(r.code, 1) << cmd << ": " << r.err;
         EXPECT_EQ(lines(r.err), 1u) << cmd << ": " << r.err;
         EXPECT_NE(r.err.find("shifted.las: "), std::string::npos) << cmd << ": " << r.err;
         EXPECT_EQ(r.err.find("good.las"), std::string::npos) << cmd << ": " << r.err;
         EXPECT_FALSE(std::filesystem::exists(out)) << cmd << ": an output folder was left";
         // Too wide is the same (the voxel grids would call it bad usage).
-        r = run("-q " + cmd + " " + (d / "wide.las").string() + " --out " + out.string(), d);
+        r = run_indoormap("-q " + cmd + " " + (d / "wide.las").string() + " --out " + out.string(), d);
         EXPECT_EQ(r.code, 1) << cmd << ": " << r.err;
         EXPECT_EQ(lines(r.err), 1u) << cmd << ": " << r.err;
         EXPECT_NE(r.err.find("wide.las: "), std::string::npos) << cmd << ": " << r.err;
@@ -141,19 +121,19 @@ TEST(Cli, ACloudTooTallOrWideIsBadInputNamingItsFile) {
         EXPECT_FALSE(std::filesystem::exists(out)) << cmd << ": an output folder was left";
     }
     // The memory estimate does not get there first (it would call a wrong file bad usage).
-    auto r = run("-q run " + tall + " --memory-limit 0.5 --out " + (d / "m").string(), d);
+    auto r = run_indoormap("-q run " + tall + " --memory-limit 0.5 --out " + (d / "m").string(), d);
     EXPECT_EQ(r.code, 1) << r.err;
     EXPECT_NE(r.err.find("tall.las: "), std::string::npos) << r.err;
     EXPECT_FALSE(std::filesystem::exists(d / "m"));
 
-    r = run("info " + tall, d);
+    r = run_indoormap("info " + tall, d);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_TRUE(r.err.empty()) << r.err;
     EXPECT_NE(r.out.find("points:      3000"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("bounds:"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("storeys:     no guess: " + tall + ": "), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("z scale or offset"), std::string::npos) << r.out;
-    r = run("info --json " + good + " " + shifted, d);
+    r = run_indoormap("info --json " + good + " " + shifted, d);
     ASSERT_EQ(r.code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["points"], 6000);
@@ -163,7 +143,7 @@ TEST(Cli, ACloudTooTallOrWideIsBadInputNamingItsFile) {
     EXPECT_EQ(why.rfind(shifted + ": ", 0), 0u) << why;
     EXPECT_EQ(why.find("good.las"), std::string::npos) << why;
     // A cloud of ordinary height has no such note.
-    r = run("info --json " + good, d);
+    r = run_indoormap("info --json " + good, d);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_FALSE(nlohmann::json::parse(r.out).contains("no_storey_guess"));
 }
@@ -171,7 +151,7 @@ TEST(Cli, ACloudTooTallOrWideIsBadInputNamingItsFile) {
 TEST(Cli, ApartmentInfo) {
     INDOORMAP_REQUIRE_SHARED(dir, "a1-apartment");
     test::TempDir d;
-    const auto r = run("info --json " + (dir / "scan*.pcd").string(), d);
+    const auto r = run_indoormap("info --json " + (dir / "scan*.pcd").string(), d);
     ASSERT_EQ(r.code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["points"], 561113);
@@ -183,15 +163,15 @@ TEST(Cli, ApartmentInfo) {
 TEST(Cli, SynthWritesADatasetAndRefusesANonEmptyFolder) {
     test::TempDir d;
     const std::string out = (d / "ds").string();
-    auto r = run("synth --preset apartment --points 20000 --out " + out, d);
+    auto r = run_indoormap("synth --preset apartment --points 20000 --out " + out, d);
     ASSERT_EQ(r.code, 0) << r.err;
     for (const char* f : {"scan_001.ply", "viewpoints.json", "truth.json", "truth_walls.geojson", "truth_rooms.geojson", "plan_0.png"})
         EXPECT_TRUE(std::filesystem::exists(d / "ds" / f)) << f;
-    r = run("synth --preset apartment --points 20000 --out " + out, d);
+    r = run_indoormap("synth --preset apartment --points 20000 --out " + out, d);
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.err.find("not empty"), std::string::npos) << r.err;
-    EXPECT_EQ(run("synth --preset castle --out " + out, d).code, 2);
-    r = run("info --json " + out + "/scan_*.ply", d);
+    EXPECT_EQ(run_indoormap("synth --preset castle --out " + out, d).code, 2);
+    r = run_indoormap("info --json " + out + "/scan_*.ply", d);
     ASSERT_EQ(r.code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["viewpoints"], j["scans"].size());
@@ -199,16 +179,16 @@ TEST(Cli, SynthWritesADatasetAndRefusesANonEmptyFolder) {
 
 TEST(Cli, PreprocessWritesCleanedCloudAndStoreysAndRejectsBadParameters) {
     test::TempDir d;
-    ASSERT_EQ(run("synth --preset apartment --points 30000 --no-render --out " + (d / "in").string(), d).code, 0);
+    ASSERT_EQ(run_indoormap("synth --preset apartment --points 30000 --no-render --out " + (d / "in").string(), d).code, 0);
     const std::string in = (d / "in").string() + "/scan_*.ply";
-    auto r = run("preprocess " + in + " --out " + (d / "out").string(), d);
+    auto r = run_indoormap("preprocess " + in + " --out " + (d / "out").string(), d);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_TRUE(std::filesystem::exists(d / "out" / "cleaned.ply"));
     const auto st = nlohmann::json::parse(slurp(d / "out" / "storeys.json"));
     EXPECT_EQ(st["storeys"].size(), 1u);
     EXPECT_NE(r.out.find("outliers"), std::string::npos);
     for (const std::string bad : {"--sor-k 0", "--mls-radius -1", "--voxel 1000", "--sor-alpha -2"}) {
-        r = run("preprocess " + in + " --overwrite " + bad + " --out " + (d / "out").string(), d);
+        r = run_indoormap("preprocess " + in + " --overwrite " + bad + " --out " + (d / "out").string(), d);
         EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
         EXPECT_EQ(lines(r.err), 1u) << r.err;
     }
@@ -216,35 +196,35 @@ TEST(Cli, PreprocessWritesCleanedCloudAndStoreysAndRejectsBadParameters) {
 
 TEST(Cli, WallsThenEvalWalls) {
     test::TempDir d;
-    ASSERT_EQ(run("synth --preset apartment --seed 2 --points 150000 --no-render --out " + (d / "in").string(), d).code, 0);
-    auto r = run("walls " + (d / "in").string() + "/scan_*.ply --out " + (d / "w").string(), d);
+    ASSERT_EQ(run_indoormap("synth --preset apartment --seed 2 --points 150000 --no-render --out " + (d / "in").string(), d).code, 0);
+    auto r = run_indoormap("walls " + (d / "in").string() + "/scan_*.ply --out " + (d / "w").string(), d);
     ASSERT_EQ(r.code, 0) << r.err;
     for (const char* f : {"walls.geojson", "rooms_from_walls.geojson", "openings.geojson", "floorplan.png", "floorplan.svg"})
         EXPECT_TRUE(std::filesystem::exists(d / "w" / f)) << f;
-    r = run("eval walls --json --truth " + (d / "in" / "truth.json").string() + " " + (d / "w").string(), d);
+    r = run_indoormap("eval walls --json --truth " + (d / "in" / "truth.json").string() + " " + (d / "w").string(), d);
     ASSERT_EQ(r.code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_GE(j["completeness"].get<double>(), 0.9);
     EXPECT_GE(j["correctness"].get<double>(), 0.9);
-    EXPECT_EQ(run("eval walls --truth " + (d / "nothing.json").string() + " " + (d / "w").string(), d).code, 1);
+    EXPECT_EQ(run_indoormap("eval walls --truth " + (d / "nothing.json").string() + " " + (d / "w").string(), d).code, 1);
 }
 
 TEST(Cli, RoomsWritesItsOutputs) {
     test::TempDir d;
-    ASSERT_EQ(run("synth --preset apartment --seed 3 --points 100000 --no-render --out " + (d / "in").string(), d).code, 0);
-    const auto r = run("rooms " + (d / "in").string() + "/scan_*.ply --out " + (d / "r").string(), d);
+    ASSERT_EQ(run_indoormap("synth --preset apartment --seed 3 --points 100000 --no-render --out " + (d / "in").string(), d).code, 0);
+    const auto r = run_indoormap("rooms " + (d / "in").string() + "/scan_*.ply --out " + (d / "r").string(), d);
     ASSERT_EQ(r.code, 0) << r.err;
     for (const char* f : {"rooms.json", "rooms.geojson", "doors.geojson", "rooms.ply", "rooms.vdb", "rooms_0.png"})
         EXPECT_TRUE(std::filesystem::exists(d / "r" / f)) << f;
     const auto j = nlohmann::json::parse(slurp(d / "r" / "rooms.json"));
     EXPECT_FALSE(j["rooms"].empty());
-    EXPECT_EQ(run("rooms " + (d / "in").string() + "/scan_*.ply --door-width -1 --overwrite --out " + (d / "r").string(), d).code, 2);
+    EXPECT_EQ(run_indoormap("rooms " + (d / "in").string() + "/scan_*.ply --door-width -1 --overwrite --out " + (d / "r").string(), d).code, 2);
 }
 
 TEST(Cli, NavgraphThenRoute) {
     test::TempDir d;
-    ASSERT_EQ(run("synth --preset apartment --seed 1 --points 150000 --no-render --out " + (d / "in").string(), d).code, 0);
-    auto r = run("navgraph " + (d / "in").string() + "/scan_*.ply --out " + (d / "n").string(), d);
+    ASSERT_EQ(run_indoormap("synth --preset apartment --seed 1 --points 150000 --no-render --out " + (d / "in").string(), d).code, 0);
+    auto r = run_indoormap("navgraph " + (d / "in").string() + "/scan_*.ply --out " + (d / "n").string(), d);
     ASSERT_EQ(r.code, 0) << r.err;
     for (const char* f : {"navgraph.geojson", "navgraph.json", "navgraph.graphml", "walkable_0.png"})
         EXPECT_TRUE(std::filesystem::exists(d / "n" / f)) << f;
@@ -254,7 +234,7 @@ TEST(Cli, NavgraphThenRoute) {
     const auto& b = g["nodes"][g["nodes"].size() - 1]["position"];
     const std::string from = std::to_string(a[0].get<double>()) + "," + std::to_string(a[1].get<double>()) + "," + std::to_string(a[2].get<double>());
     const std::string to = std::to_string(b[0].get<double>()) + "," + std::to_string(b[1].get<double>()) + "," + std::to_string(b[2].get<double>());
-    r = run("route --graph " + (d / "n").string() + " --from " + from + " --to " + to, d);
+    r = run_indoormap("route --graph " + (d / "n").string() + " --from " + from + " --to " + to, d);
     if (r.code == 0) {
         const auto route = nlohmann::json::parse(r.out);
         EXPECT_EQ(route["type"], "FeatureCollection");
@@ -262,14 +242,14 @@ TEST(Cli, NavgraphThenRoute) {
     } else {
         EXPECT_EQ(r.code, 1);  // the two nodes may lie in parts the network does not join
     }
-    EXPECT_EQ(run("route --graph " + (d / "n").string() + " --from 1,2 --to 3,4,5", d).code, 2);
+    EXPECT_EQ(run_indoormap("route --graph " + (d / "n").string() + " --from 1,2 --to 3,4,5", d).code, 2);
 }
 
 TEST(Cli, RunWritesEveryStageAndExportAndRefusesToOverwrite) {
     test::TempDir d;
-    ASSERT_EQ(run("synth --preset apartment --seed 2 --points 150000 --no-render --out " + (d / "in").string(), d).code, 0);
+    ASSERT_EQ(run_indoormap("synth --preset apartment --seed 2 --points 150000 --no-render --out " + (d / "in").string(), d).code, 0);
     const std::string in = (d / "in").string() + "/scan_*.ply";
-    auto r = run("-q run " + in + " --out " + (d / "o").string() + " --json", d);
+    auto r = run_indoormap("-q run " + in + " --out " + (d / "o").string() + " --json", d);
     ASSERT_EQ(r.code, 0) << r.err;
     for (const char* f : {"walls.geojson", "rooms_from_walls.geojson", "openings.geojson", "floorplan.png", "floorplan.svg", "rooms.json",
                           "rooms.geojson", "doors.geojson", "rooms.ply", "rooms.vdb", "navgraph.geojson", "navgraph.json", "navgraph.graphml",
@@ -304,7 +284,7 @@ TEST(Cli, RunWritesEveryStageAndExportAndRefusesToOverwrite) {
     EXPECT_TRUE(codes.count(64) && codes.count(66));  // floor and walls
     ASSERT_NE(las.cloud.find_field("room"), nullptr);
     // --laz: the same labelled points as classes.laz instead of classes.las, a fraction of its size.
-    ASSERT_EQ(run("-q run " + in + " --out " + (d / "z").string() + " --laz", d).code, 0);
+    ASSERT_EQ(run_indoormap("-q run " + in + " --out " + (d / "z").string() + " --laz", d).code, 0);
     EXPECT_FALSE(std::filesystem::exists(d / "z" / "classes.las"));
     const auto laz = io::read_cloud(d / "z" / "classes.laz");
     ASSERT_EQ(laz.cloud.size(), las.cloud.size());
@@ -326,7 +306,7 @@ TEST(Cli, RunWritesEveryStageAndExportAndRefusesToOverwrite) {
         const auto& p = g["nodes"][i]["position"];
         return std::to_string(p[0].get<double>()) + "," + std::to_string(p[1].get<double>()) + "," + std::to_string(p[2].get<double>());
     };
-    r = run("route --graph " + (d / "o").string() + " --from " + point(fa) + " --to " + point(fb) + " --alternatives 3", d);
+    r = run_indoormap("route --graph " + (d / "o").string() + " --from " + point(fa) + " --to " + point(fb) + " --alternatives 3", d);
     ASSERT_EQ(r.code, 0) << r.err;
     const auto routes = nlohmann::json::parse(r.out)["features"];
     ASSERT_GE(routes.size(), 1u);
@@ -338,20 +318,20 @@ TEST(Cli, RunWritesEveryStageAndExportAndRefusesToOverwrite) {
         }
     }
     // A memory limit the run cannot keep is refused before the work, with one line and no output.
-    r = run("-q run " + in + " --memory-limit 0.05 --out " + (d / "m").string(), d);
+    r = run_indoormap("-q run " + in + " --memory-limit 0.05 --out " + (d / "m").string(), d);
     EXPECT_EQ(r.code, 2);
     EXPECT_EQ(lines(r.err), 1u) << r.err;
     EXPECT_NE(r.err.find("--memory-limit"), std::string::npos);
     EXPECT_FALSE(std::filesystem::exists(d / "m" / "summary.json"));
     // A second run into the same folder is refused unless --overwrite.
-    r = run("-q run " + in + " --out " + (d / "o").string(), d);
+    r = run_indoormap("-q run " + in + " --out " + (d / "o").string(), d);
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.err.find("--overwrite"), std::string::npos);
 }
 
 TEST(Cli, ConfigDefaultsRoundTripAndBadConfigsAreOneLineErrors) {
     test::TempDir d;
-    auto r = run("config --defaults", d);
+    auto r = run_indoormap("config --defaults", d);
     ASSERT_EQ(r.code, 0);
     const auto j = nlohmann::json::parse(r.out, nullptr, true, /*ignore_comments=*/true);
     EXPECT_EQ(j["rooms"]["door_width_m"], 0.7);
@@ -364,33 +344,33 @@ TEST(Cli, ConfigDefaultsRoundTripAndBadConfigsAreOneLineErrors) {
         std::ofstream(d / "bad.yaml") << "rooms:\n  door_width_m: wide\n";
         std::ofstream(d / "ok.yaml") << "rooms:\n  door_width_m: 0.8\nnavigation:\n  agent_radius_m: 0.25\n";
     }
-    ASSERT_EQ(run("synth --preset apartment --seed 2 --points 60000 --no-render --out " + (d / "in").string(), d).code, 0);
+    ASSERT_EQ(run_indoormap("synth --preset apartment --seed 2 --points 60000 --no-render --out " + (d / "in").string(), d).code, 0);
     const std::string in = (d / "in").string() + "/scan_*.ply";
-    r = run("-q run " + in + " --config " + (d / "bad.json").string() + " --out " + (d / "o1").string(), d);
+    r = run_indoormap("-q run " + in + " --config " + (d / "bad.json").string() + " --out " + (d / "o1").string(), d);
     EXPECT_EQ(r.code, 1);
     EXPECT_EQ(lines(r.err), 1u) << r.err;
     EXPECT_NE(r.err.find("rooms.door_widht_m"), std::string::npos) << r.err;
-    r = run("-q run " + in + " --config " + (d / "bad.yaml").string() + " --out " + (d / "o2").string(), d);
+    r = run_indoormap("-q run " + in + " --config " + (d / "bad.yaml").string() + " --out " + (d / "o2").string(), d);
     EXPECT_NE(r.code, 0);
     EXPECT_EQ(lines(r.err), 1u) << r.err;
-    r = run("-q run " + in + " --set rooms.nothing=1 --out " + (d / "o3").string(), d);
+    r = run_indoormap("-q run " + in + " --set rooms.nothing=1 --out " + (d / "o3").string(), d);
     EXPECT_EQ(r.code, 2);
     EXPECT_FALSE(std::filesystem::exists(d / "o1" / "report.html"));
-    r = run("-q run " + in + " --config " + (d / "ok.yaml").string() + " --set walls.seed=7 --out " + (d / "o4").string(), d);
+    r = run_indoormap("-q run " + in + " --config " + (d / "ok.yaml").string() + " --set walls.seed=7 --out " + (d / "o4").string(), d);
     ASSERT_EQ(r.code, 0) << r.err;
     const auto s = nlohmann::json::parse(slurp(d / "o4" / "summary.json"));
     EXPECT_EQ(s["config"]["rooms"]["door_width_m"], 0.8);
     EXPECT_EQ(s["config"]["navigation"]["agent_radius_m"], 0.25);
     EXPECT_EQ(s["config"]["walls"]["seed"], 7);
-    r = run("-q run " + in + " --config " + (d / "defaults.json").string() + " --out " + (d / "o5").string(), d);
+    r = run_indoormap("-q run " + in + " --config " + (d / "defaults.json").string() + " --out " + (d / "o5").string(), d);
     EXPECT_EQ(r.code, 0) << r.err;
 }
 
 TEST(Cli, RunGivesTheSameFilesForAnyThreadCount) {
     test::TempDir d;
-    ASSERT_EQ(run("synth --preset apartment --sensor mobile --seed 4 --points 80000 --no-render --out " + (d / "in").string(), d).code, 0);
+    ASSERT_EQ(run_indoormap("synth --preset apartment --sensor mobile --seed 4 --points 80000 --no-render --out " + (d / "in").string(), d).code, 0);
     const std::string in = (d / "in").string() + "/scan.ply --trajectory " + (d / "in").string() + "/trajectory.txt";
-    for (int t : {1, 2}) ASSERT_EQ(run("-q --threads " + std::to_string(t) + " run " + in + " --out " + (d / ("t" + std::to_string(t))).string(), d).code, 0);
+    for (int t : {1, 2}) ASSERT_EQ(run_indoormap("-q --threads " + std::to_string(t) + " run " + in + " --out " + (d / ("t" + std::to_string(t))).string(), d).code, 0);
     for (const char* f : {"walls.geojson", "rooms.json", "rooms.geojson", "doors.geojson", "navgraph.json", "building.gml", "building.dxf",
                           "building.ifc", "classes.las", "storeys.json"})
         EXPECT_EQ(slurp(d / "t1" / f), slurp(d / "t2" / f)) << f;
@@ -400,10 +380,10 @@ TEST(Cli, PreprocessGivesTheSameBytesWithOrWithoutAvx512) {
     // The neighbour search takes AVX-512 paths where the processor has them; the output must not depend on
     // it (on a processor without AVX-512 both runs take the plain path).
     test::TempDir d;
-    ASSERT_EQ(run("synth --preset apartment --points 90000 --no-render --out " + (d / "in").string(), d).code, 0);
+    ASSERT_EQ(run_indoormap("synth --preset apartment --points 90000 --no-render --out " + (d / "in").string(), d).code, 0);
     const std::string in = (d / "in").string() + "/scan_*.ply";
-    ASSERT_EQ(run("-q preprocess " + in + " --out " + (d / "a").string(), d).code, 0);
-    ASSERT_EQ(run("-q preprocess " + in + " --out " + (d / "b").string(), d, "INDOORMAP_NO_AVX512=1").code, 0);
+    ASSERT_EQ(run_indoormap("-q preprocess " + in + " --out " + (d / "a").string(), d).code, 0);
+    ASSERT_EQ(run_indoormap("-q preprocess " + in + " --out " + (d / "b").string(), d, "INDOORMAP_NO_AVX512=1").code, 0);
     EXPECT_EQ(slurp(d / "a" / "cleaned.ply"), slurp(d / "b" / "cleaned.ply"));
 }
 
@@ -411,8 +391,8 @@ TEST(Cli, RunClassesAgreeWithTheSynthTruth) {
     // classes.las against the generator's per-point classes (docs/synth-truth.md): the share of each truth
     // class that gets our code (floor 64, ceiling 65, wall 66, stair 69).
     test::TempDir d;
-    ASSERT_EQ(run("synth --preset house --sensor tls --seed 1 --no-render --out " + (d / "in").string(), d).code, 0);
-    ASSERT_EQ(run("-q run " + (d / "in").string() + "/scan_*.ply --out " + (d / "o").string(), d).code, 0);
+    ASSERT_EQ(run_indoormap("synth --preset house --sensor tls --seed 1 --no-render --out " + (d / "in").string(), d).code, 0);
+    ASSERT_EQ(run_indoormap("-q run " + (d / "in").string() + "/scan_*.ply --out " + (d / "o").string(), d).code, 0);
     std::vector<std::filesystem::path> scans;
     for (const auto& e : std::filesystem::directory_iterator(d / "in"))
         if (e.path().extension() == ".ply") scans.push_back(e.path());
@@ -448,7 +428,7 @@ TEST(Cli, InfoOnAnE57FileListsItsScansWithTheirViewpoints) {
     b.position = {-4, 3, 1.25};
     o.scans = {{"hall", a, 0, 600}, {"kitchen", b, 600, 1000}};
     io::write_cloud(d / "two.e57", c, o);
-    auto r = run("info --json " + (d / "two.e57").string(), d);
+    auto r = run_indoormap("info --json " + (d / "two.e57").string(), d);
     ASSERT_EQ(r.code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["points"], 1000);
@@ -458,7 +438,7 @@ TEST(Cli, InfoOnAnE57FileListsItsScansWithTheirViewpoints) {
     EXPECT_EQ(j["scans"][1]["name"], "kitchen");
     EXPECT_EQ(j["scans"][1]["points"], 400);
     EXPECT_EQ(j["scans"][1]["viewpoint"][0], -4.0);
-    r = run("info " + (d / "two.e57").string(), d);
+    r = run_indoormap("info " + (d / "two.e57").string(), d);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find("two.e57: kitchen"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("scans:       2 (2 with a viewpoint)"), std::string::npos) << r.out;
@@ -467,10 +447,10 @@ TEST(Cli, InfoOnAnE57FileListsItsScansWithTheirViewpoints) {
 TEST(Cli, SharedE57FilesExitAsTheirReadmeSays) {
     INDOORMAP_REQUIRE_SHARED(dir, "e57");
     test::TempDir d;
-    EXPECT_EQ(run("info " + (dir / "ZeroPoints.e57").string(), d).code, 0);
-    EXPECT_EQ(run("info " + (dir / "bunnyDouble.e57").string(), d).code, 0);
+    EXPECT_EQ(run_indoormap("info " + (dir / "ZeroPoints.e57").string(), d).code, 0);
+    EXPECT_EQ(run_indoormap("info " + (dir / "bunnyDouble.e57").string(), d).code, 0);
     for (const char* f : {"ZeroPointsInvalid.e57", "InvalidCVHeader.e57", "bad-crc.e57", "empty.e57"}) {
-        const auto r = run("info " + (dir / f).string(), d);
+        const auto r = run_indoormap("info " + (dir / f).string(), d);
         EXPECT_EQ(r.code, 1) << f;
         EXPECT_EQ(lines(r.err), 1u) << f << ": " << r.err;
         EXPECT_NE(r.err.find(f), std::string::npos) << r.err;
@@ -484,32 +464,32 @@ TEST(Cli, SharedE57FilesExitAsTheirReadmeSays) {
 TEST(Cli, ConvertedToE57TheScansGiveTheSameRun) {
     test::TempDir d;
     const std::string syn = (d / "syn").string();
-    ASSERT_EQ(run("-q synth --preset apartment --points 60000 --no-render --out " + syn, d).code, 0);
+    ASSERT_EQ(run_indoormap("-q synth --preset apartment --points 60000 --no-render --out " + syn, d).code, 0);
     std::string plys;
     for (const auto& e : std::filesystem::directory_iterator(d / "syn"))
         if (e.path().extension() == ".ply") plys += " " + e.path().string();
-    auto r = run("-q convert" + plys + " --out " + (d / "all.e57").string(), d);
+    auto r = run_indoormap("-q convert" + plys + " --out " + (d / "all.e57").string(), d);
     ASSERT_EQ(r.code, 0) << r.err;
-    r = run("info " + (d / "all.e57").string() + " --json", d);
+    r = run_indoormap("info " + (d / "all.e57").string() + " --json", d);
     ASSERT_EQ(r.code, 0) << r.err;
     const auto info = nlohmann::json::parse(r.out);
     EXPECT_GT(info["scans"].size(), 1u);
     for (const auto& s : info["scans"]) EXPECT_TRUE(s.contains("viewpoint") && !s["viewpoint"].is_null()) << s.dump();
 
-    r = run("-q convert" + plys + " --out " + (d / "all.las").string(), d);
+    r = run_indoormap("-q convert" + plys + " --out " + (d / "all.las").string(), d);
     EXPECT_EQ(r.code, 2);
     EXPECT_EQ(lines(r.err), 1u) << r.err;
     EXPECT_NE(r.err.find("--merge"), std::string::npos) << r.err;
     EXPECT_FALSE(std::filesystem::exists(d / "all.las"));
-    EXPECT_EQ(run("-q convert" + plys + " --merge --out " + (d / "all.laz").string(), d).code, 0);
+    EXPECT_EQ(run_indoormap("-q convert" + plys + " --merge --out " + (d / "all.laz").string(), d).code, 0);
     EXPECT_EQ(io::read_cloud(d / "all.laz").cloud.size(), io::read_cloud(d / "all.e57").cloud.size());
-    r = run("-q convert " + (d / "all.e57").string() + " --format pcd --out " + (d / "each").string(), d);
+    r = run_indoormap("-q convert " + (d / "all.e57").string() + " --format pcd --out " + (d / "each").string(), d);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(std::size_t(std::distance(std::filesystem::directory_iterator(d / "each"), {})), info["scans"].size() + 1);  // + viewpoints.json
     EXPECT_TRUE(io::read_cloud(d / "each" / "scan_001.pcd").viewpoint.has_value());
 
-    ASSERT_EQ(run("-q run" + plys + " --out " + (d / "from_ply").string(), d).code, 0);
-    ASSERT_EQ(run("-q run " + (d / "all.e57").string() + " --threads 1 --out " + (d / "from_e57").string(), d).code, 0);
+    ASSERT_EQ(run_indoormap("-q run" + plys + " --out " + (d / "from_ply").string(), d).code, 0);
+    ASSERT_EQ(run_indoormap("-q run " + (d / "all.e57").string() + " --threads 1 --out " + (d / "from_e57").string(), d).code, 0);
     for (const char* f : {"storeys.json", "walls.geojson", "rooms_from_walls.geojson", "openings.geojson", "rooms.json", "rooms.geojson",
                           "doors.geojson", "rooms.vdb", "navgraph.json", "navgraph.geojson"})
         EXPECT_EQ(slurp(d / "from_ply" / f), slurp(d / "from_e57" / f)) << f;

@@ -5,6 +5,7 @@
 #include "indoormap/core/outline.hpp"
 #include "indoormap/outputs/ifc.hpp"
 
+#include "cli_run.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -40,8 +41,6 @@
 #include <ifcpp/reader/ReaderSTEP.h>
 #include <nlohmann/json.hpp>
 
-#include <sys/wait.h>
-
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -58,20 +57,7 @@ using test::slurp;
 
 nlohmann::json json_of(const fs::path& p) { return nlohmann::json::parse(slurp(p)); }
 
-struct Cli {
-    int code = -1;
-    std::string out, err;
-};
-
-Cli run_cli(const std::string& args, const test::TempDir& d) {
-    const auto out = d / "stdout.txt", err = d / "stderr.txt";
-    const std::string cmd = std::string(INDOORMAP_BIN_DIR) + "/indoormap " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    Cli r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-}
+using test::run_indoormap;
 
 // The file read back by IfcPlusPlus, with every message its reader gave.
 struct ReadBack {
@@ -446,37 +432,37 @@ TEST(Ifc, AGeoreferencedRunKeepsItsOffsetInTheMapConversion) {
 TEST(Ifc, BadRunFoldersAreOneLineNamingTheFileAndWriteNothing) {
     test::TempDir d;
     const std::string out = (d / "b.ifc").string();
-    auto r = run_cli("export-ifc " + (d / "nowhere").string() + " --out " + out, d);
+    auto r = run_indoormap("export-ifc " + (d / "nowhere").string() + " --out " + out, d);
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.err.find("nowhere: no such folder"), std::string::npos) << r.err;
     write_handmade_run(d / "run", Eigen::Vector3d::Zero());
     fs::remove(d / "run" / "rooms.json");
-    r = run_cli("export-ifc " + (d / "run").string() + " --out " + out, d);
+    r = run_indoormap("export-ifc " + (d / "run").string() + " --out " + out, d);
     EXPECT_EQ(r.code, 1);
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_NE(r.err.find("rooms.json: missing"), std::string::npos) << r.err;
     write_handmade_run(d / "run", Eigen::Vector3d::Zero());
     std::ofstream(d / "run" / "walls.geojson") << "{\"features\": [{\"properties\": {}}]}";
-    r = run_cli("export-ifc " + (d / "run").string() + " --out " + out, d);
+    r = run_indoormap("export-ifc " + (d / "run").string() + " --out " + out, d);
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.err.find("walls.geojson: not as `indoormap run` writes it"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
     for (const auto& e : fs::directory_iterator(d.path())) EXPECT_EQ(e.path().extension(), "") << e.path() << ": nothing but the run folder";
     write_handmade_run(d / "run", Eigen::Vector3d::Zero());
-    ASSERT_EQ(run_cli("export-ifc " + (d / "run").string() + " --out " + out, d).code, 0);
-    EXPECT_EQ(run_cli("export-ifc " + (d / "run").string() + " --out " + out, d).code, 2) << "exists without --overwrite";
-    EXPECT_EQ(run_cli("export-ifc " + (d / "run").string() + " --out " + out + " --overwrite", d).code, 0);
-    EXPECT_EQ(run_cli("export-ifc " + (d / "run").string() + " --out " + (d / "run" / "walls.geojson").string() + " --overwrite", d).code, 2);
+    ASSERT_EQ(run_indoormap("export-ifc " + (d / "run").string() + " --out " + out, d).code, 0);
+    EXPECT_EQ(run_indoormap("export-ifc " + (d / "run").string() + " --out " + out, d).code, 2) << "exists without --overwrite";
+    EXPECT_EQ(run_indoormap("export-ifc " + (d / "run").string() + " --out " + out + " --overwrite", d).code, 0);
+    EXPECT_EQ(run_indoormap("export-ifc " + (d / "run").string() + " --out " + (d / "run" / "walls.geojson").string() + " --overwrite", d).code, 2);
 }
 
 namespace {
 
 // `indoormap run` and then `export-ifc` on its folder: the same bytes, and the file as its run's files say.
 Expected run_and_export(const std::string& inputs, const test::TempDir& d) {
-    auto r = run_cli("-q run " + inputs + " --out " + (d / "run").string(), d);
+    auto r = run_indoormap("-q run " + inputs + " --out " + (d / "run").string(), d);
     EXPECT_EQ(r.code, 0) << r.err;
     fs::create_directories(d / "export");
-    r = run_cli("export-ifc " + (d / "run").string() + " --out " + (d / "export" / "building.ifc").string(), d);
+    r = run_indoormap("export-ifc " + (d / "run").string() + " --out " + (d / "export" / "building.ifc").string(), d);
     EXPECT_EQ(r.code, 0) << r.err;
     std::printf("%s", r.out.c_str());
     EXPECT_EQ(slurp(d / "run" / "building.ifc"), slurp(d / "export" / "building.ifc"));
@@ -496,7 +482,7 @@ TEST(Ifc, TheA1ApartmentFromRunAndFromExportIfc) {
 
 TEST(Ifc, TheSynthHouseHasItsThreeStoreysAndStairs) {
     test::TempDir d;
-    ASSERT_EQ(run_cli("synth --preset house --sensor tls --seed 1 --no-render --out " + (d / "in").string(), d).code, 0);
+    ASSERT_EQ(run_indoormap("synth --preset house --sensor tls --seed 1 --no-render --out " + (d / "in").string(), d).code, 0);
     const Expected e = run_and_export((d / "in").string() + "/scan_*.ply", d);
     EXPECT_EQ(e.storeys, 3u);
     EXPECT_GE(e.stairs, 1u);
