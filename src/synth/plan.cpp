@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <tuple>
@@ -94,11 +95,44 @@ void label_rooms(PlanGrid& g, const std::vector<std::uint8_t>& truth_free, int m
     }
 }
 
-/// Doors: components of free plan cells outside every room that touch two or more rooms. A door joins the
-/// two it touches most, and a third (fourth, ...) it touches at least half as much as the second: a gap at a
-/// partition's end opens onto both rooms beside the partition and the room across (a pair of doors per pair
-/// of rooms, at the same place). `door_of` gets each cell's first door (1-based index into the result), 0
-/// elsewhere.
+/// Whether a person's centre (kept `radius` cells from every occupied cell: `clear` holds the squared distance
+/// to one) passes from room `a` to room `b` over their cells and door component `l`'s alone, within the
+/// component's box `box` (c0, j0, c1, j1, inclusive) widened by `margin` cells.
+bool passes_between(const PlanGrid& g, const std::vector<float>& clear, const std::vector<std::int32_t>& comp, std::int32_t l, int a,
+                    int b, const std::array<int, 4>& box, int margin, double radius) {
+    const int c0 = std::max(0, box[0] - margin), j0 = std::max(0, box[1] - margin);
+    const int c1 = std::min(g.w - 1, box[2] + margin), j1 = std::min(g.h - 1, box[3] + margin);
+    const float r2 = float(radius * radius);
+    auto open = [&](std::size_t k) { return clear[k] >= r2 && (g.room[k] == a || g.room[k] == b || (g.room[k] == 0 && comp[k] == l)); };
+    std::vector<std::uint8_t> seen(std::size_t(c1 - c0 + 1) * std::size_t(j1 - j0 + 1), 0);
+    auto local = [&](int c, int j) { return std::size_t(j - j0) * std::size_t(c1 - c0 + 1) + std::size_t(c - c0); };
+    std::vector<std::pair<int, int>> stack;
+    for (int j = j0; j <= j1; ++j)
+        for (int c = c0; c <= c1; ++c)
+            if (g.room[g.at(c, j)] == a && open(g.at(c, j))) stack.emplace_back(c, j), seen[local(c, j)] = 1;
+    while (!stack.empty()) {
+        const auto [c, j] = stack.back();
+        stack.pop_back();
+        if (g.room[g.at(c, j)] == b) return true;
+        for (const auto& [dc, dj] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+            const int cc = c + dc, jj = j + dj;
+            if (cc < c0 || jj < j0 || cc > c1 || jj > j1 || seen[local(cc, jj)] || !open(g.at(cc, jj))) continue;
+            seen[local(cc, jj)] = 1;
+            stack.emplace_back(cc, jj);
+        }
+    }
+    return false;
+}
+
+/// Doors: components of free plan cells outside every room that touch two or more rooms. Of the rooms a
+/// component touches, the two it touches most and every other it touches at least half as much as the second
+/// take part, and a door joins each pair of them between which a person (0.3 m across the shoulders' half,
+/// as the navigation stage's agent) passes over the two rooms and the component alone: a gap at a
+/// partition's end joins the room across to both rooms beside the partition, but one beside it reaches the
+/// other only round the partition's end, through the room across; a stroke that ends on a room divider of the
+/// truth joins the divider's two sides too (a door per pair, at the same place). When no pair passes (a
+/// doorway narrower than a person), the two touched most. `door_of` gets each cell's first door (1-based index
+/// into the result), 0 elsewhere.
 std::vector<Door> find_doors(const PlanGrid& g, std::vector<std::int32_t>& door_of) {
     std::vector<std::uint8_t> gap(g.room.size());
     for (std::size_t k = 0; k < gap.size(); ++k) gap[k] = !g.occupied[k] && g.room[k] == 0;
@@ -106,17 +140,25 @@ std::vector<Door> find_doors(const PlanGrid& g, std::vector<std::int32_t>& door_
     const auto comp = components8(gap, g.w, g.h, size);
     std::vector<std::map<int, int>> touches(size.size());
     std::vector<std::vector<Vec2>> cells(size.size());
+    std::vector<std::array<int, 4>> box(size.size(), {g.w, g.h, -1, -1});
     for (int j = 0; j < g.h; ++j)
         for (int c = 0; c < g.w; ++c) {
             const auto l = std::size_t(comp[g.at(c, j)]);
             if (!l) continue;
             cells[l].push_back(g.centre(c, j));
+            box[l] = {std::min(box[l][0], c), std::min(box[l][1], j), std::max(box[l][2], c), std::max(box[l][3], j)};
             for (int dj = -1; dj <= 1; ++dj)
                 for (int dc = -1; dc <= 1; ++dc) {
                     const int cc = c + dc, jj = j + dj;
                     if (cc >= 0 && jj >= 0 && cc < g.w && jj < g.h && g.room[g.at(cc, jj)]) ++touches[l][g.room[g.at(cc, jj)]];
                 }
         }
+    // Squared distance to the nearest occupied cell, in cells, for passes_between.
+    std::vector<float> clear(g.occupied.size());
+    for (std::size_t k = 0; k < clear.size(); ++k) clear[k] = g.occupied[k] ? 0.0f : 1e20f;
+    squared_edt_2d(clear.data(), std::size_t(g.w), std::size_t(g.h));
+    const double radius = 0.3 / g.res;
+    const int margin = int(std::ceil(1.0 / g.res));
     std::vector<Door> doors;
     std::vector<int> door_index(size.size(), 0);
     for (std::size_t l = 1; l < size.size(); ++l) {
@@ -141,13 +183,18 @@ std::vector<Door> find_doors(const PlanGrid& g, std::vector<std::int32_t>& door_
         d.centre = mean;
         d.width = hi - lo + g.res;
         door_index[l] = int(doors.size()) + 1;
+        std::vector<std::pair<int, int>> pairs;
         for (std::size_t a = 0; a < joined; ++a)
-            for (std::size_t b = a + 1; b < joined; ++b) {
-                d.id = int(doors.size()) + 1;
-                d.room_a = std::min(by_count[a].second, by_count[b].second);
-                d.room_b = std::max(by_count[a].second, by_count[b].second);
-                doors.push_back(d);
-            }
+            for (std::size_t b = a + 1; b < joined; ++b)
+                if (joined == 2 || passes_between(g, clear, comp, std::int32_t(l), by_count[a].second, by_count[b].second, box[l], margin, radius))
+                    pairs.emplace_back(by_count[a].second, by_count[b].second);
+        if (pairs.empty()) pairs.emplace_back(by_count[0].second, by_count[1].second);
+        for (const auto& [ra, rb] : pairs) {
+            d.id = int(doors.size()) + 1;
+            d.room_a = std::min(ra, rb);
+            d.room_b = std::max(ra, rb);
+            doors.push_back(d);
+        }
     }
     door_of.assign(comp.size(), 0);
     for (std::size_t k = 0; k < comp.size(); ++k) door_of[k] = door_index[std::size_t(comp[k])];

@@ -342,31 +342,37 @@ TEST(SynthPlan, RoomsDoorsAndStationsComeFromTheImages) {
     EXPECT_GT(floor_points, 1000u);
 }
 
-TEST(SynthPlan, AGapAtAPartitionsEndJoinsAllThreeRoomsItOpensOnto) {
-    // Two rooms side by side above a third; their partition ends at a 1 m gap in the wall to the room below,
-    // and the truth strokes the gap. A person passes from any of the three rooms to any other through it:
-    // a door for each pair, at the same place.
+TEST(SynthPlan, AGapAtAPartitionsEndJoinsTheRoomAcrossToBothRoomsBesideIt) {
+    // Two rooms side by side above a third; their partition ends in the middle of a 2 m gap in the wall to the
+    // room below, and the truth strokes the gap. A person passes from the room below into either room above
+    // through it, but from one room above to the other only round the partition's end, through the room
+    // below: a door for each of the two pairs, at the same place, and none between the rooms beside the
+    // partition.
     test::TempDir dir;
     HandPlan plan(128, 100);
     plan.fill(0, 0, 128, 4, 0);
     plan.fill(0, 96, 128, 100, 0);
     plan.fill(0, 0, 4, 100, 0);
     plan.fill(124, 0, 128, 100, 0);
-    plan.fill(4, 48, 54, 52, 0);  // the wall above the lower room, a gap at columns 54-73
-    plan.fill(74, 48, 124, 52, 0);
+    plan.fill(4, 48, 44, 52, 0);  // the wall above the lower room, a gap at columns 44-83
+    plan.fill(84, 48, 124, 52, 0);
     plan.fill(62, 4, 66, 48, 0);  // the partition, ending at the gap
     HandPlan truth = plan;
-    truth.fill(54, 48, 74, 52, 0);  // the stroke across the gap
+    truth.fill(44, 48, 84, 52, 0);  // the stroke across the gap
     const Building b = building_of(plan, truth, dir);
     ASSERT_EQ(b.rooms.size(), 3u);
+    // Rows 4-48 of 100 are y 2.6-4.8 m, rows 52-96 y 0.2-2.4 m.
+    const int left = b.room_at(Vec3(1.6, 3.7, 1)), right = b.room_at(Vec3(4.8, 3.7, 1)), below = b.room_at(Vec3(3.2, 1.3, 1));
+    ASSERT_TRUE(left > 0 && right > 0 && below > 0 && left != right && right != below && left != below);
     std::set<std::pair<int, int>> pairs;
     for (const auto& d : b.doors) {
         pairs.insert({d.room_a, d.room_b});
         EXPECT_NEAR(d.centre.x(), 3.2, 0.05);
-        EXPECT_NEAR(d.width, 1.0, 0.06);
+        EXPECT_NEAR(d.width, 2.0, 0.06);
     }
-    EXPECT_EQ(b.doors.size(), 3u);
-    EXPECT_EQ(pairs, (std::set<std::pair<int, int>>{{1, 2}, {1, 3}, {2, 3}}));
+    EXPECT_EQ(b.doors.size(), 2u);
+    EXPECT_EQ(pairs, (std::set<std::pair<int, int>>{{std::min(left, below), std::max(left, below)},
+                                                    {std::min(right, below), std::max(right, below)}}));
 }
 
 TEST(SynthPlan, TheMobileWalkStartsWhereDoorsLeadOn) {
