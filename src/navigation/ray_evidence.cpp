@@ -15,10 +15,12 @@ const double unseen_reach_m = 0.45;  // the rooms' step 1b widens the unseen int
 std::vector<std::uint8_t> ray_evidence(const NavRaster& R, const RoomSegmentation& rooms, const StoreyInfo& st, const NavParams& p) {
     const RoomVolume& V = rooms.volume;
     const bool guessed = rooms.unseen_free.size() == V.state.size();
-    // A voxel's state as the rays left it: what step 1b set free was unknown. Free takes the rays' word. None
-    // takes step 1b's too away from walls (the unseen interior between a corridor's fans is no core of a wall:
-    // its sparse floor returns may be filled as before), but not within 1b's reach of a wall cell: 1b widens
-    // what it frees up to the walls, and where a wall's far face went unseen that takes in the wall's core.
+    // A voxel's state as the rays left it: what step 1b set free was unknown. Within 1b's reach of a wall cell
+    // the rays' word alone counts: 1b widens what it frees up to the walls, and where a wall's far face went
+    // unseen that takes in the wall's core. Away from walls step 1b's counts too, for free and unknown alike:
+    // the unseen interior between a corridor's fans (a corridor with no station of its own, seen only
+    // through its doors at a slant) is no core of a wall or pillar (1b leaves those unknown), and a person
+    // walks there; its strip along the walls stays unobserved, narrower than an agent's clearance.
     auto state = [&](int x, int y, int z) -> std::uint8_t {
         if (!V.stored(x, y)) return 0;
         const std::size_t i = V.index(x, y, z);
@@ -46,8 +48,8 @@ std::vector<std::uint8_t> ray_evidence(const NavRaster& R, const RoomSegmentatio
             const bool by_wall = to_wall[std::size_t(y) * std::size_t(R.w) + std::size_t(x)] <= near_wall;
             int free = 0, occupied = 0, unknown = 0;
             for (int z = z0; z <= z1; ++z) {
-                const std::uint8_t s = state(vx, vy, z);
-                free += s == 1, occupied += s == 2, unknown += (by_wall ? s : V.state_at(vx, vy, z)) == 0;
+                const std::uint8_t s = by_wall ? state(vx, vy, z) : V.state_at(vx, vy, z);
+                free += s == 1, occupied += s == 2, unknown += s == 0;
             }
             const bool void_below = below >= 0 && below < V.nz && state(vx, vy, below) == 1;
             std::uint8_t& e = ev[std::size_t(y) * std::size_t(R.w) + std::size_t(x)];

@@ -365,8 +365,8 @@ TEST(NavGraph, TheRoomsRaysMakeFloorOfWhatTheyCrossedAndNothingOfWhatNoRaySaw) {
     // entered and whose faces returned no points: A, the core of a pillar, unknown to the rooms stage; B, which
     // its step 1b took for unseen interior and set free. The occupancy is free elsewhere between the walls, the
     // slab under the floor occupied. Without it only the first metre is walkable; with it the corridor is, around
-    // both blocks; A, a hole in the floor small enough to be taken for a shadow, is not; B is no floor the rays
-    // proved (what is filled there is the shadow rule's, as without the rays).
+    // both blocks; A, a hole in the floor small enough to be taken for a shadow, is not; B, more than 0.45 m from
+    // the walls, is free by step 1b's word.
     PointCloud cloud;
     auto add = [&](double x, double y, double z) {
         cloud.x.push_back(float(x)), cloud.y.push_back(float(y)), cloud.z.push_back(float(z));
@@ -412,11 +412,64 @@ TEST(NavGraph, TheRoomsRaysMakeFloorOfWhatTheyCrossedAndNothingOfWhatNoRaySaw) {
     const NavRaster& R = with.rasters.at(0);
     const auto ev = ray_evidence(R, seg, st, p);
     EXPECT_EQ(ev.at(std::size_t(R.cell_at(3.4, 1.2))), RayEvidence::None);
-    EXPECT_EQ(ev.at(std::size_t(R.cell_at(5.4, 1.2))), RayEvidence::Seen);  // B: free only by step 1b's guess
+    EXPECT_EQ(ev.at(std::size_t(R.cell_at(5.4, 1.2))), RayEvidence::Free);  // B: free by step 1b alone
     EXPECT_EQ(ev.at(std::size_t(R.cell_at(4.4, 1.2))), RayEvidence::Free);
     // The raster keeps what no ray saw: the links the rooms stage adds through doors and squeezes avoid it.
     ASSERT_EQ(R.rayless.size(), R.cls.size());
     EXPECT_EQ(R.rayless.at(std::size_t(R.cell_at(3.4, 1.2))), 1);
     EXPECT_EQ(R.rayless.at(std::size_t(R.cell_at(4.4, 1.2))), 0);
     EXPECT_TRUE(without.rasters.at(0).rayless.empty());
+}
+
+TEST(NavGraph, ACorridorSeenOnlyThroughItsDoorsIsWalkableDownItsMiddle) {
+    // A corridor 8 m long and 2.2 m wide with no station of its own: rays from the rooms beside it crossed it only
+    // in two fans through doors at its ends (x < 1.5 m and x > 6.5 m), where its floor was seen too; between them
+    // the rooms stage's step 1b set the unseen interior free. The walls were seen from the rooms behind them.
+    // Walkable down its middle; within 0.45 m of a wall, what step 1b guessed is no ray's word (it widens its
+    // guess up to the walls, where a wall's unseen far side would take in the wall's core).
+    PointCloud cloud;
+    auto add = [&](double x, double y, double z) {
+        cloud.x.push_back(float(x)), cloud.y.push_back(float(y)), cloud.z.push_back(float(z));
+    };
+    for (double x = 0; x <= 8.0; x += 0.02)
+        for (double z = 0.02; z <= 2.6; z += 0.05) add(x, 0, z), add(x, 2.2, z);
+    for (double z = 0.02; z <= 2.6; z += 0.05)
+        for (double y = 0; y <= 2.2; y += 0.02) add(0, y, z), add(8, y, z);
+    for (double y = 0.05; y <= 2.15; y += 0.05)
+        for (double x = 0.05; x <= 8.0; x += 0.05)
+            if (x < 1.0 || x > 7.0) add(x, y, 0);
+    StoreyInfo st;
+    st.floor_z = 0, st.ceiling_z = 2.6, st.floors = {0}, st.ceilings = {2.6}, st.z_min = -0.3, st.z_max = 3.0;
+    RoomSegmentation seg;
+    RoomVolume& V = seg.volume;
+    V.voxel = 0.1, V.origin = Eigen::Vector3d(-0.5, -0.5, -0.5), V.nx = 95, V.ny = 32, V.nz = 35;
+    V.state.assign(std::size_t(V.nx) * V.ny * V.nz, 0);
+    V.label.assign(V.state.size(), 0);
+    seg.unseen_free.assign(V.state.size(), 0);
+    for (int z = 0; z < V.nz; ++z)
+        for (int y = 0; y < V.ny; ++y)
+            for (int x = 0; x < V.nx; ++x) {
+                const double cx = V.origin.x() + (x + 0.5) * V.voxel, cy = V.origin.y() + (y + 0.5) * V.voxel, cz = V.origin.z() + (z + 0.5) * V.voxel;
+                const bool inside = cx > 0.05 && cx < 7.95 && cy > 0.05 && cy < 2.15 && cz < 2.6;
+                const std::size_t i = V.index(x, y, z);
+                if (cz < 0) V.state[i] = 2;  // the slab
+                else if (inside) V.state[i] = 1, seg.unseen_free[i] = cx > 1.5 && cx < 6.5;
+            }
+    NavParams p;
+    p.lattice_m = 0, p.shortcut_max_m = 0;
+    const NavGraph g = build_navgraph(cloud, {st}, p, quiet(), {}, &seg);
+    const NavRaster& R = g.rasters.at(0);
+    for (double x = 0.5; x <= 7.5; x += 0.25) EXPECT_NE(R.walkable.at(std::size_t(R.cell_at(x, 1.1))), 0) << x;
+    const auto ev = ray_evidence(R, seg, st, p);
+    EXPECT_EQ(ev.at(std::size_t(R.cell_at(4.0, 1.1))), RayEvidence::Free);
+    EXPECT_EQ(ev.at(std::size_t(R.cell_at(4.0, 0.3))), RayEvidence::None);
+    EXPECT_EQ(ev.at(std::size_t(R.cell_at(4.0, 1.9))), RayEvidence::None);
+    // One piece: a path of links from one end to the other.
+    std::vector<int> comp(g.nodes.size());
+    for (std::size_t i = 0; i < comp.size(); ++i) comp[i] = int(i);
+    std::function<int(int)> root = [&](int i) { return comp[std::size_t(i)] == i ? i : comp[std::size_t(i)] = root(comp[std::size_t(i)]); };
+    for (const auto& l : g.links) comp[std::size_t(root(l.a))] = root(l.b);
+    std::set<int> pieces;
+    for (std::size_t i = 0; i < g.nodes.size(); ++i) pieces.insert(root(int(i)));
+    EXPECT_EQ(pieces.size(), 1u);
 }

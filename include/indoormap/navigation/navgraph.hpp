@@ -174,7 +174,8 @@ struct Barrier {
 
 /// What the rooms stage's rays say of a cell's column, over the body band (floor_max_m to head_m above the
 /// storey floor) of its occupancy: no voxel of it seen nor set free by the rooms' step 1b (None: the core of a
-/// wall or pillar, the unseen outside), at least four fifths free by the rays themselves, none occupied and the
+/// wall or pillar, the unseen outside), at least four fifths free by the rays themselves (more than 0.45 m from a
+/// wall cell, by step 1b's unseen interior too: a corridor seen only through its doors), none occupied and the
 /// voxel under the floor not free (Free: rays passed above a floor), or anything else (Seen).
 struct RayEvidence {
     enum : std::uint8_t { None = 0, Free = 1, Seen = 2 };
