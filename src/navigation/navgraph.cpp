@@ -2,6 +2,7 @@
 
 #include "indoormap/core/distance_transform.hpp"
 #include "indoormap/core/error.hpp"
+#include "indoormap/core/grid_flood.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -14,33 +15,6 @@
 namespace indoormap {
 
 namespace {
-
-// 4-connected flood fill over a w × h grid from `seeds` through the cells `take` accepts; visited cells are
-// marked in `mark` and returned.
-template <class Take>
-std::vector<std::size_t> flood4(int w, int h, const std::vector<std::size_t>& seeds, std::vector<std::uint8_t>& mark, Take&& take) {
-    std::vector<std::size_t> out;
-    for (auto s : seeds)
-        if (!mark[s] && take(s)) {
-            mark[s] = 1;
-            out.push_back(s);
-        }
-    for (std::size_t at = 0; at < out.size(); ++at) {
-        const std::size_t k = out[at];
-        const int x = int(k % std::size_t(w)), y = int(k / std::size_t(w));
-        const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-        for (const auto& d : nb) {
-            const int X = x + d[0], Y = y + d[1];
-            if (X < 0 || Y < 0 || X >= w || Y >= h) continue;
-            const std::size_t m = std::size_t(Y) * std::size_t(w) + std::size_t(X);
-            if (!mark[m] && take(m)) {
-                mark[m] = 1;
-                out.push_back(m);
-            }
-        }
-    }
-    return out;
-}
 
 // Zhang–Suen thinning of a binary image (1 = foreground), in place.
 void thin(std::vector<std::uint8_t>& img, int w, int h) {
@@ -132,12 +106,16 @@ void fill_floor_holes(NavRaster& R, double max_hole_m2) {
     const double c = R.cell;
     const std::size_t n = R.cls.size();
     std::vector<std::uint8_t> outside(n, 0), seen(n, 0);
+    auto empty = [&](std::size_t m) { return R.cls[m] == 0 || R.cls[m] == 4; };  // 4: no ray saw it (build_navgraph)
     std::vector<std::size_t> border;
+    auto add = [&](int x, int y) {
+        if (const std::size_t k = std::size_t(y) * std::size_t(R.w) + std::size_t(x); empty(k)) border.push_back(k);
+    };
     for (int x = 0; x < R.w; ++x)
-        for (int y : {0, R.h - 1}) border.push_back(std::size_t(y) * std::size_t(R.w) + std::size_t(x));
+        for (int y : {0, R.h - 1}) add(x, y);
     for (int y = 0; y < R.h; ++y)
-        for (int x : {0, R.w - 1}) border.push_back(std::size_t(y) * std::size_t(R.w) + std::size_t(x));
-    flood4(R.w, R.h, border, outside, [&](std::size_t m) { return R.cls[m] == 0 || R.cls[m] == 4; });  // 4: no ray saw it (build_navgraph)
+        for (int x : {0, R.w - 1}) add(x, y);
+    flood4(R.w, R.h, border, outside, empty);
     const std::size_t max_cells = std::size_t(max_hole_m2 / (c * c));
     for (std::size_t k0 = 0; k0 < n; ++k0) {
         if (R.cls[k0] != 0 || outside[k0] || seen[k0]) continue;

@@ -3,9 +3,9 @@
 
 #include "band_plan.hpp"
 #include "indoormap/core/distance_transform.hpp"
+#include "indoormap/core/grid_flood.hpp"
 
 #include <cmath>
-#include <deque>
 
 namespace indoormap {
 
@@ -21,44 +21,21 @@ std::vector<std::uint8_t> within(const std::vector<std::uint8_t>& mask, int w, i
     return out;
 }
 
-/// 4-connected flood of a w × h grid from the cells where `seed`, over the cells where `open`.
-template <class Seed, class Open>
-std::vector<std::uint8_t> flood4(int w, int h, Seed&& seed, Open&& open) {
-    std::vector<std::uint8_t> seen(std::size_t(w) * std::size_t(h), 0);
-    std::deque<std::size_t> q;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            if (seed(x, y)) {
-                seen[std::size_t(y) * std::size_t(w) + std::size_t(x)] = 1;
-                q.push_back(std::size_t(y) * std::size_t(w) + std::size_t(x));
-            }
-    while (!q.empty()) {
-        const std::size_t c = q.front();
-        q.pop_front();
-        const int x = int(c % std::size_t(w)), y = int(c / std::size_t(w));
-        for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
-            if (x + dx < 0 || y + dy < 0 || x + dx >= w || y + dy >= h) continue;
-            const std::size_t n = std::size_t(y + dy) * std::size_t(w) + std::size_t(x + dx);
-            if (!seen[n] && open(x + dx, y + dy, n)) {
-                seen[n] = 1;
-                q.push_back(n);
-            }
-        }
-    }
-    return seen;
-}
-
 /// Unknown columns outside the widened walls that a flood from the border, from columns no ray crossed, or
 /// (when `from_free`) from free columns reaches.
 std::vector<std::uint8_t> reached(const RoomVolume& V, const BandPlan& B, const std::vector<std::uint8_t>& walls, bool from_free) {
     const int w = B.nx, h = B.ny;
-    return flood4(
-        w, h,
-        [&](int x, int y) {
+    std::vector<std::size_t> seeds;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
             const std::size_t c = std::size_t(y) * std::size_t(w) + std::size_t(x);
-            return from_free ? B.state[c] == 1 : (!V.stored(x, y) || x == 0 || y == 0 || x == w - 1 || y == h - 1);
-        },
-        [&](int x, int y, std::size_t c) { return V.stored(x, y) && !walls[c] && B.state[c] == 0; });
+            if (from_free ? B.state[c] == 1 : (!V.stored(x, y) || x == 0 || y == 0 || x == w - 1 || y == h - 1)) seeds.push_back(c);
+        }
+    std::vector<std::uint8_t> seen(B.state.size(), 0);
+    flood4(w, h, seeds, seen, [&](std::size_t c) {
+        return V.stored(int(c % std::size_t(w)), int(c / std::size_t(w))) && !walls[c] && B.state[c] == 0;
+    });
+    return seen;
 }
 
 /// Unknown cells that lie in line between two free cells at most `span` cells apart, over unknown cells outside
@@ -97,23 +74,9 @@ std::vector<std::uint8_t> between_free(const BandPlan& B, const std::vector<std:
 /// pocket of unseen space is the shadow of a room's corner, a larger one only where it lies between seen space.
 void small_pockets_or(std::vector<std::uint8_t>& mask, const std::vector<std::uint8_t>& keep, int w, int h, std::size_t max_cells) {
     std::vector<std::uint8_t> done(mask.size(), 0);
-    std::vector<std::size_t> part, stack;
     for (std::size_t s = 0; s < mask.size(); ++s) {
         if (!mask[s] || done[s]) continue;
-        part.clear();
-        stack.assign(1, s);
-        done[s] = 1;
-        while (!stack.empty()) {
-            const std::size_t c = stack.back();
-            stack.pop_back();
-            part.push_back(c);
-            const int x = int(c % std::size_t(w)), y = int(c / std::size_t(w));
-            for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
-                if (x + dx < 0 || y + dy < 0 || x + dx >= w || y + dy >= h) continue;
-                const std::size_t n = std::size_t(y + dy) * std::size_t(w) + std::size_t(x + dx);
-                if (mask[n] && !done[n]) done[n] = 1, stack.push_back(n);
-            }
-        }
+        const auto part = flood4(w, h, {s}, done, [&](std::size_t c) { return mask[c] != 0; });
         if (part.size() > max_cells)
             for (const std::size_t c : part) mask[c] = keep[c];
     }
@@ -122,9 +85,13 @@ void small_pockets_or(std::vector<std::uint8_t>& mask, const std::vector<std::ui
 }  // namespace
 
 void fill_enclosed_cells(std::vector<std::uint8_t>& mask, int w, int h) {
-    const auto out = flood4(
-        w, h, [&](int x, int y) { return (x == 0 || y == 0 || x == w - 1 || y == h - 1) && !mask[std::size_t(y) * std::size_t(w) + std::size_t(x)]; },
-        [&](int, int, std::size_t c) { return !mask[c]; });
+    std::vector<std::size_t> border;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            if ((x == 0 || y == 0 || x == w - 1 || y == h - 1) && !mask[std::size_t(y) * std::size_t(w) + std::size_t(x)])
+                border.push_back(std::size_t(y) * std::size_t(w) + std::size_t(x));
+    std::vector<std::uint8_t> out(mask.size(), 0);
+    flood4(w, h, border, out, [&](std::size_t c) { return !mask[c]; });
     for (std::size_t c = 0; c < mask.size(); ++c) mask[c] = mask[c] || !out[c];
 }
 

@@ -4,6 +4,7 @@
 
 #include "indoormap/core/distance_transform.hpp"
 #include "indoormap/core/error.hpp"
+#include "indoormap/core/grid_flood.hpp"
 #include "indoormap/core/grid_path.hpp"
 #include "indoormap/core/outline.hpp"
 
@@ -103,24 +104,17 @@ bool passes_between(const PlanGrid& g, const std::vector<float>& clear, const st
     const int c0 = std::max(0, box[0] - margin), j0 = std::max(0, box[1] - margin);
     const int c1 = std::min(g.w - 1, box[2] + margin), j1 = std::min(g.h - 1, box[3] + margin);
     const float r2 = float(radius * radius);
-    auto open = [&](std::size_t k) { return clear[k] >= r2 && (g.room[k] == a || g.room[k] == b || (g.room[k] == 0 && comp[k] == l)); };
-    std::vector<std::uint8_t> seen(std::size_t(c1 - c0 + 1) * std::size_t(j1 - j0 + 1), 0);
-    auto local = [&](int c, int j) { return std::size_t(j - j0) * std::size_t(c1 - c0 + 1) + std::size_t(c - c0); };
-    std::vector<std::pair<int, int>> stack;
+    auto open = [&](std::size_t k) {
+        const int c = int(k % std::size_t(g.w)), j = int(k / std::size_t(g.w));
+        return c >= c0 && c <= c1 && j >= j0 && j <= j1 && clear[k] >= r2 && (g.room[k] == a || g.room[k] == b || (g.room[k] == 0 && comp[k] == l));
+    };
+    std::vector<std::size_t> from;
     for (int j = j0; j <= j1; ++j)
         for (int c = c0; c <= c1; ++c)
-            if (g.room[g.at(c, j)] == a && open(g.at(c, j))) stack.emplace_back(c, j), seen[local(c, j)] = 1;
-    while (!stack.empty()) {
-        const auto [c, j] = stack.back();
-        stack.pop_back();
-        if (g.room[g.at(c, j)] == b) return true;
-        for (const auto& [dc, dj] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
-            const int cc = c + dc, jj = j + dj;
-            if (cc < c0 || jj < j0 || cc > c1 || jj > j1 || seen[local(cc, jj)] || !open(g.at(cc, jj))) continue;
-            seen[local(cc, jj)] = 1;
-            stack.emplace_back(cc, jj);
-        }
-    }
+            if (g.room[g.at(c, j)] == a && open(g.at(c, j))) from.push_back(g.at(c, j));
+    std::vector<std::uint8_t> seen(g.room.size(), 0);
+    for (const std::size_t k : flood4(g.w, g.h, from, seen, open))
+        if (g.room[k] == b) return true;
     return false;
 }
 
