@@ -122,6 +122,19 @@ void add_scans(ScanSet& s, const py::object& scan_ids, const py::object& viewpoi
     }
 }
 
+// The readers' message for non-finite coordinates names the CLI's flag; here it is the keyword argument.
+template <class F>
+auto naming_the_keyword(F&& f) {
+    try {
+        return f();
+    } catch (const InputError& e) {
+        std::string problem = e.problem();
+        const std::string flag = "--drop-invalid skips them";
+        if (const auto at = problem.find(flag); at != std::string::npos) problem.replace(at, flag.size(), "drop_invalid=True skips them");
+        throw InputError(e.path(), problem);
+    }
+}
+
 ScanSetPtr from_numpy(const py::handle& points, const py::object& scan_ids, const py::object& viewpoints, bool drop_invalid, const py::kwargs& fields) {
     const auto xyz = points_array(points);
     auto s = std::make_shared<ScanSet>();
@@ -144,7 +157,7 @@ ScanSetPtr from_numpy(const py::handle& points, const py::object& scan_ids, cons
             scan.end = at += kept;
         }
     } else {
-        io::detail::check_finite(s->points, "points", false);
+        naming_the_keyword([&] { return io::detail::check_finite(s->points, "points", false); });
     }
     return s;
 }
@@ -165,7 +178,7 @@ ScanSetPtr read(const py::object& paths, const std::optional<std::filesystem::pa
     co.log_level = spdlog::level::warn;
     co.progress = ProgressStyle::None;
     Context ctx(co);
-    return std::make_shared<ScanSet>(io::read_scan_set(files, so, ctx));
+    return std::make_shared<ScanSet>(naming_the_keyword([&] { return io::read_scan_set(files, so, ctx); }));
 }
 
 void write(const ScanSet& s, const std::filesystem::path& path, bool ascii) {

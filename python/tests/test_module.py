@@ -65,10 +65,18 @@ def test_nan_points_are_an_input_error_unless_dropped():
     p = grid_points(100)
     p[17, 1] = np.nan
     p[50, 2] = np.inf
-    with pytest.raises(indoormap.InputError, match="points: point 17 has a non-finite coordinate.*2 such points"):
+    with pytest.raises(indoormap.InputError, match=r"points: point 17 has a non-finite coordinate.*2 such points.*\(drop_invalid=True skips them\)"):
         indoormap.ScanSet.from_numpy(p)
     s = indoormap.ScanSet.from_numpy(p, scan_ids=[0] * 40 + [1] * 60, drop_invalid=True)
     assert len(s) == 98 and [d["points"] for d in s.scans] == [39, 59]
+
+
+def test_a_file_with_nan_points_names_the_keyword_that_skips_them(tmp_path):
+    f = tmp_path / "nan.xyz"
+    f.write_text("0 0 0\n1 nan 0\n2 0 0\n")
+    with pytest.raises(indoormap.InputError, match=r"nan\.xyz: point 1 has a non-finite coordinate.*\(drop_invalid=True skips them\)"):
+        indoormap.read(f)
+    assert len(indoormap.read(f, drop_invalid=True)) == 2
 
 
 def test_strided_and_float32_points_are_converted():
