@@ -6,6 +6,38 @@
 
 namespace indoormap {
 
+namespace {
+
+// Whether the rays of the rooms stage passed low through an opening the walls stage took for a window (it saw
+// no floor under it: a doorway seen at a slant from afar): over 0.3 m of it at least, its columns on the
+// wall's line have a voxel of the sill band (0.3-0.8 m above the floor) free by the rays themselves (not by
+// step 1b's guess) and none occupied there. A sill stops the rays, or returns them; a window's rays pass above it.
+bool open_low_by_rays(const RoomSegmentation& seg, const WallSegment& w, const WallOpening& o, double floor_z) {
+    const RoomVolume& V = seg.volume;
+    if (V.state.empty() || V.voxel <= 0) return false;
+    const bool guessed = seg.unseen_free.size() == V.state.size();
+    const Eigen::Vector2d d = (w.b - w.a).normalized();
+    const int z0 = int(std::floor((floor_z + 0.3 - V.origin.z()) / V.voxel)), z1 = int(std::floor((floor_z + 0.8 - V.origin.z()) / V.voxel));
+    if (z0 < 0 || z1 >= V.nz || z1 < z0) return false;
+    const double step = 0.05;
+    int open = 0;
+    for (double s = o.s0 + step / 2; s < o.s1; s += step) {
+        const Eigen::Vector2d q = w.a + d * s;
+        const int x = int(std::floor((q.x() - V.origin.x()) / V.voxel)), y = int(std::floor((q.y() - V.origin.y()) / V.voxel));
+        if (x < 0 || y < 0 || x >= V.nx || y >= V.ny || !V.stored(x, y)) continue;
+        int free = 0, occupied = 0;
+        for (int z = z0; z <= z1; ++z) {
+            const std::size_t i = V.index(x, y, z);
+            free += V.state[i] == 1 && !(guessed && seg.unseen_free[i]);
+            occupied += V.state[i] == 2;
+        }
+        open += free > 0 && occupied == 0;
+    }
+    return double(open) * step >= 0.3 - 1e-9;
+}
+
+}  // namespace
+
 std::vector<Barrier> barriers_from_walls(const std::vector<FloorPlan>& plans, const RoomSegmentation& seg) {
     std::vector<Barrier> out;
     for (const auto& fp : plans)
@@ -15,7 +47,7 @@ std::vector<Barrier> barriers_from_walls(const std::vector<FloorPlan>& plans, co
             const Eigen::Vector2d d = (w.b - w.a) / len;
             std::vector<std::pair<double, double>> gaps;  // along the wall [m]
             for (const auto& o : fp.openings)
-                if (o.wall == w.id && o.door) gaps.push_back({o.s0, o.s1});
+                if (o.wall == w.id && (o.door || open_low_by_rays(seg, w, o, fp.floor_z))) gaps.push_back({o.s0, o.s1});
             for (auto& [g0, g1] : gaps)
                 for (const auto& door : seg.doors) {
                     const Eigen::Vector2d q = door.centre.head<2>() - w.a;

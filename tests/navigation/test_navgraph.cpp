@@ -473,3 +473,41 @@ TEST(NavGraph, ACorridorSeenOnlyThroughItsDoorsIsWalkableDownItsMiddle) {
     for (std::size_t i = 0; i < g.nodes.size(); ++i) pieces.insert(root(int(i)));
     EXPECT_EQ(pieces.size(), 1u);
 }
+
+TEST(NavGraph, AnOpeningTheRaysCrossedBelowSillHeightIsNoBarrier) {
+    // A wall 7 m long with three openings the walls stage took for windows (it saw no floor under them). Through
+    // the first, at 1-2 m, rays passed at 0.3-0.8 m above the floor (a doorway seen at a slant): no barrier
+    // there. The second, at 3.5-4.5 m, has a sill that returned points (occupied up to 0.9 m, free above): a
+    // window, a barrier. The third, at 5.5-6.5 m, is free below sill height only by step 1b's guess: a barrier.
+    FloorPlan fp;
+    fp.floor_z = 0;
+    WallSegment w;
+    w.id = 1, w.a = Eigen::Vector2d(0, 0), w.b = Eigen::Vector2d(7, 0);
+    fp.walls = {w};
+    fp.openings = {{1, 1.0, 2.0, false}, {1, 3.5, 4.5, false}, {1, 5.5, 6.5, false}};
+    RoomSegmentation seg;
+    RoomVolume& V = seg.volume;
+    V.voxel = 0.1, V.origin = Eigen::Vector3d(-0.5, -0.5, -0.5), V.nx = 80, V.ny = 10, V.nz = 35;
+    V.state.assign(std::size_t(V.nx) * V.ny * V.nz, 0);
+    seg.unseen_free.assign(V.state.size(), 0);
+    for (int z = 0; z < V.nz; ++z)
+        for (int y = 0; y < V.ny; ++y)
+            for (int x = 0; x < V.nx; ++x) {
+                const double cx = V.origin.x() + (x + 0.5) * V.voxel, cz = V.origin.z() + (z + 0.5) * V.voxel;
+                const std::size_t i = V.index(x, y, z);
+                if (cz < 0) V.state[i] = 2;
+                else if (cx > 3.5 && cx < 4.5) V.state[i] = cz < 0.9 ? 2 : 1;
+                else if (cx > 5.5 && cx < 6.5) V.state[i] = 1, seg.unseen_free[i] = cz < 0.9;
+                else V.state[i] = 1;
+            }
+    const auto bars = barriers_from_walls({fp}, seg);
+    auto barred = [&](double x) {
+        for (const auto& b : bars)
+            if (std::min(b.a.x(), b.b.x()) <= x && x <= std::max(b.a.x(), b.b.x())) return true;
+        return false;
+    };
+    for (double x : {0.5, 2.5, 3.0, 5.0, 6.8}) EXPECT_TRUE(barred(x)) << x;
+    EXPECT_FALSE(barred(1.5));
+    EXPECT_TRUE(barred(4.0));
+    EXPECT_TRUE(barred(6.0));
+}

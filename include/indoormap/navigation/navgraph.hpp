@@ -195,7 +195,9 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
                         const std::vector<Barrier>& barriers = {}, const RoomSegmentation* rays = nullptr);
 
 /// The walls of the walls stage as barriers: every wall but its door openings (the stretches where the walls
-/// stage saw the wall open down to the floor). A door of the rooms stage widens an opening it overlaps (the
+/// stage saw the wall open down to the floor) and the openings it took for windows that the rooms stage's rays
+/// crossed below sill height (0.3-0.8 m above the floor, over 0.3 m of the opening, nothing occupied there: a
+/// doorway seen at a slant from afar, its floor unseen). A door of the rooms stage widens an opening it overlaps (the
 /// two stages place a door a few decimetres apart) but opens no barrier alone: a contact between two rooms'
 /// voxels can leak through a wall one voxel thick. Barriers are drawn 4-connected, so no path slips through.
 std::vector<Barrier> barriers_from_walls(const std::vector<FloorPlan>& plans, const RoomSegmentation& rooms);
