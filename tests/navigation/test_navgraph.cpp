@@ -359,6 +359,54 @@ TEST(NavGraph, WallsOfTheWallsStageKeepTheGraphOutOfNeighbouringRooms) {
     EXPECT_LT(mb.precision, 1.0);
 }
 
+namespace {
+
+// A corridor `len` long and `wid` wide along x from the origin: its walls and end walls seen floor to 2.6 m,
+// its floor seen where `floor_seen(x)`.
+PointCloud walled_corridor(double len, double wid, const std::function<bool(double)>& floor_seen) {
+    PointCloud cloud;
+    auto add = [&](double x, double y, double z) {
+        cloud.x.push_back(float(x)), cloud.y.push_back(float(y)), cloud.z.push_back(float(z));
+    };
+    for (double x = 0; x <= len; x += 0.02)
+        for (double z = 0.02; z <= 2.6; z += 0.05) add(x, 0, z), add(x, wid, z);
+    for (double z = 0.02; z <= 2.6; z += 0.05)
+        for (double y = 0; y <= wid; y += 0.02) add(0, y, z), add(len, y, z);
+    for (double y = 0.05; y <= wid - 0.05 + 1e-9; y += 0.05)
+        for (double x = 0.05; x <= len + 1e-9; x += 0.05)
+            if (floor_seen(x)) add(x, y, 0);
+    return cloud;
+}
+
+// One storey, floor at 0 and ceiling at 2.6 m.
+StoreyInfo flat_storey() {
+    StoreyInfo st;
+    st.floor_z = 0, st.ceiling_z = 2.6, st.floors = {0}, st.ceilings = {2.6}, st.z_min = -0.3, st.z_max = 3.0;
+    return st;
+}
+
+// A rooms stage's occupancy of nx × ny × 35 voxels of 0.1 m from (-0.5, -0.5, -0.5), no labels: each voxel's
+// state from `state(x, y, z)` at its centre, which sets `guessed` where step 1b set it free.
+RoomSegmentation occupancy_of(int nx, int ny, const std::function<std::uint8_t(double, double, double, bool&)>& state) {
+    RoomSegmentation seg;
+    RoomVolume& V = seg.volume;
+    V.voxel = 0.1, V.origin = Eigen::Vector3d(-0.5, -0.5, -0.5), V.nx = nx, V.ny = ny, V.nz = 35;
+    V.state.assign(std::size_t(V.nx) * V.ny * V.nz, 0);
+    V.label.assign(V.state.size(), 0);
+    seg.unseen_free.assign(V.state.size(), 0);
+    for (int z = 0; z < V.nz; ++z)
+        for (int y = 0; y < V.ny; ++y)
+            for (int x = 0; x < V.nx; ++x) {
+                bool guessed = false;
+                const std::size_t i = V.index(x, y, z);
+                V.state[i] = state(V.origin.x() + (x + 0.5) * V.voxel, V.origin.y() + (y + 0.5) * V.voxel, V.origin.z() + (z + 0.5) * V.voxel, guessed);
+                seg.unseen_free[i] = guessed;
+            }
+    return seg;
+}
+
+}  // namespace
+
 TEST(NavGraph, TheRoomsRaysMakeFloorOfWhatTheyCrossedAndNothingOfWhatNoRaySaw) {
     // A corridor 7 m long and 2 m wide between two walls whose floor was seen only over its first metre (a scan
     // at its end, the floor beyond too far for returns). In it stand two blocks of 0.8 x 0.6 m that no ray
@@ -367,34 +415,15 @@ TEST(NavGraph, TheRoomsRaysMakeFloorOfWhatTheyCrossedAndNothingOfWhatNoRaySaw) {
     // slab under the floor occupied. Without it only the first metre is walkable; with it the corridor is, around
     // both blocks; A, a hole in the floor small enough to be taken for a shadow, is not; B, more than 0.45 m from
     // the walls, is free by step 1b's word.
-    PointCloud cloud;
-    auto add = [&](double x, double y, double z) {
-        cloud.x.push_back(float(x)), cloud.y.push_back(float(y)), cloud.z.push_back(float(z));
-    };
-    for (double x = 0; x <= 7.0; x += 0.02)
-        for (double z = 0.02; z <= 2.6; z += 0.05) add(x, 0, z), add(x, 2, z);
-    for (double z = 0.02; z <= 2.6; z += 0.05)
-        for (double y = 0; y <= 2; y += 0.02) add(0, y, z), add(7, y, z);
-    for (double x = 0.05; x <= 1.0; x += 0.05)
-        for (double y = 0.05; y <= 1.95; y += 0.05) add(x, y, 0);
-    StoreyInfo st;
-    st.floor_z = 0, st.ceiling_z = 2.6, st.floors = {0}, st.ceilings = {2.6}, st.z_min = -0.3, st.z_max = 3.0;
-    RoomSegmentation seg;
-    RoomVolume& V = seg.volume;
-    V.voxel = 0.1, V.origin = Eigen::Vector3d(-0.5, -0.5, -0.5), V.nx = 85, V.ny = 30, V.nz = 35;
-    V.state.assign(std::size_t(V.nx) * V.ny * V.nz, 0);
-    V.label.assign(V.state.size(), 0);
-    seg.unseen_free.assign(V.state.size(), 0);
-    for (int z = 0; z < V.nz; ++z)
-        for (int y = 0; y < V.ny; ++y)
-            for (int x = 0; x < V.nx; ++x) {
-                const double cx = V.origin.x() + (x + 0.5) * V.voxel, cy = V.origin.y() + (y + 0.5) * V.voxel, cz = V.origin.z() + (z + 0.5) * V.voxel;
-                const bool inside = cx > 0.05 && cx < 6.95 && cy > 0.05 && cy < 1.95 && cz < 2.6;
-                const bool a = cx > 3.0 && cx < 3.8 && cy > 0.9 && cy < 1.5, b = cx > 5.0 && cx < 5.8 && cy > 0.9 && cy < 1.5;
-                const std::size_t i = V.index(x, y, z);
-                if (cz < 0) V.state[i] = 2;  // the slab
-                else if (inside && !a) V.state[i] = 1, seg.unseen_free[i] = b;
-            }
+    const PointCloud cloud = walled_corridor(7.0, 2.0, [](double x) { return x <= 1.0 + 1e-9; });
+    const StoreyInfo st = flat_storey();
+    const RoomSegmentation seg = occupancy_of(85, 30, [](double cx, double cy, double cz, bool& guessed) -> std::uint8_t {
+        const bool inside = cx > 0.05 && cx < 6.95 && cy > 0.05 && cy < 1.95 && cz < 2.6;
+        const bool a = cx > 3.0 && cx < 3.8 && cy > 0.9 && cy < 1.5, b = cx > 5.0 && cx < 5.8 && cy > 0.9 && cy < 1.5;
+        if (cz < 0) return 2;  // the slab
+        guessed = inside && !a && b;
+        return inside && !a ? 1 : 0;
+    });
     auto walkable = [](const NavGraph& g, double x, double y) {
         const NavRaster& R = g.rasters.at(0);
         const std::int64_t c = R.cell_at(x, y);
@@ -427,34 +456,14 @@ TEST(NavGraph, ACorridorSeenOnlyThroughItsDoorsIsWalkableDownItsMiddle) {
     // the rooms stage's step 1b set the unseen interior free. The walls were seen from the rooms behind them.
     // Walkable down its middle; within 0.45 m of a wall, what step 1b guessed is no ray's word (it widens its
     // guess up to the walls, where a wall's unseen far side would take in the wall's core).
-    PointCloud cloud;
-    auto add = [&](double x, double y, double z) {
-        cloud.x.push_back(float(x)), cloud.y.push_back(float(y)), cloud.z.push_back(float(z));
-    };
-    for (double x = 0; x <= 8.0; x += 0.02)
-        for (double z = 0.02; z <= 2.6; z += 0.05) add(x, 0, z), add(x, 2.2, z);
-    for (double z = 0.02; z <= 2.6; z += 0.05)
-        for (double y = 0; y <= 2.2; y += 0.02) add(0, y, z), add(8, y, z);
-    for (double y = 0.05; y <= 2.15; y += 0.05)
-        for (double x = 0.05; x <= 8.0; x += 0.05)
-            if (x < 1.0 || x > 7.0) add(x, y, 0);
-    StoreyInfo st;
-    st.floor_z = 0, st.ceiling_z = 2.6, st.floors = {0}, st.ceilings = {2.6}, st.z_min = -0.3, st.z_max = 3.0;
-    RoomSegmentation seg;
-    RoomVolume& V = seg.volume;
-    V.voxel = 0.1, V.origin = Eigen::Vector3d(-0.5, -0.5, -0.5), V.nx = 95, V.ny = 32, V.nz = 35;
-    V.state.assign(std::size_t(V.nx) * V.ny * V.nz, 0);
-    V.label.assign(V.state.size(), 0);
-    seg.unseen_free.assign(V.state.size(), 0);
-    for (int z = 0; z < V.nz; ++z)
-        for (int y = 0; y < V.ny; ++y)
-            for (int x = 0; x < V.nx; ++x) {
-                const double cx = V.origin.x() + (x + 0.5) * V.voxel, cy = V.origin.y() + (y + 0.5) * V.voxel, cz = V.origin.z() + (z + 0.5) * V.voxel;
-                const bool inside = cx > 0.05 && cx < 7.95 && cy > 0.05 && cy < 2.15 && cz < 2.6;
-                const std::size_t i = V.index(x, y, z);
-                if (cz < 0) V.state[i] = 2;  // the slab
-                else if (inside) V.state[i] = 1, seg.unseen_free[i] = cx > 1.5 && cx < 6.5;
-            }
+    const PointCloud cloud = walled_corridor(8.0, 2.2, [](double x) { return x < 1.0 || x > 7.0; });
+    const StoreyInfo st = flat_storey();
+    const RoomSegmentation seg = occupancy_of(95, 32, [](double cx, double cy, double cz, bool& guessed) -> std::uint8_t {
+        const bool inside = cx > 0.05 && cx < 7.95 && cy > 0.05 && cy < 2.15 && cz < 2.6;
+        if (cz < 0) return 2;  // the slab
+        guessed = inside && cx > 1.5 && cx < 6.5;
+        return inside ? 1 : 0;
+    });
     NavParams p;
     p.lattice_m = 0, p.shortcut_max_m = 0;
     const NavGraph g = build_navgraph(cloud, {st}, p, quiet(), {}, &seg);
@@ -485,21 +494,12 @@ TEST(NavGraph, AnOpeningTheRaysCrossedBelowSillHeightIsNoBarrier) {
     w.id = 1, w.a = Eigen::Vector2d(0, 0), w.b = Eigen::Vector2d(7, 0);
     fp.walls = {w};
     fp.openings = {{1, 1.0, 2.0, false}, {1, 3.5, 4.5, false}, {1, 5.5, 6.5, false}};
-    RoomSegmentation seg;
-    RoomVolume& V = seg.volume;
-    V.voxel = 0.1, V.origin = Eigen::Vector3d(-0.5, -0.5, -0.5), V.nx = 80, V.ny = 10, V.nz = 35;
-    V.state.assign(std::size_t(V.nx) * V.ny * V.nz, 0);
-    seg.unseen_free.assign(V.state.size(), 0);
-    for (int z = 0; z < V.nz; ++z)
-        for (int y = 0; y < V.ny; ++y)
-            for (int x = 0; x < V.nx; ++x) {
-                const double cx = V.origin.x() + (x + 0.5) * V.voxel, cz = V.origin.z() + (z + 0.5) * V.voxel;
-                const std::size_t i = V.index(x, y, z);
-                if (cz < 0) V.state[i] = 2;
-                else if (cx > 3.5 && cx < 4.5) V.state[i] = cz < 0.9 ? 2 : 1;
-                else if (cx > 5.5 && cx < 6.5) V.state[i] = 1, seg.unseen_free[i] = cz < 0.9;
-                else V.state[i] = 1;
-            }
+    const RoomSegmentation seg = occupancy_of(80, 10, [](double cx, double, double cz, bool& guessed) -> std::uint8_t {
+        if (cz < 0) return 2;
+        if (cx > 3.5 && cx < 4.5) return cz < 0.9 ? 2 : 1;
+        guessed = cx > 5.5 && cx < 6.5 && cz < 0.9;
+        return 1;
+    });
     const auto bars = barriers_from_walls({fp}, seg);
     auto barred = [&](double x) {
         for (const auto& b : bars)
