@@ -4,15 +4,16 @@ namespace indoormap::io::laz {
 
 SymbolModel::SymbolModel(std::uint32_t n) : symbols(n), last_symbol(n - 1) {
     if (n < 2 || n > (1u << 11)) throw std::logic_error("LAZ symbol model size out of range");
-    // Alphabets above 16 symbols get a lookup table that narrows the decoder's search to a few entries.
+    // Alphabets above 16 symbols get a lookup table that narrows the decoder's search to a few entries:
+    // 2^(bits of n + 2) entries, at most 2^12.
     if (n > 16) {
-        std::uint32_t table_bits = 3;
-        while (n > (1u << (table_bits + 2))) ++table_bits;
+        std::uint32_t table_bits = 2;
+        while ((1u << table_bits) < 4 * n && table_bits < 12) ++table_bits;
         table_size = 1u << table_bits;
         table_shift = std::uint32_t(kSymbolLengthShift) - table_bits;
         decoder_table.assign(table_size + 2, 0);
     }
-    distribution.assign(n, 0);
+    distribution.assign(n + 2, 0xFFFFFFFFu);
     symbol_count.assign(n, 0);
     reset();
 }
@@ -43,10 +44,10 @@ void SymbolModel::update() {
             distribution[k] = (scale * sum) >> (31 - kSymbolLengthShift);
             sum += symbol_count[k];
             const std::uint32_t w = distribution[k] >> table_shift;
-            while (s < w) decoder_table[++s] = k - 1;
+            while (s < w) decoder_table[++s] = std::uint16_t(k - 1);
         }
         decoder_table[0] = 0;
-        while (s <= table_size) decoder_table[++s] = symbols - 1;
+        while (s <= table_size) decoder_table[++s] = std::uint16_t(symbols - 1);
     }
     // Updates become rarer as the model settles.
     update_cycle = (5 * update_cycle) >> 2;

@@ -4,7 +4,9 @@
 // the constants and update rules below are those of the published coder, not tuning knobs.
 #pragma once
 
+#include <bit>
 #include <cstddef>
+#include <cstring>
 #include <cstdint>
 #include <stdexcept>
 #include <vector>
@@ -36,7 +38,13 @@ public:
     std::uint32_t symbols, last_symbol;
     std::uint32_t table_size = 0, table_shift = 0;
     std::uint32_t total_count = 0, update_cycle = 0, symbols_until_update = 0;
-    std::vector<std::uint32_t> distribution, symbol_count, decoder_table;
+    // `symbols` + 2 entries: the last two are sentinels above every value the decoder compares with them.
+    std::vector<std::uint32_t> distribution;
+    std::vector<std::uint32_t> symbol_count;
+    // For alphabets above 16 symbols: per slice of the distribution's range, the first symbol in it. The
+    // table is a decoder's search aid only (the symbol found is the one the distribution says), so it is
+    // finer than LASzip's: about four entries per symbol, so that a slice mostly holds one or two symbols.
+    std::vector<std::uint16_t> decoder_table;
 };
 
 class BitModel {
@@ -76,25 +84,34 @@ public:
     }
 
     std::uint32_t decode_symbol(SymbolModel& m) {
-        std::uint32_t sym, n, x, y = length_;
+        std::uint32_t sym, x, y = length_;
         if (!m.decoder_table.empty()) {
             length_ >>= kSymbolLengthShift;
             const std::uint32_t dv = value_ / length_;
             // value < length holds for any input bytes, so t <= table_size; the clamp only makes that local.
             std::uint32_t t = dv >> m.table_shift;
             if (t > m.table_size) t = m.table_size;
+            const std::uint32_t* dist = m.distribution.data();
             sym = m.decoder_table[t];
-            n = m.decoder_table[t + 1] + 1;
-            while (n > sym + 1) {  // finish with a bisection between the table's bounds
+            std::uint32_t n = m.decoder_table[t + 1] + 1u;
+            // The symbol is the last one whose distribution value is <= dv, in [sym, n). Bisect down to two
+            // candidates (rarely needed with the fine table), then one branch-free step (the sentinel after
+            // the last symbol stops it there).
+            while (n > sym + 2) {
                 const std::uint32_t k = (sym + n) >> 1;
-                if (m.distribution[k] > dv) n = k; else sym = k;
+                if (dist[k] > dv) n = k; else sym = k;
             }
-            x = m.distribution[sym] * length_;
-            if (sym != m.last_symbol) y = m.distribution[sym + 1] * length_;
+            // The three bounds load together, so the choice costs one load on the decoder's critical path.
+            const std::uint32_t d0 = dist[sym], d1 = dist[sym + 1], d2 = dist[sym + 2];
+            const bool second = d1 <= dv;
+            sym += second ? 1u : 0u;
+            x = (second ? d1 : d0) * length_;
+            const std::uint32_t upper = (second ? d2 : d1) * length_;  // wraps for the last symbol: unused then
+            y = sym != m.last_symbol ? upper : y;
         } else {
             x = sym = 0;
             length_ >>= kSymbolLengthShift;
-            std::uint32_t k = (n = m.symbols) >> 1;
+            std::uint32_t n = m.symbols, k = n >> 1;
             do {
                 const std::uint32_t z = length_ * m.distribution[k];
                 if (z > value_) {
@@ -141,6 +158,18 @@ public:
 
 private:
     void renorm() {
+        // length > 0 always, so 1 to 3 bytes come in: as many as the leading zero bytes of length. With 4
+        // bytes left they are read at once without a branch on their number; near the end byte by byte.
+        if (end_ - p_ >= 4) {
+            const int bytes = std::countl_zero(length_) >> 3;
+            std::uint32_t w;
+            std::memcpy(&w, p_, 4);
+            if constexpr (std::endian::native == std::endian::little) w = __builtin_bswap32(w);
+            value_ = std::uint32_t(((std::uint64_t(value_) << 32) | w) >> (32 - 8 * bytes));
+            length_ <<= 8 * bytes;
+            p_ += bytes;
+            return;
+        }
         do {
             value_ = (value_ << 8) | next_byte();
         } while ((length_ <<= 8) < kMinLength);
