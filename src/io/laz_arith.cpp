@@ -1,5 +1,7 @@
 #include "laz_arith.hpp"
 
+#include <algorithm>
+
 namespace indoormap::io::laz {
 
 SymbolModel::SymbolModel(std::uint32_t n) : symbols(n), last_symbol(n - 1) {
@@ -32,7 +34,7 @@ void SymbolModel::update() {
         total_count = 0;
         for (auto& c : symbol_count) total_count += (c = (c + 1) >> 1);
     }
-    std::uint32_t sum = 0, s = 0;
+    std::uint32_t sum = 0;
     const std::uint32_t scale = 0x80000000u / total_count;
     if (table_size == 0) {
         for (std::uint32_t k = 0; k < symbols; ++k) {
@@ -40,14 +42,20 @@ void SymbolModel::update() {
             sum += symbol_count[k];
         }
     } else {
+        // Entry s >= 1 is the last symbol whose value >> table_shift is below s (so the symbol of any value
+        // in slice s is at least entry s and at most entry s + 1): the number of such symbols less one,
+        // counted as a histogram and a prefix sum rather than with a loop per symbol.
+        std::fill(decoder_table.begin(), decoder_table.end(), std::uint16_t(0));
         for (std::uint32_t k = 0; k < symbols; ++k) {
             distribution[k] = (scale * sum) >> (31 - kSymbolLengthShift);
             sum += symbol_count[k];
-            const std::uint32_t w = distribution[k] >> table_shift;
-            while (s < w) decoder_table[++s] = std::uint16_t(k - 1);
+            ++decoder_table[(distribution[k] >> table_shift) + 1];
         }
-        decoder_table[0] = 0;
-        while (s <= table_size) decoder_table[++s] = std::uint16_t(symbols - 1);
+        std::uint16_t below = 0;
+        for (std::uint32_t t = 1; t <= table_size + 1; ++t) {
+            below = std::uint16_t(below + decoder_table[t]);
+            decoder_table[t] = std::uint16_t(below - 1);
+        }
     }
     // Updates become rarer as the model settles.
     update_cycle = (5 * update_cycle) >> 2;

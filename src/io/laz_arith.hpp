@@ -78,7 +78,7 @@ public:
             value_ -= x;
             length_ -= x;
         }
-        if (length_ < kMinLength) renorm();
+        renorm();
         if (--m.bits_until_update == 0) m.update();
         return sym;
     }
@@ -102,11 +102,12 @@ public:
                 if (dist[k] > dv) n = k; else sym = k;
             }
             // The three bounds load together, so the choice costs one load on the decoder's critical path.
+            // The choice is a mask, not a branch (the compiler would make a mispredicted one of a ?:).
             const std::uint32_t d0 = dist[sym], d1 = dist[sym + 1], d2 = dist[sym + 2];
-            const bool second = d1 <= dv;
-            sym += second ? 1u : 0u;
-            x = (second ? d1 : d0) * length_;
-            const std::uint32_t upper = (second ? d2 : d1) * length_;  // wraps for the last symbol: unused then
+            const std::uint32_t second = d1 <= dv ? 1u : 0u, mask = 0u - second;
+            sym += second;
+            x = (d0 ^ ((d0 ^ d1) & mask)) * length_;
+            const std::uint32_t upper = (d1 ^ ((d1 ^ d2) & mask)) * length_;  // wraps for the last symbol: unused
             y = sym != m.last_symbol ? upper : y;
         } else {
             x = sym = 0;
@@ -125,7 +126,7 @@ public:
         }
         value_ -= x;
         length_ = y - x;
-        if (length_ < kMinLength) renorm();
+        renorm();
         ++m.symbol_count[sym];
         if (--m.symbols_until_update == 0) m.update();
         return sym;
@@ -141,14 +142,14 @@ public:
         length_ >>= bits;
         const std::uint32_t sym = value_ / length_;
         value_ -= length_ * sym;
-        if (length_ < kMinLength) renorm();
+        renorm();
         return sym;
     }
     std::uint32_t read_short() {
         length_ >>= 16;
         const std::uint32_t sym = value_ / length_;
         value_ -= length_ * sym;
-        if (length_ < kMinLength) renorm();
+        renorm();
         return sym & 0xFFFFu;
     }
     std::uint32_t read_int() {
@@ -157,10 +158,12 @@ public:
     }
 
 private:
+    /// Shifts in the bytes a short interval needs (none once length >= kMinLength). length > 0 always, so
+    /// that is 0 to 3 bytes: as many as the leading zero bytes of length. With 4 bytes left they are read at
+    /// once, without a branch on whether or how many are needed (which the data decides, so it would often
+    /// be mispredicted); near the end of the stream byte by byte.
     void renorm() {
-        // length > 0 always, so 1 to 3 bytes come in: as many as the leading zero bytes of length. With 4
-        // bytes left they are read at once without a branch on their number; near the end byte by byte.
-        if (end_ - p_ >= 4) {
+        if (end_ - p_ >= 4) [[likely]] {
             const int bytes = std::countl_zero(length_) >> 3;
             std::uint32_t w;
             std::memcpy(&w, p_, 4);
@@ -170,9 +173,10 @@ private:
             p_ += bytes;
             return;
         }
-        do {
+        while (length_ < kMinLength) {
             value_ = (value_ << 8) | next_byte();
-        } while ((length_ <<= 8) < kMinLength);
+            length_ <<= 8;
+        }
     }
     std::uint32_t next_byte() {
         if (p_ == end_) past_end();
