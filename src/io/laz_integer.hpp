@@ -22,8 +22,12 @@ public:
     std::int32_t decompress(ArithDecoder& dec, std::int32_t pred, std::uint32_t context = 0) {
         // Unsigned arithmetic: the sum wraps exactly as the 32-bit encoder's did, without signed overflow.
         std::uint32_t real = std::uint32_t(pred) + std::uint32_t(read_corrector(dec, k_models_[context]));
-        if (std::int32_t(real) < 0) real += corr_range_;
-        else if (real >= corr_range_) real -= corr_range_;
+        // A negative value takes corr_range up, one at or past corr_range takes it down; with masks, as the
+        // signs of coordinate differences are random and a branch on them would be mispredicted half the time.
+        const std::uint32_t negative = 0u - (real >> 31);
+        const std::uint32_t over = 0u - std::uint32_t(real >= corr_range_);
+        real += corr_range_ & negative;
+        real -= corr_range_ & over & ~negative;
         return std::int32_t(real);
     }
     void compress(ArithEncoder& enc, std::int32_t pred, std::int32_t real, std::uint32_t context = 0);
@@ -44,9 +48,9 @@ private:
             c = dec.decode_symbol(corr_models_[k_ - 1]);
             c = (c << k1) | dec.read_bits(k1);
         }
-        // Back from [0, 2^k) to [-(2^k - 1), -2^(k-1)] or [2^(k-1) + 1, 2^k].
-        if (c >= (1u << (k_ - 1))) c += 1;
-        else c -= (1u << k_) - 1;
+        // Back from [0, 2^k) to [-(2^k - 1), -2^(k-1)] or [2^(k-1) + 1, 2^k] (a mask for the random sign).
+        const std::uint32_t upper = 0u - std::uint32_t(c >= (1u << (k_ - 1)));
+        c += (1u & upper) | ((1u - (1u << k_)) & ~upper);
         return std::int32_t(c);
     }
     void write_corrector(ArithEncoder& enc, std::int32_t c, SymbolModel& k_model);

@@ -10,6 +10,7 @@
 #include "laz_arith.hpp"
 #include "laz_integer.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cstddef>
 #include <cstdint>
@@ -50,7 +51,19 @@ struct Median5 {
     std::int32_t v[5] = {0, 0, 0, 0, 0};
     bool high = true;
     std::int32_t get() const { return v[2]; }
-    void add(std::int32_t x);
+    /// Drops the largest value (while `high`) or the smallest, and puts x in order: the five sorted values
+    /// LASzip's insertion gives (equal values are interchangeable), computed with min/max instead of its
+    /// data-dependent branches. The end to drop next switches when x falls on the other side of the median.
+    void add(std::int32_t x) {
+        const std::int32_t* keep = high ? v : v + 1;
+        const std::int32_t a0 = keep[0], a1 = keep[1], a2 = keep[2], a3 = keep[3];
+        high = high ? x < v[2] : x <= v[2];
+        v[0] = std::min(a0, x);
+        v[1] = std::max(a0, std::min(a1, x));
+        v[2] = std::max(a1, std::min(a2, x));
+        v[3] = std::max(a2, std::min(a3, x));
+        v[4] = std::max(a3, x);
+    }
 };
 
 /// GPS time prediction state: four sequences (for interleaved pulses from several mirrors or scanners), each

@@ -26,58 +26,10 @@ const std::uint8_t kNumberReturnMap6[16][16] = {
     {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5, 4, 4}, {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5, 4},
     {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5}, {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5}};
 
-void Median5::add(std::int32_t x) {
-    // Keeps the five values sorted and alternates which end is dropped, so get() follows a running median.
-    if (high) {
-        if (x < v[2]) {
-            v[4] = v[3];
-            v[3] = v[2];
-            if (x < v[0]) {
-                v[2] = v[1];
-                v[1] = v[0];
-                v[0] = x;
-            } else if (x < v[1]) {
-                v[2] = v[1];
-                v[1] = x;
-            } else {
-                v[2] = x;
-            }
-        } else {
-            if (x < v[3]) {
-                v[4] = v[3];
-                v[3] = x;
-            } else {
-                v[4] = x;
-            }
-            high = false;
-        }
-    } else {
-        if (v[2] < x) {
-            v[0] = v[1];
-            v[1] = v[2];
-            if (v[4] < x) {
-                v[2] = v[3];
-                v[3] = v[4];
-                v[4] = x;
-            } else if (v[3] < x) {
-                v[2] = v[3];
-                v[3] = x;
-            } else {
-                v[2] = x;
-            }
-        } else {
-            if (v[1] < x) {
-                v[0] = v[1];
-                v[1] = x;
-            } else {
-                v[0] = x;
-            }
-            high = true;
-        }
-    }
-}
+namespace {
 
-void decode_rgb(ArithDecoder& dec, RgbModels& m, const std::uint16_t last[3], std::uint16_t out[3]) {
+// `dec` is a local copy (see decode_rgb), so its state stays in registers.
+inline void decode_rgb_local(ArithDecoder& dec, RgbModels& m, const std::uint16_t last[3], std::uint16_t out[3]) {
     // Bits 0-5 of `sym` say which of the six bytes changed; bit 6 says green and blue differ from red. Green
     // and blue are predicted from red's change.
     const std::uint32_t sym = dec.decode_symbol(m.used);
@@ -106,6 +58,16 @@ void decode_rgb(ArithDecoder& dec, RgbModels& m, const std::uint16_t last[3], st
     }
     out[1] = std::uint16_t(g | (gh << 8));
     out[2] = std::uint16_t(b | (bh << 8));
+}
+
+}  // namespace
+
+void decode_rgb(ArithDecoder& dec, RgbModels& m, const std::uint16_t last[3], std::uint16_t out[3]) {
+    // Decoding on a copy keeps the coder's value and length out of memory, where every model count
+    // update would make the compiler store and reload them (they might alias).
+    ArithDecoder local = dec;
+    decode_rgb_local(local, m, last, out);
+    dec = local;
 }
 
 void encode_rgb(ArithEncoder& enc, RgbModels& m, const std::uint16_t last[3], const std::uint16_t rgb[3]) {

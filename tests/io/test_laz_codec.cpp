@@ -1,6 +1,8 @@
 // The layered LAZ item codecs on their own: records that switch between scanner channels (which none of
 // the shared files do), odd return numbers, time jumps between sequences, scan angles and point sources
-// — encoded by our encoders and decoded by our decoders record for record.
+// — encoded by our encoders and decoded by our decoders record for record. And the coder's pieces that the
+// decoder computes differently from LASzip for speed (the running median, the symbol search) against
+// LASzip's way of computing them.
 #include "../../src/io/laz_items.hpp"
 
 #include <gtest/gtest.h>
@@ -84,5 +86,121 @@ TEST(LazCodec, LayeredRecordsRoundTripAcrossScannerChannels) {
         for (std::size_t i = 0; i < n && first_bad == n; ++i)
             if (std::memcmp(out.data() + i * kRecord, recs.data() + i * kRecord, kRecord) != 0) first_bad = i;
         EXPECT_EQ(first_bad, n) << "seed " << seed;
+    }
+}
+
+namespace {
+
+// LASzip's running median insertion, as its encoder and decoder do it: the reference for Median5::add.
+struct ReferenceMedian5 {
+    std::int32_t v[5] = {0, 0, 0, 0, 0};
+    bool high = true;
+    void add(std::int32_t x) {
+        if (high) {
+            if (x < v[2]) {
+                v[4] = v[3];
+                v[3] = v[2];
+                if (x < v[0]) {
+                    v[2] = v[1];
+                    v[1] = v[0];
+                    v[0] = x;
+                } else if (x < v[1]) {
+                    v[2] = v[1];
+                    v[1] = x;
+                } else {
+                    v[2] = x;
+                }
+            } else {
+                if (x < v[3]) {
+                    v[4] = v[3];
+                    v[3] = x;
+                } else {
+                    v[4] = x;
+                }
+                high = false;
+            }
+        } else {
+            if (v[2] < x) {
+                v[0] = v[1];
+                v[1] = v[2];
+                if (v[4] < x) {
+                    v[2] = v[3];
+                    v[3] = v[4];
+                    v[4] = x;
+                } else if (v[3] < x) {
+                    v[2] = v[3];
+                    v[3] = x;
+                } else {
+                    v[2] = x;
+                }
+            } else {
+                if (v[1] < x) {
+                    v[0] = v[1];
+                    v[1] = x;
+                } else {
+                    v[0] = x;
+                }
+                high = true;
+            }
+        }
+    }
+};
+
+}  // namespace
+
+TEST(LazCodec, RunningMedianFollowsLaszipsInsertion) {
+    std::mt19937 rng(7);
+    for (int range : {3, 50, 1 << 30}) {  // many ties, some, almost none
+        Median5 m;
+        ReferenceMedian5 ref;
+        for (int i = 0; i < 100000; ++i) {
+            const std::int32_t x = rng() % 10 == 0 ? std::int32_t(rng()) : std::int32_t(rng() % range) - range / 2;
+            m.add(x);
+            ref.add(x);
+            ASSERT_EQ(m.get(), ref.v[2]) << "range " << range << ", value " << i;
+            for (int k = 0; k < 5; ++k) ASSERT_EQ(m.v[k], ref.v[k]) << "range " << range << ", value " << i;
+            ASSERT_EQ(m.high, ref.high) << "range " << range << ", value " << i;
+        }
+    }
+}
+
+TEST(LazCodec, SymbolsOfAnyDistributionDecodeAsEncoded) {
+    // Alphabets with and without a decoding table, symbols drawn uniformly, concentrated on a few values
+    // (many rare symbols share a table slice) and piled on the last symbol, mixed with raw bits and bits,
+    // and long enough for the models to update many times.
+    std::mt19937 rng(11);
+    for (std::uint32_t symbols : {2u, 5u, 16u, 17u, 33u, 128u, 256u, 516u, 2048u}) {
+        for (int shape = 0; shape < 3; ++shape) {
+            const std::size_t n = 60000;
+            std::vector<std::uint32_t> sym(n), raw(n), bits(n);
+            for (std::size_t i = 0; i < n; ++i) {
+                const std::uint32_t u = rng() % symbols;
+                sym[i] = shape == 0 ? u : shape == 1 ? (rng() % 8 == 0 ? u : u % 3) : (rng() % 4 == 0 ? u : symbols - 1);
+                bits[i] = 1 + rng() % 32;
+                raw[i] = std::uint32_t(rng()) >> (32 - bits[i]);
+            }
+            SymbolModel em(symbols), dm(symbols);
+            BitModel eb, db;
+            ArithEncoder enc;
+            for (std::size_t i = 0; i < n; ++i) {
+                enc.encode_symbol(em, sym[i]);
+                if (i % 5 == 0) enc.write_bits(bits[i], raw[i]);
+                if (i % 3 == 0) enc.encode_bit(eb, sym[i] & 1);
+            }
+            enc.done();
+            const auto& b = enc.bytes();
+            ArithDecoder dec;
+            const auto* begin = reinterpret_cast<const std::byte*>(b.data());
+            dec.init(begin, begin + b.size());
+            for (std::size_t i = 0; i < n; ++i) {
+                ASSERT_EQ(dec.decode_symbol(dm), sym[i]) << symbols << " symbols, shape " << shape << ", symbol " << i;
+                if (i % 5 == 0) {
+                    ASSERT_EQ(dec.read_bits(bits[i]), raw[i]) << symbols << " symbols, raw " << i;
+                }
+                if (i % 3 == 0) {
+                    ASSERT_EQ(dec.decode_bit(db), sym[i] & 1) << symbols << " symbols, bit " << i;
+                }
+            }
+        }
     }
 }
