@@ -16,7 +16,9 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cstring>
+#include <memory>
 
 namespace indoormap::io::detail {
 
@@ -106,9 +108,22 @@ void check_items(const std::string& path, const LasHeader& h, const LazInfo& inf
 
 namespace {
 
+// Points are decoded a batch at a time into a small buffer that stays in cache, and each batch goes to
+// `emit(records, first point of the chunk in it, count)` before the next is decoded.
+constexpr std::size_t kBatchBytes = 32 * 1024;
+
+struct RecordBatch {
+    explicit RecordBatch(std::size_t record_length)
+        : points(std::max<std::size_t>(1, kBatchBytes / record_length)),
+          bytes(new std::uint8_t[points * record_length]) {}  // not zeroed: every record is written whole
+    std::size_t points;
+    std::unique_ptr<std::uint8_t[]> bytes;
+};
+
 // A chunk of the pointwise compressors: the first point raw, then one arithmetic stream for all items.
+template <class Emit>
 void decode_pointwise_chunk(const LazInfo& info, const std::byte* p, const std::byte* end, std::size_t points,
-                            std::size_t record_length, std::uint8_t* out) {
+                            std::size_t record_length, Emit&& emit) {
     std::vector<std::unique_ptr<laz::PointwiseDecoder>> items;
     std::vector<std::size_t> offsets;
     std::size_t off = 0;
@@ -117,32 +132,25 @@ void decode_pointwise_chunk(const LazInfo& info, const std::byte* p, const std::
         offsets.push_back(off);
         off += it.size;
     }
+    RecordBatch batch(record_length);
+    std::uint8_t* out = batch.bytes.get();
     std::memcpy(out, p, record_length);
     for (std::size_t k = 0; k < items.size(); ++k) items[k]->init(out + offsets[k]);
-    if (points < 2) return;
     laz::ArithDecoder dec;
-    dec.init(p + record_length, end);
-    for (std::size_t i = 1; i < points; ++i) {
-        std::uint8_t* rec = out + i * record_length;
-        for (std::size_t k = 0; k < items.size(); ++k) items[k]->read(dec, rec + offsets[k]);
+    if (points > 1) dec.init(p + record_length, end);
+    for (std::size_t first = 0; first < points; first += batch.points) {
+        const std::size_t n = std::min(batch.points, points - first);
+        for (std::size_t j = first == 0 ? 1 : 0; j < n; ++j) {
+            std::uint8_t* rec = out + j * record_length;
+            for (std::size_t k = 0; k < items.size(); ++k) items[k]->read(dec, rec + offsets[k]);
+        }
+        emit(out, first, n);
     }
 }
 
-// A chunk of the layered compressor: the first point raw, the number of points, every item's layer sizes,
-// then the layers themselves, item by item.
-void decode_layered_chunk(const LazInfo& info, const std::byte* p, const std::byte* end, std::size_t points,
-                          std::size_t record_length, std::uint8_t* out) {
-    std::vector<std::unique_ptr<laz::LayeredDecoder>> items;
-    std::vector<std::size_t> offsets;
-    std::size_t off = 0, n_layers = 0;
-    for (const Item& it : info.items) {
-        items.push_back(laz::make_layered_decoder(it));
-        offsets.push_back(off);
-        off += it.size;
-        n_layers += items.back()->layer_count();
-    }
-    std::memcpy(out, p, record_length);
-    const std::byte* q = p + record_length;
+// The layers of a layered chunk, after its raw first point: the number of points, every item's layer
+// sizes, then the layers themselves, item by item.
+std::vector<laz::Layer> chunk_layers(const std::byte* q, const std::byte* end, std::size_t points, std::size_t n_layers) {
     if (std::size_t(end - q) < 4 + 4 * n_layers) throw Corrupt("the chunk is too short for its layer sizes");
     const auto count = le<std::uint32_t>(q);
     if (count != points) throw Corrupt(fmt::format("the chunk says {} points where the chunk table says {}", count, points));
@@ -154,6 +162,26 @@ void decode_layered_chunk(const LazInfo& info, const std::byte* p, const std::by
         layers[i] = {body, size};
         body += size;
     }
+    return layers;
+}
+
+// A chunk of the layered compressor: the first point raw, then the layers (chunk_layers).
+template <class Emit>
+void decode_layered_chunk(const LazInfo& info, const std::byte* p, const std::byte* end, std::size_t points,
+                          std::size_t record_length, Emit&& emit) {
+    std::vector<std::unique_ptr<laz::LayeredDecoder>> items;
+    std::vector<std::size_t> offsets;
+    std::size_t off = 0, n_layers = 0;
+    for (const Item& it : info.items) {
+        items.push_back(laz::make_layered_decoder(it));
+        offsets.push_back(off);
+        off += it.size;
+        n_layers += items.back()->layer_count();
+    }
+    const std::vector<laz::Layer> layers = chunk_layers(p + record_length, end, points, n_layers);
+    RecordBatch batch(record_length);
+    std::uint8_t* out = batch.bytes.get();
+    std::memcpy(out, p, record_length);
     std::uint32_t context = 0;
     std::size_t first_layer = 0;
     for (std::size_t k = 0; k < items.size(); ++k) {
@@ -161,9 +189,13 @@ void decode_layered_chunk(const LazInfo& info, const std::byte* p, const std::by
         items[k]->init(out + offsets[k], std::span<const laz::Layer>(layers.data() + first_layer, nl), context);
         first_layer += nl;
     }
-    for (std::size_t i = 1; i < points; ++i) {
-        std::uint8_t* rec = out + i * record_length;
-        for (std::size_t k = 0; k < items.size(); ++k) items[k]->read(rec + offsets[k], context);
+    for (std::size_t first = 0; first < points; first += batch.points) {
+        const std::size_t n = std::min(batch.points, points - first);
+        for (std::size_t j = first == 0 ? 1 : 0; j < n; ++j) {
+            std::uint8_t* rec = out + j * record_length;
+            for (std::size_t k = 0; k < items.size(); ++k) items[k]->read(rec + offsets[k], context);
+        }
+        emit(out, first, n);
     }
 }
 
@@ -182,19 +214,19 @@ CloudFile read_laz_points(const MappedFile& file, const LasHeader& h, const Read
     LasCloudBuilder builder(h, std::size_t(h.count), file.data() + first_at);
     const bool layered = info.compressor == kLayeredChunked;
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
-        std::vector<std::uint8_t> records;
         for (std::size_t c = r.begin(); c < r.end(); ++c) {
             const LazChunk& ch = chunks[c];
-            records.resize(std::size_t(ch.points) * rl);
             const std::byte* p = file.data() + ch.offset;
+            const auto emit = [&](const std::uint8_t* recs, std::size_t first, std::size_t n) {
+                builder.add(reinterpret_cast<const std::byte*>(recs), std::size_t(ch.first_point) + first, n);
+            };
             try {
-                if (layered) decode_layered_chunk(info, p, p + ch.bytes, std::size_t(ch.points), rl, records.data());
-                else decode_pointwise_chunk(info, p, p + ch.bytes, std::size_t(ch.points), rl, records.data());
+                if (layered) decode_layered_chunk(info, p, p + ch.bytes, std::size_t(ch.points), rl, emit);
+                else decode_pointwise_chunk(info, p, p + ch.bytes, std::size_t(ch.points), rl, emit);
             } catch (const Corrupt& e) {
                 throw InputError(path, fmt::format("corrupt LAZ chunk {} of {} (points {} to {}): {}", c, chunks.size(),
                                                    ch.first_point, ch.first_point + ch.points - 1, e.what()));
             }
-            builder.add(reinterpret_cast<const std::byte*>(records.data()), std::size_t(ch.first_point), std::size_t(ch.points));
         }
     });
     return builder.finish(path, options, encoding);

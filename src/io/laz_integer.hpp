@@ -21,7 +21,11 @@ public:
 
     std::int32_t decompress(ArithDecoder& dec, std::int32_t pred, std::uint32_t context = 0) {
         // Unsigned arithmetic: the sum wraps exactly as the 32-bit encoder's did, without signed overflow.
-        std::uint32_t real = std::uint32_t(pred) + std::uint32_t(read_corrector(dec, k_models_[context]));
+        // On a copy of the coder, so that its value and length stay in registers instead of being stored and
+        // reloaded around every model count update (which the compiler must assume might alias them).
+        ArithDecoder local = dec;
+        std::uint32_t real = std::uint32_t(pred) + std::uint32_t(read_corrector(local, k_models_[context]));
+        dec = local;
         // A negative value takes corr_range up, one at or past corr_range takes it down; with masks, as the
         // signs of coordinate differences are random and a branch on them would be mispredicted half the time.
         const std::uint32_t negative = 0u - (real >> 31);
