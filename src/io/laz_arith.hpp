@@ -102,12 +102,12 @@ public:
                 if (dist[k] > dv) n = k; else sym = k;
             }
             // The three bounds load together, so the choice costs one load on the decoder's critical path.
-            // The choice is a mask, not a branch (the compiler would make a mispredicted one of a ?:).
             const std::uint32_t d0 = dist[sym], d1 = dist[sym + 1], d2 = dist[sym + 2];
-            const std::uint32_t second = d1 <= dv ? 1u : 0u, mask = 0u - second;
-            sym += second;
-            x = (d0 ^ ((d0 ^ d1) & mask)) * length_;
-            const std::uint32_t upper = (d1 ^ ((d1 ^ d2) & mask)) * length_;  // wraps for the last symbol: unused
+            sym += d1 <= dv ? 1u : 0u;
+            std::uint32_t lo = d0, hi = d1;
+            select_if_at_least(dv, d1, lo, d1, hi, d2);
+            x = lo * length_;
+            const std::uint32_t upper = hi * length_;  // wraps for the last symbol: unused then
             y = sym != m.last_symbol ? upper : y;
         } else {
             x = sym = 0;
@@ -158,6 +158,22 @@ public:
     }
 
 private:
+    /// lo = a1 and hi = b1 when v >= bound. The data makes this a coin toss, and compilers turn the ?: into
+    /// a branch whatever they are told; conditional moves keep it off the decoder's critical path.
+    static void select_if_at_least(std::uint32_t v, std::uint32_t bound, std::uint32_t& lo, std::uint32_t a1,
+                                   std::uint32_t& hi, std::uint32_t b1) {
+#if defined(__GNUC__) && defined(__x86_64__)
+        asm("cmpl %[bound], %[v]\n\tcmovael %[a1], %[lo]\n\tcmovael %[b1], %[hi]"
+            : [lo] "+r"(lo), [hi] "+r"(hi)
+            : [v] "r"(v), [bound] "r"(bound), [a1] "r"(a1), [b1] "r"(b1)
+            : "cc");
+#else
+        const std::uint32_t mask = 0u - std::uint32_t(v >= bound);
+        lo ^= (lo ^ a1) & mask;
+        hi ^= (hi ^ b1) & mask;
+#endif
+    }
+
     /// Shifts in the bytes a short interval needs (none once length >= kMinLength). length > 0 always, so
     /// that is 0 to 3 bytes: as many as the leading zero bytes of length. With 4 bytes left they are read at
     /// once, without a branch on whether or how many are needed (which the data decides, so it would often
