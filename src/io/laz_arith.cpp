@@ -13,7 +13,9 @@ SymbolModel::SymbolModel(std::uint32_t n) : symbols(n), last_symbol(n - 1) {
         while ((1u << table_bits) < 4 * n && table_bits < 12) ++table_bits;
         table_size = 1u << table_bits;
         table_shift = std::uint32_t(kSymbolLengthShift) - table_bits;
-        decoder_table.assign(table_size + 2, 0);
+        // Entries past table_size (all the last symbol) cover every dv the decoder can compute, up to
+        // 2^15 + 64 (see decode_symbol), and the entry after that.
+        decoder_table.assign(table_size + 2 + (64u >> table_shift) + 1, 0);
     }
     distribution.assign(n + 2, 0xFFFFFFFFu);
     symbol_count.assign(n, 0);
@@ -52,7 +54,7 @@ void SymbolModel::update() {
             ++decoder_table[(distribution[k] >> table_shift) + 1];
         }
         std::uint16_t below = 0;
-        for (std::uint32_t t = 1; t <= table_size + 1; ++t) {
+        for (std::size_t t = 1; t < decoder_table.size(); ++t) {
             below = std::uint16_t(below + decoder_table[t]);
             decoder_table[t] = std::uint16_t(below - 1);
         }

@@ -88,9 +88,9 @@ public:
         if (!m.decoder_table.empty()) {
             length_ >>= kSymbolLengthShift;
             const std::uint32_t dv = value_ / length_;
-            // value < length holds for any input bytes, so t <= table_size; the clamp only makes that local.
-            std::uint32_t t = dv >> m.table_shift;
-            if (t > m.table_size) t = m.table_size;
+            // value < length holds for any input bytes (init checks it, every step keeps it), so
+            // dv < 2^15 + 2^15 / (length >> 15) <= 2^15 + 64: the table has entries up to there.
+            const std::uint32_t t = dv >> m.table_shift;
             const std::uint32_t* dist = m.distribution.data();
             sym = m.decoder_table[t];
             std::uint32_t n = m.decoder_table[t + 1] + 1u;
@@ -180,13 +180,13 @@ private:
     /// be mispredicted); near the end of the stream byte by byte.
     void renorm() {
         if (end_ - p_ >= 4) [[likely]] {
-            const int bytes = std::countl_zero(length_) >> 3;
+            const unsigned bits = unsigned(__builtin_clz(length_)) & 24u;  // 8 per byte; length > 0
             std::uint32_t w;
             std::memcpy(&w, p_, 4);
             if constexpr (std::endian::native == std::endian::little) w = __builtin_bswap32(w);
-            value_ = std::uint32_t(((std::uint64_t(value_) << 32) | w) >> (32 - 8 * bytes));
-            length_ <<= 8 * bytes;
-            p_ += bytes;
+            value_ = std::uint32_t(((std::uint64_t(value_) << 32) | w) >> (32 - bits));
+            length_ <<= bits;
+            p_ += bits >> 3;
             return;
         }
         while (length_ < kMinLength) {
