@@ -7,10 +7,10 @@ namespace indoormap::io::laz {
 SymbolModel::SymbolModel(std::uint32_t n) : symbols(n), last_symbol(n - 1) {
     if (n < 2 || n > (1u << 11)) throw std::logic_error("LAZ symbol model size out of range");
     // Alphabets above 16 symbols get a lookup table that narrows the decoder's search to a few entries:
-    // 2^(bits of n + 2) entries, at most 2^12.
+    // the smallest power of two >= 2n entries, at most 2^12.
     if (n > 16) {
         std::uint32_t table_bits = 2;
-        while ((1u << table_bits) < 4 * n && table_bits < 12) ++table_bits;
+        while ((1u << table_bits) < 2 * n && table_bits < 12) ++table_bits;
         table_size = 1u << table_bits;
         table_shift = std::uint32_t(kSymbolLengthShift) - table_bits;
         // Entries past table_size (all the last symbol) cover every dv the decoder can compute, up to

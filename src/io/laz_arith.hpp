@@ -43,7 +43,8 @@ public:
     std::vector<std::uint32_t> symbol_count;
     // For alphabets above 16 symbols: per slice of the distribution's range, the first symbol in it. The
     // table is a decoder's search aid only (the symbol found is the one the distribution says), so it is
-    // finer than LASzip's: about four entries per symbol, so that a slice mostly holds one or two symbols.
+    // finer than LASzip's: two to four entries per symbol, so that a slice mostly holds one or two symbols
+    // (measured faster than four to eight: less to rebuild at each update, less cache).
     std::vector<std::uint16_t> decoder_table;
 };
 
