@@ -30,7 +30,7 @@ void SymbolModel::reset() {
     symbols_until_update = update_cycle = (symbols + 6) >> 1;
 }
 
-void SymbolModel::update() {
+void SymbolModel::update(bool with_table) {
     // Halve the counts when their total passes the limit, so the model keeps adapting.
     if ((total_count += update_cycle) > kSymbolMaxCount) {
         total_count = 0;
@@ -38,7 +38,7 @@ void SymbolModel::update() {
     }
     std::uint32_t sum = 0;
     const std::uint32_t scale = 0x80000000u / total_count;
-    if (table_size == 0) {
+    if (table_size == 0 || !with_table) {
         for (std::uint32_t k = 0; k < symbols; ++k) {
             distribution[k] = (scale * sum) >> (31 - kSymbolLengthShift);
             sum += symbol_count[k];
@@ -135,7 +135,7 @@ void ArithEncoder::encode_symbol(SymbolModel& m, std::uint32_t sym) {
     if (init_base > base_) propagate_carry();
     if (length_ < kMinLength) renorm();
     ++m.symbol_count[sym];
-    if (--m.symbols_until_update == 0) m.update();
+    if (--m.symbols_until_update == 0) m.update(false);
 }
 
 void ArithEncoder::write_bits(std::uint32_t bits, std::uint32_t value) {

@@ -32,8 +32,9 @@ class SymbolModel {
 public:
     explicit SymbolModel(std::uint32_t symbols);
     void reset();
-    /// Recompute the distribution from the counts (every `update_cycle` symbols, as the encoder does).
-    void update();
+    /// Recompute the distribution from the counts (every `update_cycle` symbols, as the encoder does), and
+    /// the decoding table unless `with_table` is false (the encoder's models never read it).
+    void update(bool with_table = true);
 
     std::uint32_t symbols, last_symbol;
     std::uint32_t table_size = 0, table_shift = 0;
