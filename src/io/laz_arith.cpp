@@ -1,18 +1,23 @@
 #include "laz_arith.hpp"
 
+#include <algorithm>
+
 namespace indoormap::io::laz {
 
 SymbolModel::SymbolModel(std::uint32_t n) : symbols(n), last_symbol(n - 1) {
     if (n < 2 || n > (1u << 11)) throw std::logic_error("LAZ symbol model size out of range");
-    // Alphabets above 16 symbols get a lookup table that narrows the decoder's search to a few entries.
+    // Alphabets above 16 symbols get a lookup table that narrows the decoder's search to a few entries:
+    // the smallest power of two >= 2n entries, at most 2^12.
     if (n > 16) {
-        std::uint32_t table_bits = 3;
-        while (n > (1u << (table_bits + 2))) ++table_bits;
+        std::uint32_t table_bits = 2;
+        while ((1u << table_bits) < 2 * n && table_bits < 12) ++table_bits;
         table_size = 1u << table_bits;
         table_shift = std::uint32_t(kSymbolLengthShift) - table_bits;
-        decoder_table.assign(table_size + 2, 0);
+        // Entries past table_size (all the last symbol) cover every dv the decoder can compute, up to
+        // 2^15 + 64 (see decode_symbol), and the entry after that.
+        decoder_table.assign(table_size + 2 + (64u >> table_shift) + 1, 0);
     }
-    distribution.assign(n, 0);
+    distribution.assign(n + 2, 0xFFFFFFFFu);
     symbol_count.assign(n, 0);
     reset();
 }
@@ -25,28 +30,34 @@ void SymbolModel::reset() {
     symbols_until_update = update_cycle = (symbols + 6) >> 1;
 }
 
-void SymbolModel::update() {
+void SymbolModel::update(bool with_table) {
     // Halve the counts when their total passes the limit, so the model keeps adapting.
     if ((total_count += update_cycle) > kSymbolMaxCount) {
         total_count = 0;
         for (auto& c : symbol_count) total_count += (c = (c + 1) >> 1);
     }
-    std::uint32_t sum = 0, s = 0;
+    std::uint32_t sum = 0;
     const std::uint32_t scale = 0x80000000u / total_count;
-    if (table_size == 0) {
+    if (table_size == 0 || !with_table) {
         for (std::uint32_t k = 0; k < symbols; ++k) {
             distribution[k] = (scale * sum) >> (31 - kSymbolLengthShift);
             sum += symbol_count[k];
         }
     } else {
+        // Entry s >= 1 is the last symbol whose value >> table_shift is below s (so the symbol of any value
+        // in slice s is at least entry s and at most entry s + 1): the number of such symbols less one,
+        // counted as a histogram and a prefix sum rather than with a loop per symbol.
+        std::fill(decoder_table.begin(), decoder_table.end(), std::uint16_t(0));
         for (std::uint32_t k = 0; k < symbols; ++k) {
             distribution[k] = (scale * sum) >> (31 - kSymbolLengthShift);
             sum += symbol_count[k];
-            const std::uint32_t w = distribution[k] >> table_shift;
-            while (s < w) decoder_table[++s] = k - 1;
+            ++decoder_table[(distribution[k] >> table_shift) + 1];
         }
-        decoder_table[0] = 0;
-        while (s <= table_size) decoder_table[++s] = symbols - 1;
+        std::uint16_t below = 0;
+        for (std::size_t t = 1; t < decoder_table.size(); ++t) {
+            below = std::uint16_t(below + decoder_table[t]);
+            decoder_table[t] = std::uint16_t(below - 1);
+        }
     }
     // Updates become rarer as the model settles.
     update_cycle = (5 * update_cycle) >> 2;
@@ -124,7 +135,7 @@ void ArithEncoder::encode_symbol(SymbolModel& m, std::uint32_t sym) {
     if (init_base > base_) propagate_carry();
     if (length_ < kMinLength) renorm();
     ++m.symbol_count[sym];
-    if (--m.symbols_until_update == 0) m.update();
+    if (--m.symbols_until_update == 0) m.update(false);
 }
 
 void ArithEncoder::write_bits(std::uint32_t bits, std::uint32_t value) {
