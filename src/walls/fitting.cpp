@@ -3,6 +3,7 @@
 // extent and quality, and the tests that tell a wall from furniture and stairs.
 #include "steps.hpp"
 
+#include <limits>
 #include <set>
 
 namespace indoormap::walls::detail {
@@ -124,12 +125,32 @@ std::vector<char> Extractor::reach_top(const std::vector<Piece>& pieces, const s
     return reaches;
 }
 
+namespace {
+
+// The first and last 0.2 m cell along the wall (cell_of) that a face's points lie in.
+template <class CellOf>
+std::pair<std::int64_t, std::int64_t> face_stretch(const std::vector<Piece>& pieces, const Face& face, const std::vector<V2>& pts, CellOf&& cell_of) {
+    std::int64_t c0 = std::numeric_limits<std::int64_t>::max(), c1 = std::numeric_limits<std::int64_t>::min();
+    for (auto m : face.pieces)
+        for (auto k : pieces[m].points) {
+            const std::int64_t c = cell_of(pts[k]);
+            c0 = std::min(c0, c), c1 = std::max(c1, c);
+        }
+    return {c0, c1};
+}
+
+}  // namespace
+
 void Extractor::choose_faces(const std::vector<Piece>& pieces, const std::vector<Face>& faces, const std::vector<char>& reaches_top,
                              std::size_t total, WallFit& w) const {
     // The face with most points is seen; another face is the wall's other side when it holds at least
     // 10 % of the points and runs alongside the first: at least half of it in 0.2 m cells along the wall
     // where the first face is also seen 1.0-1.6 m above the floor. What is seen through an opening of
-    // the first face — a window's frame in its reveal, a door's leaf — is not a face and not the wall.
+    // the first face — a window's frame in its reveal, a door's leaf — is not a face and not the wall. Or
+    // the wall's two faces were seen over staggered stretches (each from its own room, the rest hidden, so
+    // that less than half of either lies beside the other): a quarter of it or more lies within the first
+    // face's stretch, over two minimum wall lengths, and half or more of that in such cells. Kept apart, the
+    // two would be two walls a wall's thickness apart, and the sliver between them leaks each room's face.
     std::size_t primary = 0;
     for (std::size_t f = 0; f < faces.size(); ++f)
         if (reaches_top[f] && (!reaches_top[primary] || faces[f].weight > faces[primary].weight)) primary = f;
@@ -137,15 +158,25 @@ void Extractor::choose_faces(const std::vector<Piece>& pieces, const std::vector
     std::set<std::int64_t> seen_cells;
     for (const auto& q : mid)
         if (std::abs(w.off3(q) - faces[primary].offset) < 0.05) seen_cells.insert(cell_of(q.head<2>()));
+    const auto [c0, c1] = face_stretch(pieces, faces[primary], pts, cell_of);
     w.use.assign(pieces.size(), 0);
     w.lo = faces[primary].offset, w.hi = w.lo;
     for (std::size_t f = 0; f < faces.size(); ++f) {
         bool keep = f == primary;
         if (!keep && double(faces[f].weight) >= 0.1 * double(total) && reaches_top[f]) {
-            std::size_t along = 0;
+            std::size_t along = 0, within = 0, along_within = 0;
+            double q0 = 1e300, q1 = -1e300;  // its extent within the first face's stretch
             for (auto m : faces[f].pieces)
-                for (auto k : pieces[m].points) along += seen_cells.count(cell_of(pts[k]));
-            if (2 * along >= faces[f].weight) {
+                for (auto k : pieces[m].points) {
+                    const std::int64_t c = cell_of(pts[k]);
+                    const std::size_t seen = seen_cells.count(c);
+                    along += seen;
+                    if (c < c0 || c > c1) continue;
+                    ++within, along_within += seen;
+                    q0 = std::min(q0, w.dir.dot(pts[k])), q1 = std::max(q1, w.dir.dot(pts[k]));
+                }
+            const bool staggered = 4 * within >= faces[f].weight && q1 - q0 >= 2 * p.min_length_m && 2 * along_within >= within;
+            if (2 * along >= faces[f].weight || staggered) {
                 keep = true;
                 w.lo = std::min(w.lo, faces[f].offset);
                 w.hi = std::max(w.hi, faces[f].offset);

@@ -549,6 +549,32 @@ TEST(Walls, BothFacesOfAThickWallAreOneWall) {
     }
 }
 
+TEST(Walls, TwoFacesSeenOverStaggeredStretchesAreOneWall) {
+    // Two rooms parted by a wall 0.12 m thick whose faces each room saw over a different stretch: the left
+    // face from y 0 to 4.8 m, the right one, seen from further off (a third of the point columns), from 2.2 to
+    // 8 m (the rest hidden from each room's station). Less than half of the right face lies beside the left
+    // one, yet they are one wall with its thickness, not two walls 0.12 m apart whose sliver would leak each
+    // room out of its face.
+    HandScene s;
+    s.wall({0, 0}, {8.5, 0});
+    s.wall({8.5, 0}, {8.5, 8});
+    s.wall({8.5, 8}, {0, 8});
+    s.wall({0, 8}, {0, 0});
+    s.wall({4, 0}, {4, 4.8});
+    s.wall({4.12, 2.2}, {4.12, 8}, [](const Eigen::Vector2d& q) { return std::lround(q.y() / 0.02) % 3 != 0; });
+    s.floor({0.05, 0.05}, {3.95, 7.95});
+    s.floor({4.17, 0.05}, {8.45, 7.95});
+    const FloorPlan fp = s.plan();
+    std::vector<WallSegment> cross;
+    for (const auto& w : fp.walls)
+        if (std::abs(w.a.x() - w.b.x()) < 0.1 && w.a.x() > 3.5 && w.a.x() < 5) cross.push_back(w);
+    ASSERT_EQ(cross.size(), 1u);
+    EXPECT_NEAR(cross[0].a.x(), 4.06, 0.03);
+    EXPECT_NEAR(cross[0].thickness_m, 0.12, 0.03);
+    EXPECT_NEAR(std::abs(cross[0].b.y() - cross[0].a.y()), 8.0, 0.15);
+    EXPECT_EQ(fp.faces.size(), 2u);
+}
+
 TEST(Walls, AGlassFrontIsFoundByItsPiersAndSills) {
     // The south wall is mostly glass: two windows of 2.4 m from 0.9 m up to 2.45 m above the floor (the slice
     // sees none of the wall there), between 0.3 m piers; glass returns nothing. What is seen of the wall in
