@@ -1,6 +1,8 @@
 // Walls of the walls stage as barriers of the walkable raster (see navgraph.hpp).
 #include "indoormap/navigation/navgraph.hpp"
 
+#include "ray_state.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -15,7 +17,6 @@ namespace {
 bool open_low_by_rays(const RoomSegmentation& seg, const WallSegment& w, const WallOpening& o, double floor_z) {
     const RoomVolume& V = seg.volume;
     if (V.state.empty() || V.voxel <= 0) return false;
-    const bool guessed = seg.unseen_free.size() == V.state.size();
     const Eigen::Vector2d d = (w.b - w.a).normalized();
     const int z0 = int(std::floor((floor_z + 0.3 - V.origin.z()) / V.voxel)), z1 = int(std::floor((floor_z + 0.8 - V.origin.z()) / V.voxel));
     if (z0 < 0 || z1 >= V.nz || z1 < z0) return false;
@@ -24,12 +25,11 @@ bool open_low_by_rays(const RoomSegmentation& seg, const WallSegment& w, const W
     for (double s = o.s0 + step / 2; s < o.s1; s += step) {
         const Eigen::Vector2d q = w.a + d * s;
         const int x = int(std::floor((q.x() - V.origin.x()) / V.voxel)), y = int(std::floor((q.y() - V.origin.y()) / V.voxel));
-        if (x < 0 || y < 0 || x >= V.nx || y >= V.ny || !V.stored(x, y)) continue;
+        if (x < 0 || y < 0 || x >= V.nx || y >= V.ny) continue;
         int free = 0, occupied = 0;
         for (int z = z0; z <= z1; ++z) {
-            const std::size_t i = V.index(x, y, z);
-            free += V.state[i] == 1 && !(guessed && seg.unseen_free[i]);
-            occupied += V.state[i] == 2;
+            const std::uint8_t s = nav_detail::ray_state(seg, x, y, z);
+            free += s == 1, occupied += s == 2;
         }
         open += free > 0 && occupied == 0;
     }

@@ -1,6 +1,8 @@
 // Step 2b of the navigation stage: what the rooms stage's rays say of each cell (see navgraph.hpp).
 #include "indoormap/navigation/navgraph.hpp"
 
+#include "ray_state.hpp"
+
 #include "indoormap/core/distance_transform.hpp"
 
 #include <algorithm>
@@ -14,18 +16,13 @@ const double unseen_reach_m = 0.45;  // the rooms' step 1b widens the unseen int
 
 std::vector<std::uint8_t> ray_evidence(const NavRaster& R, const RoomSegmentation& rooms, const StoreyInfo& st, const NavParams& p) {
     const RoomVolume& V = rooms.volume;
-    const bool guessed = rooms.unseen_free.size() == V.state.size();
     // A voxel's state as the rays left it: what step 1b set free was unknown. Within 1b's reach of a wall cell
     // the rays' word alone counts: 1b widens what it frees up to the walls, and where a wall's far face went
     // unseen that takes in the wall's core. Away from walls step 1b's counts too, for free and unknown alike:
     // the unseen interior between a corridor's fans (a corridor with no station of its own, seen only
     // through its doors at a slant) is no core of a wall or pillar (1b leaves those unknown), and a person
     // walks there; its strip along the walls stays unobserved, narrower than an agent's clearance.
-    auto state = [&](int x, int y, int z) -> std::uint8_t {
-        if (!V.stored(x, y)) return 0;
-        const std::size_t i = V.index(x, y, z);
-        return guessed && rooms.unseen_free[i] ? 0 : V.state[i];
-    };
+    auto state = [&](int x, int y, int z) { return nav_detail::ray_state(rooms, x, y, z); };
     std::vector<std::uint8_t> ev(R.cls.size(), RayEvidence::Seen);
     if (V.nx <= 0 || V.ny <= 0 || V.nz <= 0) return ev;
     const double vox = V.voxel;
