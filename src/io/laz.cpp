@@ -120,6 +120,18 @@ struct RecordBatch {
     std::unique_ptr<std::uint8_t[]> bytes;
 };
 
+// A chunk's `points` records a batch at a time: the first (raw, already in `out`) and then each one
+// `read(record)` decodes, every batch handed to `emit` when full.
+template <class Read, class Emit>
+void decode_in_batches(RecordBatch& batch, std::size_t points, std::size_t record_length, Read&& read, Emit&& emit) {
+    std::uint8_t* out = batch.bytes.get();
+    for (std::size_t first = 0; first < points; first += batch.points) {
+        const std::size_t n = std::min(batch.points, points - first);
+        for (std::size_t j = first == 0 ? 1 : 0; j < n; ++j) read(out + j * record_length);
+        emit(out, first, n);
+    }
+}
+
 // A chunk of the pointwise compressors: the first point raw, then one arithmetic stream for all items.
 template <class Emit>
 void decode_pointwise_chunk(const LazInfo& info, const std::byte* p, const std::byte* end, std::size_t points,
@@ -138,14 +150,12 @@ void decode_pointwise_chunk(const LazInfo& info, const std::byte* p, const std::
     for (std::size_t k = 0; k < items.size(); ++k) items[k]->init(out + offsets[k]);
     laz::ArithDecoder dec;
     if (points > 1) dec.init(p + record_length, end);
-    for (std::size_t first = 0; first < points; first += batch.points) {
-        const std::size_t n = std::min(batch.points, points - first);
-        for (std::size_t j = first == 0 ? 1 : 0; j < n; ++j) {
-            std::uint8_t* rec = out + j * record_length;
+    decode_in_batches(
+        batch, points, record_length,
+        [&](std::uint8_t* rec) {
             for (std::size_t k = 0; k < items.size(); ++k) items[k]->read(dec, rec + offsets[k]);
-        }
-        emit(out, first, n);
-    }
+        },
+        emit);
 }
 
 // The layers of a layered chunk, after its raw first point: the number of points, every item's layer
@@ -189,14 +199,12 @@ void decode_layered_chunk(const LazInfo& info, const std::byte* p, const std::by
         items[k]->init(out + offsets[k], std::span<const laz::Layer>(layers.data() + first_layer, nl), context);
         first_layer += nl;
     }
-    for (std::size_t first = 0; first < points; first += batch.points) {
-        const std::size_t n = std::min(batch.points, points - first);
-        for (std::size_t j = first == 0 ? 1 : 0; j < n; ++j) {
-            std::uint8_t* rec = out + j * record_length;
+    decode_in_batches(
+        batch, points, record_length,
+        [&](std::uint8_t* rec) {
             for (std::size_t k = 0; k < items.size(); ++k) items[k]->read(rec + offsets[k], context);
-        }
-        emit(out, first, n);
-    }
+        },
+        emit);
 }
 
 }  // namespace
