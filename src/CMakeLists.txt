@@ -14,6 +14,7 @@ target_link_libraries(indoormap_core PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fm
 add_library(indoormap::core ALIAS indoormap_core)
 
 add_library(indoormap_io STATIC
+  io/cloud_stream.cpp
   io/common.cpp
   io/e57.cpp
   io/e57_cv.cpp
