@@ -37,6 +37,7 @@ add_library(indoormap_io STATIC
   io/ply.cpp
   io/record_codec.cpp
   io/scan_set_io.cpp
+  io/scan_set_stream.cpp
   io/xyz.cpp)
 target_link_libraries(indoormap_io PUBLIC indoormap_core PRIVATE nlohmann_json::nlohmann_json lzf pugixml::pugixml)
 add_library(indoormap::io ALIAS indoormap_io)

@@ -5,6 +5,7 @@
 #include "indoormap/pipeline/run.hpp"
 
 #include "indoormap/core/error.hpp"
+#include "indoormap/io/scan_set_stream.hpp"
 #include "indoormap/preprocess/storeys.hpp"
 
 #include <fmt/format.h>
@@ -23,6 +24,34 @@ struct RunOptions {
     double memory_limit_gb = 0;
 };
 
+// Peak memory of a run, measured (docs/benchmarks.md): about 90 bytes per point the stages hold (the scans, the
+// cleaned cloud, labels and the export copies), the room volume (16 bytes per voxel of the bounding box: an upper
+// bound, as only the columns rays cross are stored), a fixed 300 MB, and for a sampled input the chunks of the
+// second pass (200 bytes per chunk point: the chunk, its labels and the three files' records).
+constexpr double kPointBytes = 90, kVoxelBytes = 16, kFixedBytes = 300e6, kChunkBytes = 200;
+
+// The points the stages may hold: input.max_points, fewer when --memory-limit leaves room for fewer.
+std::size_t stage_points(const pipeline::RunConfig& cfg, double limit_gb) {
+    if (cfg.chunk_points < 1) throw UsageError("input.chunk_points must be at least 1");
+    if (cfg.max_points < 1000) throw UsageError(fmt::format("input.max_points must be at least 1000 (got {})", cfg.max_points));
+    if (limit_gb <= 0) return cfg.max_points;
+    const double room = limit_gb * double(1ull << 30) - kFixedBytes - kChunkBytes * double(cfg.chunk_points);
+    return std::clamp<std::size_t>(std::size_t(std::max(0.0, room / kPointBytes)), 1000, cfg.max_points);
+}
+
+// Refuse up front rather than be killed half-way.
+void check_memory(const ScanSet& scans, const Bounds& b, const pipeline::RunConfig& cfg, double limit_gb, Context& ctx) {
+    const Eigen::Vector3d ext = b.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(b.max - b.min);
+    const double voxels = (ext.x() / cfg.rooms.voxel_m + 3) * (ext.y() / cfg.rooms.voxel_m + 3) * (ext.z() / cfg.rooms.voxel_m + 3);
+    const double need_gb = (kPointBytes * double(scans.points.size()) + kVoxelBytes * voxels + kFixedBytes + kChunkBytes * double(cfg.chunk_points)) /
+                           double(1ull << 30);
+    if (need_gb > limit_gb)
+        throw UsageError(fmt::format("--memory-limit {:.1f} GB: this run needs about {:.1f} GB ({} points, a {:.0f} x {:.0f} x {:.0f} m volume at "
+                                     "{} m); raise the limit, or coarsen rooms.voxel_m",
+                                     limit_gb, need_gb, scans.points.size(), ext.x(), ext.y(), ext.z(), cfg.rooms.voxel_m));
+    ctx.log().info("memory estimate {:.1f} GB of the {:.1f} GB limit", need_gb, limit_gb);
+}
+
 int run_run(const RunOptions& o, const GlobalOptions& g) {
     pipeline::RunConfig cfg;
     if (!o.config.empty()) pipeline::apply_config_file(cfg, o.config);
@@ -33,29 +62,24 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     pipeline::StageClock clock(*ctx);
     Progress bar(*ctx, "run", 7);
     clock.on_lap = [&bar](const std::string&) { bar.advance(); };
-    const ScanSet scans = o.in.read(*ctx);
+    const io::ScanSetStream stream(o.in.paths(), o.in.options());
+    const std::size_t max_points = stage_points(cfg, o.memory_limit_gb);
+    io::SampledScanSet input = io::read_sample(stream, max_points, cfg.chunk_points, *ctx);
+    const ScanSet& scans = input.set;
     clock.lap("read");
     check_cloud_extent(scans);  // before the memory estimate, which a wrongly tall or wide cloud would fail
-    if (o.memory_limit_gb > 0) {
-        // Peak memory of a run, measured (docs/benchmarks.md): about 90 bytes per point (the scans, the
-        // cleaned cloud, labels and the export copies) plus the room volume (16 bytes per voxel of the bounding
-        // box: an upper bound, as only the columns rays cross are stored) and a fixed 300 MB. Refuse up front
-        // rather than be killed half-way.
-        const Bounds b = scans.points.bounds();
-        const Eigen::Vector3d ext = b.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(b.max - b.min);
-        const double voxels = (ext.x() / cfg.rooms.voxel_m + 3) * (ext.y() / cfg.rooms.voxel_m + 3) * (ext.z() / cfg.rooms.voxel_m + 3);
-        const double need_gb = (90.0 * double(scans.points.size()) + 16.0 * voxels + 300e6) / double(1ull << 30);
-        if (need_gb > o.memory_limit_gb)
-            throw UsageError(fmt::format("--memory-limit {:.1f} GB: this run needs about {:.1f} GB ({} points, a {:.0f} x {:.0f} x {:.0f} m volume at "
-                                         "{} m); raise the limit, or coarsen rooms.voxel_m",
-                                         o.memory_limit_gb, need_gb, scans.points.size(), ext.x(), ext.y(), ext.z(), cfg.rooms.voxel_m));
-        ctx->log().info("memory estimate {:.1f} GB of the {:.1f} GB limit", need_gb, o.memory_limit_gb);
-    }
+    const bool sampled = input.points > scans.points.size();
+    if (sampled)
+        ctx->log().info("{} points: the stages work on an even sample of {} (input.max_points), every point is labelled and exported",
+                        input.points, scans.points.size());
+    if (o.memory_limit_gb > 0) check_memory(scans, input.bounds, cfg, o.memory_limit_gb, *ctx);
     const pipeline::Building b = pipeline::build(scans, cfg, *ctx, clock);
+    pipeline::StreamedInput streamed{&stream, input.points, input.bounds, std::move(input.layout), cfg.chunk_points};
     pipeline::RunFolderOptions fo;
     fo.title = o.title.empty() ? std::filesystem::path(o.in.files.front()).parent_path().filename().string() : o.title;
     if (fo.title.empty()) fo.title = "indoormap";
     fo.laz = o.laz;
+    if (sampled) fo.streamed = &streamed;
     const nlohmann::json summary = pipeline::write_run_folder(dir, scans, b, cfg, fo, clock);
     bar.finish();
     if (o.json) {
@@ -66,7 +90,7 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
     for (const auto& [stage, seconds] : clock.laps()) t += fmt::format("{:<12} {:>9.2f}\n", stage, seconds);
     t += fmt::format("{:<12} {:>9.2f}\n\n", "total", clock.total());
     t += fmt::format("{} points, {} scans, {} storeys, {} walls, {} rooms, {} doors, {} nodes, {} links ({} through doors); peak memory {:.0f} MB\n",
-                     scans.points.size(), scans.scans.size(), b.pre.storeys.size(), summary["walls"].get<std::size_t>(), b.rooms.rooms.size(),
+                     summary["points"].get<std::size_t>(), scans.scans.size(), b.pre.storeys.size(), summary["walls"].get<std::size_t>(), b.rooms.rooms.size(),
                      b.rooms.doors.size(), b.graph.nodes.size(), b.graph.links.size(), summary["links_through_doors"].get<std::size_t>(),
                      double(peak_rss_bytes()) / (1 << 20));
     t += fmt::format("open {} in a browser\n", (dir / "report.html").string());

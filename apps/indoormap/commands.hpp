@@ -4,6 +4,7 @@
 
 #include "indoormap/core/context.hpp"
 #include "indoormap/core/scan_set.hpp"
+#include "indoormap/io/scan_set_io.hpp"
 #include "indoormap/pipeline/output_dir.hpp"
 
 #include <CLI/CLI.hpp>
@@ -35,6 +36,7 @@ struct ScanInput {
     bool drop_invalid = false;
     void add_to(CLI::App* cmd);
     std::vector<std::filesystem::path> paths() const { return {files.begin(), files.end()}; }
+    io::ScanSetOptions options() const;
     ScanSet read(Context& ctx) const;
 };
 

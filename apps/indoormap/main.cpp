@@ -27,13 +27,15 @@ void ScanInput::add_to(CLI::App* cmd) {
     cmd->add_flag("--drop-invalid", drop_invalid, "Skip points with NaN/Inf coordinates instead of failing");
 }
 
-ScanSet ScanInput::read(Context& ctx) const {
+io::ScanSetOptions ScanInput::options() const {
     io::ScanSetOptions so;
     so.read.drop_invalid = drop_invalid;
     so.viewpoints_file = viewpoints;
     so.trajectory_file = trajectory;
-    return io::read_scan_set(paths(), so, ctx);
+    return so;
 }
+
+ScanSet ScanInput::read(Context& ctx) const { return io::read_scan_set(paths(), options(), ctx); }
 
 }  // namespace indoormap::cli
 

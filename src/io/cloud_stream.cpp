@@ -40,7 +40,9 @@ private:
 class WholeFileWriter final : public CloudWriter::Impl {
 public:
     WholeFileWriter(const std::filesystem::path& path, const PointCloud& layout, const WriteOptions& options)
-        : path_(path), cloud_(layout), options_(options) {}
+        : path_(path), options_(options) {
+        cloud_.origin = layout.origin;  // the fields come with the chunks
+    }
     void append(const PointCloud& chunk) override { cloud_.append(chunk); }
     void commit() override { write_cloud(path_, cloud_, options_); }
 

@@ -2,6 +2,7 @@
 #include "indoormap/outputs/outputs.hpp"
 
 #include "indoormap/io/cloud_io.hpp"
+#include "indoormap/io/cloud_stream.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -23,7 +24,7 @@ const char* to_string(PointClass c) {
 }
 
 PointLabels label_points(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavGraph& graph,
-                         const RoomSegmentation* rooms, const NavParams& nav) {
+                         const RoomSegmentation* rooms, const NavParams& nav, std::span<const std::int32_t> point_room) {
     PointLabels out;
     out.cls.assign(cloud.size(), std::uint8_t(PointClass::Unclassified));
     out.room.assign(cloud.size(), 0);
@@ -31,14 +32,15 @@ PointLabels label_points(const PointCloud& cloud, const std::vector<StoreyInfo>&
     std::vector<const NavRaster*> raster(storeys.size(), nullptr);
     for (const auto& R : graph.rasters)
         if (R.storey >= 0 && std::size_t(R.storey) < storeys.size()) raster[std::size_t(R.storey)] = &R;
-    const bool same_points = rooms && rooms->point_room.size() == cloud.size();
+    if (point_room.size() != cloud.size() && rooms && rooms->point_room.size() == cloud.size()) point_room = rooms->point_room;
+    const bool same_points = point_room.size() == cloud.size();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.size(), 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t i = r.begin(); i != r.end(); ++i) {
             const Eigen::Vector3d q = cloud.world(i);
             const int s = storey_of(storeys, q.z());
             const StoreyInfo& st = storeys[std::size_t(s)];
             const double rel = q.z() - st.floor_z;
-            if (same_points) out.room[i] = rooms->point_room[i];
+            if (same_points) out.room[i] = point_room[i];
             PointClass c = PointClass::Unclassified;
             const NavRaster* R = raster[std::size_t(s)];
             // The raster cell under the point (wall, floor, object) decides, but near a ceiling level only a
@@ -91,13 +93,40 @@ PointLabels label_points(const PointCloud& cloud, const std::vector<StoreyInfo>&
     return out;
 }
 
-void write_labelled_points(const fs::path& dir, const PointCloud& cloud, const PointLabels& labels, bool laz) {
+PointCloud with_labels(const PointCloud& cloud, const PointLabels& labels) {
     PointCloud pts = cloud;
     pts.classification.assign(labels.cls.begin(), labels.cls.end());
     auto& room = pts.add_field("room", ScalarType::Int32);
     for (std::size_t i = 0; i < pts.size(); ++i) room.values[i] = float(labels.room[i]);
+    return pts;
+}
+
+void write_labelled_points(const fs::path& dir, const PointCloud& cloud, const PointLabels& labels, bool laz) {
+    const PointCloud pts = with_labels(cloud, labels);
     io::write_cloud(dir / (laz ? "classes.laz" : "classes.las"), pts);
     io::write_cloud(dir / "classes.ply", pts);  // "classification" and "room" properties: CloudCompare scalar fields
+}
+
+PointExports::PointExports(const fs::path& dir, const PointCloud& layout, std::size_t count, const Bounds& bounds, bool laz) {
+    const PointCloud one = layout.slice(0, std::min<std::size_t>(1, layout.size()));
+    const PointLabels none{std::vector<std::uint8_t>(one.size(), 0), std::vector<std::int32_t>(one.size(), 0)};
+    const PointCloud rooms = with_room(one, none.room), classes = with_labels(one, none);
+    writers_.push_back(std::make_unique<io::CloudWriter>(dir / "rooms.ply", rooms, count, bounds));
+    writers_.push_back(std::make_unique<io::CloudWriter>(dir / (laz ? "classes.laz" : "classes.las"), classes, count, bounds));
+    writers_.push_back(std::make_unique<io::CloudWriter>(dir / "classes.ply", classes, count, bounds));
+}
+
+PointExports::~PointExports() = default;
+
+void PointExports::append(const PointCloud& chunk, const PointLabels& labels) {
+    writers_[0]->append(with_room(chunk, labels.room));
+    const PointCloud classes = with_labels(chunk, labels);
+    writers_[1]->append(classes);
+    writers_[2]->append(classes);
+}
+
+void PointExports::commit() {
+    for (auto& w : writers_) w->commit();
 }
 
 }  // namespace indoormap::outputs

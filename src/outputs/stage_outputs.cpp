@@ -266,17 +266,24 @@ RoomsJson rooms_json(const std::vector<StoreyInfo>& storeys, const RoomSegmentat
             io::geojson_collection(doors, "doors")};
 }
 
+PointCloud with_room(const PointCloud& points, std::span<const std::int32_t> point_room) {
+    PointCloud pts = points;
+    auto& room = pts.add_field("room", ScalarType::Int32);
+    for (std::size_t i = 0; i < pts.size(); ++i) room.values[i] = float(point_room[i]);
+    return pts;
+}
+
 void write_rooms(const fs::path& dir, const PointCloud& points, const std::vector<StoreyInfo>& storeys, const RoomSegmentation& seg) {
+    write_room_files(dir, points, storeys, seg);
+    io::write_cloud(dir / "rooms.ply", with_room(points, seg.point_room));  // points with their room, for CloudCompare
+}
+
+void write_room_files(const fs::path& dir, const PointCloud& points, const std::vector<StoreyInfo>& storeys, const RoomSegmentation& seg) {
     const RoomVolume& V = seg.volume;
     const RoomsJson j = rooms_json(storeys, seg);
     io::write_json(dir / "rooms.json", j.rooms);
     io::write_json(dir / "rooms.geojson", j.footprints);
     io::write_json(dir / "doors.geojson", j.doors);
-    // Points with their room, for CloudCompare.
-    PointCloud pts = points;
-    auto& room = pts.add_field("room", ScalarType::Int32);
-    for (std::size_t i = 0; i < pts.size(); ++i) room.values[i] = float(seg.point_room[i]);
-    io::write_cloud(dir / "rooms.ply", pts);
     // The label grid as an OpenVDB Int32 grid (index space = the dense volume, transform = voxel size).
     openvdb::initialize();
     auto grid = openvdb::Int32Grid::create(0);

@@ -116,6 +116,8 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"navigation", "shortcut_max_m", "straight links between nodes up to this far apart that see each other (0: none) [m]", &n.shortcut_max_m},
         {"navigation", "shortcut_min_saving", "... when they shorten the graph's way between them by this share", &n.shortcut_min_saving},
         {"navigation", "lattice_m", "open floor: lattice nodes this far apart, linked to what they see within 2.3x (0: none) [m]", &n.lattice_m},
+        {"input", "max_points", "the stages work on at most this many points, an even sample of a larger input; every point is still labelled and exported (docs/streaming.md)", &c.max_points},
+        {"input", "chunk_points", "points read at a time (and labelled and written at a time when the input is sampled)", &c.chunk_points},
         {"report", "max_points", "points drawn in report.html at most, chosen evenly over the building", &c.report_points},
     };
 }

@@ -62,8 +62,18 @@ void find_doors(const Grid& g, const Eigen::Vector3d& origin, RoomSegmentation& 
 }
 
 void label_points(const ScanSet& scans, const Grid& g, std::vector<std::int32_t>& point_room) {
+    label_points(scans, g.V, g.lo, point_room);
+}
+
+void label_points(const ScanSet& scans, const RoomVolume& V, const Eigen::Vector3d& lo, std::vector<std::int32_t>& point_room) {
     const PointCloud& c = scans.points;
-    const RoomVolume& V = g.V;
+    const double vox = V.voxel;
+    auto cell = [&](const Eigen::Vector3d& q, int& x, int& y, int& z) {
+        x = int(std::floor((q.x() - lo.x()) / vox));
+        y = int(std::floor((q.y() - lo.y()) / vox));
+        z = int(std::floor((q.z() - lo.z()) / vox));
+        return x >= 0 && y >= 0 && z >= 0 && x < V.nx && y < V.ny && z < V.nz;
+    };
     point_room.assign(c.size(), 0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, c.size(), 8192), [&](const auto& r) {
         for (std::size_t i = r.begin(); i < r.end(); ++i) {
@@ -72,7 +82,7 @@ void label_points(const ScanSet& scans, const Grid& g, std::vector<std::int32_t>
             if (!sp) {
                 // No sensor: the first labelled voxel among the point's 26 neighbours, in a fixed order.
                 int x, y, z;
-                if (!g.cell(e, x, y, z)) continue;
+                if (!cell(e, x, y, z)) continue;
                 for (int dz = -1; dz <= 1 && !point_room[i]; ++dz)
                     for (int dy = -1; dy <= 1 && !point_room[i]; ++dy)
                         for (int dx = -1; dx <= 1 && !point_room[i]; ++dx) {
@@ -85,7 +95,7 @@ void label_points(const ScanSet& scans, const Grid& g, std::vector<std::int32_t>
             // The free voxel in front of the surface the point lies on.
             for (double back : {1.0, 2.0}) {
                 int x, y, z;
-                if (!g.cell(e + toward * (back * g.vox), x, y, z)) continue;
+                if (!cell(e + toward * (back * vox), x, y, z)) continue;
                 const int l = V.label_at(x, y, z);
                 if (l > 0) {
                     point_room[i] = l;
@@ -97,3 +107,13 @@ void label_points(const ScanSet& scans, const Grid& g, std::vector<std::int32_t>
 }
 
 }  // namespace indoormap::rooms::detail
+
+namespace indoormap {
+
+std::vector<std::int32_t> rooms_of_points(const ScanSet& scans, const RoomSegmentation& seg) {
+    std::vector<std::int32_t> room;
+    rooms::detail::label_points(scans, seg.volume, seg.volume.origin - scans.points.origin, room);
+    return room;
+}
+
+}  // namespace indoormap

@@ -256,5 +256,7 @@ void describe_rooms(const Grid& g, const std::vector<StoreyInfo>& storeys, int n
 void find_doors(const Grid& g, const Eigen::Vector3d& origin, RoomSegmentation& out);
 // The room of every input point: the free voxel in front of it, toward its sensor (or around it, without one).
 void label_points(const ScanSet& scans, const Grid& g, std::vector<std::int32_t>& point_room);
+// The same over a finished volume whose corner is `lo` in the points' local coordinates.
+void label_points(const ScanSet& scans, const RoomVolume& V, const Eigen::Vector3d& lo, std::vector<std::int32_t>& point_room);
 
 }  // namespace indoormap::rooms::detail

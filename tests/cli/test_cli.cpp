@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -373,6 +374,50 @@ TEST(Cli, RunGivesTheSameFilesForAnyThreadCount) {
     for (int t : {1, 2}) ASSERT_EQ(run_indoormap("-q --threads " + std::to_string(t) + " run " + in + " --out " + (d / ("t" + std::to_string(t))).string(), d).code, 0);
     for (const char* f : {"walls.geojson", "rooms.json", "rooms.geojson", "doors.geojson", "navgraph.json", "building.gml", "building.dxf",
                           "building.ifc", "classes.las", "storeys.json"})
+        EXPECT_EQ(slurp(d / "t1" / f), slurp(d / "t2" / f)) << f;
+}
+
+TEST(Cli, AnInputOverMaxPointsRunsOnASampleAndLabelsEveryPoint) {
+    // docs/streaming.md: the stages see an even sample of input.max_points; every input point is labelled and
+    // exported in input order from a second pass over the file, whatever the thread count.
+    test::TempDir d;
+    ASSERT_EQ(run_indoormap("synth --preset apartment --sensor mobile --seed 4 --points 200000 --no-render --out " + (d / "in").string(), d).code, 0);
+    const std::string in = (d / "in").string() + "/scan.ply --trajectory " + (d / "in").string() + "/trajectory.txt";
+    const std::string sample = " --set input.max_points=60000 --set input.chunk_points=30000";
+    for (int t : {1, 2})
+        ASSERT_EQ(run_indoormap("-q --threads " + std::to_string(t) + " run " + in + sample + " --out " + (d / ("t" + std::to_string(t))).string(), d).code, 0);
+    const PointCloud input = io::read_cloud(d / "in" / "scan.ply").cloud;
+    const PointCloud classes = io::read_cloud(d / "t1" / "classes.las").cloud, rooms = io::read_cloud(d / "t1" / "rooms.ply").cloud;
+    ASSERT_EQ(classes.size(), input.size());
+    ASSERT_EQ(rooms.size(), input.size());
+    for (std::size_t i = 0; i < input.size(); i += 7) {
+        ASSERT_LT((classes.world(i) - input.world(i)).norm(), 0.001) << i;  // LAS keeps millimetres
+        ASSERT_EQ(rooms.world(i), input.world(i)) << i;
+    }
+    // The points the stages did not see get their class as well as the sample's points do: the same share of
+    // each truth class agrees (the sample: point g where floor((g + 1) m / n) > floor(g m / n)).
+    const std::size_t n = input.size(), m = 60000;
+    std::map<int, std::array<std::pair<std::size_t, std::size_t>, 2>> agree;  // truth class -> (matches, total) off / in the sample
+    const std::map<int, int> expect{{1, 64}, {2, 65}, {3, 66}};
+    for (std::size_t g = 0; g < n; ++g)
+        if (auto it = expect.find(input.classification[g]); it != expect.end()) {
+            auto& a = agree[it->first][(g + 1) * m / n > g * m / n];
+            a.second++;
+            a.first += classes.classification[g] == it->second;
+        }
+    for (const auto& [t, a] : agree) {
+        const double off = double(a[0].first) / double(a[0].second), in_sample = double(a[1].first) / double(a[1].second);
+        std::printf("truth class %d: %.3f of the points off the sample agree, %.3f in it\n", t, off, in_sample);
+        EXPECT_NEAR(off, in_sample, 0.02) << "truth class " << t;
+        EXPECT_GE(off, 0.7) << "truth class " << t;
+    }
+    const auto summary = nlohmann::json::parse(slurp(d / "t1" / "summary.json"));
+    EXPECT_EQ(summary["points"].get<std::size_t>(), input.size());
+    EXPECT_EQ(summary["stage_points"].get<std::size_t>(), 60000u);
+    const auto eval = run_indoormap("eval rooms " + (d / "t1").string() + " --truth " + (d / "in" / "truth.json").string() + " --json", d);
+    ASSERT_EQ(eval.code, 0) << eval.err;
+    EXPECT_EQ(nlohmann::json::parse(eval.out)["recall"].get<double>(), 1.0);
+    for (const char* f : {"classes.las", "classes.ply", "rooms.ply", "rooms.json", "navgraph.json"})
         EXPECT_EQ(slurp(d / "t1" / f), slurp(d / "t2" / f)) << f;
 }
 

@@ -1,5 +1,6 @@
 #include "indoormap/core/error.hpp"
 #include "indoormap/io/scan_set_io.hpp"
+#include "indoormap/io/scan_set_stream.hpp"
 
 #include "test_util.hpp"
 
@@ -106,4 +107,76 @@ TEST(ScanSet, TrajectoryAssociatesPointsByTime) {
     EXPECT_THROW(io::read_scan_set({d / "nt.ply"}, o, quiet_context()), InputError);
     write_text(d / "dup.txt", "1 0 0 0\n1 1 1 1\n");
     EXPECT_THROW(io::read_trajectory(d / "dup.txt"), InputError);
+}
+
+namespace {
+
+// Every point and field of two clouds, bit for bit (coordinates relative to the same origin).
+void expect_same_points(const PointCloud& a, const PointCloud& b) {
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_EQ(a.origin, b.origin);
+    ASSERT_EQ(a.field_names(), b.field_names());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        ASSERT_EQ(a.x[i], b.x[i]) << i;
+        ASSERT_EQ(a.y[i], b.y[i]) << i;
+        ASSERT_EQ(a.z[i], b.z[i]) << i;
+        ASSERT_EQ(a.time[i], b.time[i]) << i;
+        ASSERT_EQ(a.scan_id[i], b.scan_id[i]) << i;
+    }
+    for (std::size_t f = 0; f < a.extra.size(); ++f)
+        for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a.extra[f].values[i], b.extra[f].values[i]) << a.extra[f].name << " " << i;
+}
+
+}  // namespace
+
+TEST(ScanSetStream, AnInputUnderTheLimitIsReadAsReadScanSetReadsIt) {
+    test::TempDir d;
+    io::write_cloud(d / "a.ply", test::random_cloud(1000, Eigen::Vector3d::Zero(), 1));
+    io::write_cloud(d / "b.ply", test::random_cloud(2000, Eigen::Vector3d(500000, 5000000, 100), 2));  // UTM-like: another origin
+    io::write_cloud(d / "c.las", test::random_cloud(300, Eigen::Vector3d::Zero(), 3));
+    const std::vector<std::filesystem::path> files{d / "a.ply", d / "b.ply", d / "c.las"};
+    const ScanSet whole = io::read_scan_set(files, {}, quiet_context());
+    const io::ScanSetStream stream(files, {});
+    EXPECT_EQ(stream.declared_points(), 3300u);
+    for (std::size_t chunk : {7ul, 1000ul, 100000ul}) {
+        const io::SampledScanSet s = io::read_sample(stream, 1000000, chunk, quiet_context());
+        EXPECT_EQ(s.points, 3300u);
+        expect_same_points(s.set.points, whole.points);
+        ASSERT_EQ(s.set.scans.size(), 3u);
+        for (std::size_t k = 0; k < 3; ++k) {
+            EXPECT_EQ(s.set.scans[k].begin, whole.scans[k].begin);
+            EXPECT_EQ(s.set.scans[k].end, whole.scans[k].end);
+            EXPECT_EQ(s.set.scans[k].source, whole.scans[k].source);
+        }
+        const Bounds b = whole.points.bounds();
+        EXPECT_EQ(s.bounds.min, b.min);
+        EXPECT_EQ(s.bounds.max, b.max);
+    }
+}
+
+TEST(ScanSetStream, ALargerInputIsSampledEvenlyWhateverTheChunks) {
+    test::TempDir d;
+    io::write_cloud(d / "a.ply", test::random_cloud(1000, Eigen::Vector3d::Zero(), 1));
+    io::write_cloud(d / "b.ply", test::random_cloud(2000, Eigen::Vector3d::Zero(), 2));
+    io::write_cloud(d / "c.ply", test::random_cloud(500, Eigen::Vector3d::Zero(), 3));
+    const std::vector<std::filesystem::path> files{d / "a.ply", d / "b.ply", d / "c.ply"};
+    const ScanSet whole = io::read_scan_set(files, {}, quiet_context());
+    const io::ScanSetStream stream(files, {});
+    const io::SampledScanSet s = io::read_sample(stream, 700, 13, quiet_context());
+    EXPECT_EQ(s.points, 3500u);
+    ASSERT_EQ(s.set.points.size(), 700u);
+    // One point in five, each scan its share, and the same points in chunks of any size.
+    EXPECT_EQ(s.set.scans[0].size(), 200u);
+    EXPECT_EQ(s.set.scans[1].size(), 400u);
+    EXPECT_EQ(s.set.scans[2].size(), 100u);
+    for (std::size_t i = 0; i < 700; ++i) {
+        ASSERT_EQ(s.set.points.x[i], whole.points.x[5 * i + 4]) << i;
+        ASSERT_EQ(s.set.points.scan_id[i], whole.points.scan_id[5 * i + 4]) << i;
+    }
+    expect_same_points(io::read_sample(stream, 700, 100000, quiet_context()).set.points, s.set.points);
+    const Bounds b = whole.points.bounds();
+    EXPECT_EQ(s.bounds.min, b.min);
+    EXPECT_EQ(s.bounds.max, b.max);
+    EXPECT_EQ(s.layout.size(), 1u);
+    EXPECT_EQ(s.layout.field_names(), whole.points.field_names());
 }

@@ -117,6 +117,12 @@ TEST(Rooms, SyntheticRoomsAreMatchedOneToOne) {
         std::size_t labelled = 0;
         for (auto l : seg.point_room) labelled += l > 0;
         EXPECT_GT(double(labelled), 0.9 * double(s.points.size())) << preset;
+        // Points the stage did not see get their room as its own points do: the rest of a sampled input.
+        const std::vector<std::int32_t> again = rooms_of_points(s, seg);
+        ASSERT_EQ(again.size(), seg.point_room.size());
+        std::size_t same = 0;
+        for (std::size_t i = 0; i < again.size(); ++i) same += again[i] == seg.point_room[i];
+        EXPECT_GT(double(same), 0.9999 * double(again.size())) << preset;  // up to a corner's rounding
     }
 }
 

@@ -51,8 +51,9 @@ private:
 
 class CloudWriter {
 public:
-    /// Opens a temporary file beside `path`. `layout`: an empty cloud with the fields (and origin) every chunk will
-    /// have; `count`: the points that will be appended; `bounds`: their world bounds (LAS header and offsets).
+    /// Opens a temporary file beside `path`. `layout`: a cloud with the fields (and origin) every chunk will have,
+    /// its points not written (give it a point: a cloud without points has no optional fields, only extra ones);
+    /// `count`: the points that will be appended; `bounds`: their world bounds (LAS header and offsets).
     CloudWriter(const std::filesystem::path& path, const PointCloud& layout, std::size_t count, const Bounds& bounds,
                 const WriteOptions& options = {});
     ~CloudWriter();  ///< removes the temporary file unless committed

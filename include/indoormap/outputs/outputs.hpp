@@ -13,8 +13,14 @@
 
 #include <filesystem>
 #include <map>
+#include <memory>
+#include <span>
 #include <string>
 #include <vector>
+
+namespace indoormap::io {
+class CloudWriter;
+}
 
 namespace indoormap::outputs {
 
@@ -28,6 +34,11 @@ void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans);
 
 /// rooms.json, rooms.geojson, doors.geojson, rooms.ply (`points` with a room field), rooms.vdb, rooms_<storey>.png
 void write_rooms(const fs::path& dir, const PointCloud& points, const std::vector<StoreyInfo>& storeys, const RoomSegmentation& seg);
+/// The same without rooms.ply (PointExports writes it for points streamed from the input); `points` are drawn
+/// in the pictures.
+void write_room_files(const fs::path& dir, const PointCloud& points, const std::vector<StoreyInfo>& storeys, const RoomSegmentation& seg);
+/// The points with a "room" field (Int32) holding point_room (one per point): rooms.ply's records.
+PointCloud with_room(const PointCloud& points, std::span<const std::int32_t> point_room);
 
 /// navgraph.geojson, navgraph.json, navgraph.graphml, walkable_<storey>.png
 void write_navgraph(const fs::path& dir, const NavGraph& graph);
@@ -51,12 +62,33 @@ struct PointLabels {
     std::vector<std::uint8_t> cls;
     std::vector<std::int32_t> room;
 };
+/// The rooms are point_room's when it holds one per point, else rooms->point_room's when that does.
 PointLabels label_points(const PointCloud& cloud, const std::vector<StoreyInfo>& storeys, const NavGraph& graph,
-                         const RoomSegmentation* rooms, const NavParams& nav);
+                         const RoomSegmentation* rooms, const NavParams& nav, std::span<const std::int32_t> point_room = {});
 
 /// classes.ply (class, room as scalar fields) and classes.las (classification codes, room as an extra-bytes
 /// field, scan as point source id) — classes.laz instead with `laz`, the same records compressed.
 void write_labelled_points(const fs::path& dir, const PointCloud& cloud, const PointLabels& labels, bool laz = false);
+/// The points with their class as classification and a "room" field (Int32): classes.las/ply's records.
+PointCloud with_labels(const PointCloud& cloud, const PointLabels& labels);
+
+/// The files that carry every input point — rooms.ply, classes.las (classes.laz with `laz`) and classes.ply —
+/// written chunk by chunk in the input's order, for inputs too large to hold (docs/streaming.md). Each file holds
+/// the same records as write_rooms / write_labelled_points would write for the whole cloud.
+class PointExports {
+public:
+    /// `layout`: a cloud with the input's fields and origin (its points are not written); `count` points in
+    /// all, within world `bounds`.
+    PointExports(const fs::path& dir, const PointCloud& layout, std::size_t count, const Bounds& bounds, bool laz);
+    ~PointExports();
+    /// The next points in input order, with their labels.
+    void append(const PointCloud& chunk, const PointLabels& labels);
+    /// Every file complete and in place.
+    void commit();
+
+private:
+    std::vector<std::unique_ptr<io::CloudWriter>> writers_;
+};
 
 /// building.dxf: AutoCAD R12 ASCII; per storey layers S<n>_WALLS (lines extruded to the wall height),
 /// S<n>_ROOMS (closed polylines at the floor elevation), S<n>_DOORS, S<n>_NAVGRAPH, S<n>_LABELS.

@@ -5,6 +5,7 @@
 
 #include "indoormap/core/context.hpp"
 #include "indoormap/core/scan_set.hpp"
+#include "indoormap/io/scan_set_stream.hpp"
 #include "indoormap/navigation/navgraph.hpp"
 #include "indoormap/pipeline/run_config.hpp"
 #include "indoormap/preprocess/pipeline.hpp"
@@ -39,6 +40,7 @@ public:
     void lap(const std::string& stage);
     const std::vector<std::pair<std::string, double>>& laps() const { return laps_; }
     double total() const;
+    Context& context() const { return ctx_; }
 
 private:
     Context& ctx_;
@@ -68,9 +70,20 @@ std::size_t stage_count(const RunConfig& cfg, Stage last);
 /// members of the stages not run stay empty.
 Building build(const ScanSet& scans, const RunConfig& cfg, Context& ctx, StageClock& clock, Stage last = Stage::Navigation);
 
+/// An input larger than input.max_points: the stages ran on an even sample of it (io::read_sample), and the files
+/// that carry every input point are written from a second pass over the files (docs/streaming.md).
+struct StreamedInput {
+    const io::ScanSetStream* stream = nullptr;
+    std::size_t points = 0;     ///< every point read
+    Bounds bounds;              ///< of every point
+    PointCloud layout;          ///< the input's fields and origin
+    std::size_t chunk_points = 0;
+};
+
 struct RunFolderOptions {
     std::string title = "indoormap";  ///< of report.html
     bool laz = false;                 ///< classes.laz instead of classes.las
+    const StreamedInput* streamed = nullptr;  ///< set when the scans are a sample of the input
 };
 
 /// The files a run folder gets (per-storey pictures come on top), for the output-folder checks.

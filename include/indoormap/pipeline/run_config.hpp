@@ -24,6 +24,8 @@ struct RunConfig {
     WallParams walls;
     RoomParams rooms;
     NavParams navigation;
+    std::size_t max_points = 30000000;    ///< the stages work on at most this many points: an even sample of a larger input
+    std::size_t chunk_points = 2000000;   ///< points read (and their labels written) at a time
     std::size_t report_points = 2000000;  ///< points drawn in report.html at most, evenly over the building
     bool rooms_use_walls = true;          ///< refine rooms by the walls stage's room faces
     bool navigation_wall_barriers = true; ///< the walls stage's walls are barriers of the walkable raster

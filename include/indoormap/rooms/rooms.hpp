@@ -148,4 +148,9 @@ struct RoomSegmentation {
 RoomSegmentation segment_rooms(const ScanSet& scans, const std::vector<StoreyInfo>& storeys, const RoomParams& params,
                                Context& ctx, const std::vector<FloorPlan>* plans = nullptr);
 
+/// The room of each point of `scans` (0 = none), from the finished segmentation's label volume, as segment_rooms
+/// labels its own points (RoomSegmentation::point_room): for points the stage did not see (the rest of a cloud
+/// too large to hold, docs/streaming.md).
+std::vector<std::int32_t> rooms_of_points(const ScanSet& scans, const RoomSegmentation& seg);
+
 }  // namespace indoormap
