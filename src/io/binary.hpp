@@ -135,20 +135,23 @@ inline std::vector<std::string_view> split_ws(std::string_view s) {
 }
 
 /// Throws InputError for the first non-finite coordinate, or removes such points when `drop` is set.
-/// Returns the number of points removed.
-std::size_t check_finite(PointCloud& cloud, const std::string& path, bool drop);
+/// Returns the number of points removed. A chunk of a file read chunk by chunk (CloudReader) passes the
+/// file index of its first point, so that the message names the point as read_cloud would.
+std::size_t check_finite(PointCloud& cloud, const std::string& path, bool drop, std::size_t first_index = 0,
+                         bool whole_file = true);
 
 /// Sets cloud.origin from the first finite world point (see local_origin_for).
 Eigen::Vector3d pick_origin(double x, double y, double z);
 
 /// Visit n records of `stride` bytes stored at `offset` of the file: chunks of ~8 MiB are read with pread
-/// into one reused buffer, and fn(records, first_index, count) runs in parallel on blocks of each chunk.
+/// into one reused buffer (`buf`, which a caller reading chunk after chunk keeps), and fn(records,
+/// first_index, count) runs in parallel on blocks of each chunk.
 template <class File, class F>
-void for_each_record_block(const File& file, std::size_t offset, std::size_t stride, std::size_t n, F&& fn) {
+void for_each_record_block(const File& file, std::size_t offset, std::size_t stride, std::size_t n, F&& fn,
+                           Array<std::byte>& buf) {
     if (n == 0 || stride == 0) return;
     const std::size_t per_chunk = std::max<std::size_t>(1, (std::size_t(8) << 20) / stride);
-    Array<std::byte> buf;
-    buf.resize(std::min(n, per_chunk) * stride);
+    if (buf.size() < std::min(n, per_chunk) * stride) buf.resize(std::min(n, per_chunk) * stride);
     for (std::size_t first = 0; first < n; first += per_chunk) {
         const std::size_t count = std::min(per_chunk, n - first);
         file.read_at(offset + first * stride, count * stride, buf.data());
@@ -156,6 +159,12 @@ void for_each_record_block(const File& file, std::size_t offset, std::size_t str
             fn(buf.data() + r.begin() * stride, first + r.begin(), r.size());
         });
     }
+}
+
+template <class File, class F>
+void for_each_record_block(const File& file, std::size_t offset, std::size_t stride, std::size_t n, F&& fn) {
+    Array<std::byte> buf;
+    for_each_record_block(file, offset, stride, n, fn, buf);
 }
 
 }  // namespace indoormap::io::detail

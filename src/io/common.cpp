@@ -14,7 +14,7 @@ namespace indoormap::io {
 
 namespace detail {
 
-std::size_t check_finite(PointCloud& cloud, const std::string& path, bool drop) {
+std::size_t check_finite(PointCloud& cloud, const std::string& path, bool drop, std::size_t first_index, bool whole_file) {
     const std::size_t n = cloud.size();
     const float* x = cloud.x.data();
     const float* y = cloud.y.data();
@@ -32,8 +32,9 @@ std::size_t check_finite(PointCloud& cloud, const std::string& path, bool drop) 
         for (std::size_t i = 0; i < n; ++i) {
             if (!(std::isfinite(cloud.x[i]) && std::isfinite(cloud.y[i]) && std::isfinite(cloud.z[i]))) {
                 throw InputError(path, fmt::format("point {} has a non-finite coordinate ({} {} {}); {} such points "
-                                                   "in all (--drop-invalid skips them)",
-                                                   i, cloud.x[i], cloud.y[i], cloud.z[i], bad));
+                                                   "in {} (--drop-invalid skips them)",
+                                                   first_index + i, cloud.x[i], cloud.y[i], cloud.z[i], bad,
+                                                   whole_file ? "all" : "its chunk"));
             }
         }
     }
@@ -69,7 +70,7 @@ CloudFormat format_for_path(const std::filesystem::path& path) {
                                         "' (expected .ply, .pcd, .las, .laz, .e57, .xyz, .txt, .csv or .pts)");
 }
 
-namespace {
+namespace detail {
 // A file whose first bytes say it is another format than its extension claims is refused early.
 void sniff(const std::filesystem::path& path, CloudFormat claimed) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
@@ -88,11 +89,11 @@ void sniff(const std::filesystem::path& path, CloudFormat claimed) {
         throw InputError(path.string(), "content is PLY but the extension says " + std::string(to_string(claimed)) +
                                             "; rename it to .ply");
 }
-}  // namespace
+}  // namespace detail
 
 CloudFile read_cloud(const std::filesystem::path& path, const ReadOptions& options) {
     const CloudFormat f = format_for_path(path);
-    sniff(path, f);
+    detail::sniff(path, f);
     switch (f) {
         case CloudFormat::Ply: return read_ply(path, options);
         case CloudFormat::Pcd: return read_pcd(path, options);
