@@ -24,6 +24,7 @@ add_library(indoormap_io STATIC
   io/file.cpp
   io/json_io.cpp
   io/las.cpp
+  io/las_stream.cpp
   io/laz.cpp
   io/laz_arith.cpp
   io/laz_chunks.cpp
@@ -32,10 +33,12 @@ add_library(indoormap_io STATIC
   io/laz_point10.cpp
   io/laz_point14.cpp
   io/laz_point14_write.cpp
+  io/laz_stream.cpp
   io/laz_write.cpp
   io/pcd.cpp
   io/ply.cpp
   io/record_codec.cpp
+  io/record_stream.cpp
   io/scan_set_io.cpp
   io/xyz.cpp)
 target_link_libraries(indoormap_io PUBLIC indoormap_core PRIVATE nlohmann_json::nlohmann_json lzf pugixml::pugixml)

@@ -1,6 +1,9 @@
 // CloudReader and CloudWriter: the format's streaming implementation where it has one, else the whole-file one.
+// Read chunk by chunk: binary PLY, binary PCD, LAS and LAZ. Read whole (WholeFileReader): ascii PLY and PCD,
+// binary_compressed PCD (one LZF block), XYZ text and E57.
 #include "indoormap/io/cloud_stream.hpp"
 
+#include "binary.hpp"
 #include "stream_impl.hpp"
 
 #include <fmt/format.h>
@@ -52,6 +55,45 @@ private:
 
 }  // namespace
 
+ChunkLayout layout_of(const PointCloud& chunk) {
+    ChunkLayout l{chunk.field_names(), {}};
+    for (const auto& f : chunk.extra) l.extra_types.push_back(f.type);
+    return l;
+}
+
+bool is_layout(const PointCloud& chunk, const ChunkLayout& layout) {
+    return !chunk.empty() && !layout.names.empty() && layout_of(chunk) == layout;
+}
+
+StreamedReader::StreamedReader(std::string path, bool drop) : path_(std::move(path)), drop_(drop) { streamed = true; }
+
+bool StreamedReader::next(PointCloud& chunk, std::size_t max_points) {
+    while (at_ < header.points) {
+        const std::size_t first = at_, count = std::min(max_points, header.points - at_);
+        decode(chunk, first, count);
+        at_ += count;
+        dropped_invalid += check_finite(chunk, path_, drop_, first, false);
+        if (!chunk.empty()) return true;
+    }
+    chunk = PointCloud{};
+    chunk.origin = header.origin;
+    return false;
+}
+
+namespace {
+
+std::unique_ptr<CloudReader::Impl> make_reader(const std::filesystem::path& path, const ReadOptions& options) {
+    const CloudFormat format = format_for_path(path);
+    sniff(path, format);
+    std::unique_ptr<CloudReader::Impl> streamed;
+    if (format == CloudFormat::Ply) streamed = make_ply_reader(path, options);
+    else if (format == CloudFormat::Pcd) streamed = make_pcd_reader(path, options);
+    else if (format == CloudFormat::Las) streamed = make_las_reader(path, options);
+    return streamed ? std::move(streamed) : make_whole_file_reader(path, options);
+}
+
+}  // namespace
+
 std::unique_ptr<CloudReader::Impl> make_whole_file_reader(const std::filesystem::path& path, const ReadOptions& options) {
     return std::make_unique<WholeFileReader>(path, options);
 }
@@ -64,7 +106,7 @@ std::unique_ptr<CloudWriter::Impl> make_whole_file_writer(const std::filesystem:
 }  // namespace detail
 
 CloudReader::CloudReader(const std::filesystem::path& path, const ReadOptions& options)
-    : impl_(detail::make_whole_file_reader(path, options)) {}
+    : impl_(detail::make_reader(path, options)) {}
 CloudReader::~CloudReader() = default;
 const CloudHeader& CloudReader::header() const { return impl_->header; }
 bool CloudReader::next(PointCloud& chunk, std::size_t max_points) {

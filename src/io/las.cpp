@@ -126,6 +126,10 @@ void parse_vlrs(const MappedFile& file, LasHeader& h) {
     }
 }
 
+}  // namespace
+
+namespace detail {
+
 // The points must fit between the point offset and the extended VLRs (or the end of the file); whatever
 // follows them (LAS 1.3 waveform packets, LAS 1.4 extended VLRs, padding some writers add) is not points.
 void check_point_data_fits(const MappedFile& file, const LasHeader& h) {
@@ -138,9 +142,6 @@ void check_point_data_fits(const MappedFile& file, const LasHeader& h) {
                                                   h.count, h.count * h.record_length, available));
 }
 
-}  // namespace
-
-namespace detail {
 
 LasHeader parse_las_header(const MappedFile& file) {
     const std::string& path = file.path();
@@ -186,7 +187,36 @@ LasHeader parse_las_header(const MappedFile& file) {
     return h;
 }
 
-LasCloudBuilder::LasCloudBuilder(const LasHeader& h, std::size_t n, const std::byte* first_record) : h_(h) {
+Eigen::Vector3d las_origin(const LasHeader& h, const std::byte* first_record) {
+    double first[3];
+    for (int k = 0; k < 3; ++k) first[k] = at<std::int32_t>(first_record, std::size_t(4 * k)) * h.scale[k] + h.offset[k];
+    return pick_origin(first[0], first[1], first[2]);
+}
+
+LasTraitScan::LasTraitScan(const LasHeader& h) : stride_(h.record_length) {
+    const LasLayout L = layout_for(h.format);
+    psid_ = L.psid;
+    rgb_ = L.rgb;
+}
+
+void LasTraitScan::add(const std::byte* recs, std::size_t count) {
+    const bool sw = std::endian::native == std::endian::big;
+    bool ids = false, wide = false;
+    for (std::size_t j = 0; j < count; ++j) {
+        const std::byte* p = recs + j * stride_;
+        ids |= load<std::uint16_t>(p + psid_, sw) != 0;
+        if (rgb_ >= 0)
+            for (int c = 0; c < 3; ++c) wide |= load<std::uint16_t>(p + rgb_ + 2 * c, sw) > 255;
+    }
+    traits.source_ids = traits.source_ids || ids;
+    traits.eight_bit_rgb = traits.eight_bit_rgb && !wide;
+}
+
+LasCloudBuilder::LasCloudBuilder(const LasHeader& h, std::size_t n, const std::byte* first_record)
+    : LasCloudBuilder(h, n, n > 0 ? las_origin(h, first_record) : Eigen::Vector3d::Zero()) {}
+
+LasCloudBuilder::LasCloudBuilder(const LasHeader& h, std::size_t n, const Eigen::Vector3d& origin, LasChunkStorage storage)
+    : h_(h) {
     const LasLayout L = layout_for(h.format);
     classification_ = L.classification;
     psid_ = L.psid;
@@ -194,12 +224,12 @@ LasCloudBuilder::LasCloudBuilder(const LasHeader& h, std::size_t n, const std::b
     rgb_ = L.rgb;
     legacy_ = L.legacy;
     PointCloud& cloud = out_.cloud;
+    cloud = std::move(storage.cloud);
+    psid_values_ = std::move(cloud.scan_id.empty() ? storage.psid : cloud.scan_id);  // scan ids are set by take()
+    cloud.scan_id = {};
+    rgb16_ = std::move(storage.rgb16);
     cloud.resize_for_overwrite(n);
-    if (n > 0) {
-        double first[3];
-        for (int k = 0; k < 3; ++k) first[k] = at<std::int32_t>(first_record, std::size_t(4 * k)) * h.scale[k] + h.offset[k];
-        cloud.origin = pick_origin(first[0], first[1], first[2]);
-    }
+    cloud.origin = origin;
     cloud.intensity.resize(n);
     cloud.classification.resize(n);
     if (time_ >= 0) cloud.time.resize(n);
@@ -238,23 +268,38 @@ void LasCloudBuilder::add(const std::byte* recs, std::size_t first, std::size_t 
     }
 }
 
-CloudFile LasCloudBuilder::finish(const std::string& path, const ReadOptions& options, std::string encoding) {
+LasTraits LasCloudBuilder::traits() const {
+    LasTraits t;
+    // The specification asks for 16-bit colour, but many writers store 8-bit values unscaled: when no
+    // channel in the file exceeds 255, take the values as they are.
+    t.eight_bit_rgb = std::all_of(rgb16_.begin(), rgb16_.end(), [](std::uint16_t v) { return v <= 255; });
+    t.source_ids = std::any_of(psid_values_.begin(), psid_values_.end(), [](std::uint16_t v) { return v != 0; });
+    return t;
+}
+
+PointCloud LasCloudBuilder::take(const LasTraits& traits, LasChunkStorage* spare) {
     PointCloud& cloud = out_.cloud;
     const std::size_t n = cloud.size();
     if (rgb_ >= 0) {
-        // The specification asks for 16-bit colour, but many writers store 8-bit values unscaled: when no
-        // channel in the file exceeds 255, take the values as they are.
-        const bool eight_bit = std::all_of(rgb16_.begin(), rgb16_.end(), [](std::uint16_t v) { return v <= 255; });
-        const int sh = eight_bit ? 0 : 8;
+        const int sh = traits.eight_bit_rgb ? 0 : 8;
         for (std::size_t i = 0; i < n; ++i)
             cloud.rgb[i] = Rgb{std::uint8_t(rgb16_[3 * i] >> sh), std::uint8_t(rgb16_[3 * i + 1] >> sh),
                                std::uint8_t(rgb16_[3 * i + 2] >> sh)};
     }
-    if (std::any_of(psid_values_.begin(), psid_values_.end(), [](std::uint16_t v) { return v != 0; }))
-        cloud.scan_id = std::move(psid_values_);
-    out_.encoding = std::move(encoding);
-    out_.dropped_invalid = check_finite(cloud, path, options.drop_invalid);
-    return std::move(out_);
+    if (traits.source_ids) cloud.scan_id = std::move(psid_values_);
+    if (spare) {
+        spare->psid = std::move(psid_values_);
+        spare->rgb16 = std::move(rgb16_);
+    }
+    return std::move(cloud);
+}
+
+CloudFile LasCloudBuilder::finish(const std::string& path, const ReadOptions& options, std::string encoding) {
+    CloudFile out;
+    out.cloud = take(traits());
+    out.encoding = std::move(encoding);
+    out.dropped_invalid = check_finite(out.cloud, path, options.drop_invalid);
+    return out;
 }
 
 LasLayoutOut las_layout_for(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options) {

@@ -8,6 +8,7 @@
 #include "indoormap/core/error.hpp"
 #include "indoormap/io/cloud_io.hpp"
 #include "indoormap/io/file.hpp"
+#include "stream_impl.hpp"
 
 #include <Eigen/Core>
 
@@ -47,14 +48,60 @@ struct LasHeader {
 /// Parse and check the header and the VLRs. Throws InputError naming the file.
 LasHeader parse_las_header(const MappedFile& file);
 
+/// The points are not past the end of the file (or the extended VLRs). Throws InputError ("truncated: ...").
+void check_point_data_fits(const MappedFile& file, const LasHeader& h);
+
+/// The cloud's local origin, picked from the file's first point record.
+Eigen::Vector3d las_origin(const LasHeader& header, const std::byte* first_record);
+
+/// What only all of a file's records tell: whether its colour is 8-bit (no channel above 255: taken as it is,
+/// else the top byte of 16 bits), and whether any point source id is non-zero (they are then the scan_id).
+struct LasTraits {
+    bool eight_bit_rgb = true;
+    bool source_ids = false;
+    void merge(const LasTraits& o) {
+        eight_bit_rgb = eight_bit_rgb && o.eight_bit_rgb;
+        source_ids = source_ids || o.source_ids;
+    }
+};
+
+/// LasTraits of point records, for a reader that needs them before it converts its first chunk.
+class LasTraitScan {
+public:
+    explicit LasTraitScan(const LasHeader& header);
+    /// `count` consecutive records, `header.record_length` bytes each.
+    void add(const std::byte* records, std::size_t count);
+    /// True when no more records can change the traits.
+    bool settled() const { return traits.source_ids && (rgb_ < 0 || !traits.eight_bit_rgb); }
+    LasTraits traits;
+
+private:
+    std::size_t stride_ = 0, psid_ = 0;
+    int rgb_ = -1;
+};
+
+/// Arrays a chunk by chunk reader hands from one chunk's builder to the next, to fill again instead of
+/// allocating: the previous chunk (when the caller handed it back, with the same fields) and the scratch arrays.
+struct LasChunkStorage {
+    PointCloud cloud;
+    Array<std::uint16_t> psid, rgb16;
+};
+
 /// Fills a PointCloud from LAS point records. add() may run concurrently for disjoint index ranges.
 class LasCloudBuilder {
 public:
     /// `first_record` is the file's first point record (it picks the cloud's local origin); null when n = 0.
     LasCloudBuilder(const LasHeader& header, std::size_t n, const std::byte* first_record);
-    /// Records [first, first + count) of the file, `header.record_length` bytes each, little endian.
+    /// n points (a chunk of a file) in the given origin, in the arrays of `storage` (an earlier chunk's).
+    LasCloudBuilder(const LasHeader& header, std::size_t n, const Eigen::Vector3d& origin, LasChunkStorage storage = {});
+    /// Records [first, first + count) of the cloud, `header.record_length` bytes each, little endian.
     void add(const std::byte* records, std::size_t first, std::size_t count);
-    /// The cloud with its colour depth and scan ids settled and its coordinates checked.
+    /// The traits of the records added (all of them, for a whole file).
+    LasTraits traits() const;
+    /// The cloud with its colour depth and scan ids settled by `traits` (the file's), coordinates unchecked;
+    /// the scratch arrays go to `spare` when given.
+    PointCloud take(const LasTraits& traits, LasChunkStorage* spare = nullptr);
+    /// The whole file's cloud: take(traits()) with its coordinates checked.
     CloudFile finish(const std::string& path, const ReadOptions& options, std::string encoding);
 
 private:
@@ -66,6 +113,31 @@ private:
     CloudFile out_;
     Array<std::uint16_t> psid_values_;
     Array<std::uint16_t> rgb16_;  // kept until the file's colour depth is known
+};
+
+/// What a LAS or LAZ chunk by chunk reader keeps from one chunk to the next (see ChunkLayout).
+class LasStorage {
+public:
+    explicit LasStorage(const LasTraits& traits) : traits_(traits) {}
+    /// The arrays for the next chunk's builder: `chunk`'s when it is the previous chunk handed back (else it is
+    /// emptied now, not once the next chunk is built), and the scratch arrays.
+    LasChunkStorage take(PointCloud& chunk) {
+        LasChunkStorage s{{}, std::move(spare_.psid), std::move(spare_.rgb16)};
+        if (is_layout(chunk, layout_)) s.cloud = std::move(chunk);
+        chunk = PointCloud{};
+        return s;
+    }
+    /// The builder's chunk, with the file's traits; its scratch arrays are kept for the next one.
+    PointCloud keep(LasCloudBuilder& builder) {
+        PointCloud c = builder.take(traits_, &spare_);
+        layout_ = layout_of(c);
+        return c;
+    }
+
+private:
+    const LasTraits& traits_;
+    LasChunkStorage spare_;
+    ChunkLayout layout_;
 };
 
 /// Decode the compressed points of a LAZ file (laz.cpp). Throws InputError naming the file.

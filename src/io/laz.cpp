@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cstring>
 #include <memory>
+#include <stdexcept>
 
 namespace indoormap::io::detail {
 
@@ -29,11 +30,6 @@ using laz::Item;
 using laz::ItemType;
 
 enum Compressor : std::uint16_t { kNone = 0, kPointwise = 1, kPointwiseChunked = 2, kLayeredChunked = 3 };
-struct LazInfo {
-    std::uint16_t compressor = 0;
-    std::uint32_t chunk_size = 0;
-    std::vector<Item> items;
-};
 
 template <class T>
 T le(const std::byte* p) {
@@ -158,19 +154,30 @@ void decode_pointwise_chunk(const LazInfo& info, const std::byte* p, const std::
         emit);
 }
 
-// The layers of a layered chunk, after its raw first point: the number of points, every item's layer
-// sizes, then the layers themselves, item by item.
-std::vector<laz::Layer> chunk_layers(const std::byte* q, const std::byte* end, std::size_t points, std::size_t n_layers) {
-    if (std::size_t(end - q) < 4 + 4 * n_layers) throw Corrupt("the chunk is too short for its layer sizes");
+// The layer sizes of a layered chunk, after its raw first point at q: the number of points, then every item's
+// layer sizes, checked against the `rest` bytes of the chunk after that point (then the layers themselves,
+// item by item).
+std::vector<std::size_t> layer_sizes(const std::byte* q, std::size_t rest, std::size_t points, std::size_t n_layers) {
+    if (rest < 4 + 4 * n_layers) throw Corrupt("the chunk is too short for its layer sizes");
     const auto count = le<std::uint32_t>(q);
     if (count != points) throw Corrupt(fmt::format("the chunk says {} points where the chunk table says {}", count, points));
+    std::vector<std::size_t> sizes(n_layers);
+    std::size_t left = rest - 4 - 4 * n_layers;
+    for (std::size_t i = 0; i < n_layers; ++i) {
+        sizes[i] = le<std::uint32_t>(q + 4 + 4 * i);
+        if (sizes[i] > left) throw Corrupt("a layer runs past the end of its chunk");
+        left -= sizes[i];
+    }
+    return sizes;
+}
+
+std::vector<laz::Layer> chunk_layers(const std::byte* q, const std::byte* end, std::size_t points, std::size_t n_layers) {
+    const std::vector<std::size_t> sizes = layer_sizes(q, std::size_t(end - q), points, n_layers);
     std::vector<laz::Layer> layers(n_layers);
     const std::byte* body = q + 4 + 4 * n_layers;
     for (std::size_t i = 0; i < n_layers; ++i) {
-        const auto size = le<std::uint32_t>(q + 4 + 4 * i);
-        if (size > std::size_t(end - body)) throw Corrupt("a layer runs past the end of its chunk");
-        layers[i] = {body, size};
-        body += size;
+        layers[i] = {body, sizes[i]};
+        body += sizes[i];
     }
     return layers;
 }
@@ -209,32 +216,58 @@ void decode_layered_chunk(const LazInfo& info, const std::byte* p, const std::by
 
 }  // namespace
 
+LazInfo laz_info(const std::string& path, const LasHeader& h) {
+    LazInfo info = parse_laszip_vlr(path, h);
+    check_items(path, h, info);
+    return info;
+}
+
+void decode_laz_chunk(const std::string& path, const LasHeader& h, const LazInfo& info,
+                      const std::vector<LazChunk>& chunks, std::size_t c, const std::byte* p, const LazRecordSink& emit) {
+    const LazChunk& ch = chunks[c];
+    const std::size_t rl = h.record_length;
+    try {
+        if (info.compressor == kLayeredChunked) decode_layered_chunk(info, p, p + ch.bytes, std::size_t(ch.points), rl, emit);
+        else decode_pointwise_chunk(info, p, p + ch.bytes, std::size_t(ch.points), rl, emit);
+    } catch (const Corrupt& e) {
+        throw InputError(path, fmt::format("corrupt LAZ chunk {} of {} (points {} to {}): {}", c, chunks.size(),
+                                           ch.first_point, ch.first_point + ch.points - 1, e.what()));
+    }
+}
+
+std::vector<std::size_t> laz_layer_sizes(const std::string& path, const LasHeader& h, const LazInfo& info,
+                                         const std::vector<LazChunk>& chunks, std::size_t c, const std::byte* p,
+                                         std::size_t available) {
+    std::size_t n_layers = 0;
+    for (const Item& it : info.items) n_layers += laz::make_layered_decoder(it)->layer_count();
+    const LazChunk& ch = chunks[c];
+    const std::size_t rl = h.record_length;
+    try {
+        if (ch.bytes < rl) throw Corrupt("the chunk is too short for its first point");
+        if (available < std::min<std::size_t>(ch.bytes, rl + 4 + 4 * n_layers))
+            throw std::logic_error("laz_layer_sizes: the bytes given stop before the layer sizes");
+        return layer_sizes(p + rl, std::size_t(ch.bytes) - rl, std::size_t(ch.points), n_layers);
+    } catch (const Corrupt& e) {
+        throw InputError(path, fmt::format("corrupt LAZ chunk {} of {} (points {} to {}): {}", c, chunks.size(),
+                                           ch.first_point, ch.first_point + ch.points - 1, e.what()));
+    }
+}
+
 CloudFile read_laz_points(const MappedFile& file, const LasHeader& h, const ReadOptions& options) {
     const std::string& path = file.path();
-    const LazInfo info = parse_laszip_vlr(path, h);
-    check_items(path, h, info);
+    const LazInfo info = laz_info(path, h);
     const std::string encoding = fmt::format("LAZ {}.{} format {}", h.major, h.minor, h.format);
     if (h.count == 0) return LasCloudBuilder(h, 0, nullptr).finish(path, options, encoding);
     const std::vector<LazChunk> chunks = laz_chunk_table(file, h, info.compressor, info.chunk_size);
     // The first point of the first chunk is stored raw: it picks the cloud's origin as in the LAS reader.
-    const std::size_t rl = h.record_length;
-    const std::size_t first_at = chunks.front().offset;
-    LasCloudBuilder builder(h, std::size_t(h.count), file.data() + first_at);
-    const bool layered = info.compressor == kLayeredChunked;
+    LasCloudBuilder builder(h, std::size_t(h.count), file.data() + chunks.front().offset);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t c = r.begin(); c < r.end(); ++c) {
-            const LazChunk& ch = chunks[c];
-            const std::byte* p = file.data() + ch.offset;
-            const auto emit = [&](const std::uint8_t* recs, std::size_t first, std::size_t n) {
-                builder.add(reinterpret_cast<const std::byte*>(recs), std::size_t(ch.first_point) + first, n);
-            };
-            try {
-                if (layered) decode_layered_chunk(info, p, p + ch.bytes, std::size_t(ch.points), rl, emit);
-                else decode_pointwise_chunk(info, p, p + ch.bytes, std::size_t(ch.points), rl, emit);
-            } catch (const Corrupt& e) {
-                throw InputError(path, fmt::format("corrupt LAZ chunk {} of {} (points {} to {}): {}", c, chunks.size(),
-                                                   ch.first_point, ch.first_point + ch.points - 1, e.what()));
-            }
+            const std::size_t first_point = std::size_t(chunks[c].first_point);
+            decode_laz_chunk(path, h, info, chunks, c, file.data() + chunks[c].offset,
+                             [&](const std::uint8_t* recs, std::size_t first, std::size_t n) {
+                                 builder.add(reinterpret_cast<const std::byte*>(recs), first_point + first, n);
+                             });
         }
     });
     return builder.finish(path, options, encoding);

@@ -4,6 +4,7 @@
 #include "indoormap/io/cloud_io.hpp"
 #include "indoormap/io/file.hpp"
 #include "record_codec.hpp"
+#include "record_stream.hpp"
 
 #include <fmt/format.h>
 
@@ -145,10 +146,9 @@ std::vector<Column> pcd_columns(const std::vector<PcdField>& fields, const std::
     return cols;
 }
 
-// DATA binary: n records of stride bytes at data, with `available` bytes from there to the file's end.
-void decode_pcd_binary(const MappedFile& file, const std::byte* data, std::size_t available, std::size_t n, std::size_t stride,
-                       std::vector<Column>& cols, PointCloud& cloud) {
-    const std::string& path = file.path();
+// DATA binary: n records of stride bytes, with `available` bytes from their start to the file's end; throws
+// when they are fewer than the header declares, or a whole record more.
+void check_pcd_binary_size(const std::string& path, std::size_t available, std::size_t n, std::size_t stride) {
     if (n * stride > available)
         throw InputError(path, fmt::format("truncated: the header declares {} points ({} bytes) but only {} bytes "
                                            "of point data follow",
@@ -157,6 +157,11 @@ void decode_pcd_binary(const MappedFile& file, const std::byte* data, std::size_
         throw InputError(path, fmt::format("the header declares {} points but the file holds {} bytes more "
                                            "than that ({} points)",
                                            n, available - n * stride, n + (available - n * stride) / stride));
+}
+
+void decode_pcd_binary(const MappedFile& file, const std::byte* data, std::size_t available, std::size_t n, std::size_t stride,
+                       std::vector<Column>& cols, PointCloud& cloud) {
+    check_pcd_binary_size(file.path(), available, n, stride);
     prepare_cloud(cloud, cols, n);
     decode_binary_body(file, std::size_t(data - file.data()), stride, n, cols, false, cloud);
 }
@@ -246,6 +251,28 @@ CloudFile read_pcd(const std::filesystem::path& fspath, const ReadOptions& optio
     out.dropped_invalid = check_finite(cloud, path, options.drop_invalid || hd.height > 1);
     return out;
 }
+
+namespace detail {
+
+// DATA binary streams its records; ascii and binary_compressed (one LZF block of column-major values, which
+// has to be inflated whole) are read whole.
+std::unique_ptr<CloudReader::Impl> make_pcd_reader(const std::filesystem::path& path, const ReadOptions& options) {
+    auto file = std::make_unique<MappedFile>(path);
+    const PcdHeader hd = read_pcd_header(file->text(), file->path());
+    std::size_t stride = 0;
+    std::vector<Column> cols = pcd_columns(hd.fields, file->path(), stride);
+    if (hd.data_kind != "binary") return nullptr;
+    const std::size_t offset = std::min(hd.data_offset, file->size());
+    check_pcd_binary_size(file->path(), file->size() - offset, hd.points, stride);
+    CloudHeader header;
+    header.viewpoint = hd.viewpoint;
+    header.encoding = hd.data_kind;
+    RecordBody body{std::move(file), offset, stride, hd.points, std::move(cols), false};
+    // Organised clouds mark pixels without a return by NaN: skipped, as read_pcd skips them.
+    return make_record_reader(std::move(body), std::move(header), options.drop_invalid || hd.height > 1);
+}
+
+}  // namespace detail
 
 void write_pcd(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options) {
     std::size_t record_size = 0;

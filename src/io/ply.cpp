@@ -5,6 +5,7 @@
 #include "indoormap/io/cloud_io.hpp"
 #include "indoormap/io/file.hpp"
 #include "record_codec.hpp"
+#include "record_stream.hpp"
 
 #include <fmt/format.h>
 
@@ -180,106 +181,141 @@ std::size_t skip_binary_element(const PlyElement& e, const std::byte* p, const s
     return std::size_t(q - p);
 }
 
-}  // namespace
+// The vertex element: where it is among the elements, its records' columns, size and count.
+struct PlyVertices {
+    std::size_t element = 0;
+    std::vector<Column> columns;
+    std::size_t stride = 0, count = 0;
+};
 
-CloudFile read_ply(const std::filesystem::path& fspath, const ReadOptions& options) {
-    MappedFile file(fspath);
-    const std::string& path = file.path();
-    const PlyHeader h = parse_header(file);
-    std::size_t vi = h.elements.size();
-    for (std::size_t k = 0; k < h.elements.size(); ++k)
-        if (h.elements[k].name == "vertex") {
-            vi = k;
-            break;
-        }
-    if (vi == h.elements.size()) throw InputError(path, "PLY file has no 'vertex' element");
-    const PlyElement& ve = h.elements[vi];
+PlyVertices ply_vertices(const PlyHeader& h, const std::string& path) {
+    PlyVertices v;
+    v.element = h.elements.size();
+    for (std::size_t k = 0; k < h.elements.size() && v.element == h.elements.size(); ++k)
+        if (h.elements[k].name == "vertex") v.element = k;
+    if (v.element == h.elements.size()) throw InputError(path, "PLY file has no 'vertex' element");
+    const PlyElement& ve = h.elements[v.element];
     if (ve.has_list()) throw InputError(path, "PLY vertex element has a list property, which is not supported");
-
-    std::vector<Column> cols;
-    std::size_t off = 0;
     bool has[3] = {false, false, false};
     for (const auto& p : ve.properties) {
-        Column c{p.name, p.type, off, target_for_name(p.name)};
+        Column c{p.name, p.type, v.stride, target_for_name(p.name)};
         if (c.target == Target::RgbPacked) c.target = Target::Extra;  // PLY has separate channels
         if (c.target == Target::X) has[0] = true;
         if (c.target == Target::Y) has[1] = true;
         if (c.target == Target::Z) has[2] = true;
-        cols.push_back(c);
-        off += size_of(p.type);
+        v.columns.push_back(c);
+        v.stride += size_of(p.type);
     }
     if (!has[0] || !has[1] || !has[2]) throw InputError(path, "PLY vertex element lacks an x, y or z property");
-    const std::size_t stride = off;
-    const std::size_t n = ve.count;
+    v.count = ve.count;
+    return v;
+}
 
+bool ply_swap(PlyFormat f) { return (f == PlyFormat::BinaryBE) != (std::endian::native == std::endian::big); }
+
+std::string ply_encoding(PlyFormat f) {
+    return f == PlyFormat::Ascii ? "ascii" : f == PlyFormat::BinaryLE ? "binary_little_endian" : "binary_big_endian";
+}
+
+// The file offset of the binary vertex records, after the elements before them; throws when the file holds
+// fewer bytes than the header declares, or (vertices last) a whole record more.
+std::size_t ply_binary_body(const MappedFile& file, const PlyHeader& h, const PlyVertices& v) {
+    const std::string& path = file.path();
+    const std::byte* end = file.data() + file.size();
+    const std::byte* p = file.data() + h.data_offset;
+    for (std::size_t k = 0; k < v.element; ++k) p += skip_binary_element(h.elements[k], p, end, ply_swap(h.format), path);
+    const std::size_t available = std::size_t(end - p), n = v.count, stride = v.stride;
+    if (n * stride > available)
+        throw InputError(path, fmt::format("truncated: the header declares {} vertices ({} bytes) but only {} "
+                                           "bytes of vertex data follow",
+                                           n, n * stride, available));
+    if (v.element + 1 == h.elements.size() && available - n * stride >= stride)
+        throw InputError(path, fmt::format("the header declares {} vertices but the file holds {} bytes more "
+                                           "than that ({} vertices)",
+                                           n, available - n * stride, n + (available - n * stride) / stride));
+    return std::size_t(p - file.data());
+}
+
+// The ascii body: the lines of the elements before the vertices, then one line per vertex.
+void read_ply_ascii(const MappedFile& file, const PlyHeader& h, PlyVertices& v, PointCloud& cloud) {
+    const std::string& path = file.path();
+    const std::string_view text = file.text().substr(h.data_offset);
+    std::size_t pos = 0;
+    auto next_line = [&](std::string_view& line) {
+        while (pos < text.size()) {
+            std::size_t nl = text.find('\n', pos);
+            if (nl == std::string_view::npos) nl = text.size();
+            line = text.substr(pos, nl - pos);
+            pos = nl + 1;
+            if (line.find_first_not_of(" \t\r") != std::string_view::npos) return true;
+        }
+        return false;
+    };
+    std::string_view line;
+    for (std::size_t k = 0; k < v.element; ++k)
+        for (std::size_t i = 0; i < h.elements[k].count; ++i)
+            if (!next_line(line)) throw InputError(path, "file ends inside element '" + h.elements[k].name + "'");
+    const std::vector<Column>& cols = v.columns;
+    const std::size_t n = v.count;
+    prepare_cloud(cloud, v.columns, n);
+    std::vector<double> vals(cols.size());
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!next_line(line))
+            throw InputError(path, fmt::format("the header declares {} vertices but the file ends after {}", n, i));
+        const char* b = line.data();
+        const char* e = b + line.size();
+        for (std::size_t c = 0; c < cols.size(); ++c) {
+            while (b < e && (*b == ' ' || *b == '\t')) ++b;
+            const char* t = b;
+            while (b < e && *b != ' ' && *b != '\t' && *b != '\r') ++b;
+            if (t == b) throw InputError(path, fmt::format("vertex {}: expected {} values, found {}", i, cols.size(), c));
+            if (!parse_number({t, std::size_t(b - t)}, vals[c]))
+                throw InputError(path, fmt::format("vertex {}: cannot read '{}' as a number", i,
+                                                   std::string_view(t, std::size_t(b - t))));
+        }
+        set_text_record(cloud, cols, i, vals);
+    }
+    if (v.element + 1 == h.elements.size() && next_line(line))
+        throw InputError(path, fmt::format("the header declares {} vertices but more data lines follow", n));
+}
+
+}  // namespace
+
+CloudFile read_ply(const std::filesystem::path& fspath, const ReadOptions& options) {
+    MappedFile file(fspath);
+    const PlyHeader h = parse_header(file);
+    PlyVertices v = ply_vertices(h, file.path());
     CloudFile out;
     out.viewpoint = h.viewpoint;
-    PointCloud& cloud = out.cloud;
-
-    const std::byte* data = file.data() + h.data_offset;
-    const std::byte* end = file.data() + file.size();
+    out.encoding = ply_encoding(h.format);
     if (h.format != PlyFormat::Ascii) {
-        const bool swap = (h.format == PlyFormat::BinaryBE) != (std::endian::native == std::endian::big);
-        out.encoding = h.format == PlyFormat::BinaryLE ? "binary_little_endian" : "binary_big_endian";
-        const std::byte* p = data;
-        for (std::size_t k = 0; k < vi; ++k) p += skip_binary_element(h.elements[k], p, end, swap, path);
-        const std::size_t body = std::size_t(p - file.data());
-        const std::size_t available = std::size_t(end - p);
-        if (n * stride > available)
-            throw InputError(path, fmt::format("truncated: the header declares {} vertices ({} bytes) but only {} "
-                                               "bytes of vertex data follow",
-                                               n, n * stride, available));
-        if (vi + 1 == h.elements.size() && available - n * stride >= stride)
-            throw InputError(path, fmt::format("the header declares {} vertices but the file holds {} bytes more "
-                                               "than that ({} vertices)",
-                                               n, available - n * stride, n + (available - n * stride) / stride));
-        prepare_cloud(cloud, cols, n);
-        decode_binary_body(file, body, stride, n, cols, swap, cloud);
+        const std::size_t body = ply_binary_body(file, h, v);
+        prepare_cloud(out.cloud, v.columns, v.count);
+        decode_binary_body(file, body, v.stride, v.count, v.columns, ply_swap(h.format), out.cloud);
     } else {
-        out.encoding = "ascii";
-        std::string_view text(reinterpret_cast<const char*>(data), std::size_t(end - data));
-        std::size_t pos = 0;
-        std::size_t line_no = 0;
-        auto next_line = [&](std::string_view& line) {
-            while (pos < text.size()) {
-                std::size_t nl = text.find('\n', pos);
-                if (nl == std::string_view::npos) nl = text.size();
-                line = text.substr(pos, nl - pos);
-                pos = nl + 1;
-                ++line_no;
-                if (line.find_first_not_of(" \t\r") != std::string_view::npos) return true;
-            }
-            return false;
-        };
-        std::string_view line;
-        for (std::size_t k = 0; k < vi; ++k)
-            for (std::size_t i = 0; i < h.elements[k].count; ++i)
-                if (!next_line(line)) throw InputError(path, "file ends inside element '" + h.elements[k].name + "'");
-        prepare_cloud(cloud, cols, n);
-        std::vector<double> vals(cols.size());
-        for (std::size_t i = 0; i < n; ++i) {
-            if (!next_line(line))
-                throw InputError(path, fmt::format("the header declares {} vertices but the file ends after {}", n, i));
-            const char* b = line.data();
-            const char* e = b + line.size();
-            for (std::size_t c = 0; c < cols.size(); ++c) {
-                while (b < e && (*b == ' ' || *b == '\t')) ++b;
-                const char* t = b;
-                while (b < e && *b != ' ' && *b != '\t' && *b != '\r') ++b;
-                if (t == b)
-                    throw InputError(path, fmt::format("vertex {}: expected {} values, found {}", i, cols.size(), c));
-                if (!parse_number({t, std::size_t(b - t)}, vals[c]))
-                    throw InputError(path, fmt::format("vertex {}: cannot read '{}' as a number", i,
-                                                       std::string_view(t, std::size_t(b - t))));
-            }
-            set_text_record(cloud, cols, i, vals);
-        }
-        if (vi + 1 == h.elements.size() && next_line(line))
-            throw InputError(path, fmt::format("the header declares {} vertices but more data lines follow", n));
+        read_ply_ascii(file, h, v, out.cloud);
     }
-    out.dropped_invalid = check_finite(cloud, path, options.drop_invalid);
+    out.dropped_invalid = check_finite(out.cloud, file.path(), options.drop_invalid);
     return out;
 }
+
+namespace detail {
+
+// Binary PLY streams its vertex records; ascii PLY is read whole (its lines have no fixed size to seek to).
+std::unique_ptr<CloudReader::Impl> make_ply_reader(const std::filesystem::path& path, const ReadOptions& options) {
+    auto file = std::make_unique<MappedFile>(path);
+    const PlyHeader h = parse_header(*file);
+    PlyVertices v = ply_vertices(h, file->path());
+    if (h.format == PlyFormat::Ascii) return nullptr;
+    CloudHeader header;
+    header.viewpoint = h.viewpoint;
+    header.encoding = ply_encoding(h.format);
+    const std::size_t offset = ply_binary_body(*file, h, v);
+    RecordBody body{std::move(file), offset, v.stride, v.count, std::move(v.columns), ply_swap(h.format)};
+    return make_record_reader(std::move(body), std::move(header), options.drop_invalid);
+}
+
+}  // namespace detail
 
 void write_ply(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options) {
     std::size_t record_size = 0;

@@ -5,6 +5,8 @@
 
 #include "indoormap/io/cloud_stream.hpp"
 
+#include <string>
+
 namespace indoormap::io {
 
 struct CloudReader::Impl {
@@ -24,6 +26,48 @@ struct CloudWriter::Impl {
 };
 
 namespace detail {
+
+/// A reader that decodes the file's records a chunk at a time. next() checks each chunk's coordinates as
+/// read_cloud checks the whole cloud's (dropping or refusing non-finite points) and goes on past chunks that
+/// dropping left empty, so that only the end of the file gives an empty chunk.
+class StreamedReader : public CloudReader::Impl {
+public:
+    /// `drop`: skip non-finite points (ReadOptions::drop_invalid, or the format's convention) instead of refusing.
+    StreamedReader(std::string path, bool drop);
+    bool next(PointCloud& chunk, std::size_t max_points) final;
+
+protected:
+    /// Records [first, first + count) of the file into `chunk` (replaced), count > 0, first + count <=
+    /// header.points, called with consecutive ranges in file order.
+    virtual void decode(PointCloud& chunk, std::size_t first, std::size_t count) = 0;
+    const std::string& path() const { return path_; }
+
+private:
+    std::string path_;
+    bool drop_ = false;
+    std::size_t at_ = 0;
+};
+
+/// The fields of a chunk (names and extra types), by which a reader knows the chunk a caller hands back to
+/// next() is its own previous one, whose arrays it can fill again instead of allocating new ones: reading a
+/// file chunk by chunk then allocates one chunk's memory, not one per chunk.
+struct ChunkLayout {
+    std::vector<std::string> names;
+    std::vector<ScalarType> extra_types;
+    bool operator==(const ChunkLayout&) const = default;
+};
+ChunkLayout layout_of(const PointCloud& chunk);
+/// True when `chunk` is not empty and has exactly these fields.
+bool is_layout(const PointCloud& chunk, const ChunkLayout& layout);
+
+// The formats' streaming readers: null when the file's encoding is not read chunk by chunk (the whole-file
+// reader then serves it). They throw InputError, as read_cloud does, for what the header already shows.
+std::unique_ptr<CloudReader::Impl> make_ply_reader(const std::filesystem::path& path, const ReadOptions& options);
+std::unique_ptr<CloudReader::Impl> make_pcd_reader(const std::filesystem::path& path, const ReadOptions& options);
+std::unique_ptr<CloudReader::Impl> make_las_reader(const std::filesystem::path& path, const ReadOptions& options);
+
+/// Refuses a file whose first bytes say it is another format than its extension (as read_cloud does).
+void sniff(const std::filesystem::path& path, CloudFormat claimed);
 
 std::unique_ptr<CloudReader::Impl> make_whole_file_reader(const std::filesystem::path& path, const ReadOptions& options);
 std::unique_ptr<CloudWriter::Impl> make_whole_file_writer(const std::filesystem::path& path, const PointCloud& layout,
