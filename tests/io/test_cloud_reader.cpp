@@ -86,8 +86,9 @@ void expect_chunks_are_whole(const std::filesystem::path& path, std::size_t max,
     EXPECT_FALSE(reader.next(chunk, max)) << "a reader at its end gives more";
     EXPECT_EQ(reader.dropped_invalid(), whole.dropped_invalid);
     EXPECT_EQ(reader.dropped_flagged(), whole.dropped_flagged);
-    if (options.drop_invalid == false && whole.dropped_invalid == 0)
+    if (options.drop_invalid == false && whole.dropped_invalid == 0) {
         EXPECT_EQ(chunks, (whole.cloud.size() + max - 1) / max) << "every chunk but the last should be full";
+    }
 }
 
 void expect_chunks_are_whole(const std::filesystem::path& path, std::initializer_list<std::size_t> sizes,
