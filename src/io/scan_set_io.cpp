@@ -184,6 +184,13 @@ std::vector<Scan> scans_of(const std::filesystem::path& file, const CloudFile& p
 
 }  // namespace
 
+void apply_viewpoints(std::vector<Scan>& scans, const std::filesystem::path& viewpoints_file) {
+    const auto vps = read_viewpoints(viewpoints_file);
+    if (vps.size() != scans.size())
+        throw InputError(viewpoints_file.string(), fmt::format("lists {} viewpoints for {} scans", vps.size(), scans.size()));
+    for (std::size_t k = 0; k < vps.size(); ++k) scans[k].viewpoint = vps[k];
+}
+
 ScanSet read_scan_set(const std::vector<std::filesystem::path>& files, const ScanSetOptions& options, Context& ctx) {
     if (files.empty()) throw UsageError("no input files");
     std::vector<CloudFile> parts(files.size());
@@ -223,13 +230,7 @@ ScanSet read_scan_set(const std::vector<std::filesystem::path>& files, const Sca
         set.points.append(c);
         c = PointCloud{};  // release as we go
     }
-    if (!options.viewpoints_file.empty()) {
-        const auto vps = read_viewpoints(options.viewpoints_file);
-        if (vps.size() != set.scans.size())
-            throw InputError(options.viewpoints_file.string(),
-                             fmt::format("lists {} viewpoints for {} scans", vps.size(), set.scans.size()));
-        for (std::size_t k = 0; k < vps.size(); ++k) set.scans[k].viewpoint = vps[k];
-    }
+    if (!options.viewpoints_file.empty()) apply_viewpoints(set.scans, options.viewpoints_file);
     if (!options.trajectory_file.empty()) {
         set.trajectory = read_trajectory(options.trajectory_file);
         if (!set.points.has_time())

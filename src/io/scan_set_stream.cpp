@@ -37,13 +37,7 @@ ScanSetStream::ScanSetStream(std::vector<std::filesystem::path> files, ScanSetOp
     }
     if (skeleton_.scans.size() > std::numeric_limits<std::uint16_t>::max())
         throw UsageError(fmt::format("{} scans in the input files; at most 65535 scans are supported", skeleton_.scans.size()));
-    if (!options_.viewpoints_file.empty()) {
-        const auto vps = read_viewpoints(options_.viewpoints_file);
-        if (vps.size() != skeleton_.scans.size())
-            throw InputError(options_.viewpoints_file.string(),
-                             fmt::format("lists {} viewpoints for {} scans", vps.size(), skeleton_.scans.size()));
-        for (std::size_t k = 0; k < vps.size(); ++k) skeleton_.scans[k].viewpoint = vps[k];
-    }
+    if (!options_.viewpoints_file.empty()) apply_viewpoints(skeleton_.scans, options_.viewpoints_file);
     if (!options_.trajectory_file.empty()) skeleton_.trajectory = read_trajectory(options_.trajectory_file);
 }
 

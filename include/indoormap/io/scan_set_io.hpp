@@ -21,6 +21,10 @@ void write_viewpoints_json(const std::filesystem::path& path, const std::vector<
 Trajectory read_trajectory(const std::filesystem::path& path);
 void write_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
 
+/// The viewpoints file's viewpoints, one per scan, in place of the scans' own; an InputError naming the file
+/// when it does not list exactly one per scan.
+void apply_viewpoints(std::vector<Scan>& scans, const std::filesystem::path& viewpoints_file);
+
 struct ScanSetOptions {
     ReadOptions read;
     std::filesystem::path viewpoints_file;  ///< overrides viewpoints found in the files
