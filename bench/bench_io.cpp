@@ -1,5 +1,6 @@
 // Read throughput of the point-cloud readers on a generated cloud (default 10 M points, x y z + rgb), and the
-// LAZ and E57 writers' throughput. The cloud's points are in random order: the worst case for LAZ's predictions.
+// writers' throughput (PLY, PCD and LAS binary; LAZ and E57 on one thread and on all). The cloud's points are
+// in random order: the worst case for LAZ's predictions.
 //   build/bin/bench_io [--points N] [--threads N] [google-benchmark flags, e.g. --benchmark_repetitions=5,
 //                      --benchmark_filter=e57]
 // Reports points/s ("items_per_second") per format; each file is written to a temporary folder the first time
@@ -150,6 +151,9 @@ int main(int argc, char** argv) {
     add("read/ply_binary/chunked", read_file_chunked, "cloud.ply", false);
     add("read/pcd_binary/chunked", read_file_chunked, "cloud.pcd", false);
     add("read/las_1.4/chunked", read_file_chunked, "cloud.las", false);
+    add("write/ply_binary", write_file, "written.ply", false);
+    add("write/pcd_binary", write_file, "written.pcd", false);
+    add("write/las_1.4", write_file, "written.las", false);
     for (bool one : {true, false}) {
         const std::string t = one ? "/threads:1" : "/threads:all";
         add(("read/laz_1.4" + t).c_str(), read_file, "cloud.laz", one);
