@@ -11,6 +11,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cstring>
+#include <stdexcept>
 
 namespace indoormap::io {
 
@@ -87,6 +88,22 @@ void AtomicFile::write(const void* data, std::size_t n) {
     if (n == 0) return;
     if (std::fwrite(data, 1, n, file_) != n)
         throw InputError(target_.string(), std::string("write failed: ") + std::strerror(errno));
+    size_ += n;
+}
+
+void AtomicFile::write_at(std::uint64_t offset, const void* data, std::size_t n) {
+    if (offset > size_ || n > size_ - offset) throw std::logic_error("AtomicFile::write_at: past the bytes written");
+    if (std::fflush(file_) != 0)
+        throw InputError(target_.string(), std::string("write failed: ") + std::strerror(errno));
+    const auto* p = static_cast<const char*>(data);
+    while (n > 0) {
+        const ssize_t put = ::pwrite(::fileno(file_), p, n, off_t(offset));
+        if (put < 0 && errno == EINTR) continue;
+        if (put <= 0) throw InputError(target_.string(), std::string("write failed: ") + std::strerror(errno));
+        p += put;
+        offset += std::uint64_t(put);
+        n -= std::size_t(put);
+    }
 }
 
 void AtomicFile::commit() {

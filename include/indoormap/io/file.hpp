@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <span>
@@ -48,6 +49,11 @@ public:
 
     void write(const void* data, std::size_t n);
     void write(std::string_view s) { write(s.data(), s.size()); }
+    /// Overwrite n bytes at `offset` (already written) without moving the end the next write() appends at:
+    /// for headers and offsets patched once the rest is written.
+    void write_at(std::uint64_t offset, const void* data, std::size_t n);
+    /// Bytes written so far (the offset the next write() appends at).
+    std::uint64_t size() const { return size_; }
     /// Flush, close and rename onto the target. Throws InputError on any failure.
     void commit();
 
@@ -56,6 +62,7 @@ public:
 private:
     std::filesystem::path target_, temp_;
     std::FILE* file_ = nullptr;
+    std::uint64_t size_ = 0;
     bool committed_ = false;
 };
 
