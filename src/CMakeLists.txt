@@ -39,6 +39,7 @@ add_library(indoormap_io STATIC
   io/ply.cpp
   io/record_codec.cpp
   io/record_stream.cpp
+  io/record_write.cpp
   io/scan_set_io.cpp
   io/scan_set_stream.cpp
   io/xyz.cpp)

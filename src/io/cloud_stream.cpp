@@ -105,6 +105,11 @@ std::unique_ptr<CloudWriter::Impl> make_whole_file_writer(const std::filesystem:
     return std::make_unique<WholeFileWriter>(path, layout, options);
 }
 
+void write_as_one_chunk(std::unique_ptr<CloudWriter::Impl> writer, const PointCloud& cloud) {
+    if (!cloud.empty()) writer->append(cloud);
+    writer->commit();
+}
+
 }  // namespace detail
 
 CloudReader::CloudReader(const std::filesystem::path& path, const ReadOptions& options)
@@ -119,19 +124,84 @@ std::size_t CloudReader::dropped_invalid() const { return impl_->dropped_invalid
 std::size_t CloudReader::dropped_flagged() const { return impl_->dropped_flagged; }
 bool CloudReader::streamed() const { return impl_->streamed; }
 
-CloudWriter::CloudWriter(const std::filesystem::path& path, const PointCloud& layout, std::size_t count, const Bounds&,
-                         const WriteOptions& options)
-    : impl_(detail::make_whole_file_writer(path, layout, options)) {
+namespace {
+
+// The format's streaming writer. XYZ (text rows: it could stream as PLY ascii does) and E57 (its XML section,
+// written last, names every scan's byte ranges) stay on the whole-file writer for now: their chunks are
+// gathered and written at commit, so memory grows with the cloud.
+std::unique_ptr<CloudWriter::Impl> make_writer(const std::filesystem::path& path, const PointCloud& layout,
+                                               std::size_t count, const Bounds&, const WriteOptions& options) {
+    switch (format_for_path(path)) {
+        case CloudFormat::Ply: return detail::make_ply_writer(path, layout, count, options);
+        case CloudFormat::Pcd: return detail::make_pcd_writer(path, layout, count, options);
+        case CloudFormat::Las:  // streams in the next step
+        case CloudFormat::Xyz:
+        case CloudFormat::E57: break;
+    }
+    return detail::make_whole_file_writer(path, layout, options);
+}
+
+std::string extras_of(const PointCloud& c) {
+    std::string s;
+    for (const auto& f : c.extra) s += fmt::format(" {}:{}", f.name, int(f.type));
+    return s;
+}
+
+// The fields a chunk carries, as a string to compare and to print.
+std::string fields_of(const PointCloud& c) {
+    std::string s = "x y z";
+    if (c.has_intensity()) s += " intensity";
+    if (c.has_rgb()) s += " rgb";
+    if (c.has_time()) s += " time";
+    if (c.has_scan_id()) s += " scan_id";
+    if (c.has_classification()) s += " classification";
+    return s + extras_of(c);
+}
+
+// The chunk expressed in `origin`, as PointCloud::append re-expresses the points it appends.
+PointCloud in_origin(const PointCloud& chunk, const Eigen::Vector3d& origin) {
+    PointCloud c = chunk;
+    const Eigen::Vector3d shift = chunk.origin - origin;
+    c.origin = origin;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+        c.x[i] = float(shift.x() + chunk.x[i]);
+        c.y[i] = float(shift.y() + chunk.y[i]);
+        c.z[i] = float(shift.z() + chunk.z[i]);
+    }
+    return c;
+}
+
+}  // namespace
+
+CloudWriter::CloudWriter(const std::filesystem::path& path, const PointCloud& layout, std::size_t count,
+                         const Bounds& bounds, const WriteOptions& options)
+    : impl_(make_writer(path, layout, count, bounds, options)) {
     impl_->count = count;
+    impl_->origin = layout.origin;
+    impl_->extras = extras_of(layout);
+    if (!layout.empty()) impl_->fields = fields_of(layout);
 }
 CloudWriter::~CloudWriter() = default;
 void CloudWriter::append(const PointCloud& chunk) {
+    if (impl_->committed) throw std::logic_error("CloudWriter: append after commit");
     impl_->appended += chunk.size();
     if (impl_->appended > impl_->count)
         throw std::logic_error(fmt::format("CloudWriter: {} points appended, more than the {} announced", impl_->appended, impl_->count));
-    impl_->append(chunk);
+    if (chunk.empty()) return;
+    chunk.check_consistent();
+    const std::string fields = fields_of(chunk);
+    if (extras_of(chunk) != impl_->extras)
+        throw std::logic_error(fmt::format("CloudWriter: a chunk's fields ({}) lack or add extra fields of the layout's ({})",
+                                           fields, impl_->extras));
+    if (impl_->fields.empty()) impl_->fields = fields;
+    if (fields != impl_->fields)
+        throw std::logic_error(fmt::format("CloudWriter: a chunk's fields ({}) differ from the first chunk's ({})", fields,
+                                           impl_->fields));
+    if (chunk.origin == impl_->origin) impl_->append(chunk);
+    else impl_->append(in_origin(chunk, impl_->origin));
 }
 void CloudWriter::commit() {
+    if (impl_->committed) throw std::logic_error("CloudWriter: committed twice");
     if (impl_->appended != impl_->count)
         throw std::logic_error(fmt::format("CloudWriter: {} points appended of the {} announced", impl_->appended, impl_->count));
     impl_->commit();

@@ -274,12 +274,12 @@ std::unique_ptr<CloudReader::Impl> make_pcd_reader(const std::filesystem::path& 
 
 }  // namespace detail
 
-void write_pcd(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options) {
-    std::size_t record_size = 0;
-    auto cols = columns_for_cloud(cloud, record_size);
-    // PCL stores colour as one packed field "rgb" (0x00RRGGBB in a float's bits).
+namespace {
+
+// PCL stores colour as one packed field "rgb" (0x00RRGGBB in a float's bits).
+std::vector<Column> pcd_columns_for(const PointCloud& fields, std::size_t& record_size) {
     std::vector<Column> pcd_cols;
-    for (const auto& c : cols) {
+    for (const auto& c : columns_for_cloud(fields, record_size)) {
         if (c.target == Target::Green || c.target == Target::Blue) continue;
         if (c.target == Target::Red) pcd_cols.push_back({"rgb", ScalarType::Float32, 0, Target::RgbPacked});
         else pcd_cols.push_back(c);
@@ -289,7 +289,10 @@ void write_pcd(const std::filesystem::path& path, const PointCloud& cloud, const
         c.offset = record_size;
         record_size += size_of(c.type);
     }
-    const bool ascii = options.encoding == Encoding::Ascii;
+    return pcd_cols;
+}
+
+std::string pcd_header(const std::vector<Column>& pcd_cols, std::size_t count, const WriteOptions& options) {
     std::string names, sizes, types, counts;
     for (const auto& c : pcd_cols) {
         names += " " + c.name;
@@ -302,14 +305,26 @@ void write_pcd(const std::filesystem::path& path, const PointCloud& cloud, const
     const Viewpoint vp = options.viewpoint.value_or(Viewpoint{});
     std::string header = "# .PCD v0.7 - Point Cloud Data file format (written by indoormap)\nVERSION 0.7\n";
     header += "FIELDS" + names + "\nSIZE" + sizes + "\nTYPE" + types + "\nCOUNT" + counts + "\n";
-    header += fmt::format("WIDTH {}\nHEIGHT 1\nVIEWPOINT {} {} {} {} {} {} {}\nPOINTS {}\nDATA {}\n", cloud.size(),
+    header += fmt::format("WIDTH {}\nHEIGHT 1\nVIEWPOINT {} {} {} {} {} {} {}\nPOINTS {}\nDATA {}\n", count,
                           vp.position.x(), vp.position.y(), vp.position.z(), vp.orientation.w(), vp.orientation.x(),
-                          vp.orientation.y(), vp.orientation.z(), cloud.size(), ascii ? "ascii" : "binary");
-    AtomicFile f(path);
-    f.write(header);
-    if (ascii) write_text_rows(f, cloud, pcd_cols);
-    else write_binary_records(f, cloud, pcd_cols, record_size);
-    f.commit();
+                          vp.orientation.y(), vp.orientation.z(), count,
+                          options.encoding == Encoding::Ascii ? "ascii" : "binary");
+    return header;
+}
+
+}  // namespace
+
+namespace detail {
+
+std::unique_ptr<CloudWriter::Impl> make_pcd_writer(const std::filesystem::path& path, const PointCloud& layout,
+                                                   std::size_t count, const WriteOptions& options) {
+    return make_record_writer(path, layout, count, options, {pcd_columns_for, pcd_header});
+}
+
+}  // namespace detail
+
+void write_pcd(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options) {
+    write_as_one_chunk(make_pcd_writer(path, cloud.slice(0, 0), cloud.size(), options), cloud);
 }
 
 }  // namespace indoormap::io

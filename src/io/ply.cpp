@@ -317,12 +317,11 @@ std::unique_ptr<CloudReader::Impl> make_ply_reader(const std::filesystem::path& 
 
 }  // namespace detail
 
-void write_ply(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options) {
-    std::size_t record_size = 0;
-    const auto cols = columns_for_cloud(cloud, record_size);
-    const bool ascii = options.encoding == Encoding::Ascii;
+namespace {
+
+std::string ply_header(const std::vector<Column>& cols, std::size_t count, const WriteOptions& options) {
     std::string header = "ply\n";
-    header += ascii ? "format ascii 1.0\n" : "format binary_little_endian 1.0\n";
+    header += options.encoding == Encoding::Ascii ? "format ascii 1.0\n" : "format binary_little_endian 1.0\n";
     header += "comment written by indoormap\n";
     if (options.viewpoint) {
         const auto& v = *options.viewpoint;
@@ -330,15 +329,25 @@ void write_ply(const std::filesystem::path& path, const PointCloud& cloud, const
                               v.position.z(), v.orientation.w(), v.orientation.x(), v.orientation.y(),
                               v.orientation.z());
     }
-    header += fmt::format("element vertex {}\n", cloud.size());
+    header += fmt::format("element vertex {}\n", count);
     for (const auto& c : cols) header += fmt::format("property {} {}\n", ply_type_name(c.type), c.name);
     header += "end_header\n";
+    return header;
+}
 
-    AtomicFile f(path);
-    f.write(header);
-    if (ascii) write_text_rows(f, cloud, cols);
-    else write_binary_records(f, cloud, cols, record_size);
-    f.commit();
+}  // namespace
+
+namespace detail {
+
+std::unique_ptr<CloudWriter::Impl> make_ply_writer(const std::filesystem::path& path, const PointCloud& layout,
+                                                   std::size_t count, const WriteOptions& options) {
+    return make_record_writer(path, layout, count, options, {columns_for_cloud, ply_header});
+}
+
+}  // namespace detail
+
+void write_ply(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options) {
+    write_as_one_chunk(make_ply_writer(path, cloud.slice(0, 0), cloud.size(), options), cloud);
 }
 
 }  // namespace indoormap::io

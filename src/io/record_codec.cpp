@@ -296,7 +296,7 @@ void write_text_rows(AtomicFile& f, const PointCloud& cloud, const std::vector<C
 
 void write_binary_records(AtomicFile& f, const PointCloud& cloud, const std::vector<Column>& columns, std::size_t record_size) {
     constexpr std::size_t chunk = 1 << 16;
-    std::vector<std::byte> buf(chunk * record_size);
+    std::vector<std::byte> buf(std::min(chunk, cloud.size()) * record_size);
     for (std::size_t first = 0; first < cloud.size(); first += chunk) {
         const std::size_t n = std::min(chunk, cloud.size() - first);
         encode_records(cloud, columns, record_size, first, n, buf.data());

@@ -4,6 +4,7 @@
 
 #include "binary.hpp"
 #include "indoormap/io/file.hpp"
+#include "stream_impl.hpp"
 
 #include <charconv>
 #include <string>
@@ -67,5 +68,18 @@ void write_text_rows(AtomicFile& f, const PointCloud& cloud, const std::vector<C
 
 /// Write every point as a binary record (host little endian) in chunks.
 void write_binary_records(AtomicFile& f, const PointCloud& cloud, const std::vector<Column>& columns, std::size_t record_size);
+
+/// A format whose file is a text header, then one record per point (PLY, PCD).
+struct RecordFileFormat {
+    /// The columns written for a cloud of these fields, offsets filled for a packed record of record_size bytes.
+    std::vector<Column> (*columns)(const PointCloud& fields, std::size_t& record_size);
+    /// The header for `count` points of these columns.
+    std::string (*header)(const std::vector<Column>& columns, std::size_t count, const WriteOptions& options);
+};
+
+/// The format's streaming writer (record_write.cpp): binary records, or text rows for Encoding::Ascii.
+std::unique_ptr<CloudWriter::Impl> make_record_writer(const std::filesystem::path& path, const PointCloud& layout,
+                                                      std::size_t count, const WriteOptions& options,
+                                                      RecordFileFormat format);
 
 }  // namespace indoormap::io::detail

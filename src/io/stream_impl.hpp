@@ -1,10 +1,12 @@
 // Internal: the implementations behind CloudReader and CloudWriter. A format that streams provides its own
 // (make_*_reader / make_*_writer); the others use the whole-file ones (read everything, hand out slices;
-// gather everything, write at commit).
+// gather everything, write at commit). A streaming writer is also the format's write_cloud (write_as_one_chunk),
+// so a format has one writer.
 #pragma once
 
 #include "indoormap/io/cloud_stream.hpp"
 
+#include <memory>
 #include <string>
 
 namespace indoormap::io {
@@ -20,7 +22,11 @@ struct CloudReader::Impl {
 struct CloudWriter::Impl {
     std::size_t count = 0, appended = 0;
     bool streamed = false, committed = false;
+    Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< the layout's: every chunk reaches append() in it
+    std::string extras;                                ///< the layout's extra fields (fields_of's form)
+    std::string fields;  ///< the layout's fields, or the first chunk with points' for a layout without points
     virtual ~Impl() = default;
+    /// A chunk with points, expressed in `origin`, with the fields of the first one (checked by CloudWriter).
     virtual void append(const PointCloud& chunk) = 0;
     virtual void commit() = 0;
 };
@@ -72,6 +78,17 @@ void sniff(const std::filesystem::path& path, CloudFormat claimed);
 std::unique_ptr<CloudReader::Impl> make_whole_file_reader(const std::filesystem::path& path, const ReadOptions& options);
 std::unique_ptr<CloudWriter::Impl> make_whole_file_writer(const std::filesystem::path& path, const PointCloud& layout,
                                                           const WriteOptions& options);
+
+// The streaming writers. Each one writes its header when the first chunk with points shows the fields (or at
+// commit, from the layout, when no point comes), then every chunk as it is appended. Only the fields and the
+// origin of `layout` are used.
+std::unique_ptr<CloudWriter::Impl> make_ply_writer(const std::filesystem::path& path, const PointCloud& layout,
+                                                   std::size_t count, const WriteOptions& options);  // ply.cpp
+std::unique_ptr<CloudWriter::Impl> make_pcd_writer(const std::filesystem::path& path, const PointCloud& layout,
+                                                   std::size_t count, const WriteOptions& options);  // pcd.cpp
+
+/// write_cloud through a format's streaming writer: the whole cloud as one chunk, then commit.
+void write_as_one_chunk(std::unique_ptr<CloudWriter::Impl> writer, const PointCloud& cloud);
 
 }  // namespace detail
 }  // namespace indoormap::io

@@ -51,21 +51,27 @@ private:
 
 class CloudWriter {
 public:
-    /// Opens a temporary file beside `path`. `layout`: a cloud with the fields (and origin) every chunk will have,
-    /// its points not written (give it a point: a cloud without points has no optional fields, only extra ones);
-    /// `count`: the points that will be appended; `bounds`: their world bounds (LAS header and offsets).
+    /// Opens a temporary file beside `path` (nothing is at `path` until commit). `layout`: a cloud with the fields
+    /// and the origin every chunk is written with, its points not written (give it a point: a cloud without points
+    /// has no optional fields, only extra ones, and then the first chunk with points settles the optional fields);
+    /// `count`: the points that will be appended; `bounds`: their world bounds, as cloud.bounds() gives them for
+    /// their concatenation in the layout's origin (LAS and LAZ: the header's offsets and bounds).
+    /// Throws InputError when the file cannot be created.
     CloudWriter(const std::filesystem::path& path, const PointCloud& layout, std::size_t count, const Bounds& bounds,
                 const WriteOptions& options = {});
     ~CloudWriter();  ///< removes the temporary file unless committed
     CloudWriter(const CloudWriter&) = delete;
     CloudWriter& operator=(const CloudWriter&) = delete;
 
-    /// Append points (fields as the layout's, any origin: coordinates are re-expressed in the layout's).
+    /// Append points, in any origin: coordinates are re-expressed in the layout's, as PointCloud::append does.
+    /// Every chunk with points must have the layout's fields (a layout without points: its extra fields and the
+    /// first chunk's optional ones), else std::logic_error; a chunk without points may have any.
     void append(const PointCloud& chunk);
     /// Finishes the file and renames it into place. Throws std::logic_error when fewer or more than `count`
-    /// points were appended.
+    /// points were appended. The file then holds the bytes write_cloud writes for the chunks' concatenation.
     void commit();
-    /// True when the format is written chunk by chunk; false when the chunks are gathered and written at commit.
+    /// True when the format is written chunk by chunk (PLY, PCD: memory stays within a few chunks); false when
+    /// the chunks are gathered and written at commit (LAS, LAZ, XYZ, E57).
     bool streamed() const;
 
     struct Impl;
