@@ -25,6 +25,7 @@ add_library(indoormap_io STATIC
   io/json_io.cpp
   io/las.cpp
   io/las_stream.cpp
+  io/las_write.cpp
   io/laz.cpp
   io/laz_arith.cpp
   io/laz_chunks.cpp

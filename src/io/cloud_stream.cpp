@@ -130,11 +130,11 @@ namespace {
 // written last, names every scan's byte ranges) stay on the whole-file writer for now: their chunks are
 // gathered and written at commit, so memory grows with the cloud.
 std::unique_ptr<CloudWriter::Impl> make_writer(const std::filesystem::path& path, const PointCloud& layout,
-                                               std::size_t count, const Bounds&, const WriteOptions& options) {
+                                               std::size_t count, const Bounds& bounds, const WriteOptions& options) {
     switch (format_for_path(path)) {
         case CloudFormat::Ply: return detail::make_ply_writer(path, layout, count, options);
         case CloudFormat::Pcd: return detail::make_pcd_writer(path, layout, count, options);
-        case CloudFormat::Las:  // streams in the next step
+        case CloudFormat::Las: return detail::make_las_writer(path, layout, count, bounds, options);
         case CloudFormat::Xyz:
         case CloudFormat::E57: break;
     }

@@ -1,8 +1,8 @@
 // LAS 1.0–1.4, point data record formats 0–10, read natively (no LAS library is packaged for Debian 12).
 // Kept: coordinates (scale/offset applied), intensity, classification, GPS time, RGB (16-bit scaled to 8),
 // point source id (as scan_id when any is non-zero) and "extra bytes" fields (LAS 1.4 VLR 4) as extras.
-// Written: LAS 1.4, format 6 (or 7 with colour), extras as documented extra bytes; to a .laz path the same
-// records LAZ-compressed (laz_write.cpp).
+// Written by las_write.cpp: LAS 1.4, format 6 (or 7 with colour), extras as documented extra bytes; to a .laz
+// path the same records LAZ-compressed (laz_write.cpp).
 // A file whose points are LAZ-compressed is handed to the LAZ decoder (laz.cpp) after its header is parsed.
 #include "binary.hpp"
 #include "las_internal.hpp"
@@ -59,20 +59,6 @@ std::optional<ScalarType> extra_bytes_type(int data_type) {
         case 10: return ScalarType::Float64;
         default: return std::nullopt;  // 64-bit integers and deprecated arrays are skipped
     }
-}
-
-int extra_bytes_code(ScalarType t) {
-    switch (t) {
-        case ScalarType::UInt8: return 1;
-        case ScalarType::Int8: return 2;
-        case ScalarType::UInt16: return 3;
-        case ScalarType::Int16: return 4;
-        case ScalarType::UInt32: return 5;
-        case ScalarType::Int32: return 6;
-        case ScalarType::Float32: return 9;
-        case ScalarType::Float64: return 10;
-    }
-    return 9;
 }
 
 template <class T>
@@ -302,106 +288,6 @@ CloudFile LasCloudBuilder::finish(const std::string& path, const ReadOptions& op
     return out;
 }
 
-LasLayoutOut las_layout_for(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options) {
-    LasLayoutOut l;
-    l.format = cloud.has_rgb() ? 7 : 6;
-    std::size_t extra_size = 0;
-    for (const auto& f : cloud.extra) extra_size += size_of(f.type);
-    l.record_length = kLasBaseSize[std::size_t(l.format)] + extra_size;
-    if (l.record_length > 65535) throw InputError(path.string(), "too many extra fields for one LAS point record");
-    l.scale = options.las_scale_m;
-    if (!(l.scale > 0)) throw UsageError("LAS scale must be positive");
-    const Bounds b = cloud.bounds();
-    l.offset = cloud.origin;
-    if (!b.empty())
-        for (int k = 0; k < 3; ++k) l.offset[k] = std::floor(b.min[k]);
-    if (!b.empty())
-        for (int k = 0; k < 3; ++k)
-            if ((b.max[k] - l.offset[k]) / l.scale > 2147483647.0)
-                throw InputError(path.string(), fmt::format("extent {:.1f} m does not fit LAS integers at scale {} m",
-                                                            b.max[k] - l.offset[k], l.scale));
-    return l;
-}
-
-std::vector<std::byte> las_header_bytes(const PointCloud& cloud, const LasLayoutOut& l,
-                                        const std::vector<std::byte>& extra_vlr, bool compressed) {
-    const Bounds b = cloud.bounds();
-    const std::size_t eb_vlr_size = cloud.extra.empty() ? 0 : 54 + 192 * cloud.extra.size();
-    const std::size_t point_offset = 375 + eb_vlr_size + extra_vlr.size();
-    std::vector<std::byte> header(point_offset, std::byte{0});
-    std::byte* h = header.data();
-    std::memcpy(h, "LASF", 4);
-    store<std::uint16_t>(h + 6, 16);  // global encoding: WKT bit, required for formats 6-10
-    h[24] = std::byte{1};
-    h[25] = std::byte{4};
-    std::memcpy(h + 26, "indoormap", 9);
-    std::memcpy(h + 58, "indoormap", 9);
-    store<std::uint16_t>(h + 94, 375);
-    store<std::uint32_t>(h + 96, std::uint32_t(point_offset));
-    store<std::uint32_t>(h + 100, std::uint32_t((cloud.extra.empty() ? 0 : 1) + (extra_vlr.empty() ? 0 : 1)));
-    h[104] = std::byte(l.format | (compressed ? 0x80 : 0));
-    store<std::uint16_t>(h + 105, std::uint16_t(l.record_length));
-    store<std::uint32_t>(h + 107, 0);  // legacy count must be 0 for formats 6-10
-    for (int k = 0; k < 3; ++k) {
-        store<double>(h + 131 + 8 * k, l.scale);
-        store<double>(h + 155 + 8 * k, l.offset[k]);
-    }
-    const double mx[3] = {b.empty() ? 0 : b.max.x(), b.empty() ? 0 : b.max.y(), b.empty() ? 0 : b.max.z()};
-    const double mn[3] = {b.empty() ? 0 : b.min.x(), b.empty() ? 0 : b.min.y(), b.empty() ? 0 : b.min.z()};
-    for (int k = 0; k < 3; ++k) {
-        store<double>(h + 179 + 16 * k, mx[k]);
-        store<double>(h + 187 + 16 * k, mn[k]);
-    }
-    store<std::uint64_t>(h + 247, cloud.size());
-    store<std::uint64_t>(h + 255, cloud.size());  // all points are first returns
-    std::byte* v = h + 375;
-    if (!cloud.extra.empty()) {
-        std::memcpy(v + 2, "LASF_Spec", 9);
-        store<std::uint16_t>(v + 18, 4);
-        store<std::uint16_t>(v + 20, std::uint16_t(192 * cloud.extra.size()));
-        std::memcpy(v + 22, "extra bytes", 11);
-        for (std::size_t k = 0; k < cloud.extra.size(); ++k) {
-            std::byte* q = v + 54 + 192 * k;
-            q[2] = std::byte(extra_bytes_code(cloud.extra[k].type));
-            const std::string& name = cloud.extra[k].name;
-            std::memcpy(q + 4, name.data(), std::min<std::size_t>(name.size(), 31));
-        }
-        v += eb_vlr_size;
-    }
-    if (!extra_vlr.empty()) std::memcpy(v, extra_vlr.data(), extra_vlr.size());
-    return header;
-}
-
-void las_encode_records(const PointCloud& cloud, const LasLayoutOut& l, std::size_t first, std::size_t n,
-                        std::byte* out) {
-    const double s = l.scale;
-    const std::size_t record = l.record_length;
-    const Eigen::Vector3d rel = (cloud.origin - l.offset) / s;
-    std::fill(out, out + n * record, std::byte{0});
-    for (std::size_t j = 0; j < n; ++j) {
-        const std::size_t i = first + j;
-        std::byte* p = out + j * record;
-        store<std::int32_t>(p, std::int32_t(std::llround(rel.x() + double(cloud.x[i]) / s)));
-        store<std::int32_t>(p + 4, std::int32_t(std::llround(rel.y() + double(cloud.y[i]) / s)));
-        store<std::int32_t>(p + 8, std::int32_t(std::llround(rel.z() + double(cloud.z[i]) / s)));
-        if (cloud.has_intensity()) store_as(p + 12, ScalarType::UInt16, cloud.intensity[i]);
-        p[14] = std::byte{0x11};  // return 1 of 1
-        if (cloud.has_classification()) p[16] = std::byte(cloud.classification[i]);
-        if (cloud.has_scan_id()) store<std::uint16_t>(p + 20, cloud.scan_id[i]);
-        if (cloud.has_time()) store<double>(p + 22, cloud.time[i]);
-        if (cloud.has_rgb()) {
-            store<std::uint16_t>(p + 30, std::uint16_t(cloud.rgb[i].r * 257));
-            store<std::uint16_t>(p + 32, std::uint16_t(cloud.rgb[i].g * 257));
-            store<std::uint16_t>(p + 34, std::uint16_t(cloud.rgb[i].b * 257));
-        }
-        std::size_t eo = kLasBaseSize[std::size_t(l.format)];
-        for (const auto& e : cloud.extra) {
-            store_as(p + eo, e.type, e.values[i]);
-            eo += size_of(e.type);
-        }
-    }
-}
-
 }  // namespace detail
 
 CloudFile read_las(const std::filesystem::path& fspath, const ReadOptions& options) {
@@ -416,22 +302,6 @@ CloudFile read_las(const std::filesystem::path& fspath, const ReadOptions& optio
     for_each_record_block(file, h.point_offset, h.record_length, n,
                           [&](const std::byte* recs, std::size_t first, std::size_t count) { builder.add(recs, first, count); });
     return builder.finish(file.path(), options, fmt::format("LAS {}.{} format {}", h.major, h.minor, h.format));
-}
-
-void write_las(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options) {
-    if (lower_extension(path) == "laz") return write_laz_points(path, cloud, options);
-    const LasLayoutOut layout = las_layout_for(path, cloud, options);
-    const std::vector<std::byte> header = las_header_bytes(cloud, layout, {}, false);
-    AtomicFile f(path);
-    f.write(header.data(), header.size());
-    constexpr std::size_t chunk = 1 << 16;
-    std::vector<std::byte> buf(chunk * layout.record_length);
-    for (std::size_t first = 0; first < cloud.size(); first += chunk) {
-        const std::size_t n = std::min(chunk, cloud.size() - first);
-        las_encode_records(cloud, layout, first, n, buf.data());
-        f.write(buf.data(), n * layout.record_length);
-    }
-    f.commit();
 }
 
 }  // namespace indoormap::io

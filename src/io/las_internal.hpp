@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <memory>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -143,23 +144,40 @@ private:
 /// Decode the compressed points of a LAZ file (laz.cpp). Throws InputError naming the file.
 CloudFile read_laz_points(const MappedFile& file, const LasHeader& header, const ReadOptions& options);
 
-/// Write the cloud as LAZ (laz_write.cpp): LAS 1.4 format 6/7 records, layered compression.
-void write_laz_points(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options);
-
-/// What the LAS writer puts in a file: a LAS 1.4 header of format 6 (7 with colour) with its VLRs, and the
-/// cloud's points as records of that format.
+/// What the LAS writer (las_write.cpp) puts in a file: a LAS 1.4 header of format 6 (7 with colour) with its
+/// VLRs, and the points as records of that format.
 struct LasLayoutOut {
     int format = 6;
     std::size_t record_length = 30;
     double scale = 0.001;
     Eigen::Vector3d offset = Eigen::Vector3d::Zero();
 };
-LasLayoutOut las_layout_for(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options);
-/// The header and VLRs; `extra_vlr` (the laszip VLR for LAZ) is appended after the extra-bytes VLR.
-std::vector<std::byte> las_header_bytes(const PointCloud& cloud, const LasLayoutOut& layout,
-                                        const std::vector<std::byte>& extra_vlr, bool compressed);
+/// The layout for points of these fields (any cloud with them: rgb picks the format, extras the record length)
+/// within `bounds`: the offsets are the bounds' floor, `fields.origin` when there are none.
+LasLayoutOut las_layout_for(const std::filesystem::path& path, const PointCloud& fields, const Bounds& bounds,
+                            const WriteOptions& options);
+/// The header and VLRs for `count` points within `bounds`; `extra_vlr` (the laszip VLR for LAZ) is appended
+/// after the extra-bytes VLR.
+std::vector<std::byte> las_header_bytes(const PointCloud& fields, const LasLayoutOut& layout, std::size_t count,
+                                        const Bounds& bounds, const std::vector<std::byte>& extra_vlr, bool compressed);
 /// Records for points [first, first + n) into `out` (n * record_length bytes).
 void las_encode_records(const PointCloud& cloud, const LasLayoutOut& layout, std::size_t first, std::size_t n,
                         std::byte* out);
+
+/// Where the LAS writer's points go after the header: records straight to the file, or LAZ-compressed.
+class LasPointSink {
+public:
+    virtual ~LasPointSink() = default;
+    /// A chunk's points (in the writer's origin, the layout's fields).
+    virtual void add(const PointCloud& chunk) = 0;
+    /// Whatever is still held, and whatever follows the points.
+    virtual void finish() = 0;
+};
+
+/// LAZ (laz_write.cpp): the "laszip encoded" VLR the header carries for this layout.
+std::vector<std::byte> laszip_vlr_for(const LasLayoutOut& layout);
+/// LAZ: the sink for `count` points, made once the header is written (it writes the chunk table's offset,
+/// patched by finish()). The records are compressed in chunks of 50,000 points, a batch of chunks at a time.
+std::unique_ptr<LasPointSink> make_laz_sink(const LasLayoutOut& layout, std::size_t count, AtomicFile& file);
 
 }  // namespace indoormap::io::detail

@@ -86,6 +86,9 @@ std::unique_ptr<CloudWriter::Impl> make_ply_writer(const std::filesystem::path& 
                                                    std::size_t count, const WriteOptions& options);  // ply.cpp
 std::unique_ptr<CloudWriter::Impl> make_pcd_writer(const std::filesystem::path& path, const PointCloud& layout,
                                                    std::size_t count, const WriteOptions& options);  // pcd.cpp
+/// LAS, or LAZ for a .laz path (las_write.cpp).
+std::unique_ptr<CloudWriter::Impl> make_las_writer(const std::filesystem::path& path, const PointCloud& layout,
+                                                   std::size_t count, const Bounds& bounds, const WriteOptions& options);
 
 /// write_cloud through a format's streaming writer: the whole cloud as one chunk, then commit.
 void write_as_one_chunk(std::unique_ptr<CloudWriter::Impl> writer, const PointCloud& cloud);

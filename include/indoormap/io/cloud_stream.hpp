@@ -55,7 +55,8 @@ public:
     /// and the origin every chunk is written with, its points not written (give it a point: a cloud without points
     /// has no optional fields, only extra ones, and then the first chunk with points settles the optional fields);
     /// `count`: the points that will be appended; `bounds`: their world bounds, as cloud.bounds() gives them for
-    /// their concatenation in the layout's origin (LAS and LAZ: the header's offsets and bounds).
+    /// their concatenation in the layout's origin (LAS and LAZ: the header's offsets come from them, its bounds
+    /// from the points; other formats ignore them).
     /// Throws InputError when the file cannot be created.
     CloudWriter(const std::filesystem::path& path, const PointCloud& layout, std::size_t count, const Bounds& bounds,
                 const WriteOptions& options = {});
@@ -65,13 +66,14 @@ public:
 
     /// Append points, in any origin: coordinates are re-expressed in the layout's, as PointCloud::append does.
     /// Every chunk with points must have the layout's fields (a layout without points: its extra fields and the
-    /// first chunk's optional ones), else std::logic_error; a chunk without points may have any.
+    /// first chunk's optional ones), else std::logic_error; a chunk without points may have any. LAS/LAZ:
+    /// std::logic_error for a point outside `bounds`.
     void append(const PointCloud& chunk);
     /// Finishes the file and renames it into place. Throws std::logic_error when fewer or more than `count`
     /// points were appended. The file then holds the bytes write_cloud writes for the chunks' concatenation.
     void commit();
-    /// True when the format is written chunk by chunk (PLY, PCD: memory stays within a few chunks); false when
-    /// the chunks are gathered and written at commit (LAS, LAZ, XYZ, E57).
+    /// True when the format is written chunk by chunk (PLY, PCD, LAS, LAZ: memory stays within a few chunks);
+    /// false when the chunks are gathered and written at commit (XYZ, E57).
     bool streamed() const;
 
     struct Impl;
