@@ -21,6 +21,7 @@ indoormap_test(test_core
 indoormap_test(test_io
   SOURCES io/test_roundtrip.cpp io/test_handmade.cpp io/test_bad_input.cpp io/test_scan_set.cpp io/test_e57.cpp
           io/test_las_files.cpp io/test_laz.cpp io/test_laz_codec.cpp io/test_cloud_reader.cpp
+          io/test_cloud_writer.cpp
   LIBS indoormap_io nlohmann_json::nlohmann_json lzf)
 
 if(NOT INDOORMAP_IO_ONLY)
