@@ -184,21 +184,23 @@ CloudWriter::CloudWriter(const std::filesystem::path& path, const PointCloud& la
 CloudWriter::~CloudWriter() = default;
 void CloudWriter::append(const PointCloud& chunk) {
     if (impl_->committed) throw std::logic_error("CloudWriter: append after commit");
-    impl_->appended += chunk.size();
-    if (impl_->appended > impl_->count)
-        throw std::logic_error(fmt::format("CloudWriter: {} points appended, more than the {} announced", impl_->appended, impl_->count));
+    const std::size_t total = impl_->appended + chunk.size();
+    if (total > impl_->count)
+        throw std::logic_error(fmt::format("CloudWriter: {} points appended, more than the {} announced", total, impl_->count));
     if (chunk.empty()) return;
     chunk.check_consistent();
     const std::string fields = fields_of(chunk);
     if (extras_of(chunk) != impl_->extras)
         throw std::logic_error(fmt::format("CloudWriter: a chunk's fields ({}) lack or add extra fields of the layout's ({})",
                                            fields, impl_->extras));
-    if (impl_->fields.empty()) impl_->fields = fields;
-    if (fields != impl_->fields)
+    if (!impl_->fields.empty() && fields != impl_->fields)
         throw std::logic_error(fmt::format("CloudWriter: a chunk's fields ({}) differ from the first chunk's ({})", fields,
                                            impl_->fields));
+    impl_->fields = fields;
+    // A refused chunk is not counted: the writer holds the chunks before it, and may take another.
     if (chunk.origin == impl_->origin) impl_->append(chunk);
     else impl_->append(in_origin(chunk, impl_->origin));
+    impl_->appended = total;
 }
 void CloudWriter::commit() {
     if (impl_->committed) throw std::logic_error("CloudWriter: committed twice");

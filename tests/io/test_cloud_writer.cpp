@@ -182,7 +182,15 @@ TEST_P(Writer, WrongCountsAndFieldsThrow) {
         PointCloud no_label = cloud.slice(10, 20);
         no_label.extra.pop_back();
         EXPECT_THROW(w.append(no_label), std::logic_error);
+        w.append(cloud.slice(10, 1000));  // the refused chunks were not counted
+        EXPECT_NO_THROW(w.commit());
     }
+    EXPECT_TRUE(same_bytes(test::slurp(path), [&] {
+        io::write_cloud(dir / ("whole." + c.ext), cloud, options_for(c));
+        return test::slurp(dir / ("whole." + c.ext));
+    }()));
+    std::filesystem::remove(dir / ("whole." + c.ext));
+    std::filesystem::remove(path);
     EXPECT_FALSE(std::filesystem::exists(path));
     EXPECT_TRUE(no_file_but(dir.path(), ""));
 }
