@@ -43,9 +43,7 @@ private:
 class WholeFileWriter final : public CloudWriter::Impl {
 public:
     WholeFileWriter(const std::filesystem::path& path, const PointCloud& layout, const WriteOptions& options)
-        : path_(path), options_(options) {
-        cloud_.origin = layout.origin;  // the fields come with the chunks
-    }
+        : path_(path), cloud_(layout.slice(0, 0)), options_(options) {}  // its origin and extra fields
     void append(const PointCloud& chunk) override { cloud_.append(chunk); }
     void commit() override { write_cloud(path_, cloud_, options_); }
 

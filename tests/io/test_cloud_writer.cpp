@@ -191,8 +191,34 @@ TEST_P(Writer, WrongCountsAndFieldsThrow) {
     }()));
     std::filesystem::remove(dir / ("whole." + c.ext));
     std::filesystem::remove(path);
-    EXPECT_FALSE(std::filesystem::exists(path));
     EXPECT_TRUE(no_file_but(dir.path(), ""));
+}
+
+// A layout with points gives the fields (its points are not written): a chunk without one of them is refused,
+// and with no point appended the file still has them.
+TEST_P(Writer, LayoutWithAPoint) {
+    const Case& c = GetParam();
+    test::TempDir dir;
+    const PointCloud cloud = test::random_cloud(3000, kUtm, 41);
+    io::write_cloud(dir / ("whole." + c.ext), cloud, options_for(c));
+    {
+        io::CloudWriter w(dir / ("chunks." + c.ext), cloud.slice(2999, 3000), cloud.size(), cloud.bounds(), options_for(c));
+        PointCloud no_time = cloud.slice(0, 10);
+        no_time.time = {};
+        EXPECT_THROW(w.append(no_time), std::logic_error);
+        w.append(cloud.slice(0, 1000));
+        w.append(cloud.slice(1000, 3000));
+        w.commit();
+    }
+    EXPECT_TRUE(same_bytes(test::slurp(dir / ("chunks." + c.ext)), test::slurp(dir / ("whole." + c.ext))));
+    if (c.ext == "xyz") return;  // the whole-file writer takes the fields from the chunks, and XYZ refuses no rows
+    {
+        io::CloudWriter w(dir / ("none." + c.ext), cloud.slice(0, 1), 0, Bounds{}, options_for(c));
+        w.commit();
+    }
+    const io::CloudFile f = io::read_cloud(dir / ("none." + c.ext));
+    EXPECT_EQ(f.cloud.size(), 0u);
+    EXPECT_NE(f.cloud.find_field("label"), nullptr);
 }
 
 TEST_P(Writer, NoPointsAtAll) {
