@@ -9,14 +9,14 @@
 // Steps: e57_pages.cpp (header, page checksums), e57_xml.cpp (scans), e57_cv.cpp (packets, bit-packing);
 // this file decodes the records of every scan in parallel batches and assembles the cloud.
 #include "binary.hpp"
-#include "e57_format.hpp"
-#include "indoormap/io/cloud_io.hpp"
+#include "e57_read.hpp"
 #include "indoormap/io/file.hpp"
 
 #include <fmt/format.h>
-#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
@@ -24,33 +24,9 @@
 
 namespace indoormap::io {
 
+namespace e57 {
+
 namespace {
-
-using e57::Field;
-using e57::PagedFile;
-using e57::ScanHeader;
-
-// The prototype fields a point is made of. Spherical scans put range, azimuth, elevation in kX, kY, kZ.
-enum Role { kX, kY, kZ, kIntensity, kRed, kGreen, kBlue, kTime, kInvalid, kRoleCount };
-
-// Records decoded per task: enough to amortise the stream look-ups, few enough for the values to stay in
-// the core's cache.
-constexpr std::size_t kBatch = 8192;
-
-// Per point of the cloud while decoding: kept, or why it is dropped.
-enum PointState : std::uint8_t { kKeep = 0, kFlagged = 1, kNonFinite = 2 };
-
-struct ScanPlan {
-    const ScanHeader* header = nullptr;
-    std::string label;
-    std::array<int, kRoleCount> field{};  // prototype index per role, -1 when absent
-    bool spherical = false;
-    e57::ByteStreams streams;
-    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
-    Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-    std::size_t begin = 0;  // index of its first point in the cloud
-    bool has(Role r) const { return field[r] >= 0; }
-};
 
 int field_index(const ScanHeader& h, std::string_view name) {
     for (std::size_t k = 0; k < h.fields.size(); ++k)
@@ -89,9 +65,11 @@ ScanPlan plan_scan(const PagedFile& file, const ScanHeader& h, std::size_t index
         p.rotation = h.pose->orientation.toRotationMatrix();
         p.translation = h.pose->position;
     }
-    p.streams = e57::locate_bytestreams(file, h, p.label);
+    p.streams = locate_bytestreams(file, h, p.label);
     return p;
 }
+
+}  // namespace
 
 std::vector<ScanPlan> plan_scans(const PagedFile& file, const std::vector<ScanHeader>& headers) {
     std::vector<ScanPlan> plans;
@@ -110,11 +88,7 @@ std::vector<ScanPlan> plan_scans(const PagedFile& file, const std::vector<ScanHe
     return plans;
 }
 
-struct Scratch {
-    e57::PageWindow window;
-    std::vector<std::byte> bytes;
-    std::array<std::vector<double>, kRoleCount> values;
-};
+namespace {
 
 // Byte range of records [r0, r0 + n) in the bytestream of `f`.
 std::pair<std::uint64_t, std::uint64_t> byte_range(const Field& f, std::uint64_t r0, std::size_t n) {
@@ -124,7 +98,7 @@ std::pair<std::uint64_t, std::uint64_t> byte_range(const Field& f, std::uint64_t
 
 // Reads the file range that holds every used field's bytes of the batch at once (they lie in a few
 // consecutive packets), unless the fields' bytes lie far apart.
-const e57::PageWindow* load_window(const PagedFile& file, const ScanPlan& p, std::uint64_t r0, std::size_t n, Scratch& s) {
+const PageWindow* load_window(const PagedFile& file, const ScanPlan& p, std::uint64_t r0, std::size_t n, Scratch& s) {
     constexpr std::uint64_t kMaxWindow = std::uint64_t(8) << 20;
     std::uint64_t lo = ~std::uint64_t(0), hi = 0;
     for (int r = 0; r < kRoleCount; ++r) {
@@ -132,7 +106,7 @@ const e57::PageWindow* load_window(const PagedFile& file, const ScanPlan& p, std
         const auto k = std::size_t(p.field[r]);
         const auto [b0, b1] = byte_range(p.header->fields[k], r0, n);
         if (b1 == b0) continue;
-        const auto [l0, l1] = e57::stream_span(p.streams.pieces[k], b0, std::size_t(b1 - b0));
+        const auto [l0, l1] = stream_span(p.streams.pieces[k], b0, std::size_t(b1 - b0));
         lo = std::min(lo, l0);
         hi = std::max(hi, l1);
     }
@@ -144,20 +118,20 @@ const e57::PageWindow* load_window(const PagedFile& file, const ScanPlan& p, std
 // Decodes records [r0, r0 + n) of the field playing `role` into s.values[role]. Double Floats are the
 // values' own bytes on a little-endian host: they are copied there straight from the pages.
 void decode_role(const PagedFile& file, const ScanPlan& p, Role role, std::uint64_t r0, std::size_t n, Scratch& s,
-                 const e57::PageWindow* window = nullptr) {
+                 const PageWindow* window = nullptr) {
     const Field& f = p.header->fields[std::size_t(p.field[role])];
     const auto& pieces = p.streams.pieces[std::size_t(p.field[role])];
     const auto [byte0, byte1] = byte_range(f, r0, n);
     const std::size_t len = std::size_t(byte1 - byte0);
     s.values[role].resize(n);
-    if (std::endian::native == std::endian::little && f.kind == e57::FieldKind::Float && f.bits == 64) {
-        e57::copy_stream(file, pieces, byte0, len, reinterpret_cast<std::byte*>(s.values[role].data()), window);
+    if (std::endian::native == std::endian::little && f.kind == FieldKind::Float && f.bits == 64) {
+        copy_stream(file, pieces, byte0, len, reinterpret_cast<std::byte*>(s.values[role].data()), window);
         return;
     }
     s.bytes.resize(len + 16);
     std::memset(s.bytes.data() + len, 0, 16);  // decode_values reads up to 8 bytes past the last value
-    e57::copy_stream(file, pieces, byte0, len, s.bytes.data(), window);
-    e57::decode_values(f, s.bytes.data(), unsigned(r0 * f.bits % 8), n, s.values[role].data());
+    copy_stream(file, pieces, byte0, len, s.bytes.data(), window);
+    decode_values(f, s.bytes.data(), unsigned(r0 * f.bits % 8), n, s.values[role].data());
 }
 
 // Colour from its limits to 8 bits. Integer ranges keep the top 8 bits (0..65535 -> v >> 8, as the LAS
@@ -247,19 +221,59 @@ void copy_attributes(const ScanPlan& p, const Scratch& s, std::size_t n, std::si
     }
 }
 
-// Decodes records [r0, r0 + n) of one scan into the cloud, in the cloud's local frame.
-void decode_batch(const PagedFile& file, const ScanPlan& p, std::uint64_t r0, std::size_t n, const Eigen::Vector3d& origin,
-                  Scratch& s, PointCloud& cloud, std::uint8_t* state) {
-    const e57::PageWindow* window = load_window(file, p, r0, n, s);
+// Decodes records [r0, r0 + n) of one scan into points [at, at + n) of the cloud, in the cloud's local frame.
+void decode_batch(const PagedFile& file, const ScanPlan& p, std::uint64_t r0, std::size_t n, std::size_t at, Scratch& s,
+                  PointCloud& cloud, std::uint8_t* state) {
+    const PageWindow* window = load_window(file, p, r0, n, s);
     for (int r = 0; r < kRoleCount; ++r)
         if (p.has(Role(r))) decode_role(file, p, Role(r), r0, n, s, window);
-    const std::size_t first = p.begin + std::size_t(r0);
-    place_points(p, s, n, p.translation - origin, first, cloud);
-    mark_points(p, s, n, first, cloud, state + first);
-    copy_attributes(p, s, n, first, cloud);
+    place_points(p, s, n, p.translation - cloud.origin, at, cloud);
+    mark_points(p, s, n, at, cloud, state + at);
+    copy_attributes(p, s, n, at, cloud);
 }
 
-// The cloud's origin from its first point (see local_origin_for), so far-off coordinates keep float precision.
+// The states of records [r0, r0 + n) of one scan: from its invalid-state field alone, or with `coordinates`
+// placed as decode_batch places them (into the scratch's batch cloud) and tested as it tests them.
+StateCounts batch_states(const PagedFile& file, const ScanPlan& p, std::uint64_t r0, std::size_t n,
+                         const Eigen::Vector3d& origin, bool coordinates, Scratch& s) {
+    std::uint8_t state[kBatch];
+    if (coordinates) {
+        for (Role r : {kX, kY, kZ, kInvalid})
+            if (p.has(r)) decode_role(file, p, r, r0, n, s);
+        s.batch.resize_for_overwrite(n);
+        place_points(p, s, n, p.translation - origin, 0, s.batch);
+        mark_points(p, s, n, 0, s.batch, state);
+        return count_states(state, n);
+    }
+    if (!p.has(kInvalid)) return StateCounts{n, 0, 0};
+    decode_role(file, p, kInvalid, r0, n, s);
+    StateCounts c;
+    for (std::size_t i = 0; i < n; ++i) c.flagged += s.values[kInvalid][i] != 0.0;
+    c.kept = n - c.flagged;
+    return c;
+}
+
+}  // namespace
+
+std::vector<ScanHeader> read_scan_headers(const PagedFile& file) {
+    std::string xml(std::size_t(file.xml_length()), '\0');  // its length was checked against the file's
+    file.read(file.xml_offset(), xml.size(), reinterpret_cast<std::byte*>(xml.data()));
+    std::vector<ScanHeader> headers = parse_xml(xml, file.path());
+    if (headers.size() > 65535)
+        throw InputError(file.path(), fmt::format("{} scans; at most 65535 are read", headers.size()));
+    return headers;
+}
+
+std::size_t total_records(const std::vector<ScanPlan>& plans) {
+    std::size_t total = 0;
+    for (const ScanPlan& p : plans) total += std::size_t(p.header->record_count);
+    return total;
+}
+
+std::string encoding_of(const std::vector<ScanPlan>& plans) {
+    return fmt::format("E57, {} scan{}", plans.size(), plans.size() == 1 ? "" : "s");
+}
+
 Eigen::Vector3d choose_origin(const PagedFile& file, const std::vector<ScanPlan>& plans) {
     for (const ScanPlan& p : plans) {
         if (p.header->record_count == 0) continue;
@@ -271,103 +285,135 @@ Eigen::Vector3d choose_origin(const PagedFile& file, const std::vector<ScanPlan>
     return Eigen::Vector3d::Zero();
 }
 
-// Sizes the cloud for every declared record; fields some scans lack are zero for their points (fields
-// every scan has are left for the decoding to fill).
-void allocate(PointCloud& cloud, const std::vector<ScanPlan>& plans, std::size_t total) {
-    cloud.resize_for_overwrite(total);
-    const auto count = [&](Role r) {
-        return std::count_if(plans.begin(), plans.end(), [r](const ScanPlan& p) { return p.has(r); });
-    };
-    const auto size = [&](auto& field, Role r, auto zero) {
-        const auto n = std::size_t(count(r));
-        if (n == plans.size()) field.resize(total);
-        else if (n > 0) field.resize(total, zero);
-    };
-    size(cloud.intensity, kIntensity, 0.0f);
-    size(cloud.rgb, kRed, Rgb{});
-    size(cloud.time, kTime, 0.0);
-    if (plans.size() > 1) {
-        cloud.scan_id.resize(total);
-        for (std::size_t k = 0; k < plans.size(); ++k)
-            std::fill_n(cloud.scan_id.begin() + std::ptrdiff_t(plans[k].begin), plans[k].header->record_count,
-                        std::uint16_t(k));
-    }
+void allocate(PointCloud& cloud, const std::vector<ScanPlan>& plans, std::size_t n) {
+    cloud.resize_for_overwrite(n);
+    const auto any = [&](Role r) { return std::any_of(plans.begin(), plans.end(), [r](const ScanPlan& p) { return p.has(r); }); };
+    if (any(kIntensity)) cloud.intensity.resize(n);
+    if (any(kRed)) cloud.rgb.resize(n);
+    if (any(kTime)) cloud.time.resize(n);
+    if (plans.size() > 1) cloud.scan_id.resize(n);
 }
 
-void decode_all(const PagedFile& file, const std::vector<ScanPlan>& plans, PointCloud& cloud, std::uint8_t* state) {
-    struct Task {
-        std::size_t scan;
-        std::uint64_t first;
-        std::size_t count;
-    };
-    std::vector<Task> tasks;
-    for (std::size_t k = 0; k < plans.size(); ++k)
-        for (std::uint64_t r = 0; r < plans[k].header->record_count; r += kBatch)
-            tasks.push_back({k, r, std::size_t(std::min<std::uint64_t>(kBatch, plans[k].header->record_count - r))});
-    tbb::enumerable_thread_specific<Scratch> scratch;
-    // Batches write disjoint ranges of the cloud: the result does not depend on the thread count.
+void fill_scan_fields(const std::vector<ScanPlan>& plans, std::size_t k, std::size_t at, std::size_t n, PointCloud& cloud) {
+    const ScanPlan& p = plans[k];
+    const auto from = [at](auto& field) { return field.begin() + std::ptrdiff_t(at); };
+    if (cloud.has_scan_id()) std::fill_n(from(cloud.scan_id), n, std::uint16_t(k));
+    if (cloud.has_intensity() && !p.has(kIntensity)) std::fill_n(from(cloud.intensity), n, 0.0f);
+    if (cloud.has_rgb() && !p.has(kRed)) std::fill_n(from(cloud.rgb), n, Rgb{});
+    if (cloud.has_time() && !p.has(kTime)) std::fill_n(from(cloud.time), n, 0.0);
+}
+
+void add_tasks(std::size_t k, std::uint64_t first, std::size_t count, std::size_t at, std::vector<Task>& tasks) {
+    for (std::size_t d = 0; d < count; d += kBatch) tasks.push_back({k, first + d, std::min(kBatch, count - d), at + d});
+}
+
+void decode_tasks(const PagedFile& file, const std::vector<ScanPlan>& plans, const std::vector<Task>& tasks,
+                  Scratches& scratch, PointCloud& cloud, std::uint8_t* state) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tasks.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
         Scratch& s = scratch.local();
-        for (std::size_t t = r.begin(); t < r.end(); ++t)
-            decode_batch(file, plans[tasks[t].scan], tasks[t].first, tasks[t].count, cloud.origin, s, cloud, state);
+        for (std::size_t t = r.begin(); t < r.end(); ++t) {
+            const Task& task = tasks[t];
+            decode_batch(file, plans[task.scan], task.first, task.count, task.at, s, cloud, state);
+        }
     });
 }
+
+StateCounts count_states(const std::uint8_t* state, std::size_t n) {
+    StateCounts c;
+    for (std::size_t i = 0; i < n; ++i) {
+        c.kept += state[i] == kKeep;
+        c.flagged += state[i] == kFlagged;
+        c.non_finite += state[i] == kNonFinite;
+    }
+    return c;
+}
+
+StateCounts scan_states(const PagedFile& file, const ScanPlan& p, const Eigen::Vector3d& origin, bool coordinates,
+                        Scratches& scratch) {
+    const auto n = std::size_t(p.header->record_count);
+    const auto add = [](StateCounts a, const StateCounts& b) {
+        return StateCounts{a.kept + b.kept, a.flagged + b.flagged, a.non_finite + b.non_finite};
+    };
+    return tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, (n + kBatch - 1) / kBatch, 1), StateCounts{},
+        [&](const tbb::blocked_range<std::size_t>& r, StateCounts c) {
+            Scratch& s = scratch.local();
+            for (std::size_t b = r.begin(); b < r.end(); ++b) {
+                const std::size_t r0 = b * kBatch;
+                c = add(c, batch_states(file, p, r0, std::min(kBatch, n - r0), origin, coordinates, s));
+            }
+            return c;
+        },
+        add);
+}
+
+void throw_non_finite(const std::string& path, const ScanPlan& p, std::size_t index, std::size_t count) {
+    throw InputError(path, fmt::format("{}: point {} has a non-finite coordinate; {} such points in the scan "
+                                       "(--drop-invalid skips them)",
+                                       p.label, index, count));
+}
+
+FileScan file_scan(const ScanPlan& p, std::size_t begin, std::size_t end) {
+    FileScan fs;
+    fs.name = p.header->name;
+    fs.viewpoint = p.header->pose;
+    fs.begin = begin;
+    fs.end = end;
+    return fs;
+}
+
+void keep_points(PointCloud& cloud, const std::uint8_t* state) {
+    std::vector<bool> mask(cloud.size());
+    for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = state[i] == kKeep;
+    cloud.filter(mask);
+}
+
+}  // namespace e57
+
+namespace {
+
+using namespace e57;
 
 // Drops flagged (always) and non-finite (with drop_invalid, else an error) points; fills out.scans.
 void drop_and_split(const std::string& path, const std::vector<ScanPlan>& plans, const Array<std::uint8_t>& state,
                     bool drop_invalid, CloudFile& out) {
     std::size_t kept_total = 0;
-    for (std::size_t k = 0; k < plans.size(); ++k) {
-        const ScanPlan& p = plans[k];
-        const std::size_t n = std::size_t(p.header->record_count);
-        std::size_t kept = 0, flagged = 0, non_finite = 0;
-        for (std::size_t i = p.begin; i < p.begin + n; ++i) {
-            kept += state[i] == kKeep;
-            flagged += state[i] == kFlagged;
-            non_finite += state[i] == kNonFinite;
+    for (const ScanPlan& p : plans) {
+        const auto n = std::size_t(p.header->record_count);
+        const StateCounts c = count_states(state.data() + p.begin, n);
+        if (c.non_finite > 0 && !drop_invalid) {
+            const auto* first = std::find(state.data() + p.begin, state.data() + p.begin + n, std::uint8_t(kNonFinite));
+            throw_non_finite(path, p, std::size_t(first - (state.data() + p.begin)), c.non_finite);
         }
-        if (non_finite > 0 && !drop_invalid) {
-            const std::size_t i = std::size_t(std::find(state.begin() + std::ptrdiff_t(p.begin), state.end(), kNonFinite) - state.begin());
-            throw InputError(path, fmt::format("{}: point {} has a non-finite coordinate; {} such points in the scan "
-                                               "(--drop-invalid skips them)",
-                                               p.label, i - p.begin, non_finite));
-        }
-        out.dropped_flagged += flagged;
-        out.dropped_invalid += non_finite;
-        FileScan fs;
-        fs.name = p.header->name;
-        fs.viewpoint = p.header->pose;
-        fs.begin = kept_total;
-        kept_total += kept;
-        fs.end = kept_total;
-        out.scans.push_back(std::move(fs));
+        out.dropped_flagged += c.flagged;
+        out.dropped_invalid += c.non_finite;
+        out.scans.push_back(file_scan(p, kept_total, kept_total + c.kept));
+        kept_total += c.kept;
     }
-    if (kept_total != out.cloud.size()) {
-        std::vector<bool> mask(state.size());
-        for (std::size_t i = 0; i < state.size(); ++i) mask[i] = state[i] == kKeep;
-        out.cloud.filter(mask);
-    }
+    if (kept_total != out.cloud.size()) keep_points(out.cloud, state.data());
 }
 
 // Everything after the file header: the XML, every scan's packets, the decoded cloud.
 CloudFile decode_file(const PagedFile& file, const ReadOptions& options) {
-    const std::string& path = file.path();
-    std::string xml(std::size_t(file.xml_length()), '\0');  // its length was checked against the file's
-    file.read(file.xml_offset(), xml.size(), reinterpret_cast<std::byte*>(xml.data()));
-    const std::vector<ScanHeader> headers = e57::parse_xml(xml, path);
-    if (headers.size() > 65535) throw InputError(path, fmt::format("{} scans; at most 65535 are read", headers.size()));
+    const std::vector<ScanHeader> headers = read_scan_headers(file);
     const std::vector<ScanPlan> plans = plan_scans(file, headers);
-    std::size_t total = 0;
-    for (const ScanHeader& h : headers) total += std::size_t(h.record_count);
+    const std::size_t total = total_records(plans);
 
     CloudFile out;
-    out.encoding = fmt::format("E57, {} scan{}", headers.size(), headers.size() == 1 ? "" : "s");
+    out.encoding = encoding_of(plans);
     out.cloud.origin = choose_origin(file, plans);
     allocate(out.cloud, plans, total);
+    std::vector<Task> tasks;
+    for (std::size_t k = 0; k < plans.size(); ++k) {
+        const auto n = std::size_t(plans[k].header->record_count);
+        fill_scan_fields(plans, k, plans[k].begin, n, out.cloud);
+        add_tasks(k, 0, n, plans[k].begin, tasks);
+    }
     Array<std::uint8_t> state;
     state.resize(total);  // every entry is written by the decoding
-    decode_all(file, plans, out.cloud, state.data());
-    drop_and_split(path, plans, state, options.drop_invalid, out);
+    Scratches scratch;
+    decode_tasks(file, plans, tasks, scratch, out.cloud, state.data());
+    drop_and_split(file.path(), plans, state, options.drop_invalid, out);
     if (out.scans.size() == 1) out.viewpoint = out.scans.front().viewpoint;
     return out;
 }

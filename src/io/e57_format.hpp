@@ -65,6 +65,8 @@ public:
 
     /// Throws InputError naming the lowest page whose CRC-32C does not match, if any.
     void check_all_pages() const;
+    /// True once a read has met a page whose checksum does not match (check_all_pages then names the lowest).
+    bool damage_seen() const { return damage_seen_.load(std::memory_order_relaxed); }
 
 private:
     void check_header();
@@ -75,6 +77,7 @@ private:
     std::uint64_t xml_logical_offset_ = 0, xml_length_ = 0;
     // Per page: 0 not verified yet, 1 good, 2 damaged. Written by whichever thread verifies it first.
     std::unique_ptr<std::atomic<std::uint8_t>[]> page_state_;
+    mutable std::atomic<bool> damage_seen_{false};
 };
 
 /// Many nearby reads served by one: the pages holding logical [begin, end) read at once (a batch of records

@@ -176,7 +176,9 @@ void PagedFile::verify_page(std::size_t p, const std::byte* page) const {
     if (page_state_[p].load(std::memory_order_relaxed) != 0) return;
     const std::uint32_t stored = std::uint32_t(std::uint8_t(page[1020])) << 24 | std::uint32_t(std::uint8_t(page[1021])) << 16 |
                                  std::uint32_t(std::uint8_t(page[1022])) << 8 | std::uint32_t(std::uint8_t(page[1023]));
-    page_state_[p].store(crc32c(page, kPagePayload) == stored ? 1 : 2, std::memory_order_relaxed);
+    const bool good = crc32c(page, kPagePayload) == stored;
+    page_state_[p].store(good ? 1 : 2, std::memory_order_relaxed);
+    if (!good) damage_seen_.store(true, std::memory_order_relaxed);
 }
 
 void PagedFile::check_all_pages() const {
