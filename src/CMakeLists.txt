@@ -19,6 +19,7 @@ add_library(indoormap_io STATIC
   io/e57.cpp
   io/e57_cv.cpp
   io/e57_pages.cpp
+  io/e57_stream.cpp
   io/e57_write.cpp
   io/e57_xml.cpp
   io/file.cpp

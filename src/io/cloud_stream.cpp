@@ -89,6 +89,7 @@ std::unique_ptr<CloudReader::Impl> make_reader(const std::filesystem::path& path
     if (format == CloudFormat::Ply) streamed = make_ply_reader(path, options);
     else if (format == CloudFormat::Pcd) streamed = make_pcd_reader(path, options);
     else if (format == CloudFormat::Las) streamed = make_las_reader(path, options);
+    else if (format == CloudFormat::E57) streamed = make_e57_reader(path, options);
     return streamed ? std::move(streamed) : make_whole_file_reader(path, options);
 }
 

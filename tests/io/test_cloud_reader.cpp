@@ -1,6 +1,7 @@
 // CloudReader against read_cloud: for every format, the chunks put end to end are exactly the whole file's
 // cloud (same points, origin, fields and values bit for bit, same header facts and dropped counts), for chunk
 // sizes that split the file anywhere (1, 7, around a LAZ chunk of 50 000 points, more than the file).
+#include "e57_test_file.hpp"
 #include "indoormap/core/error.hpp"
 #include "indoormap/io/cloud_io.hpp"
 #include "indoormap/io/cloud_stream.hpp"
@@ -86,7 +87,7 @@ void expect_chunks_are_whole(const std::filesystem::path& path, std::size_t max,
     EXPECT_FALSE(reader.next(chunk, max)) << "a reader at its end gives more";
     EXPECT_EQ(reader.dropped_invalid(), whole.dropped_invalid);
     EXPECT_EQ(reader.dropped_flagged(), whole.dropped_flagged);
-    if (options.drop_invalid == false && whole.dropped_invalid == 0) {
+    if (options.drop_invalid == false && whole.dropped_invalid == 0 && whole.dropped_flagged == 0) {
         EXPECT_EQ(chunks, (whole.cloud.size() + max - 1) / max) << "every chunk but the last should be full";
     }
 }
@@ -242,18 +243,189 @@ TEST(CloudReader, SharedLasAndLazFilesChunksAreTheWholeFile) {
     EXPECT_GE(seen, 10u);
 }
 
-TEST(CloudReader, XyzAndE57AreReadWhole) {
+TEST(CloudReader, XyzIsReadWhole) {
     test::TempDir d;
     io::write_cloud(d / "a.xyz", test::random_cloud(700));
-    io::write_cloud(d / "a.e57", test::random_cloud(700), with_viewpoint());
     expect_chunks_are_whole(d / "a.xyz", {1, 7, kHuge}, false);
-    expect_chunks_are_whole(d / "a.e57", {1, 7, kHuge}, false);
 }
 
-TEST(CloudReader, SharedE57FilesAreReadWhole) {
+namespace {
+
+// Three scans of one cloud, each with its viewpoint (the second one rotated), as write_cloud writes them.
+// Scans [0, n/3), [n/3, 3n/5), [3n/5, n) of n points (3000: 1000, 800, 1200).
+io::WriteOptions three_scans_of(std::size_t n) {
+    io::WriteOptions w;
+    const Eigen::Quaterniond turned(0.9, 0.1, 0.3, 0.2);
+    w.scans = {io::FileScan{"hall", Viewpoint{{1, 2, 1.5}, Eigen::Quaterniond::Identity()}, 0, n / 3},
+               io::FileScan{"office", Viewpoint{{-4, 0.5, 1.2}, turned.normalized()}, n / 3, n * 3 / 5},
+               io::FileScan{"stairs", Viewpoint{{7, -3, 0.2}, Eigen::Quaterniond::Identity()}, n * 3 / 5, n}};
+    return w;
+}
+io::WriteOptions three_scans() { return three_scans_of(3000); }
+
+}  // namespace
+
+TEST(CloudReader, E57WrittenByUsChunksAreTheWholeFile) {
+    test::TempDir d;
+    io::write_cloud(d / "one.e57", test::random_cloud(700), with_viewpoint());
+    io::write_cloud(d / "utm.e57", test::random_cloud(2000, {512300.0, 5412300.0, 300.0}, 7));
+    io::write_cloud(d / "three.e57", test::random_cloud(3000, Eigen::Vector3d::Zero(), 5), three_scans());
+    ASSERT_EQ(io::read_cloud(d / "three.e57").scans.size(), 3u);
+    expect_chunks_are_whole(d / "one.e57", {1, 7, 1000, kHuge}, true);
+    expect_chunks_are_whole(d / "utm.e57", {1, 7, 1000, kHuge}, true);
+    // 999, 1000, 1001, 800: chunks that end just before, at and after a scan's end, or hold a whole scan.
+    expect_chunks_are_whole(d / "three.e57", {1, 7, 800, 999, 1000, 1001, kHuge}, true);
+}
+
+namespace {
+
+namespace e57t = test::e57;
+
+// Four scans built byte by byte: cartesian doubles with an invalid state flagging every fifth point and an
+// intensity; a scan whose every point is flagged; a spherical one without invalid states, in colour and
+// moved; a scan of no points.
+std::string flagged_scans() {
+    const std::size_t na = 2000, nb = 300, nc = 1500;
+    std::vector<double> ax(na), ay(na), az(na), r(nc), th(nc), ph(nc), bx(nb, 1.0);
+    std::vector<std::int64_t> ainv(na), aint(na), binv(nb, 1), red(nc), green(nc), blue(nc);
+    for (std::size_t i = 0; i < na; ++i) {
+        ax[i] = 0.01 * double(i), ay[i] = double(i % 17), az[i] = -0.5 * double(i % 5);
+        ainv[i] = i % 5 == 0 ? 1 : 0, aint[i] = std::int64_t(i % 1000);
+    }
+    for (std::size_t i = 0; i < nc; ++i) {
+        r[i] = 1.0 + 0.01 * double(i), th[i] = 0.003 * double(i), ph[i] = 0.5 - 0.0005 * double(i);
+        red[i] = std::int64_t(i % 256), green[i] = std::int64_t(255 - i % 256), blue[i] = std::int64_t(i % 7);
+    }
+    e57t::Scan a{"<name type=\"String\">a</name>",
+                 {e57t::float_field("cartesianX", ax), e57t::float_field("cartesianY", ay), e57t::float_field("cartesianZ", az),
+                  e57t::integer_field("cartesianInvalidState", 0, 2, ainv), e57t::integer_field("intensity", 0, 999, aint)},
+                 na, 1000};
+    e57t::Scan b{"<name type=\"String\">b</name>",
+                 {e57t::float_field("cartesianX", bx), e57t::float_field("cartesianY", bx), e57t::float_field("cartesianZ", bx),
+                  e57t::integer_field("cartesianInvalidState", 0, 2, binv)},
+                 nb, 500};
+    e57t::Scan c{"<name type=\"String\">c</name>" + e57t::pose_xml(1, 0, 0, 0, 3, -2, 1),
+                 {e57t::float_field("sphericalRange", r), e57t::float_field("sphericalAzimuth", th),
+                  e57t::float_field("sphericalElevation", ph), e57t::integer_field("colorRed", 0, 255, red),
+                  e57t::integer_field("colorGreen", 0, 255, green), e57t::integer_field("colorBlue", 0, 255, blue)},
+                 nc, 700};
+    e57t::Scan none{"<name type=\"String\">none</name>", {e57t::float_field("cartesianX", {}),
+                     e57t::float_field("cartesianY", {}), e57t::float_field("cartesianZ", {})}, 0, 100, false};
+    return e57t::make_file({a, none, b, c});
+}
+
+}  // namespace
+
+TEST(CloudReader, E57FlaggedPointsAreDroppedAsInTheWholeFile) {
+    test::TempDir d;
+    test::write_bytes(d / "flagged.e57", flagged_scans());
+    const io::CloudFile whole = io::read_cloud(d / "flagged.e57");
+    ASSERT_EQ(whole.scans.size(), 4u);
+    ASSERT_EQ(whole.dropped_flagged, 400u + 300u);
+    ASSERT_EQ(whole.scans[3].begin, 1600u);
+    expect_chunks_are_whole(d / "flagged.e57", {1, 7, 299, 1000, 2000, 2300, kHuge}, true);
+}
+
+TEST(CloudReader, E57NonFinitePointsAreDroppedOrRefusedAsInTheWholeFile) {
+    test::TempDir d;
+    PointCloud c = test::random_cloud(3000, Eigen::Vector3d::Zero(), 5);
+    c.x[1200] = std::numeric_limits<float>::quiet_NaN();  // in the second scan
+    for (std::size_t i = 2000; i < 2010; ++i) c.z[i] = std::numeric_limits<float>::infinity();
+    io::write_cloud(d / "nan.e57", c, three_scans());
+    io::ReadOptions drop;
+    drop.drop_invalid = true;
+    ASSERT_EQ(io::read_cloud(d / "nan.e57", drop).dropped_invalid, 11u);
+    expect_chunks_are_whole(d / "nan.e57", {1, 7, 1000, kHuge}, true, drop);
+    std::string whole;
+    try {
+        io::read_cloud(d / "nan.e57");
+    } catch (const InputError& e) {
+        whole = e.what();
+    }
+    ASSERT_NE(whole.find("non-finite"), std::string::npos) << whole;
+    for (std::size_t max : {std::size_t(7), std::size_t(1000), kHuge}) {
+        io::CloudReader reader(d / "nan.e57");
+        PointCloud chunk;
+        std::size_t read = 0;
+        try {
+            while (reader.next(chunk, max)) read += chunk.size();
+            ADD_FAILURE() << "a non-finite coordinate was read";
+        } catch (const InputError& e) {
+            EXPECT_EQ(e.what(), whole);
+        }
+        EXPECT_EQ(read, 1200 / max * max) << "the chunks before the one that holds it were read";
+    }
+}
+
+namespace {
+
+// The InputError read_cloud throws for `path` ("" when it reads it), and the one a CloudReader throws,
+// from its constructor or from the chunk that meets the problem.
+std::pair<std::string, std::string> errors_of(const std::filesystem::path& path, std::size_t max) {
+    std::pair<std::string, std::string> e;
+    try {
+        io::read_cloud(path);
+    } catch (const InputError& x) {
+        e.first = x.what();
+    }
+    try {
+        io::CloudReader reader(path);
+        PointCloud chunk;
+        while (reader.next(chunk, max)) {
+        }
+    } catch (const InputError& x) {
+        e.second = x.what();
+    }
+    return e;
+}
+
+}  // namespace
+
+TEST(CloudReader, SharedE57FilesChunksAreTheWholeFile) {
     INDOORMAP_REQUIRE_SHARED(dir, "e57");
-    for (const char* name : {"bunnyDouble.e57", "ColouredCubeFloat.e57", "ZeroPoints.e57"})
-        expect_chunks_are_whole(dir / name, {1, 7, 50000, kHuge}, false);
+    std::size_t read = 0, refused = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+        if (entry.path().extension() != ".e57") continue;
+        SCOPED_TRACE(entry.path().filename().string());
+        const auto [whole, streamed] = errors_of(entry.path(), 7);
+        EXPECT_EQ(streamed, whole);
+        if (!whole.empty()) {
+            ++refused;
+            continue;
+        }
+        ++read;
+        expect_chunks_are_whole(entry.path(), {1, 7, 1000, 50000, kHuge}, true);
+    }
+    EXPECT_GE(read, 5u);
+    EXPECT_GE(refused, 3u);
+}
+
+TEST(CloudReader, DamagedE57FilesAreRefusedAsReadCloudRefusesThem) {
+    test::TempDir d;
+    io::write_cloud(d / "a.e57", test::random_cloud(20000, Eigen::Vector3d::Zero(), 5), three_scans_of(20000));
+    const std::string bytes = test::slurp(d / "a.e57");
+    std::string cut = bytes;
+    cut.resize(bytes.size() - 10);
+    test::write_bytes(d / "truncated.e57", cut);
+    std::string late = bytes;  // a byte of the last scan's points, its page's checksum left as it was
+    late[bytes.size() * 3 / 4] ^= 0x20;
+    test::write_bytes(d / "late_crc.e57", late);
+    std::string early = bytes;  // a byte of the first scan's points
+    early[bytes.size() / 8] ^= 0x01;
+    test::write_bytes(d / "early_crc.e57", early);
+    std::string bad_xml = bytes;  // the XML section, checksums fixed: read_cloud's parse error
+    const std::size_t at = bad_xml.find("<e57Root");
+    ASSERT_NE(at, std::string::npos);
+    bad_xml[at + 1] = '!';
+    e57t::fix_checksums(bad_xml);
+    test::write_bytes(d / "bad_xml.e57", bad_xml);
+    for (const char* name : {"truncated.e57", "late_crc.e57", "early_crc.e57", "bad_xml.e57"})
+        for (std::size_t max : {std::size_t(1000), kHuge}) {
+            SCOPED_TRACE(std::string(name) + " in chunks of " + std::to_string(max));
+            const auto [whole, streamed] = errors_of(d / name, max);
+            EXPECT_FALSE(whole.empty());
+            EXPECT_EQ(streamed, whole);
+        }
 }
 
 TEST(CloudReader, DroppedInvalidPointsCountAsInTheWholeFile) {
@@ -338,7 +510,7 @@ TEST(CloudReader, BadHeadersAreRefusedAsReadCloudRefusesThem) {
 
 TEST(CloudReader, EmptyFilesGiveNoChunk) {
     test::TempDir d;
-    for (const char* name : {"e.ply", "e.pcd", "e.las", "e.laz"}) {
+    for (const char* name : {"e.ply", "e.pcd", "e.las", "e.laz", "e.e57"}) {
         io::write_cloud(d / name, PointCloud{});
         io::CloudReader reader(d / name);
         EXPECT_TRUE(reader.streamed()) << name;
@@ -353,7 +525,8 @@ TEST(CloudReader, AChunkTheCallerChangedOrKeptIsNotReusedWrongly) {
     test::TempDir d;
     io::write_cloud(d / "a.ply", test::random_cloud(1000));
     io::write_cloud(d / "a.laz", test::random_cloud(1000));
-    for (const char* name : {"a.ply", "a.laz"}) {
+    io::write_cloud(d / "a.e57", test::random_cloud(1000), three_scans_of(1000));
+    for (const char* name : {"a.ply", "a.laz", "a.e57"}) {
         SCOPED_TRACE(name);
         const io::CloudFile whole = io::read_cloud(d / name);
         io::CloudReader reader(d / name);
