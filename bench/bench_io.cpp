@@ -5,7 +5,7 @@
 //                      --benchmark_filter=e57]
 // Reports points/s ("items_per_second") per format; each file is written to a temporary folder the first time
 // a benchmark reads it. The ".../chunked" rows read the same files through CloudReader in 2 M-point chunks.
-//   build/bin/bench_io --read FILE [--chunk N]
+//   build/bin/bench_io --read FILE [--chunk N] [--drop-invalid]
 // reads one file once, whole (read_cloud) or through CloudReader in chunks of N points, and prints its points/s
 // and the process's peak resident memory: run it once per way to compare the memory they need. The LAZ and E57 rows run twice: on one thread (".../threads:1") and on all the
 // threads the run allows (".../threads:all", --threads or every core).
@@ -80,8 +80,8 @@ void read_file(benchmark::State& state, const std::string& name, bool one_thread
 constexpr std::size_t kChunk = 2'000'000;
 
 // Every point of the file through CloudReader, kChunk at a time; returns the points read.
-std::size_t read_chunked(const std::filesystem::path& path, std::size_t chunk_points) {
-    io::CloudReader reader(path);
+std::size_t read_chunked(const std::filesystem::path& path, std::size_t chunk_points, const io::ReadOptions& options = {}) {
+    io::CloudReader reader(path, options);
     PointCloud chunk;
     std::size_t n = 0;
     while (reader.next(chunk, chunk_points)) {
@@ -99,10 +99,11 @@ void read_file_chunked(benchmark::State& state, const std::string& name, bool on
     state.SetItemsProcessed(std::int64_t(state.iterations() * n));
 }
 
-// --read FILE [--chunk N]: one read of a file, its speed and the peak resident memory of the process.
-int read_once(const std::filesystem::path& path, std::size_t chunk_points) {
+// --read FILE [--chunk N] [--drop-invalid]: one read of a file, its speed and the peak resident memory of the process.
+int read_once(const std::filesystem::path& path, std::size_t chunk_points, const io::ReadOptions& options) {
     const auto t0 = std::chrono::steady_clock::now();
-    const std::size_t n = chunk_points > 0 ? read_chunked(path, chunk_points) : io::read_cloud(path).cloud.size();
+    const std::size_t n =
+        chunk_points > 0 ? read_chunked(path, chunk_points, options) : io::read_cloud(path, options).cloud.size();
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
@@ -129,16 +130,18 @@ int main(int argc, char** argv) {
     int threads = 0;
     std::size_t chunk_points = 0;
     std::filesystem::path read_path;
+    io::ReadOptions read_options;
     std::vector<char*> rest{argv[0]};
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--points") && i + 1 < argc) g_points = std::stoul(argv[++i]);
         else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::stoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--read") && i + 1 < argc) read_path = argv[++i];
         else if (!std::strcmp(argv[i], "--chunk") && i + 1 < argc) chunk_points = std::stoul(argv[++i]);
+        else if (!std::strcmp(argv[i], "--drop-invalid")) read_options.drop_invalid = true;
         else rest.push_back(argv[i]);
     }
     Context ctx(ContextOptions{threads, spdlog::level::warn, ProgressStyle::None});
-    if (!read_path.empty()) return read_once(read_path, chunk_points);
+    if (!read_path.empty()) return read_once(read_path, chunk_points, read_options);
     g_dir = std::filesystem::temp_directory_path() / ("indoormap-bench-io-" + std::to_string(::getpid()));
     std::filesystem::create_directories(g_dir);
     const PointCloud c = make_cloud(g_points);
@@ -163,6 +166,7 @@ int main(int argc, char** argv) {
     for (bool one : {true, false}) {
         const std::string t = one ? "/threads:1" : "/threads:all";
         add(("read/e57_double" + t).c_str(), read_file, "cloud.e57", one);
+        add(("read/e57_double/chunked" + t).c_str(), read_file_chunked, "cloud.e57", one);
         add(("write/e57_double" + t).c_str(), write_file, "written.e57", one);
     }
     int rc = int(rest.size());

@@ -253,6 +253,22 @@ StateCounts batch_states(const PagedFile& file, const ScanPlan& p, std::uint64_t
     return c;
 }
 
+// False when the scan's coordinates are integers whose values, placed in the cloud's frame, are bounded far
+// below float's range: none of its points can then be non-finite. Float coordinates may be anything.
+bool may_be_non_finite(const ScanPlan& p, const Eigen::Vector3d& origin) {
+    double bound = 0;
+    for (Role r : {kX, kY, kZ}) {
+        const Field& f = p.header->fields[std::size_t(p.field[r])];
+        if (f.kind == FieldKind::Float) return true;
+        const bool scaled = f.kind == FieldKind::ScaledInteger;
+        const double scale = scaled ? f.scale : 1.0, offset = scaled ? f.offset : 0.0;
+        bound = std::max({bound, std::abs(double(f.minimum) * scale + offset), std::abs(double(f.maximum) * scale + offset)});
+    }
+    // A spherical scan's range bounds its points' distance; a cartesian point is within sqrt(3) times the bound.
+    const double reach = 2.0 * bound + (p.translation - origin).norm();
+    return !(reach < 1e30);
+}
+
 }  // namespace
 
 std::vector<ScanHeader> read_scan_headers(const PagedFile& file) {
@@ -331,6 +347,8 @@ StateCounts count_states(const std::uint8_t* state, std::size_t n) {
 StateCounts scan_states(const PagedFile& file, const ScanPlan& p, const Eigen::Vector3d& origin, bool coordinates,
                         Scratches& scratch) {
     const auto n = std::size_t(p.header->record_count);
+    coordinates = coordinates && may_be_non_finite(p, origin);
+    if (!coordinates && !p.has(kInvalid)) return StateCounts{n, 0, 0};
     const auto add = [](StateCounts a, const StateCounts& b) {
         return StateCounts{a.kept + b.kept, a.flagged + b.flagged, a.non_finite + b.non_finite};
     };

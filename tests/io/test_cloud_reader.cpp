@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <random>
 
 using namespace indoormap;
 
@@ -281,9 +282,9 @@ namespace {
 
 namespace e57t = test::e57;
 
-// Four scans built byte by byte: cartesian doubles with an invalid state flagging every fifth point and an
-// intensity; a scan whose every point is flagged; a spherical one without invalid states, in colour and
-// moved; a scan of no points.
+// Five scans built byte by byte: cartesian doubles with an invalid state flagging every fifth point and an
+// intensity; a scan of no points; a scan whose every point is flagged; a spherical one without invalid
+// states, in colour and moved; ScaledInteger coordinates, far off and rotated, every third point flagged.
 std::string flagged_scans() {
     const std::size_t na = 2000, nb = 300, nc = 1500;
     std::vector<double> ax(na), ay(na), az(na), r(nc), th(nc), ph(nc), bx(nb, 1.0);
@@ -311,7 +312,15 @@ std::string flagged_scans() {
                  nc, 700};
     e57t::Scan none{"<name type=\"String\">none</name>", {e57t::float_field("cartesianX", {}),
                      e57t::float_field("cartesianY", {}), e57t::float_field("cartesianZ", {})}, 0, 100, false};
-    return e57t::make_file({a, none, b, c});
+    std::vector<std::int64_t> dx(na), dinv(na);
+    for (std::size_t i = 0; i < na; ++i) dx[i] = std::int64_t(i * 37 % 20001) - 10000, dinv[i] = i % 3 == 1 ? 2 : 0;
+    e57t::Scan d{"<name type=\"String\">d</name>" + e57t::pose_xml(0.8, 0, 0.6, 0, 512300, 5412300, 300),
+                 {e57t::integer_field("cartesianX", -10000, 10000, dx, "0.001"),
+                  e57t::integer_field("cartesianY", -10000, 10000, dx, "0.002"),
+                  e57t::integer_field("cartesianZ", -10000, 10000, dx, "0.0005"),
+                  e57t::integer_field("cartesianInvalidState", 0, 2, dinv)},
+                 na, 900};
+    return e57t::make_file({a, none, b, c, d});
 }
 
 }  // namespace
@@ -320,10 +329,13 @@ TEST(CloudReader, E57FlaggedPointsAreDroppedAsInTheWholeFile) {
     test::TempDir d;
     test::write_bytes(d / "flagged.e57", flagged_scans());
     const io::CloudFile whole = io::read_cloud(d / "flagged.e57");
-    ASSERT_EQ(whole.scans.size(), 4u);
-    ASSERT_EQ(whole.dropped_flagged, 400u + 300u);
+    ASSERT_EQ(whole.scans.size(), 5u);
+    ASSERT_EQ(whole.dropped_flagged, 400u + 300u + 667u);
     ASSERT_EQ(whole.scans[3].begin, 1600u);
     expect_chunks_are_whole(d / "flagged.e57", {1, 7, 299, 1000, 2000, 2300, kHuge}, true);
+    io::ReadOptions drop;
+    drop.drop_invalid = true;
+    expect_chunks_are_whole(d / "flagged.e57", {7, 1000, kHuge}, true, drop);
 }
 
 TEST(CloudReader, E57NonFinitePointsAreDroppedOrRefusedAsInTheWholeFile) {
@@ -426,6 +438,37 @@ TEST(CloudReader, DamagedE57FilesAreRefusedAsReadCloudRefusesThem) {
             EXPECT_FALSE(whole.empty());
             EXPECT_EQ(streamed, whole);
         }
+}
+
+TEST(CloudReader, MutatedE57FilesGiveWhatReadCloudGives) {
+    test::TempDir d;
+    io::write_cloud(d / "ours.e57", test::random_cloud(3000, Eigen::Vector3d::Zero(), 5), three_scans());
+    test::write_bytes(d / "flagged.e57", flagged_scans());
+    std::mt19937 rng(11);
+    std::size_t errors = 0, read = 0;
+    for (const char* source : {"ours.e57", "flagged.e57"}) {
+        const std::string bytes = test::slurp(d / source);
+        for (int m = 0; m < 60; ++m) {
+            std::string mutated = bytes;
+            // A byte anywhere, or in the XML section; checksums fixed for most, so the damage gets past them.
+            const std::size_t xml = bytes.find("<?xml");
+            const std::size_t at = m % 3 == 0 ? xml + rng() % (bytes.size() - xml) : rng() % bytes.size();
+            mutated[at] = char(std::uint8_t(mutated[at]) ^ std::uint8_t(1u << (rng() % 8)));
+            if (m % 4 != 0) e57t::fix_checksums(mutated);
+            const auto p = d / ("m" + std::to_string(m) + source);
+            test::write_bytes(p, mutated);
+            const auto [whole, streamed] = errors_of(p, 700);
+            ASSERT_EQ(streamed, whole) << source << " mutation " << m << " at byte " << at;
+            if (whole.empty()) {
+                ++read;
+                ASSERT_NO_FATAL_FAILURE(expect_chunks_are_whole(p, {700}, true));
+            } else {
+                ++errors;
+            }
+        }
+    }
+    EXPECT_GT(errors, 20u);
+    EXPECT_GT(read, 10u);
 }
 
 TEST(CloudReader, DroppedInvalidPointsCountAsInTheWholeFile) {
