@@ -1,6 +1,7 @@
 // CloudReader and CloudWriter: the format's streaming implementation where it has one, else the whole-file one.
-// Read chunk by chunk: binary PLY, binary PCD, LAS and LAZ. Read whole (WholeFileReader): ascii PLY and PCD,
-// binary_compressed PCD (one LZF block), XYZ text and E57.
+// Read chunk by chunk: binary PLY, binary PCD, LAS, LAZ and E57 (e57_stream.cpp: scan after scan, a chunk's
+// records decoded in parallel batches). Read whole (WholeFileReader): ascii PLY and PCD, binary_compressed PCD
+// (one LZF block) and XYZ text.
 #include "indoormap/io/cloud_stream.hpp"
 
 #include "binary.hpp"
