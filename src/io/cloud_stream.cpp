@@ -1,7 +1,7 @@
 // CloudReader and CloudWriter: the format's streaming implementation where it has one, else the whole-file one.
-// Read chunk by chunk: binary PLY, binary PCD, LAS, LAZ and E57 (e57_stream.cpp: scan after scan, a chunk's
-// records decoded in parallel batches). Read whole (WholeFileReader): ascii PLY and PCD, binary_compressed PCD
-// (one LZF block) and XYZ text.
+// Read chunk by chunk: binary PLY, binary PCD, LAS, LAZ, E57 (e57_stream.cpp: scan after scan, a chunk's
+// records decoded in parallel batches) and XYZ text (xyz.cpp: a chunk's lines parsed in parallel a window at
+// a time). Read whole (WholeFileReader): ascii PLY and PCD, binary_compressed PCD (one LZF block).
 #include "indoormap/io/cloud_stream.hpp"
 
 #include "binary.hpp"
@@ -91,6 +91,7 @@ std::unique_ptr<CloudReader::Impl> make_reader(const std::filesystem::path& path
     else if (format == CloudFormat::Pcd) streamed = make_pcd_reader(path, options);
     else if (format == CloudFormat::Las) streamed = make_las_reader(path, options);
     else if (format == CloudFormat::E57) streamed = make_e57_reader(path, options);
+    else if (format == CloudFormat::Xyz) streamed = make_xyz_reader(path, options);
     return streamed ? std::move(streamed) : make_whole_file_reader(path, options);
 }
 

@@ -72,6 +72,7 @@ std::unique_ptr<CloudReader::Impl> make_ply_reader(const std::filesystem::path& 
 std::unique_ptr<CloudReader::Impl> make_pcd_reader(const std::filesystem::path& path, const ReadOptions& options);
 std::unique_ptr<CloudReader::Impl> make_las_reader(const std::filesystem::path& path, const ReadOptions& options);
 std::unique_ptr<CloudReader::Impl> make_e57_reader(const std::filesystem::path& path, const ReadOptions& options);
+std::unique_ptr<CloudReader::Impl> make_xyz_reader(const std::filesystem::path& path, const ReadOptions& options);
 
 /// Refuses a file whose first bytes say it is another format than its extension (as read_cloud does).
 void sniff(const std::filesystem::path& path, CloudFormat claimed);

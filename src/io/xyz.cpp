@@ -6,11 +6,12 @@
 // line holding only the point count is skipped.
 //
 // Parsing runs in parallel over chunks of the memory-mapped file with std::from_chars; the result does not
-// depend on the thread count.
+// depend on the thread count. XyzReader (CloudReader) parses the same way a chunk of lines at a time.
 #include "binary.hpp"
 #include "indoormap/io/cloud_io.hpp"
 #include "indoormap/io/file.hpp"
 #include "record_codec.hpp"
+#include "stream_impl.hpp"
 
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
@@ -18,6 +19,7 @@
 #include <algorithm>
 #include <cstring>
 #include <optional>
+#include <tuple>
 
 namespace indoormap::io {
 
@@ -184,9 +186,22 @@ XyzLayout xyz_layout(const char* b, const char* e, const std::string& path) {
     return lay;
 }
 
-// The data [data_begin, e) of the file starting at b in chunks at line boundaries, ~4 MiB each, with their
-// lines counted (in parallel) and numbered; total becomes the number of points.
-std::vector<Chunk> line_chunks(const char* b, const char* data_begin, const char* e, std::size_t& total) {
+// Lines [b, e) holds (a last one without its newline counted too): all of them, and those with a point.
+std::pair<std::size_t, std::size_t> count_lines(const char* b, const char* e) {
+    std::size_t raw = 0, data = 0;
+    for (const char* q = b; q < e;) {
+        const char* nl = static_cast<const char*>(std::memchr(q, '\n', std::size_t(e - q)));
+        const char* qe = nl ? nl : e;
+        ++raw;
+        if (!is_blank_or_comment(q, qe)) ++data;
+        q = nl ? nl + 1 : e;
+    }
+    return {raw, data};
+}
+
+// The text [data_begin, e) in chunks at line boundaries, ~4 MiB each, with their lines counted (in parallel)
+// and numbered from `first_line` (the lines before data_begin); total becomes the number of points.
+std::vector<Chunk> line_chunks(const char* data_begin, const char* e, std::size_t first_line, std::size_t& total) {
     std::vector<Chunk> chunks;
     constexpr std::size_t kChunk = 4u << 20;
     for (const char* c = data_begin; c < e;) {
@@ -202,17 +217,10 @@ std::vector<Chunk> line_chunks(const char* b, const char* data_begin, const char
         c = ce;
     }
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t ci) {
-        Chunk& ch = chunks[ci];
-        for (const char* q = ch.begin; q < ch.end;) {
-            const char* nl = static_cast<const char*>(std::memchr(q, '\n', std::size_t(ch.end - q)));
-            const char* qe = nl ? nl : ch.end;
-            ++ch.raw_lines;
-            if (!is_blank_or_comment(q, qe)) ++ch.data_lines;
-            q = nl ? nl + 1 : ch.end;
-        }
+        std::tie(chunks[ci].raw_lines, chunks[ci].data_lines) = count_lines(chunks[ci].begin, chunks[ci].end);
     });
     total = 0;
-    std::size_t lines = std::size_t(std::count(b, data_begin, '\n'));  // raw lines before the data
+    std::size_t lines = first_line;
     for (auto& ch : chunks) {
         ch.first_point = total;
         ch.first_line = lines;
@@ -254,22 +262,153 @@ void parse_chunks(std::vector<Chunk>& chunks, char delim, const std::vector<Colu
     });
 }
 
+std::string encoding_for(char delim) {
+    return delim == ',' ? "text, comma separated" : delim == ';' ? "text, semicolon separated" : "text";
+}
+
+void refuse_binary(const MappedFile& file) {
+    if (std::memchr(file.data(), '\0', std::min<std::size_t>(file.size(), 4096)))
+        throw InputError(file.path(), "binary data in a text point-cloud file");
+}
+
+// Text read chunk by chunk with pread (never through the mapping, so the pages read do not stay resident):
+// a chunk's lines are read a window of ~16 MiB at a time into a reused buffer, each window split and parsed
+// in parallel as read_xyz parses the whole file, so the text held stays a window whatever the chunk size.
+// The point count comes from a first pass over the text that counts its lines.
+class XyzReader final : public StreamedReader {
+public:
+    XyzReader(std::unique_ptr<MappedFile> file, bool drop) : StreamedReader(file->path(), drop), file_(std::move(file)) {
+        refuse_binary(*file_);
+        const char* b = reinterpret_cast<const char*>(file_->data());
+        lay_ = xyz_layout(b, b + file_->size(), path());
+        pos_ = std::size_t(lay_.data_begin - b);
+        line_ = std::size_t(std::count(b, lay_.data_begin, '\n'));
+        header.encoding = encoding_for(lay_.delim);
+        header.origin = pick_origin(lay_.first_xyz[0], lay_.first_xyz[1], lay_.first_xyz[2]);
+        header.points = count_points();
+        text_.reserve(kWindow + 2 * kBlock);
+    }
+
+protected:
+    void decode(PointCloud& chunk, std::size_t, std::size_t count) override {
+        if (!is_layout(chunk, layout_)) {
+            chunk = PointCloud{};
+            columns_ = lay_.cols;  // prepare_cloud numbers the extra fields
+            prepare_cloud(chunk, columns_, count);
+            layout_ = layout_of(chunk);
+        } else {
+            chunk.resize_for_overwrite(count);  // every column overwrites its array, but colour channels it lacks
+            if (!chunk.rgb.empty()) std::fill(chunk.rgb.begin(), chunk.rgb.end(), Rgb{});
+        }
+        chunk.origin = header.origin;
+        for (std::size_t done = 0; done < count;) done += parse_window(chunk, done, count - done);
+    }
+
+private:
+    static constexpr std::size_t kBlock = std::size_t(4) << 20, kWindow = std::size_t(16) << 20;
+
+    // The next at most `want` points, from the lines of one window, into chunk from point `at`; returns how many.
+    std::size_t parse_window(PointCloud& chunk, std::size_t at, std::size_t want) {
+        const auto [end, found] = gather(want);
+        std::size_t total = 0;
+        std::vector<Chunk> pieces = line_chunks(text_.data(), text_.data() + end, line_, total);
+        for (auto& p : pieces) p.first_point += at;
+        parse_chunks(pieces, lay_.delim, columns_, chunk);
+        for (const auto& p : pieces) {
+            if (p.error) throw InputError(path(), *p.error);
+            line_ += p.raw_lines;
+        }
+        text_.erase(text_.begin(), text_.begin() + std::ptrdiff_t(end));
+        return found;
+    }
+
+    // Appends the file's next block to text_; false at the end of the file.
+    bool read_block() {
+        const std::size_t n = std::min(kBlock, file_->size() - pos_);
+        if (n == 0) return false;
+        const std::size_t at = text_.size();
+        text_.resize(at + n);
+        file_->read_at(pos_, n, reinterpret_cast<std::byte*>(text_.data() + at));
+        pos_ += n;
+        return true;
+    }
+
+    // Reads on until text_'s first lines hold `want` points or a window's bytes; returns the length of
+    // text_ they take (to the end of the last one's line) and the points among them (at least one).
+    std::pair<std::size_t, std::size_t> gather(std::size_t want) {
+        std::size_t scanned = 0, found = 0;
+        for (;;) {
+            const char* b = text_.data();
+            const char* e = b + text_.size();
+            for (const char* q = b + scanned; q < e;) {
+                const char* nl = static_cast<const char*>(std::memchr(q, '\n', std::size_t(e - q)));
+                if (!nl && pos_ < file_->size()) break;  // the line goes on in the next block
+                const char* qe = nl ? nl : e;
+                found += !is_blank_or_comment(q, qe);
+                q = nl ? nl + 1 : e;
+                scanned = std::size_t(q - b);
+                if (found > 0 && (found == want || scanned >= kWindow)) return {scanned, found};
+            }
+            if (!read_block()) throw InputError(path(), "the file changed while it was read (fewer lines than counted)");
+        }
+    }
+
+    // The points (lines that are not blank or comments) from the data's start to the end of the file.
+    std::size_t count_points() const {
+        std::vector<char> buf;
+        std::size_t points = 0, carry = 0;
+        for (std::size_t pos = pos_; pos < file_->size();) {
+            const std::size_t n = std::min(kBlock, file_->size() - pos);
+            buf.resize(carry + n);
+            file_->read_at(pos, n, reinterpret_cast<std::byte*>(buf.data() + carry));
+            pos += n;
+            const char* b = buf.data();
+            const char* e = b + buf.size();
+            const char* cut = pos < file_->size() ? lines_end(b, e) : e;  // the whole lines of the buffer
+            points += count_lines(b, cut).second;
+            carry = std::size_t(e - cut);
+            std::memmove(buf.data(), cut, carry);
+        }
+        return points;
+    }
+
+    // Just past the last newline of [b, e), or b when there is none.
+    static const char* lines_end(const char* b, const char* e) {
+        const char* q = e;
+        while (q > b && q[-1] != '\n') --q;
+        return q;
+    }
+
+    std::unique_ptr<MappedFile> file_;
+    XyzLayout lay_;
+    std::vector<Column> columns_;
+    ChunkLayout layout_;
+    Array<char> text_;                // the file from pos_ - text_.size() on: lines not parsed yet
+    std::size_t pos_ = 0, line_ = 0;  // file offset read up to; lines before text_
+};
+
 }  // namespace
+
+namespace detail {
+std::unique_ptr<CloudReader::Impl> make_xyz_reader(const std::filesystem::path& path, const ReadOptions& options) {
+    return std::make_unique<XyzReader>(std::make_unique<MappedFile>(path), options.drop_invalid);
+}
+}  // namespace detail
 
 CloudFile read_xyz(const std::filesystem::path& fspath, const ReadOptions& options) {
     MappedFile file(fspath);
     const std::string& path = file.path();
     const char* const b = reinterpret_cast<const char*>(file.data());
     const char* const e = b + file.size();
-    if (std::memchr(b, '\0', std::min<std::size_t>(file.size(), 4096)))
-        throw InputError(path, "binary data in a text point-cloud file");
+    refuse_binary(file);
     XyzLayout lay = xyz_layout(b, e, path);
     std::size_t total = 0;
-    std::vector<Chunk> chunks = line_chunks(b, lay.data_begin, e, total);
+    const auto lines_before = std::size_t(std::count(b, lay.data_begin, '\n'));
+    std::vector<Chunk> chunks = line_chunks(lay.data_begin, e, lines_before, total);
 
     CloudFile out;
     const char delim = lay.delim;
-    out.encoding = delim == ',' ? "text, comma separated" : delim == ';' ? "text, semicolon separated" : "text";
+    out.encoding = encoding_for(delim);
     PointCloud& cloud = out.cloud;
     prepare_cloud(cloud, lay.cols, total);
     cloud.origin = pick_origin(lay.first_xyz[0], lay.first_xyz[1], lay.first_xyz[2]);

@@ -244,10 +244,87 @@ TEST(CloudReader, SharedLasAndLazFilesChunksAreTheWholeFile) {
     EXPECT_GE(seen, 10u);
 }
 
-TEST(CloudReader, XyzIsReadWhole) {
+namespace {
+
+// The InputError read_cloud throws for `path` ("" when it reads it), and the one a CloudReader throws,
+// from its constructor or from the chunk that meets the problem.
+std::pair<std::string, std::string> errors_of(const std::filesystem::path& path, std::size_t max) {
+    std::pair<std::string, std::string> e;
+    try {
+        io::read_cloud(path);
+    } catch (const InputError& x) {
+        e.first = x.what();
+    }
+    try {
+        io::CloudReader reader(path);
+        PointCloud chunk;
+        while (reader.next(chunk, max)) {
+        }
+    } catch (const InputError& x) {
+        e.second = x.what();
+    }
+    return e;
+}
+
+}  // namespace
+
+TEST(CloudReader, XyzChunksAreTheWholeFile) {
     test::TempDir d;
     io::write_cloud(d / "a.xyz", test::random_cloud(700));
-    expect_chunks_are_whole(d / "a.xyz", {1, 7, kHuge}, false);
+    io::write_cloud(d / "utm.xyz", test::random_cloud(2000, {512300.0, 5412300.0, 300.0}, 7));
+    expect_chunks_are_whole(d / "a.xyz", {1, 7, 699, kHuge}, true);
+    expect_chunks_are_whole(d / "utm.xyz", {1, 7, 1000, kHuge}, true);
+    // Comma separated with CR LF, comments and blank lines, the last line without its newline.
+    std::string csv = "# exported\r\nx, y, z, intensity, label\r\n";
+    for (int i = 0; i < 500; ++i) {
+        csv += std::to_string(i * 0.25) + ", " + std::to_string(-i) + ", 1.5, " + std::to_string(i % 9) + ", 3\r\n";
+        if (i % 50 == 0) csv += "\r\n# a comment\r\n";
+    }
+    csv += "1, 2, 3, 4, 5";
+    test::write_bytes(d / "b.csv", csv);
+    // PTS: a count line, then x y z intensity red green blue.
+    std::string pts = "300\n";
+    for (int i = 0; i < 300; ++i) pts += std::to_string(i) + " 0.5 -2 " + std::to_string(i % 100) + " 10 20 " + std::to_string(i % 256) + "\n";
+    test::write_bytes(d / "c.pts", pts);
+    // Named colour channels without green: green is zero, also in a chunk handed back.
+    std::string rb = "x y z red blue\n";
+    for (int i = 0; i < 300; ++i) rb += std::to_string(i) + " 1 2 " + std::to_string(i % 256) + " 7\n";
+    test::write_bytes(d / "d.txt", rb);
+    for (const char* name : {"b.csv", "c.pts", "d.txt"}) expect_chunks_are_whole(d / name, {1, 7, 299, 300, kHuge}, true);
+}
+
+TEST(CloudReader, XyzLargerThanItsReadBlocksChunksAreTheWholeFile) {
+    test::TempDir d;
+    io::write_cloud(d / "big.xyz", test::random_cloud(300000, {512300.0, 5412300.0, 300.0}, 3));
+    // More than a 16 MiB window of text: a chunk of the whole file is parsed a window at a time.
+    ASSERT_GT(std::filesystem::file_size(d / "big.xyz"), std::uintmax_t(17) << 20);
+    expect_chunks_are_whole(d / "big.xyz", {997, 65536, kHuge}, true);
+}
+
+TEST(CloudReader, XyzErrorsAreReadCloudsFromTheChunkThatMeetsThem) {
+    test::TempDir d;
+    io::write_cloud(d / "a.xyz", test::random_cloud(3000));
+    const std::string good = test::slurp(d / "a.xyz");
+    std::string bad = good;
+    const std::size_t line = [&] {  // the start of line 2001 (the header line is line 1)
+        std::size_t at = 0;
+        for (int k = 0; k < 2000; ++k) at = bad.find('\n', at) + 1;
+        return at;
+    }();
+    bad.insert(line, "1 2 x3\n");
+    test::write_bytes(d / "word.xyz", bad);
+    bad = good;
+    bad.insert(line, "1 2\n");
+    test::write_bytes(d / "short.xyz", bad);
+    test::write_bytes(d / "names.xyz", "a b c\n1 2 3\n");
+    test::write_bytes(d / "none.xyz", "# nothing\n\n");
+    for (const char* name : {"word.xyz", "short.xyz", "names.xyz", "none.xyz"})
+        for (std::size_t max : {std::size_t(7), std::size_t(1000), kHuge}) {
+            SCOPED_TRACE(std::string(name) + " in chunks of " + std::to_string(max));
+            const auto [whole, streamed] = errors_of(d / name, max);
+            EXPECT_FALSE(whole.empty());
+            EXPECT_EQ(streamed, whole);
+        }
 }
 
 namespace {
@@ -368,30 +445,6 @@ TEST(CloudReader, E57NonFinitePointsAreDroppedOrRefusedAsInTheWholeFile) {
         EXPECT_EQ(read, 1200 / max * max) << "the chunks before the one that holds it were read";
     }
 }
-
-namespace {
-
-// The InputError read_cloud throws for `path` ("" when it reads it), and the one a CloudReader throws,
-// from its constructor or from the chunk that meets the problem.
-std::pair<std::string, std::string> errors_of(const std::filesystem::path& path, std::size_t max) {
-    std::pair<std::string, std::string> e;
-    try {
-        io::read_cloud(path);
-    } catch (const InputError& x) {
-        e.first = x.what();
-    }
-    try {
-        io::CloudReader reader(path);
-        PointCloud chunk;
-        while (reader.next(chunk, max)) {
-        }
-    } catch (const InputError& x) {
-        e.second = x.what();
-    }
-    return e;
-}
-
-}  // namespace
 
 TEST(CloudReader, SharedE57FilesChunksAreTheWholeFile) {
     INDOORMAP_REQUIRE_SHARED(dir, "e57");
