@@ -238,8 +238,9 @@ StateCounts batch_states(const PagedFile& file, const ScanPlan& p, std::uint64_t
                          const Eigen::Vector3d& origin, bool coordinates, Scratch& s) {
     std::uint8_t state[kBatch];
     if (coordinates) {
+        const PageWindow* window = load_window(file, p, r0, n, s);
         for (Role r : {kX, kY, kZ, kInvalid})
-            if (p.has(r)) decode_role(file, p, r, r0, n, s);
+            if (p.has(r)) decode_role(file, p, r, r0, n, s, window);
         s.batch.resize_for_overwrite(n);
         place_points(p, s, n, p.translation - origin, 0, s.batch);
         mark_points(p, s, n, 0, s.batch, state);

@@ -272,9 +272,10 @@ void refuse_binary(const MappedFile& file) {
 }
 
 // Text read chunk by chunk with pread (never through the mapping, so the pages read do not stay resident):
-// a chunk's lines are read a window of ~16 MiB at a time into a reused buffer, each window split and parsed
-// in parallel as read_xyz parses the whole file, so the text held stays a window whatever the chunk size.
-// The point count comes from a first pass over the text that counts its lines.
+// a chunk's lines are read a window of ~16 MiB at a time into a reused buffer, each window split, counted and
+// parsed in parallel as read_xyz parses the whole file (the last window of a chunk cut after its last point),
+// so the text held stays a window whatever the chunk size. The point count comes from a first pass over the
+// text that counts its lines, also in parallel.
 class XyzReader final : public StreamedReader {
 public:
     XyzReader(std::unique_ptr<MappedFile> file, bool drop) : StreamedReader(file->path(), drop), file_(std::move(file)) {
@@ -309,9 +310,11 @@ private:
 
     // The next at most `want` points, from the lines of one window, into chunk from point `at`; returns how many.
     std::size_t parse_window(PointCloud& chunk, std::size_t at, std::size_t want) {
-        const auto [end, found] = gather(want);
-        std::size_t total = 0;
+        std::size_t end = fill_window(), total = 0;
         std::vector<Chunk> pieces = line_chunks(text_.data(), text_.data() + end, line_, total);
+        if (total == 0 && pos_ == file_->size())
+            throw InputError(path(), "the file changed while it was read (fewer lines than counted)");
+        if (total > want) end = trim(pieces, want);
         for (auto& p : pieces) p.first_point += at;
         parse_chunks(pieces, lay_.delim, columns_, chunk);
         for (const auto& p : pieces) {
@@ -319,7 +322,38 @@ private:
             line_ += p.raw_lines;
         }
         text_.erase(text_.begin(), text_.begin() + std::ptrdiff_t(end));
-        return found;
+        return std::min(total, want);
+    }
+
+    // Reads on until text_ holds a window's bytes or the rest of the file; returns the length of its whole
+    // lines (all of it at the end of the file).
+    std::size_t fill_window() {
+        while (text_.size() < kWindow && read_block()) {
+        }
+        for (;;) {
+            const char* b = text_.data();
+            const char* cut = pos_ < file_->size() ? lines_end(b, b + text_.size()) : b + text_.size();
+            if (cut > b || !read_block()) return std::size_t(cut - b);  // else one line longer than the window
+        }
+    }
+
+    // Cuts the window's pieces after their first `want` points (fewer than they hold); returns the new length.
+    std::size_t trim(std::vector<Chunk>& pieces, std::size_t want) const {
+        std::size_t k = 0;
+        while (pieces[k].first_point + pieces[k].data_lines < want) ++k;
+        Chunk& p = pieces[k];
+        std::size_t need = want - p.first_point;
+        const char* q = p.begin;
+        while (need > 0) {
+            const char* nl = static_cast<const char*>(std::memchr(q, '\n', std::size_t(p.end - q)));
+            const char* qe = nl ? nl : p.end;
+            need -= !is_blank_or_comment(q, qe);
+            q = nl ? nl + 1 : p.end;
+        }
+        p.end = q;
+        std::tie(p.raw_lines, p.data_lines) = count_lines(p.begin, p.end);
+        pieces.resize(k + 1);
+        return std::size_t(p.end - text_.data());
     }
 
     // Appends the file's next block to text_; false at the end of the file.
@@ -333,39 +367,22 @@ private:
         return true;
     }
 
-    // Reads on until text_'s first lines hold `want` points or a window's bytes; returns the length of
-    // text_ they take (to the end of the last one's line) and the points among them (at least one).
-    std::pair<std::size_t, std::size_t> gather(std::size_t want) {
-        std::size_t scanned = 0, found = 0;
-        for (;;) {
-            const char* b = text_.data();
-            const char* e = b + text_.size();
-            for (const char* q = b + scanned; q < e;) {
-                const char* nl = static_cast<const char*>(std::memchr(q, '\n', std::size_t(e - q)));
-                if (!nl && pos_ < file_->size()) break;  // the line goes on in the next block
-                const char* qe = nl ? nl : e;
-                found += !is_blank_or_comment(q, qe);
-                q = nl ? nl + 1 : e;
-                scanned = std::size_t(q - b);
-                if (found > 0 && (found == want || scanned >= kWindow)) return {scanned, found};
-            }
-            if (!read_block()) throw InputError(path(), "the file changed while it was read (fewer lines than counted)");
-        }
-    }
-
-    // The points (lines that are not blank or comments) from the data's start to the end of the file.
+    // The points (lines that are not blank or comments) from the data's start to the end of the file,
+    // counted a window at a time in parallel.
     std::size_t count_points() const {
-        std::vector<char> buf;
+        Array<char> buf;
         std::size_t points = 0, carry = 0;
         for (std::size_t pos = pos_; pos < file_->size();) {
-            const std::size_t n = std::min(kBlock, file_->size() - pos);
+            const std::size_t n = std::min(kWindow, file_->size() - pos);
             buf.resize(carry + n);
             file_->read_at(pos, n, reinterpret_cast<std::byte*>(buf.data() + carry));
             pos += n;
             const char* b = buf.data();
             const char* e = b + buf.size();
             const char* cut = pos < file_->size() ? lines_end(b, e) : e;  // the whole lines of the buffer
-            points += count_lines(b, cut).second;
+            std::size_t found = 0;
+            line_chunks(b, cut, 0, found);
+            points += found;
             carry = std::size_t(e - cut);
             std::memmove(buf.data(), cut, carry);
         }
@@ -374,9 +391,8 @@ private:
 
     // Just past the last newline of [b, e), or b when there is none.
     static const char* lines_end(const char* b, const char* e) {
-        const char* q = e;
-        while (q > b && q[-1] != '\n') --q;
-        return q;
+        const void* nl = e > b ? ::memrchr(b, '\n', std::size_t(e - b)) : nullptr;
+        return nl ? static_cast<const char*>(nl) + 1 : b;
     }
 
     std::unique_ptr<MappedFile> file_;
