@@ -1,6 +1,7 @@
 // CloudReader and CloudWriter: the format's streaming implementation where it has one, else the whole-file one.
-// Read chunk by chunk: binary PLY, binary PCD, LAS and LAZ. Read whole (WholeFileReader): ascii PLY and PCD,
-// binary_compressed PCD (one LZF block), XYZ text and E57.
+// Read chunk by chunk: binary PLY, binary PCD, LAS, LAZ, E57 (e57_stream.cpp: scan after scan, a chunk's
+// records decoded in parallel batches) and XYZ text (xyz.cpp: a chunk's lines parsed in parallel a window at
+// a time). Read whole (WholeFileReader): ascii PLY and PCD, binary_compressed PCD (one LZF block).
 #include "indoormap/io/cloud_stream.hpp"
 
 #include "binary.hpp"
@@ -89,6 +90,8 @@ std::unique_ptr<CloudReader::Impl> make_reader(const std::filesystem::path& path
     if (format == CloudFormat::Ply) streamed = make_ply_reader(path, options);
     else if (format == CloudFormat::Pcd) streamed = make_pcd_reader(path, options);
     else if (format == CloudFormat::Las) streamed = make_las_reader(path, options);
+    else if (format == CloudFormat::E57) streamed = make_e57_reader(path, options);
+    else if (format == CloudFormat::Xyz) streamed = make_xyz_reader(path, options);
     return streamed ? std::move(streamed) : make_whole_file_reader(path, options);
 }
 

@@ -6,11 +6,12 @@
 // line holding only the point count is skipped.
 //
 // Parsing runs in parallel over chunks of the memory-mapped file with std::from_chars; the result does not
-// depend on the thread count.
+// depend on the thread count. XyzReader (CloudReader) parses the same way a chunk of lines at a time.
 #include "binary.hpp"
 #include "indoormap/io/cloud_io.hpp"
 #include "indoormap/io/file.hpp"
 #include "record_codec.hpp"
+#include "stream_impl.hpp"
 
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
@@ -18,6 +19,7 @@
 #include <algorithm>
 #include <cstring>
 #include <optional>
+#include <tuple>
 
 namespace indoormap::io {
 
@@ -184,9 +186,22 @@ XyzLayout xyz_layout(const char* b, const char* e, const std::string& path) {
     return lay;
 }
 
-// The data [data_begin, e) of the file starting at b in chunks at line boundaries, ~4 MiB each, with their
-// lines counted (in parallel) and numbered; total becomes the number of points.
-std::vector<Chunk> line_chunks(const char* b, const char* data_begin, const char* e, std::size_t& total) {
+// Lines [b, e) holds (a last one without its newline counted too): all of them, and those with a point.
+std::pair<std::size_t, std::size_t> count_lines(const char* b, const char* e) {
+    std::size_t raw = 0, data = 0;
+    for (const char* q = b; q < e;) {
+        const char* nl = static_cast<const char*>(std::memchr(q, '\n', std::size_t(e - q)));
+        const char* qe = nl ? nl : e;
+        ++raw;
+        if (!is_blank_or_comment(q, qe)) ++data;
+        q = nl ? nl + 1 : e;
+    }
+    return {raw, data};
+}
+
+// The text [data_begin, e) in chunks at line boundaries, ~4 MiB each, with their lines counted (in parallel)
+// and numbered from `first_line` (the lines before data_begin); total becomes the number of points.
+std::vector<Chunk> line_chunks(const char* data_begin, const char* e, std::size_t first_line, std::size_t& total) {
     std::vector<Chunk> chunks;
     constexpr std::size_t kChunk = 4u << 20;
     for (const char* c = data_begin; c < e;) {
@@ -202,17 +217,10 @@ std::vector<Chunk> line_chunks(const char* b, const char* data_begin, const char
         c = ce;
     }
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t ci) {
-        Chunk& ch = chunks[ci];
-        for (const char* q = ch.begin; q < ch.end;) {
-            const char* nl = static_cast<const char*>(std::memchr(q, '\n', std::size_t(ch.end - q)));
-            const char* qe = nl ? nl : ch.end;
-            ++ch.raw_lines;
-            if (!is_blank_or_comment(q, qe)) ++ch.data_lines;
-            q = nl ? nl + 1 : ch.end;
-        }
+        std::tie(chunks[ci].raw_lines, chunks[ci].data_lines) = count_lines(chunks[ci].begin, chunks[ci].end);
     });
     total = 0;
-    std::size_t lines = std::size_t(std::count(b, data_begin, '\n'));  // raw lines before the data
+    std::size_t lines = first_line;
     for (auto& ch : chunks) {
         ch.first_point = total;
         ch.first_line = lines;
@@ -254,22 +262,169 @@ void parse_chunks(std::vector<Chunk>& chunks, char delim, const std::vector<Colu
     });
 }
 
+std::string encoding_for(char delim) {
+    return delim == ',' ? "text, comma separated" : delim == ';' ? "text, semicolon separated" : "text";
+}
+
+void refuse_binary(const MappedFile& file) {
+    if (std::memchr(file.data(), '\0', std::min<std::size_t>(file.size(), 4096)))
+        throw InputError(file.path(), "binary data in a text point-cloud file");
+}
+
+// Text read chunk by chunk with pread (never through the mapping, so the pages read do not stay resident):
+// a chunk's lines are read a window of ~16 MiB at a time into a reused buffer, each window split, counted and
+// parsed in parallel as read_xyz parses the whole file (the last window of a chunk cut after its last point),
+// so the text held stays a window whatever the chunk size. The point count comes from a first pass over the
+// text that counts its lines, also in parallel.
+class XyzReader final : public StreamedReader {
+public:
+    XyzReader(std::unique_ptr<MappedFile> file, bool drop) : StreamedReader(file->path(), drop), file_(std::move(file)) {
+        refuse_binary(*file_);
+        const char* b = reinterpret_cast<const char*>(file_->data());
+        lay_ = xyz_layout(b, b + file_->size(), path());
+        pos_ = std::size_t(lay_.data_begin - b);
+        line_ = std::size_t(std::count(b, lay_.data_begin, '\n'));
+        header.encoding = encoding_for(lay_.delim);
+        header.origin = pick_origin(lay_.first_xyz[0], lay_.first_xyz[1], lay_.first_xyz[2]);
+        header.points = count_points();
+        text_.reserve(kWindow + 2 * kBlock);
+    }
+
+protected:
+    void decode(PointCloud& chunk, std::size_t, std::size_t count) override {
+        if (!is_layout(chunk, layout_)) {
+            chunk = PointCloud{};
+            columns_ = lay_.cols;  // prepare_cloud numbers the extra fields
+            prepare_cloud(chunk, columns_, count);
+            layout_ = layout_of(chunk);
+        } else {
+            chunk.resize_for_overwrite(count);  // every column overwrites its array, but colour channels it lacks
+            if (!chunk.rgb.empty()) std::fill(chunk.rgb.begin(), chunk.rgb.end(), Rgb{});
+        }
+        chunk.origin = header.origin;
+        for (std::size_t done = 0; done < count;) done += parse_window(chunk, done, count - done);
+    }
+
+private:
+    static constexpr std::size_t kBlock = std::size_t(4) << 20, kWindow = std::size_t(16) << 20;
+
+    // The next at most `want` points, from the lines of one window, into chunk from point `at`; returns how many.
+    std::size_t parse_window(PointCloud& chunk, std::size_t at, std::size_t want) {
+        std::size_t end = fill_window(), total = 0;
+        std::vector<Chunk> pieces = line_chunks(text_.data(), text_.data() + end, line_, total);
+        if (total == 0 && pos_ == file_->size())
+            throw InputError(path(), "the file changed while it was read (fewer lines than counted)");
+        if (total > want) end = trim(pieces, want);
+        for (auto& p : pieces) p.first_point += at;
+        parse_chunks(pieces, lay_.delim, columns_, chunk);
+        for (const auto& p : pieces) {
+            if (p.error) throw InputError(path(), *p.error);
+            line_ += p.raw_lines;
+        }
+        text_.erase(text_.begin(), text_.begin() + std::ptrdiff_t(end));
+        return std::min(total, want);
+    }
+
+    // Reads on until text_ holds a window's bytes or the rest of the file; returns the length of its whole
+    // lines (all of it at the end of the file).
+    std::size_t fill_window() {
+        while (text_.size() < kWindow && read_block()) {
+        }
+        for (;;) {
+            const char* b = text_.data();
+            const char* cut = pos_ < file_->size() ? lines_end(b, b + text_.size()) : b + text_.size();
+            if (cut > b || !read_block()) return std::size_t(cut - b);  // else one line longer than the window
+        }
+    }
+
+    // Cuts the window's pieces after their first `want` points (fewer than they hold); returns the new length.
+    std::size_t trim(std::vector<Chunk>& pieces, std::size_t want) const {
+        std::size_t k = 0;
+        while (pieces[k].first_point + pieces[k].data_lines < want) ++k;
+        Chunk& p = pieces[k];
+        std::size_t need = want - p.first_point;
+        const char* q = p.begin;
+        while (need > 0) {
+            const char* nl = static_cast<const char*>(std::memchr(q, '\n', std::size_t(p.end - q)));
+            const char* qe = nl ? nl : p.end;
+            need -= !is_blank_or_comment(q, qe);
+            q = nl ? nl + 1 : p.end;
+        }
+        p.end = q;
+        std::tie(p.raw_lines, p.data_lines) = count_lines(p.begin, p.end);
+        pieces.resize(k + 1);
+        return std::size_t(p.end - text_.data());
+    }
+
+    // Appends the file's next block to text_; false at the end of the file.
+    bool read_block() {
+        const std::size_t n = std::min(kBlock, file_->size() - pos_);
+        if (n == 0) return false;
+        const std::size_t at = text_.size();
+        text_.resize(at + n);
+        file_->read_at(pos_, n, reinterpret_cast<std::byte*>(text_.data() + at));
+        pos_ += n;
+        return true;
+    }
+
+    // The points (lines that are not blank or comments) from the data's start to the end of the file,
+    // counted a window at a time in parallel.
+    std::size_t count_points() const {
+        Array<char> buf;
+        std::size_t points = 0, carry = 0;
+        for (std::size_t pos = pos_; pos < file_->size();) {
+            const std::size_t n = std::min(kWindow, file_->size() - pos);
+            buf.resize(carry + n);
+            file_->read_at(pos, n, reinterpret_cast<std::byte*>(buf.data() + carry));
+            pos += n;
+            const char* b = buf.data();
+            const char* e = b + buf.size();
+            const char* cut = pos < file_->size() ? lines_end(b, e) : e;  // the whole lines of the buffer
+            std::size_t found = 0;
+            line_chunks(b, cut, 0, found);
+            points += found;
+            carry = std::size_t(e - cut);
+            std::memmove(buf.data(), cut, carry);
+        }
+        return points;
+    }
+
+    // Just past the last newline of [b, e), or b when there is none.
+    static const char* lines_end(const char* b, const char* e) {
+        const void* nl = e > b ? ::memrchr(b, '\n', std::size_t(e - b)) : nullptr;
+        return nl ? static_cast<const char*>(nl) + 1 : b;
+    }
+
+    std::unique_ptr<MappedFile> file_;
+    XyzLayout lay_;
+    std::vector<Column> columns_;
+    ChunkLayout layout_;
+    Array<char> text_;                // the file from pos_ - text_.size() on: lines not parsed yet
+    std::size_t pos_ = 0, line_ = 0;  // file offset read up to; lines before text_
+};
+
 }  // namespace
+
+namespace detail {
+std::unique_ptr<CloudReader::Impl> make_xyz_reader(const std::filesystem::path& path, const ReadOptions& options) {
+    return std::make_unique<XyzReader>(std::make_unique<MappedFile>(path), options.drop_invalid);
+}
+}  // namespace detail
 
 CloudFile read_xyz(const std::filesystem::path& fspath, const ReadOptions& options) {
     MappedFile file(fspath);
     const std::string& path = file.path();
     const char* const b = reinterpret_cast<const char*>(file.data());
     const char* const e = b + file.size();
-    if (std::memchr(b, '\0', std::min<std::size_t>(file.size(), 4096)))
-        throw InputError(path, "binary data in a text point-cloud file");
+    refuse_binary(file);
     XyzLayout lay = xyz_layout(b, e, path);
     std::size_t total = 0;
-    std::vector<Chunk> chunks = line_chunks(b, lay.data_begin, e, total);
+    const auto lines_before = std::size_t(std::count(b, lay.data_begin, '\n'));
+    std::vector<Chunk> chunks = line_chunks(lay.data_begin, e, lines_before, total);
 
     CloudFile out;
     const char delim = lay.delim;
-    out.encoding = delim == ',' ? "text, comma separated" : delim == ';' ? "text, semicolon separated" : "text";
+    out.encoding = encoding_for(delim);
     PointCloud& cloud = out.cloud;
     prepare_cloud(cloud, lay.cols, total);
     cloud.origin = pick_origin(lay.first_xyz[0], lay.first_xyz[1], lay.first_xyz[2]);
