@@ -40,7 +40,7 @@ public:
     std::size_t dropped_invalid() const;
     std::size_t dropped_flagged() const;
     /// True when the format is read chunk by chunk; false when the whole file is read first and handed out in
-    /// slices (text formats, E57): memory then grows with the file.
+    /// slices (ascii PLY and PCD, binary_compressed PCD): memory then grows with the file.
     bool streamed() const;
 
     struct Impl;
