@@ -149,6 +149,19 @@ void decode_binary_body(const MappedFile& file, std::size_t offset, std::size_t 
     });
 }
 
+void prepare_chunk(PointCloud& chunk, const std::vector<Column>& source, std::vector<Column>& columns, ChunkLayout& layout,
+                   std::size_t count) {
+    if (!is_layout(chunk, layout)) {
+        chunk = PointCloud{};
+        columns = source;
+        prepare_cloud(chunk, columns, count);
+        layout = layout_of(chunk);
+        return;
+    }
+    chunk.resize_for_overwrite(count);
+    if (!chunk.rgb.empty()) std::fill(chunk.rgb.begin(), chunk.rgb.end(), Rgb{});
+}
+
 void set_value(PointCloud& cloud, const Column& c, std::size_t i, double v) {
     switch (c.target) {
         case Target::X: cloud.x[i] = float(v - cloud.origin.x()); break;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "binary.hpp"
+#include "stream_impl.hpp"
 #include "indoormap/io/file.hpp"
 #include "stream_impl.hpp"
 
@@ -40,6 +41,14 @@ void decode_records(const std::byte* base, std::size_t stride, std::size_t first
 /// first record, then chunks read with pread and decoded in parallel blocks.
 void decode_binary_body(const MappedFile& file, std::size_t offset, std::size_t stride, std::size_t n,
                         const std::vector<Column>& columns, bool swap, PointCloud& cloud);
+
+/// Readies `chunk` for `count` records of the `source` columns: the reader's previous chunk handed back (its
+/// fields `layout`) is refilled in place — every column overwrites its array whole, colour channels the records
+/// lack are cleared —, anything else is replaced by a fresh cloud (prepare_cloud numbering the extra fields of
+/// `columns`, a copy of `source`; `layout` then becomes its fields). Chunk-by-chunk reading then allocates one
+/// chunk's memory, not one per chunk.
+void prepare_chunk(PointCloud& chunk, const std::vector<Column>& source, std::vector<Column>& columns, ChunkLayout& layout,
+                   std::size_t count);
 
 /// Store one value (already parsed from text) of record i.
 void set_value(PointCloud& cloud, const Column& c, std::size_t i, double v);

@@ -22,17 +22,7 @@ public:
 protected:
     void decode(PointCloud& chunk, std::size_t first, std::size_t count) override {
         const RecordBody& b = body_;
-        if (!is_layout(chunk, layout_)) {
-            chunk = PointCloud{};
-            columns_ = b.columns;  // prepare_cloud numbers the extra fields
-            prepare_cloud(chunk, columns_, count);
-            layout_ = layout_of(chunk);
-        } else {
-            // The previous chunk handed back: every column overwrites its array whole, but colour channels
-            // the records lack.
-            chunk.resize_for_overwrite(count);
-            if (!chunk.rgb.empty()) std::fill(chunk.rgb.begin(), chunk.rgb.end(), Rgb{});
-        }
+        prepare_chunk(chunk, b.columns, columns_, layout_, count);
         chunk.origin = header.origin;
         for_each_record_block(
             *b.file, b.offset + first * b.stride, b.stride, count,

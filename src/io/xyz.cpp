@@ -292,15 +292,7 @@ public:
 
 protected:
     void decode(PointCloud& chunk, std::size_t, std::size_t count) override {
-        if (!is_layout(chunk, layout_)) {
-            chunk = PointCloud{};
-            columns_ = lay_.cols;  // prepare_cloud numbers the extra fields
-            prepare_cloud(chunk, columns_, count);
-            layout_ = layout_of(chunk);
-        } else {
-            chunk.resize_for_overwrite(count);  // every column overwrites its array, but colour channels it lacks
-            if (!chunk.rgb.empty()) std::fill(chunk.rgb.begin(), chunk.rgb.end(), Rgb{});
-        }
+        prepare_chunk(chunk, lay_.cols, columns_, layout_, count);
         chunk.origin = header.origin;
         for (std::size_t done = 0; done < count;) done += parse_window(chunk, done, count - done);
     }
