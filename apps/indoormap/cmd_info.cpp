@@ -1,7 +1,8 @@
 // indoormap info FILE... — what is in a set of scans: points, fields, bounds, viewpoints, a storey guess.
 #include "commands.hpp"
 
-#include "indoormap/io/scan_set_io.hpp"
+#include "indoormap/io/scan_set_stream.hpp"
+#include "indoormap/pipeline/run_config.hpp"
 #include "indoormap/preprocess/height_histogram.hpp"
 #include "indoormap/preprocess/storeys.hpp"
 
@@ -29,9 +30,14 @@ std::string join(const std::vector<std::string>& v) {
 
 int run_info(const InfoOptions& o, const GlobalOptions& g) {
     auto ctx = make_context(g);
-    const ScanSet set = o.in.read(*ctx);
+    // As run reads: an input larger than input.max_points is described from one pass over its chunks (counts,
+    // bounds) and an even sample of it (fields, height peaks), without holding it (docs/streaming.md).
+    const pipeline::RunConfig cfg;
+    const io::ScanSetStream stream(o.in.paths(), o.in.options());
+    const io::SampledScanSet input = io::read_sample(stream, cfg.max_points, cfg.chunk_points, *ctx);
+    const ScanSet& set = input.set;
     const PointCloud& pc = set.points;
-    const Bounds b = pc.bounds();
+    const Bounds b = input.bounds;
     // A cloud too tall to hold storeys (a file whose z scale or offset is wrong) is still described; it just
     // has no storey guess, and says why.
     const auto too_tall = find_too_tall(set);
@@ -42,11 +48,12 @@ int run_info(const InfoOptions& o, const GlobalOptions& g) {
 
     if (o.json) {
         nlohmann::json j;
-        j["points"] = pc.size();
+        j["points"] = input.points;
         j["fields"] = fields;
         j["scans"] = nlohmann::json::array();
-        for (const auto& s : set.scans) {
-            nlohmann::json e{{"file", s.source}, {"points", s.size()}};
+        for (std::size_t k = 0; k < set.scans.size(); ++k) {
+            const Scan& s = set.scans[k];
+            nlohmann::json e{{"file", s.source}, {"points", input.scan_points[k]}};
             if (!s.name.empty()) e["name"] = s.name;
             if (s.viewpoint) e["viewpoint"] = {s.viewpoint->position.x(), s.viewpoint->position.y(), s.viewpoint->position.z()};
             else e["viewpoint"] = nullptr;
@@ -68,17 +75,18 @@ int run_info(const InfoOptions& o, const GlobalOptions& g) {
     const bool named = std::any_of(set.scans.begin(), set.scans.end(), [](const Scan& s) { return !s.name.empty(); });
     if (set.scans.size() > 1 || named) {
         out += fmt::format("{:<40} {:>12}  {}\n", "scan", "points", "viewpoint");
-        for (const auto& s : set.scans) {
+        for (std::size_t k = 0; k < set.scans.size(); ++k) {
+            const Scan& s = set.scans[k];
             std::string name = std::filesystem::path(s.source).filename().string();
             if (!s.name.empty()) name += ": " + s.name;  // a scan within the file (E57 data3D)
-            out += fmt::format("{:<40} {:>12}  {}\n", name, s.size(),
+            out += fmt::format("{:<40} {:>12}  {}\n", name, input.scan_points[k],
                                s.viewpoint ? fmt::format("{:.3f} {:.3f} {:.3f}", s.viewpoint->position.x(),
                                                          s.viewpoint->position.y(), s.viewpoint->position.z())
                                            : std::string("-"));
         }
         out += "\n";
     }
-    out += fmt::format("points:      {}\n", pc.size());
+    out += fmt::format("points:      {}\n", input.points);
     out += fmt::format("scans:       {} ({} with a viewpoint)\n", set.scans.size(), set.viewpoint_count());
     if (!set.trajectory.empty()) out += fmt::format("trajectory:  {} poses\n", set.trajectory.size());
     out += fmt::format("fields:      {}\n", join(fields));

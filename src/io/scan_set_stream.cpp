@@ -121,6 +121,7 @@ SampledScanSet read_sample(const ScanSetStream& stream, std::size_t max_points, 
     out.set.points.reserve(keep);
     std::size_t outside = 0;
     bool has_time = true;
+    out.scan_points.assign(out.set.scans.size(), 0);
     Progress progress(ctx, "reading", total);
     const auto dropped = stream.for_each_chunk(chunk_points, ctx, [&](PointCloud& chunk) {
         if (out.points == 0) out.layout = chunk.slice(0, 1);
@@ -129,6 +130,7 @@ SampledScanSet read_sample(const ScanSetStream& stream, std::size_t max_points, 
         if (!out.set.trajectory.empty() && chunk.has_time())
             for (std::size_t i = 0; i < chunk.size(); ++i) outside += !out.set.trajectory.position_at(chunk.time[i]).has_value();
         const std::size_t n = chunk.size();
+        for (std::size_t i = 0; i < n; ++i) ++out.scan_points[chunk.scan_id[i]];
         chunk.filter(sample_mask(out.points, n, keep, total));
         out.set.points.append(chunk);
         out.points += n;

@@ -169,6 +169,7 @@ TEST(ScanSetStream, ALargerInputIsSampledEvenlyWhateverTheChunks) {
     EXPECT_EQ(s.set.scans[0].size(), 200u);
     EXPECT_EQ(s.set.scans[1].size(), 400u);
     EXPECT_EQ(s.set.scans[2].size(), 100u);
+    EXPECT_EQ(s.scan_points, (std::vector<std::size_t>{1000, 2000, 500}));  // every point of each scan counted
     for (std::size_t i = 0; i < 700; ++i) {
         ASSERT_EQ(s.set.points.x[i], whole.points.x[5 * i + 4]) << i;
         ASSERT_EQ(s.set.points.scan_id[i], whole.points.scan_id[5 * i + 4]) << i;

@@ -46,6 +46,7 @@ private:
 struct SampledScanSet {
     ScanSet set;                 ///< the sample: every scan's points in order, scans' [begin, end) over them
     std::size_t points = 0;      ///< points read (all of them, not only the sample's)
+    std::vector<std::size_t> scan_points;  ///< points read of each scan (set.scans' order)
     Bounds bounds;               ///< world bounds of all points read
     PointCloud layout;           ///< the first point read: the fields and origin every chunk has (empty without points)
 };
