@@ -68,12 +68,7 @@ void label_points(const ScanSet& scans, const Grid& g, std::vector<std::int32_t>
 void label_points(const ScanSet& scans, const RoomVolume& V, const Eigen::Vector3d& lo, std::vector<std::int32_t>& point_room) {
     const PointCloud& c = scans.points;
     const double vox = V.voxel;
-    auto cell = [&](const Eigen::Vector3d& q, int& x, int& y, int& z) {
-        x = int(std::floor((q.x() - lo.x()) / vox));
-        y = int(std::floor((q.y() - lo.y()) / vox));
-        z = int(std::floor((q.z() - lo.z()) / vox));
-        return x >= 0 && y >= 0 && z >= 0 && x < V.nx && y < V.ny && z < V.nz;
-    };
+    auto cell = [&](const Eigen::Vector3d& q, int& x, int& y, int& z) { return voxel_of(V, lo, vox, q, x, y, z); };
     point_room.assign(c.size(), 0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, c.size(), 8192), [&](const auto& r) {
         for (std::size_t i = r.begin(); i < r.end(); ++i) {

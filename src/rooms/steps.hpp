@@ -73,6 +73,14 @@ using UnseenVoxels = std::vector<std::uint8_t>;
 
 // The voxel grid of step 1, as the later steps walk it: the volume it lays out (whose states and labels they
 // change through it), its corner, and its stored columns and their neighbours.
+// The voxel of local point q in a volume whose corner is `lo` (local) and edge `vox`; false outside it.
+inline bool voxel_of(const RoomVolume& V, const Eigen::Vector3d& lo, double vox, const Eigen::Vector3d& q, int& x, int& y, int& z) {
+    x = int(std::floor((q.x() - lo.x()) / vox));
+    y = int(std::floor((q.y() - lo.y()) / vox));
+    z = int(std::floor((q.z() - lo.z()) / vox));
+    return x >= 0 && y >= 0 && z >= 0 && x < V.nx && y < V.ny && z < V.nz;
+}
+
 struct Grid {
     RoomVolume& V;
     Eigen::Vector3d lo;     // the grid's corner, in the cloud's local coordinates
@@ -85,12 +93,7 @@ struct Grid {
     int x_of(std::size_t col) const { return int(std::size_t(V.xy[col]) % std::size_t(V.nx)); }
     int y_of(std::size_t col) const { return int(std::size_t(V.xy[col]) / std::size_t(V.nx)); }
     // The voxel of local point q; false outside the grid.
-    bool cell(const Eigen::Vector3d& q, int& x, int& y, int& z) const {
-        x = int(std::floor((q.x() - lo.x()) / vox));
-        y = int(std::floor((q.y() - lo.y()) / vox));
-        z = int(std::floor((q.z() - lo.z()) / vox));
-        return x >= 0 && y >= 0 && z >= 0 && x < V.nx && y < V.ny && z < V.nz;
-    }
+    bool cell(const Eigen::Vector3d& q, int& x, int& y, int& z) const { return voxel_of(V, lo, vox, q, x, y, z); }
     // The centre of stored voxel i, local.
     Eigen::Vector3d centre_of(std::uint32_t i) const {
         const int x = x_of(i % C), y = y_of(i % C), z = int(i / C);
