@@ -74,7 +74,7 @@ int run_run(const RunOptions& o, const GlobalOptions& g) {
                         input.points, scans.points.size());
     if (o.memory_limit_gb > 0) check_memory(scans, input.bounds, cfg, o.memory_limit_gb, *ctx);
     const pipeline::Building b = pipeline::build(scans, cfg, *ctx, clock);
-    pipeline::StreamedInput streamed{&stream, input.points, input.bounds, std::move(input.layout), cfg.chunk_points};
+    pipeline::StreamedInput streamed{&stream, input.points, input.bounds, std::move(input.layout)};
     pipeline::RunFolderOptions fo;
     fo.title = o.title.empty() ? std::filesystem::path(o.in.files.front()).parent_path().filename().string() : o.title;
     if (fo.title.empty()) fo.title = "indoormap";

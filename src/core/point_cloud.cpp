@@ -147,6 +147,17 @@ void append_field(Array<T>& dst, std::size_t n, const Array<T>& src, std::size_t
 }
 }  // namespace
 
+void PointCloud::move_origin(const Eigen::Vector3d& to) {
+    const Eigen::Vector3d shift = origin - to;
+    origin = to;
+    if (shift.isZero()) return;
+    for (std::size_t i = 0; i < size(); ++i) {
+        x[i] = float(shift.x() + x[i]);
+        y[i] = float(shift.y() + y[i]);
+        z[i] = float(shift.z() + z[i]);
+    }
+}
+
 void PointCloud::append(const PointCloud& other) {
     const std::size_t n = size(), m = other.size();
     if (m == 0) return;

@@ -162,13 +162,7 @@ std::string fields_of(const PointCloud& c) {
 // The chunk expressed in `origin`, as PointCloud::append re-expresses the points it appends.
 PointCloud in_origin(const PointCloud& chunk, const Eigen::Vector3d& origin) {
     PointCloud c = chunk;
-    const Eigen::Vector3d shift = chunk.origin - origin;
-    c.origin = origin;
-    for (std::size_t i = 0; i < c.size(); ++i) {
-        c.x[i] = float(shift.x() + chunk.x[i]);
-        c.y[i] = float(shift.y() + chunk.y[i]);
-        c.z[i] = float(shift.z() + chunk.z[i]);
-    }
+    c.move_origin(origin);
     return c;
 }
 

@@ -158,19 +158,17 @@ void write_trajectory(const std::filesystem::path& path, const Trajectory& traje
     write_text_file(path, s);
 }
 
-namespace {
-
-// The scans one file contributes: itself, or each scan it holds (E57 /data3D), with their viewpoints.
-std::vector<Scan> scans_of(const std::filesystem::path& file, const CloudFile& part) {
+std::vector<Scan> scans_of(const std::filesystem::path& file, const std::optional<Viewpoint>& viewpoint,
+                           const std::vector<FileScan>& file_scans, std::size_t points) {
     std::vector<Scan> out;
-    if (part.scans.empty()) {
+    if (file_scans.empty()) {
         Scan s;
         s.source = file.string();
-        s.viewpoint = part.viewpoint;
-        s.end = part.cloud.size();
+        s.viewpoint = viewpoint;
+        s.end = points;
         out.push_back(std::move(s));
     }
-    for (const FileScan& fs : part.scans) {
+    for (const FileScan& fs : file_scans) {
         Scan s;
         s.source = file.string();
         s.name = fs.name;
@@ -182,7 +180,20 @@ std::vector<Scan> scans_of(const std::filesystem::path& file, const CloudFile& p
     return out;
 }
 
-}  // namespace
+void log_dropped(const std::filesystem::path& file, std::size_t invalid, std::size_t flagged, Context& ctx) {
+    if (invalid) ctx.log().warn("{}: skipped {} points with non-finite coordinates", file.string(), invalid);
+    if (flagged) ctx.log().info("{}: skipped {} points the file marks invalid", file.string(), flagged);
+}
+
+void check_trajectory_times(const Trajectory& trajectory, const std::filesystem::path& file, bool has_time, std::size_t outside,
+                            std::size_t points, Context& ctx) {
+    if (!has_time)
+        throw InputError(file.string(), "a trajectory was given but the points carry no time field to associate them with it");
+    if (outside * 2 > points)
+        throw InputError(file.string(), fmt::format("{} of {} point times lie outside the trajectory's time span [{}, {}]", outside, points,
+                                                    trajectory.poses.front().time, trajectory.poses.back().time));
+    if (outside) ctx.log().warn("{} points lie outside the trajectory's time span", outside);
+}
 
 void apply_viewpoints(std::vector<Scan>& scans, const std::filesystem::path& viewpoints_file) {
     const auto vps = read_viewpoints(viewpoints_file);
@@ -214,13 +225,10 @@ ScanSet read_scan_set(const std::vector<std::filesystem::path>& files, const Sca
     set.points.reserve(total);
     for (std::size_t k = 0; k < parts.size(); ++k) {
         PointCloud& c = parts[k].cloud;
-        if (parts[k].dropped_invalid)
-            ctx.log().warn("{}: skipped {} points with non-finite coordinates", files[k].string(), parts[k].dropped_invalid);
-        if (parts[k].dropped_flagged)
-            ctx.log().info("{}: skipped {} points the file marks invalid", files[k].string(), parts[k].dropped_flagged);
+        log_dropped(files[k], parts[k].dropped_invalid, parts[k].dropped_flagged, ctx);
         const std::size_t base = set.points.size();
         c.scan_id.resize(c.size());
-        for (Scan& s : scans_of(files[k], parts[k])) {
+        for (Scan& s : scans_of(files[k], parts[k].viewpoint, parts[k].scans, c.size())) {
             std::fill(c.scan_id.begin() + std::ptrdiff_t(s.begin), c.scan_id.begin() + std::ptrdiff_t(s.end),
                       std::uint16_t(set.scans.size()));
             s.begin += base;
@@ -233,18 +241,10 @@ ScanSet read_scan_set(const std::vector<std::filesystem::path>& files, const Sca
     if (!options.viewpoints_file.empty()) apply_viewpoints(set.scans, options.viewpoints_file);
     if (!options.trajectory_file.empty()) {
         set.trajectory = read_trajectory(options.trajectory_file);
-        if (!set.points.has_time())
-            throw InputError(options.trajectory_file.string(),
-                             "a trajectory was given but the points carry no time field to associate them with it");
         std::size_t outside = 0;
-        for (std::size_t i = 0; i < set.points.size(); ++i)
-            outside += !set.trajectory.position_at(set.points.time[i]).has_value();
-        if (outside * 2 > set.points.size())
-            throw InputError(options.trajectory_file.string(),
-                             fmt::format("{} of {} point times lie outside the trajectory's time span [{}, {}]", outside,
-                                         set.points.size(), set.trajectory.poses.front().time,
-                                         set.trajectory.poses.back().time));
-        if (outside) ctx.log().warn("{} points lie outside the trajectory's time span", outside);
+        if (set.points.has_time())
+            for (std::size_t i = 0; i < set.points.size(); ++i) outside += !set.trajectory.position_at(set.points.time[i]).has_value();
+        check_trajectory_times(set.trajectory, options.trajectory_file, set.points.has_time(), outside, set.points.size(), ctx);
     }
     return set;
 }

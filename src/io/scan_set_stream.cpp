@@ -16,20 +16,10 @@ ScanSetStream::ScanSetStream(std::vector<std::filesystem::path> files, ScanSetOp
         auto reader = std::make_unique<CloudReader>(f, options_.read);
         const CloudHeader& h = reader->header();
         declared_ += h.points;
-        streamed_ = streamed_ && reader->streamed();
         first_scan_.push_back(skeleton_.scans.size());
         file_scans_.push_back(h.scans);
-        if (h.scans.empty()) {
-            Scan s;
-            s.source = f.string();
-            s.viewpoint = h.viewpoint;
-            skeleton_.scans.push_back(std::move(s));
-        }
-        for (const FileScan& fs : h.scans) {
-            Scan s;
-            s.source = f.string();
-            s.name = fs.name;
-            s.viewpoint = fs.viewpoint;
+        for (Scan& s : scans_of(f, h.viewpoint, h.scans, 0)) {
+            s.begin = s.end = 0;  // over the points of a pass: read_sample sets them
             skeleton_.scans.push_back(std::move(s));
         }
         if (f == files_.front()) skeleton_.points.origin = h.origin;
@@ -53,16 +43,7 @@ std::vector<std::pair<std::size_t, std::size_t>> ScanSetStream::for_each_chunk(s
         std::size_t at = 0, scan = 0;  // the file's points handed out so far; the file scan of the next one
         while (reader.next(chunk, max_points)) {
             ctx.check_cancelled();
-            if (chunk.origin != origin) {
-                // Re-expressed in the set's origin, as read_scan_set's concatenation (PointCloud::append) does.
-                const Eigen::Vector3d shift = chunk.origin - origin;
-                for (std::size_t i = 0; i < chunk.size(); ++i) {
-                    chunk.x[i] = float(shift.x() + chunk.x[i]);
-                    chunk.y[i] = float(shift.y() + chunk.y[i]);
-                    chunk.z[i] = float(shift.z() + chunk.z[i]);
-                }
-                chunk.origin = origin;
-            }
+            chunk.move_origin(origin);  // the set's, as read_scan_set's concatenation (PointCloud::append) re-expresses
             chunk.scan_id.resize(chunk.size());
             for (std::size_t i = 0; i < chunk.size(); ++i, ++at) {
                 while (scan + 1 < scans.size() && at >= scans[scan].end) ++scan;
@@ -101,17 +82,6 @@ void set_scan_ranges(ScanSet& set) {
     }
 }
 
-void check_trajectory(const ScanSet& set, const std::filesystem::path& file, bool has_time, std::size_t outside, std::size_t points,
-                      Context& ctx) {
-    if (set.trajectory.empty()) return;
-    if (!has_time)
-        throw InputError(file.string(), "a trajectory was given but the points carry no time field to associate them with it");
-    if (outside * 2 > points)
-        throw InputError(file.string(), fmt::format("{} of {} point times lie outside the trajectory's time span [{}, {}]", outside, points,
-                                                    set.trajectory.poses.front().time, set.trajectory.poses.back().time));
-    if (outside) ctx.log().warn("{} points lie outside the trajectory's time span", outside);
-}
-
 }  // namespace
 
 SampledScanSet read_sample(const ScanSetStream& stream, std::size_t max_points, std::size_t chunk_points, Context& ctx) {
@@ -136,14 +106,10 @@ SampledScanSet read_sample(const ScanSetStream& stream, std::size_t max_points, 
         out.points += n;
         progress.advance(n);
     });
-    for (std::size_t k = 0; k < dropped.size(); ++k) {
-        const std::string& file = stream.files()[k].string();
-        if (dropped[k].first) ctx.log().warn("{}: skipped {} points with non-finite coordinates", file, dropped[k].first);
-        if (dropped[k].second) ctx.log().info("{}: skipped {} points the file marks invalid", file, dropped[k].second);
-    }
+    for (std::size_t k = 0; k < dropped.size(); ++k) log_dropped(stream.files()[k], dropped[k].first, dropped[k].second, ctx);
     set_scan_ranges(out.set);
     if (!stream.options().trajectory_file.empty())
-        check_trajectory(out.set, stream.options().trajectory_file, has_time, outside, out.points, ctx);
+        check_trajectory_times(out.set.trajectory, stream.options().trajectory_file, has_time, outside, out.points, ctx);
     return out;
 }
 

@@ -43,7 +43,7 @@ void write_streamed_points(const std::filesystem::path& dir, const ScanSet& scan
     chunk_set.scans = scans.scans;
     chunk_set.trajectory = scans.trajectory;
     Progress progress(ctx, "labelling every point", in.points);
-    in.stream->for_each_chunk(in.chunk_points, ctx, [&](PointCloud& chunk) {
+    in.stream->for_each_chunk(cfg.chunk_points, ctx, [&](PointCloud& chunk) {
         std::swap(chunk_set.points, chunk);
         const std::vector<std::int32_t> room = rooms_of_points(chunk_set, b.rooms);
         out.append(chunk_set.points, outputs::label_points(chunk_set.points, b.pre.storeys, b.graph, &b.rooms, cfg.navigation, room));

@@ -104,6 +104,9 @@ public:
     /// Names of all present fields, coordinates first ("x", "y", "z", "intensity", "red", ..., extras).
     std::vector<std::string> field_names() const;
 
+    /// Express the coordinates relative to `origin` instead (float(shift + local), as append re-expresses).
+    void move_origin(const Eigen::Vector3d& origin);
+
     /// Append another cloud. Coordinates are re-expressed relative to this cloud's origin. A field present
     /// in only one of the two is kept and filled with zeros for the points of the other.
     void append(const PointCloud& other);

@@ -25,6 +25,17 @@ void write_trajectory(const std::filesystem::path& path, const Trajectory& traje
 /// when it does not list exactly one per scan.
 void apply_viewpoints(std::vector<Scan>& scans, const std::filesystem::path& viewpoints_file);
 
+/// The scans one file contributes: itself (its `points` points, its viewpoint), or each scan it holds (E57
+/// /data3D), with their viewpoints and [begin, end) over the file's points.
+std::vector<Scan> scans_of(const std::filesystem::path& file, const std::optional<Viewpoint>& viewpoint,
+                           const std::vector<FileScan>& file_scans, std::size_t points);
+/// Logs a file's points skipped for non-finite coordinates (a warning) and flagged invalid by the file.
+void log_dropped(const std::filesystem::path& file, std::size_t invalid, std::size_t flagged, Context& ctx);
+/// A trajectory file's check of the points' times: an InputError naming it when the points carry no time or
+/// more than half of them (`outside` of `points`) lie outside its span, a warning when some do.
+void check_trajectory_times(const Trajectory& trajectory, const std::filesystem::path& file, bool has_time, std::size_t outside,
+                            std::size_t points, Context& ctx);
+
 struct ScanSetOptions {
     ReadOptions read;
     std::filesystem::path viewpoints_file;  ///< overrides viewpoints found in the files

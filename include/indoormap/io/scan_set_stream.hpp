@@ -20,8 +20,6 @@ public:
     const ScanSet& skeleton() const { return skeleton_; }
     const std::vector<std::filesystem::path>& files() const { return files_; }
     const ScanSetOptions& options() const { return options_; }
-    /// True when every file is read chunk by chunk (CloudReader::streamed).
-    bool streamed() const { return streamed_; }
 
     /// One pass: calls fn(chunk) for every chunk of at most max_points points, in order; chunk.scan_id is the
     /// point's scan in skeleton().scans and coordinates are relative to the first file's origin, as in
@@ -39,7 +37,6 @@ private:
     // so such a file is not read twice.
     mutable std::vector<std::unique_ptr<CloudReader>> whole_;
     std::size_t declared_ = 0;
-    bool streamed_ = true;
 };
 
 /// A uniform sample of a scan set, and what a pass over all of it learnt.

@@ -77,7 +77,6 @@ struct StreamedInput {
     std::size_t points = 0;     ///< every point read
     Bounds bounds;              ///< of every point
     PointCloud layout;          ///< the input's fields and origin
-    std::size_t chunk_points = 0;
 };
 
 struct RunFolderOptions {
