@@ -55,9 +55,35 @@ bool corner_in_line(const std::vector<WallSegment>& walls, std::size_t j, int en
     return false;
 }
 
+// The way from P to Q as a wall seen in pieces: the slice points within `near` of it leave no empty stretch
+// longer than max_doorway, and there are two of them a metre or more. True with the empty stretches of 0.6 m
+// (a door) or more, positions along the way, in `empty`: the doors among them are not told from the gaps
+// between a far scanner's successive rays, and a door left closed would be a wall to the navigation graph.
+bool seen_in_pieces(const std::vector<V2>& pts, const V2& P, const V2& Q, double near, double max_doorway,
+                    std::vector<std::pair<double, double>>& empty) {
+    const double len = (Q - P).norm();
+    if (!(len > 0)) return false;
+    const V2 d = (Q - P) / len;
+    std::vector<double> u{0.0, len};
+    for (const V2& q : pts) {
+        const V2 r = q - P;
+        const double t = r.dot(d);
+        if (t > 0 && t < len && std::abs(d.x() * r.y() - d.y() * r.x()) <= near) u.push_back(t);
+    }
+    if (double(u.size() - 2) < 2 * len) return false;
+    std::sort(u.begin(), u.end());
+    empty.clear();
+    for (std::size_t k = 1; k < u.size(); ++k) {
+        const double e = u[k] - u[k - 1];
+        if (e > max_doorway) return false;
+        if (e >= 0.6) empty.push_back({u[k - 1], u[k]});
+    }
+    return true;
+}
+
 }  // namespace
 
-std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, double max_doorway) {
+std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, double max_doorway, const std::vector<V2>* seen) {
     struct End {
         std::size_t wall;
         int end;
@@ -76,6 +102,7 @@ std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, d
         return true;
     };
     std::vector<Doorway> cand;
+    const double reach = seen ? 4 * max_doorway : max_doorway;  // a wall in pieces is closed this far
     for (std::size_t x = 0; x < ends.size(); ++x) {
         const End& e = ends[x];
         // Another free end in line, facing back: the two walls are one, with a doorway between them.
@@ -84,14 +111,16 @@ std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, d
             if (y <= x || f.wall == e.wall) continue;
             const V2 g = f.at - e.at;
             const double along = g.dot(e.out), aside = std::abs(e.out.x() * g.y() - e.out.y() * g.x());
-            if (along <= 0.1 || along > max_doorway || aside > 0.35 || e.out.dot(f.out) > -std::cos(10 * M_PI / 180)) continue;
+            if (along <= 0.1 || along > reach || aside > 0.35 || e.out.dot(f.out) > -std::cos(10 * M_PI / 180)) continue;
+            Doorway c{along, e.wall, e.end, f.wall, f.end, e.at, f.at, true, false, {}};
+            if (along > max_doorway && !(c.in_pieces = seen_in_pieces(*seen, e.at, f.at, 0.1 + aside / 2, max_doorway, c.empty))) continue;
             if (!clear(e.at, f.at, e.wall, f.wall)) continue;
-            if (!mouth(walls, e.at, f.at)) cand.push_back({along, e.wall, e.end, f.wall, f.end, e.at, f.at, true});
+            if (!mouth(walls, e.at, f.at)) cand.push_back(std::move(c));
         }
         // The first wall ahead, met at 20° or more within its extent, or up to 0.35 m past an end of it that is a
         // corner with a wall in line with this one (a door beside the corner: the corner's wall ahead runs on to
         // meet this one; other_end ≥ 0 says so).
-        double best = max_doorway;
+        double best = reach;
         std::size_t hit = walls.size();
         int hit_end = -1;
         V2 X = e.at;
@@ -110,7 +139,10 @@ std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, d
             }
             best = t, hit = j, hit_end = end, X = e.at + e.out * t;
         }
-        if (hit < walls.size() && clear(e.at, X, e.wall, hit) && !mouth(walls, e.at, X)) cand.push_back({best, e.wall, e.end, hit, hit_end, e.at, X, false});
+        if (hit == walls.size() || !clear(e.at, X, e.wall, hit) || mouth(walls, e.at, X)) continue;
+        Doorway c{best, e.wall, e.end, hit, hit_end, e.at, X, false, false, {}};
+        if (best > max_doorway && !(c.in_pieces = seen_in_pieces(*seen, e.at, X, 0.1, max_doorway, c.empty))) continue;
+        cand.push_back(std::move(c));
     }
     // Closest first; each end closes once.
     std::sort(cand.begin(), cand.end(), [](const Doorway& a, const Doorway& b) {
@@ -209,8 +241,9 @@ struct SpaceGrid {
 }  // namespace
 
 std::vector<char> doorways_parting_scanned_spaces(const std::vector<WallSegment>& walls, const std::vector<Doorway>& doorways,
-                                                  const std::vector<V2>& stations) {
+                                                  const std::vector<V2>& stations, const std::vector<char>& fixed) {
     std::vector<char> keep(doorways.size(), 1);
+    auto is_fixed = [&](std::size_t k) { return k < fixed.size() && fixed[k]; };
     // Until nothing changes: a doorway that parts nothing (one space on both sides) goes; a space nobody scanned
     // from (or too small to stand in) is part of a neighbour, and the widest of its doorways goes, which joins
     // it to that neighbour (a doorway across the middle of a room leaves one part without the room's station).
@@ -236,13 +269,13 @@ std::vector<char> doorways_parting_scanned_spaces(const std::vector<WallSegment>
             const V2 E = doorways[k].from;
             const V2 M = (E + doorways[k].to) / 2, d = (doorways[k].to - E).normalized(), n(-d.y(), d.x());
             const int l = grid.at(M + n * 0.2), r = grid.at(M - n * 0.2);
-            if (l <= 0 || r <= 0 || l == r) {
+            if ((l <= 0 || r <= 0 || l == r) && !is_fixed(k)) {
                 keep[k] = 0;
                 changed = true;
                 continue;
             }
             for (int side : {l, r})
-                if (!scanned.count(side)) {
+                if (!scanned.count(side) && !is_fixed(k)) {
                     auto [it, fresh] = widest.try_emplace(side, k);
                     if (!fresh && doorways[k].gap > doorways[it->second].gap) it->second = k;
                 }
@@ -255,8 +288,25 @@ std::vector<char> doorways_parting_scanned_spaces(const std::vector<WallSegment>
 
 void Extractor::close_doorways(std::vector<WallSegment>& walls, std::vector<WallOpening>& openings, const std::vector<V2>& stations) const {
     if (stations.empty() || !(p.max_doorway_m > 0)) return;
-    const std::vector<Doorway> all = doorway_candidates(walls, p.max_doorway_m);
-    const std::vector<char> keep = doorways_parting_scanned_spaces(walls, all, stations);
+    const std::vector<Doorway> all = doorway_candidates(walls, p.max_doorway_m, &pts);
+    // The doorways first, as without walls seen in pieces; then those walls on top of the doorways kept, which
+    // stay (a wall in pieces that parts nothing must not take a doorway with it).
+    std::vector<char> ordinary(all.size());
+    for (std::size_t k = 0; k < all.size(); ++k) ordinary[k] = !all[k].in_pieces;
+    std::vector<Doorway> first;
+    for (std::size_t k = 0; k < all.size(); ++k)
+        if (ordinary[k]) first.push_back(all[k]);
+    const std::vector<char> keep_first = doorways_parting_scanned_spaces(walls, first, stations);
+    std::vector<Doorway> second;
+    std::vector<char> fixed;
+    std::vector<std::size_t> index;  // into all
+    for (std::size_t k = 0, f = 0; k < all.size(); ++k) {
+        if (ordinary[k] && !keep_first[f++]) continue;
+        second.push_back(all[k]), fixed.push_back(ordinary[k]), index.push_back(k);
+    }
+    const std::vector<char> keep_second = doorways_parting_scanned_spaces(walls, second, stations, fixed);
+    std::vector<char> keep(all.size(), 0);
+    for (std::size_t i = 0; i < second.size(); ++i) keep[index[i]] = keep_second[i];
     // The door opening over a gap from position g0 to g1 along wall i (from its start).
     auto opening = [&](std::size_t i, double g0, double g1) {
         const WallSegment& w = walls[i];
@@ -264,6 +314,16 @@ void Extractor::close_doorways(std::vector<WallSegment>& walls, std::vector<Wall
         const double base = d.dot(w.a);
         // A gap between two walls' ends a person passes is a way through, whatever is seen of its floor.
         return WallOpening{int(i), g0, g1, g1 - g0 >= 0.5 || open_to_floor(Line::along(w.a, d), base + g0, base + g1, false, -w.thickness_m / 2, w.thickness_m / 2)};
+    };
+    // The openings of doorway c on wall i, whose gap runs from position pE (its free end) to pX along the wall,
+    // within [o0, o1]: the whole, or a wall in pieces' empty stretches.
+    auto open_gap = [&](std::size_t i, const Doorway& c, double pE, double pX, double o0, double o1) {
+        if (!c.in_pieces) return openings.push_back(opening(i, o0, o1));
+        for (const auto& [t0, t1] : c.empty) {
+            const double a = pE + (pX - pE) * t0 / c.gap, b = pE + (pX - pE) * t1 / c.gap;
+            const double s0 = std::max(o0, std::min(a, b)), s1 = std::min(o1, std::max(a, b));
+            if (s1 - s0 >= 0.5) openings.push_back(opening(i, s0, s1));
+        }
     };
     // Moving the start of wall i by `by` along it (negative: backwards) moves its openings' positions.
     auto shift = [&](std::size_t i, double by) {
@@ -302,11 +362,11 @@ void Extractor::close_doorways(std::vector<WallSegment>& walls, std::vector<Wall
             if (end) {
                 const double len = w.length();
                 w.b = c.to;
-                openings.push_back(opening(wi, len, len + to_face));
+                open_gap(wi, c, len, len + gap, len, len + to_face);
             } else {
                 w.a = c.to;
                 shift(wi, -gap);
-                openings.push_back(opening(wi, gap - to_face, gap));
+                open_gap(wi, c, gap, 0, gap - to_face, gap);
             }
             continue;
         }
@@ -332,7 +392,7 @@ void Extractor::close_doorways(std::vector<WallSegment>& walls, std::vector<Wall
         w.coverage = (w.coverage * lw + o.coverage * lo) / w.length();
         w.inliers += o.inliers;
         w.faces = std::max(w.faces, o.faces);
-        openings.push_back(opening(wi, std::min(g0, g1), std::max(g0, g1)));
+        open_gap(wi, c, g0, g1, std::min(g0, g1), std::max(g0, g1));
         into[oi] = wi;
     }
     // Drop the walls joined into others; renumber the openings.

@@ -271,16 +271,23 @@ struct Doorway {
     int other_end = -1;
     V2 from = V2::Zero(), to = V2::Zero();
     bool in_line = false;
+    // A gap longer than max_doorway across a wall seen in pieces: its empty stretches of a door's width or more
+    // (from, to along the way from `from`), the openings there; the rest is wall.
+    bool in_pieces = false;
+    std::vector<std::pair<double, double>> empty;
 };
 // The doorways of the walls' free ends (those 10 cm or more from every other wall) up to `max_doorway` long,
 // crossing no other wall: an end in line facing back (within 10°, 35 cm aside: a line fitted to one face
 // of a wall up to 0.6 m thick beside one fitted between both) or the first wall ahead met
-// at 20° or more; closest first, each end once.
-std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, double max_doorway);
+// at 20° or more; closest first, each end once. With the slice's points `seen`, also a gap up to four times
+// max_doorway where they show the wall in pieces along it: none of its empty stretches longer than
+// max_doorway, two points a metre or more (a corridor's wall far from every station, seen at a grazing angle).
+std::vector<Doorway> doorway_candidates(const std::vector<WallSegment>& walls, double max_doorway, const std::vector<V2>* seen = nullptr);
 // Per doorway: with all kept ones closed, it parts two spaces of the plan (the walls drawn on a 5 cm grid)
-// that each hold a station; dropped ones are left open and the rest tested again.
+// that each hold a station; dropped ones are left open and the rest tested again. Those marked in `fixed` are
+// kept whatever the test says.
 std::vector<char> doorways_parting_scanned_spaces(const std::vector<WallSegment>& walls, const std::vector<Doorway>& doorways,
-                                                 const std::vector<V2>& stations);
+                                                 const std::vector<V2>& stations, const std::vector<char>& fixed = {});
 
 // Step 8 (openings.cpp): openings are measured from a wall's start: follow it where the junction step moved it.
 void follow_moved_starts(const std::vector<WallSegment>& walls, const WallEnds& before, std::vector<WallOpening>& openings);
