@@ -56,7 +56,8 @@ WallsJson walls_json(const std::vector<FloorPlan>& plans) {
             walls.push_back(io::geojson_feature({{"type", "LineString"}, {"coordinates", {xy(w.a), xy(w.b)}}}, props));
         }
         int fid = 1;
-        for (const auto& f : fp.faces) {
+        for (const auto& face : fp.faces) {
+            const RoomFace f = at_wall_surfaces(face, fp.walls);
             nlohmann::json rings = nlohmann::json::array({ring_json(f.ring)});
             for (const auto& h : f.holes) rings.push_back(ring_json(h));
             faces.push_back(io::geojson_feature({{"type", "Polygon"}, {"coordinates", rings}},
@@ -83,8 +84,10 @@ void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans) {
                                                            fp.storey, fp.floor_z, fp.walls.size(), fp.faces.size(),
                                                            fp.walls.empty() ? 0.0 : fp.walls[0].z_min - fp.floor_z,
                                                            fp.walls.empty() ? 0.0 : fp.walls[0].z_max - fp.floor_z));
-        for (std::size_t i = 0; i < fp.faces.size(); ++i)
-            canvas.polygon(fp.faces[i].ring, report::palette(int(i) + 1, 0.15), {0, 0, 0, 0}, 0, fp.faces[i].holes);
+        for (std::size_t i = 0; i < fp.faces.size(); ++i) {
+            const RoomFace f = at_wall_surfaces(fp.faces[i], fp.walls);
+            canvas.polygon(f.ring, report::palette(int(i) + 1, 0.15), {0, 0, 0, 0}, 0, f.holes);
+        }
         canvas.points(fp.slice);
         for (const auto& w : fp.walls) {
             canvas.polyline({w.a, w.b}, report::palette(w.id), 3);

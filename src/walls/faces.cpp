@@ -33,6 +33,73 @@ double RoomFace::area() const {
     return a;
 }
 
+namespace {
+
+// How far edge a-b of a face moves in: half the thickness of the wall seen with both faces that it lies along
+// (both ends within 3 cm of the wall's axis, its middle within the wall's extent), else 0.
+double inset_of(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const std::vector<WallSegment>& walls) {
+    for (const auto& w : walls) {
+        if (w.faces != 2 || !(w.thickness_m > 0)) continue;
+        const double len = w.length();
+        if (len < 1e-6) continue;
+        const Eigen::Vector2d d = (w.b - w.a) / len, n(-d.y(), d.x());
+        if (std::abs(n.dot(a - w.a)) > 0.03 || std::abs(n.dot(b - w.a)) > 0.03) continue;
+        const double mid = d.dot((a + b) / 2 - w.a);
+        if (mid >= -0.05 && mid <= len + 0.05) return w.thickness_m / 2;
+    }
+    return 0;
+}
+
+// A ring whose inside lies left of each edge, each edge moved left by its inset: a vertex where the two moved
+// edges' lines meet, or two (the moved ends) where they are near parallel or meet far from the corner.
+std::vector<Eigen::Vector2d> inset_ring(const std::vector<Eigen::Vector2d>& r, const std::vector<WallSegment>& walls) {
+    const std::size_t n = r.size();
+    if (n < 3) return r;
+    std::vector<double> off(n);
+    std::vector<Eigen::Vector2d> dir(n), left(n);
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector2d a = r[i], b = r[(i + 1) % n];
+        dir[i] = (b - a).norm() > 1e-9 ? Eigen::Vector2d((b - a).normalized()) : Eigen::Vector2d(1, 0);
+        left[i] = Eigen::Vector2d(-dir[i].y(), dir[i].x());
+        off[i] = inset_of(a, b, walls);
+        any = any || off[i] > 0;
+    }
+    if (!any) return r;
+    std::vector<Eigen::Vector2d> out;
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t h = (i + n - 1) % n;  // the edge into vertex i
+        const Eigen::Vector2d p = r[i] + left[h] * off[h], q = r[i] + left[i] * off[i];
+        const double cross = dir[h].x() * dir[i].y() - dir[h].y() * dir[i].x();
+        if (std::abs(cross) > std::sin(5 * M_PI / 180)) {
+            const Eigen::Vector2d g = q - p;
+            const double t = (g.x() * dir[i].y() - g.y() * dir[i].x()) / cross;
+            const Eigen::Vector2d x = p + dir[h] * t;
+            if ((x - r[i]).norm() <= 3 * std::max(off[h], off[i]) + 1e-9) {
+                out.push_back(x);
+                continue;
+            }
+        }
+        out.push_back(p);
+        if ((q - p).norm() > 1e-6) out.push_back(q);
+    }
+    return out;
+}
+
+}  // namespace
+
+RoomFace at_wall_surfaces(const RoomFace& face, const std::vector<WallSegment>& walls) {
+    RoomFace f;
+    f.ring = inset_ring(face.ring, walls);
+    for (const auto& h : face.holes) f.holes.push_back(inset_ring(h, walls));
+    // Folded: the moved ring turned round or lost most of the face.
+    const double before = ring_area(face.ring), after = ring_area(f.ring);
+    if (!(after * before > 0) || std::abs(after) < 0.3 * std::abs(before)) return face;
+    for (std::size_t k = 0; k < f.holes.size(); ++k)
+        if (!(ring_area(f.holes[k]) * ring_area(face.holes[k]) > 0)) f.holes[k] = face.holes[k];
+    return f;
+}
+
 std::vector<RoomFace> wall_faces(const std::vector<WallSegment>& walls, double min_area_m2) {
     using K = CGAL::Exact_predicates_exact_constructions_kernel;
     using Traits = CGAL::Arr_segment_traits_2<K>;

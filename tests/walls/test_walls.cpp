@@ -519,22 +519,32 @@ TEST(Walls, AJambBetweenADoorAndACornerKeepsTheCorridorWhole) {
     EXPECT_EQ(doors_at(fp, {6.6, 1.6}), 1u);
 }
 
+namespace {
+
+// Two rooms of 4 x 4 m in an 8.5 x 4 m outline, parted by the faces of a wall 0.5 m thick (x 4 and 4.5); with
+// `passage` the floor is seen between the faces.
+HandScene two_rooms_and_a_thick_wall(bool passage) {
+    HandScene s;
+    s.wall({0, 0}, {8.5, 0});
+    s.wall({8.5, 0}, {8.5, 4});
+    s.wall({8.5, 4}, {0, 4});
+    s.wall({0, 4}, {0, 0});
+    s.wall({4, 0}, {4, 4});
+    s.wall({4.5, 0}, {4.5, 4});
+    s.floor({0.05, 0.05}, {3.95, 3.95});
+    s.floor({4.55, 0.05}, {8.45, 3.95});
+    if (passage) s.floor({4.05, 0.05}, {4.45, 3.95});
+    return s;
+}
+
+}  // namespace
+
 TEST(Walls, BothFacesOfAThickWallAreOneWall) {
     // Two rooms parted by a wall 0.5 m thick, its inside never seen (no floor between its faces): one wall
     // with its thickness, the rooms two faces. Two walls 0.5 m apart with the floor seen between them (a
     // narrow passage) stay two walls.
     for (const bool passage : {false, true}) {
-        HandScene s;
-        s.wall({0, 0}, {8.5, 0});
-        s.wall({8.5, 0}, {8.5, 4});
-        s.wall({8.5, 4}, {0, 4});
-        s.wall({0, 4}, {0, 0});
-        s.wall({4, 0}, {4, 4});
-        s.wall({4.5, 0}, {4.5, 4});
-        s.floor({0.05, 0.05}, {3.95, 3.95});
-        s.floor({4.55, 0.05}, {8.45, 3.95});
-        if (passage) s.floor({4.05, 0.05}, {4.45, 3.95});
-        const FloorPlan fp = s.plan();
+        const FloorPlan fp = two_rooms_and_a_thick_wall(passage).plan();
         std::vector<WallSegment> cross;
         for (const auto& w : fp.walls)
             if (std::abs(w.a.x() - w.b.x()) < 0.1 && w.a.x() > 3.5 && w.a.x() < 5) cross.push_back(w);
@@ -546,6 +556,65 @@ TEST(Walls, BothFacesOfAThickWallAreOneWall) {
         EXPECT_NEAR(cross[0].a.x(), 4.25, 0.03);
         EXPECT_NEAR(cross[0].thickness_m, 0.5, 0.03);
         EXPECT_EQ(fp.faces.size(), 2u);
+    }
+}
+
+TEST(Walls, APartitionSeenInPiecesClosesItsRoomsAndKeepsItsDoorOpen) {
+    // Two rooms of 4 x 8 m side by side. Their partition is seen whole over its first and last 1.5 m; between
+    // them only in strips 6 cm wide every 0.8 m (a wall seen from afar at a grazing angle: successive rays
+    // land that far apart along it, the gaps wider than clipping bridges), and not at all over its 1 m door at
+    // y 3.4-4.4. The gap between the two walls is 5 m, wider than any doorway, but the strips show a wall
+    // there: the partition is one wall and the rooms two faces. Its openings are the empty stretches of a
+    // door's width: the door among them (the gaps between the strips are openings too: nothing tells them
+    // from a door, and a door left closed would be a wall to the navigation graph).
+    HandScene s;
+    s.wall({0, 0}, {8, 0});
+    s.wall({8, 0}, {8, 8});
+    s.wall({8, 8}, {0, 8});
+    s.wall({0, 8}, {0, 0});
+    s.wall({4, 0}, {4, 8}, [](const Eigen::Vector2d& q) {
+        if (q.y() <= 1.5 || q.y() >= 6.5) return false;
+        if (q.y() > 3.4 && q.y() < 4.4) return true;
+        return std::fmod(q.y() - 1.5, 0.8) > 0.06;
+    });
+    s.floor({0.05, 0.05}, {7.95, 7.95});
+    const FloorPlan fp = s.plan({{2, 4, 1.5}, {6, 4, 1.5}});
+    ASSERT_EQ(fp.faces.size(), 2u);
+    for (const auto& f : fp.faces) EXPECT_NEAR(f.area(), 32.0, 0.5);
+    std::size_t partitions = 0, at_door = 0;
+    for (const auto& w : fp.walls) partitions += std::abs(w.a.x() - 4) < 0.1 && std::abs(w.b.x() - 4) < 0.1;
+    EXPECT_EQ(partitions, 1u);
+    for (const auto& op : fp.openings) {
+        const WallSegment& w = fp.walls.at(std::size_t(op.wall - 1));
+        if (std::abs(w.a.x() - 4) > 0.1 || std::abs(w.b.x() - 4) > 0.1 || !op.door) continue;
+        const Eigen::Vector2d d = (w.b - w.a).normalized();
+        const double y0 = (w.a + d * op.s0).y(), y1 = (w.a + d * op.s1).y();
+        at_door += std::min(y0, y1) <= 3.45 && std::max(y0, y1) >= 4.35;
+    }
+    EXPECT_EQ(at_door, 1u);
+    // Without the strips the 5 m gap is an opening, not a wall: one face.
+    HandScene open;
+    open.wall({0, 0}, {8, 0});
+    open.wall({8, 0}, {8, 8});
+    open.wall({8, 8}, {0, 8});
+    open.wall({0, 8}, {0, 0});
+    open.wall({4, 0}, {4, 1.5});
+    open.wall({4, 6.5}, {4, 8});
+    open.floor({0.05, 0.05}, {7.95, 7.95});
+    EXPECT_EQ(open.plan({{2, 4, 1.5}, {6, 4, 1.5}}).faces.size(), 1u);
+}
+
+TEST(Walls, RoomFacesAtTheWallsSurfaces) {
+    // The faces run on the walls' axes (they partition the storey); at_wall_surfaces moves each edge along a
+    // wall seen with both faces in by half its thickness: two rooms of 4 x 4 m each side of a 0.5 m wall
+    // inside an outline seen from inside only (one face: its line is the rooms' surface and stays).
+    const FloorPlan fp = two_rooms_and_a_thick_wall(false).plan();
+    ASSERT_EQ(fp.faces.size(), 2u);
+    for (const auto& f : fp.faces) {
+        EXPECT_NEAR(f.area(), 4.25 * 4, 0.3);  // to the thick wall's axis
+        const RoomFace in = at_wall_surfaces(f, fp.walls);
+        EXPECT_NEAR(in.area(), 4.0 * 4, 0.3);  // to its surface
+        for (const auto& q : in.ring) EXPECT_TRUE(q.x() < 4.03 || q.x() > 4.47) << q.transpose();
     }
 }
 

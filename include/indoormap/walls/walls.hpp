@@ -84,6 +84,12 @@ struct RoomFace {
     double area() const;                              ///< ring minus holes [m²]
 };
 
+/// The face as a floor plan draws the room: each edge of its rings along a wall seen with both faces moved
+/// into the face by half the wall's thickness (onto the wall's surface; the faces themselves run on the walls'
+/// axes, which partition the storey); an edge along a wall seen from one side stays (its line is that side's
+/// surface). A ring the move would fold (a face narrower than its walls) stays as it was.
+RoomFace at_wall_surfaces(const RoomFace& face, const std::vector<WallSegment>& walls);
+
 struct FloorPlan {
     int storey = 0;
     double floor_z = 0;
