@@ -133,35 +133,53 @@ std::vector<int> flood_regions(const BandPlan& B, const std::vector<std::size_t>
 }
 
 /// Weak regions (under min_cells, or, when `witnessed` is given, with no cell of it) join the neighbouring
-/// region they share the longest border with, smallest first.
-void absorb_weak(const BandPlan& B, const std::vector<std::size_t>& cells, std::vector<int>& region, double min_cells,
-                 const std::vector<std::uint8_t>* witnessed) {
+/// region they share the longest border with, smallest first. A region no sensor stood in that passes into
+/// another room more widely than into any region of its own (the highest saddle of the clearance on its border:
+/// a piece of a corridor whose station is elsewhere, joined to this room through a door) leaves it instead:
+/// returns those regions (join_left_pieces then joins each to the room it passes into most widely).
+std::vector<int> absorb_weak(const BandPlan& B, std::int32_t room, const std::vector<std::size_t>& cells, std::vector<int>& region,
+                             double min_cells, const std::vector<std::uint8_t>* witnessed) {
     std::map<std::size_t, int> slot;
     for (std::size_t i = 0; i < cells.size(); ++i) slot[cells[i]] = int(i);
+    std::vector<int> leaving;
     for (;;) {
         std::map<int, std::size_t> size;
         for (const int r : region) ++size[r];
-        if (size.size() < 2) return;
+        if (size.size() < 2) return leaving;
         std::map<int, bool> seen_from;
         if (witnessed)
             for (std::size_t i = 0; i < cells.size(); ++i) seen_from[region[i]] = seen_from[region[i]] || (*witnessed)[cells[i]];
         int small = -1;
         for (const auto& [r, n] : size)
-            if ((double(n) < min_cells || (witnessed && !seen_from[r])) && (small < 0 || n < size[small])) small = r;
-        if (small < 0) return;
-        std::map<int, int> border;
+            if ((double(n) < min_cells || (witnessed && !seen_from[r])) && (small < 0 || n < size[small]) &&
+                std::find(leaving.begin(), leaving.end(), r) == leaving.end())
+                small = r;
+        if (small < 0) return leaving;
+        std::map<int, int> border;              // regions of the room
+        float inside = 0, beyond = 0;           // the highest saddle into a region of the room, into another room
         for (std::size_t i = 0; i < cells.size(); ++i) {
             if (region[i] != small) continue;
             const int x = int(cells[i] % std::size_t(B.nx)), y = int(cells[i] / std::size_t(B.nx));
             for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
                 if (x + dx < 0 || y + dy < 0 || x + dx >= B.nx || y + dy >= B.ny) continue;
-                const auto it = slot.find(std::size_t(y + dy) * std::size_t(B.nx) + std::size_t(x + dx));
-                if (it != slot.end() && region[std::size_t(it->second)] != small) ++border[region[std::size_t(it->second)]];
+                const std::size_t n = std::size_t(y + dy) * std::size_t(B.nx) + std::size_t(x + dx);
+                const auto it = slot.find(n);
+                const float saddle = std::min(B.clearance[cells[i]], B.clearance[n]);
+                if (it != slot.end() && region[std::size_t(it->second)] != small) {
+                    ++border[region[std::size_t(it->second)]];
+                    inside = std::max(inside, saddle);
+                } else if (it == slot.end() && B.room[n] > 0 && B.room[n] != room && B.free(n)) {
+                    beyond = std::max(beyond, saddle);
+                }
             }
         }
         int into = -1;
         for (const auto& [r, n] : border)
             if (into < 0 || n > border[into]) into = r;
+        if (witnessed && !seen_from[small] && double(size[small]) >= min_cells && beyond > inside) {
+            leaving.push_back(small);
+            continue;
+        }
         if (into < 0) {  // touches no other region of the room (8-connected only): leave it to the largest
             for (const auto& [r, n] : size)
                 if (r != small && (into < 0 || n > size[into])) into = r;
@@ -169,6 +187,71 @@ void absorb_weak(const BandPlan& B, const std::vector<std::size_t>& cells, std::
         for (int& r : region)
             if (r == small) r = into;
     }
+}
+
+/// A room no sensor stood in that passes into another room as widely as it is wide inside (its highest saddle
+/// into a neighbour at least 0.9 of its own clearance peak: no doorway between them) is a piece of that space,
+/// cut where it runs on (a corridor's piece beyond a wall line drawn across it). A closet seen through its door
+/// narrows there and stays a room.
+bool piece_of_a_wider_space(const BandPlan& B, std::int32_t room, const std::vector<std::size_t>& cells,
+                            const std::vector<std::uint8_t>& witnessed) {
+    float peak = 0, beyond = 0;
+    for (const std::size_t c : cells) {
+        if (witnessed[c]) return false;
+        peak = std::max(peak, B.clearance[c]);
+        const int x = int(c % std::size_t(B.nx)), y = int(c / std::size_t(B.nx));
+        for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+            if (x + dx < 0 || y + dy < 0 || x + dx >= B.nx || y + dy >= B.ny) continue;
+            const std::size_t n = std::size_t(y + dy) * std::size_t(B.nx) + std::size_t(x + dx);
+            if (B.room[n] > 0 && B.room[n] != room && B.free(n)) beyond = std::max(beyond, std::min(B.clearance[c], B.clearance[n]));
+        }
+    }
+    return peak > 0 && beyond >= 0.9f * peak;
+}
+
+/// The pieces that left their rooms (labels in `left`), each joined to the room (or piece) it passes into most
+/// widely (the highest saddle of the clearance on their border) on the storey's band, smallest first; a piece
+/// that borders none stays a room.
+void join_left_pieces(RoomVolume& V, int z0, int z1, const std::vector<int>& left) {
+    if (left.empty()) return;
+    const BandPlan B = band_plan(V, z0, z1);
+    std::map<int, int> into;  // piece -> label it joins
+    std::map<int, std::map<std::int32_t, float>> border;  // piece -> neighbour -> highest saddle
+    std::map<int, std::size_t> size;
+    for (int l : left) border[l], size[l] = 0;
+    for (std::size_t c = 0; c < B.room.size(); ++c) {
+        const auto it = border.find(B.room[c]);
+        if (it == border.end() || !B.free(c)) continue;
+        ++size[B.room[c]];
+        const int x = int(c % std::size_t(B.nx)), y = int(c / std::size_t(B.nx));
+        for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+            if (x + dx < 0 || y + dy < 0 || x + dx >= B.nx || y + dy >= B.ny) continue;
+            const std::size_t n = std::size_t(y + dy) * std::size_t(B.nx) + std::size_t(x + dx);
+            if (B.room[n] > 0 && B.room[n] != B.room[c] && B.free(n)) {
+                float& saddle = it->second[B.room[n]];
+                saddle = std::max(saddle, std::min(B.clearance[c], B.clearance[n]));
+            }
+        }
+    }
+    std::vector<int> order(left);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return size[a] != size[b] ? size[a] < size[b] : a < b; });
+    auto find = [&](int l) {
+        while (into.count(l)) l = into[l];
+        return l;
+    };
+    for (int l : order) {
+        std::map<std::int32_t, float> by;  // the saddle by the label each neighbour is now part of
+        for (const auto& [n, k] : border[l])
+            if (find(n) != l) by[find(n)] = std::max(by[find(n)], k);
+        int best = 0;
+        float most = 0;
+        for (const auto& [n, k] : by)
+            if (k > most) best = n, most = k;
+        if (best > 0) into[l] = best;
+    }
+    if (into.empty()) return;
+    for (auto& l : V.label)
+        if (l > 0 && into.count(l)) l = find(l);
 }
 
 }  // namespace
@@ -208,11 +291,15 @@ int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, con
         std::map<std::int32_t, std::vector<std::size_t>> voxels_of;
         for (std::size_t k = 0; k < N; ++k)
             if (V.label[k] > 0 && cells_of.count(V.label[k])) voxels_of[V.label[k]].push_back(k);
+        std::vector<int> left;  // labels of the pieces that left their rooms
         for (const auto& [room, cells] : cells_of) {
             if (z_lo[std::size_t(room)] < s_lo || z_hi[std::size_t(room)] > s_hi) continue;
             std::vector<int> region = flood_regions(B, cells, p);
-            absorb_weak(B, cells, region, p.min_part_m2 / (vox * vox), &witnessed);
-            if (*std::max_element(region.begin(), region.end()) == 0) continue;
+            const std::vector<int> leaving = absorb_weak(B, room, cells, region, p.min_part_m2 / (vox * vox), &witnessed);
+            if (*std::max_element(region.begin(), region.end()) == 0) {
+                if (piece_of_a_wider_space(B, room, cells, witnessed)) left.push_back(room);
+                continue;
+            }
             // Every column of the room takes the region of the nearest band cell of it (a breadth-first flood
             // over the room's columns), so voxels above, below and beside the band follow.
             std::vector<int> col_region(B.room.size(), -1);
@@ -244,7 +331,9 @@ int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, con
                 if (fresh) ++next;
                 V.label[k] = it->second;
             }
+            for (const int r : leaving) left.push_back(r == 0 ? room : id[r]);
         }
+        join_left_pieces(V, z0, z1, left);
     }
     return next;
 }

@@ -1,6 +1,7 @@
 #include "indoormap/core/error.hpp"
 #include "indoormap/io/scan_set_io.hpp"
 #include "indoormap/preprocess/pipeline.hpp"
+#include "indoormap/rooms/passages.hpp"
 #include "indoormap/rooms/rooms.hpp"
 #include "indoormap/rooms/unseen_space.hpp"
 #include "indoormap/synth/plan.hpp"
@@ -12,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <set>
 
 using namespace indoormap;
 
@@ -443,6 +445,51 @@ TEST(Rooms, TheUnseenInteriorBesideFreeSpaceIsFreeButNotTheOutsideOrAPillarsCore
     p.unseen_close_m = 0;
     RoomVolume W = V;
     EXPECT_EQ(free_unseen_interior(W, {st}, p), 0u);
+}
+
+TEST(Rooms, Step8bACorridorsPieceNoSensorStoodInJoinsTheCorridorNotTheRoomItsDoorLeadsTo) {
+    // 0.1 m voxels: a corridor 2 m wide and 13.8 m long (y 0.1-2.1 m), two rooms north of it (parted at x = 7 m),
+    // each with a 0.8 m door into it. An earlier step left room A with the corridor's west half (label 1) and
+    // room B with its east half (label 2), cut where the corridor runs on at its full width. A station stood in
+    // each room and one in the corridor's east half. The corridor's west half, where no sensor stood, is not
+    // room A's (they meet at a door, a saddle of 0.4 m) but the corridor's (they meet over its whole width):
+    // three rooms, A, B and the whole corridor. So is it when the west half is a room of its own, no sensor in it.
+    for (const bool west_apart : {false, true}) {
+        RoomVolume V;
+        V.voxel = 0.1;
+        V.nx = 140, V.ny = 80, V.nz = 30;
+        V.origin = Eigen::Vector3d(0, 0, -0.15);
+        V.state.assign(std::size_t(V.nx * V.ny * V.nz), 0);
+        V.label.assign(V.state.size(), 0);
+        for (int y = 0; y < V.ny; ++y)
+            for (int x = 0; x < V.nx; ++x) {
+                const bool outline = x == 0 || x == V.nx - 1 || y == 0 || y == V.ny - 1;
+                const bool door = (x >= 20 && x < 28) || (x >= 110 && x < 118);
+                const bool wall = outline || (y == 21 && !door) || (x == 70 && y > 21);
+                const int label = wall ? 0 : x >= 70 ? 2 : (west_apart && y < 21) ? 3 : 1;
+                for (int z = 0; z < V.nz; ++z) {
+                    V.state[V.index(x, y, z)] = wall ? 2 : 1;
+                    V.label[V.index(x, y, z)] = label;
+                }
+            }
+        const std::vector<Eigen::Vector3d> sensors{{3.5, 5.0, 1.5}, {10.5, 5.0, 1.5}, {12.0, 1.1, 1.5}};
+        const int next = split_at_passages(V, {one_storey()}, RoomParams{}, west_apart ? 4 : 3, sensors);
+        auto at = [&](double x, double y) { return V.label[V.index(int(x / 0.1), int(y / 0.1), 15)]; };
+        const int a = at(3.5, 5.0), b = at(10.5, 5.0), corridor = at(12.0, 1.1);
+        EXPECT_GT(a, 0);
+        EXPECT_GT(b, 0);
+        EXPECT_GT(corridor, 0);
+        EXPECT_NE(a, b);
+        EXPECT_NE(a, corridor);
+        EXPECT_NE(b, corridor);
+        EXPECT_EQ(at(1.0, 1.1), corridor);  // the west half, far from every sensor
+        EXPECT_EQ(at(6.9, 1.1), corridor);
+        std::set<int> labels;
+        for (const int l : V.label)
+            if (l > 0) labels.insert(l);
+        EXPECT_EQ(labels.size(), 3u) << west_apart;
+        EXPECT_GE(next, 3);
+    }
 }
 
 TEST(Rooms, ASolidBlockTheCorridorTouchesWhereNoRaySawItsFaceStaysUnknown) {
