@@ -279,6 +279,11 @@ void join_through_door(NavGraph& g, const DoorInfo& d) {
             if (auto c = R->cell_at(g.nodes[std::size_t(i)].position); c >= 0) dst.push_back(c), node_at[c] = i;
         auto path = raster_path(*R, {start}, dst, 6.0);
         if (path.empty()) return;
+        // The way from the door into a room runs over floor: one that crosses a cell of neither floor nor wall
+        // (a crack beside a partition's end that no ray closed, an obstacle) leaves the door by another way
+        // than its own, and the two rooms stay apart.
+        for (const auto c : path)
+            if (R->cls[std::size_t(c)] != 1) return;
         ends.push_back(node_at[path.back()]);
         paths.push_back(std::move(path));
     }
