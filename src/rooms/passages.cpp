@@ -331,7 +331,9 @@ int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, con
                 if (fresh) ++next;
                 V.label[k] = it->second;
             }
-            for (const int r : leaving) left.push_back(r == 0 ? room : id[r]);
+            for (const int r : leaving)
+                if (r == 0) left.push_back(room);
+                else if (const auto f = id.find(r); f != id.end()) left.push_back(f->second);
         }
         join_left_pieces(V, z0, z1, left);
     }
