@@ -34,12 +34,9 @@ void extent(const Contact& ct, double vox, double& width, double& height, Eigen:
     for (const auto& q : ct.pts) mean += q;
     mean /= double(ct.pts.size());
     Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-    double zlo = 1e300, zhi = -1e300;
     for (const auto& q : ct.pts) {
         const Eigen::Vector2d d = (q - mean).head<2>();
         cov += d * d.transpose();
-        zlo = std::min(zlo, q.z());
-        zhi = std::max(zhi, q.z());
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
     const Eigen::Vector2d axis = es.eigenvectors().col(1);
@@ -56,7 +53,7 @@ void extent(const Contact& ct, double vox, double& width, double& height, Eigen:
     // The faces' own size; per layer also the jambs' voxels, which hold returns and are on average half
     // open on each side (a door's faces span only its wholly free voxels).
     width = widths[widths.size() / 2] + (per_layer ? 2 : 1) * vox;
-    height = zhi - zlo + vox;
+    height = ct.height(vox);
     centre = mean;
 }
 

@@ -196,26 +196,18 @@ void DoorCuts::cut_room(int l, const std::vector<std::size_t>& vs, bool spans) {
     }
 }
 
-// The width of a contact across its height: its area over its vertical extent. A doorway open to the ceiling
-// (no lintel) is as wide as its opening, as one under a lintel is; a barrier drawn across open floor is as wide
-// as the floor it crosses.
-double contact_width(const Contact& ct, double vox) {
-    double zlo = 1e300, zhi = -1e300;
-    for (const auto& q : ct.pts) zlo = std::min(zlo, q.z()), zhi = std::max(zhi, q.z());
-    return ct.area(vox) / (zhi - zlo + vox);
-}
-
-// Parts of one room that touch over more than a door's area (wall_door_max_m by 2.2 m) were cut where no wall
-// stands (a wall line through open floor: a balcony's edge, a wall extended too far): they are one room again.
-// The area, not the contact's extent: parts cut at a door may also touch at a corner far from it, through a
-// gap of a voxel or two.
+// Parts of one room that touch wider than a door (wall_door_max_m and two voxels, Contact::width: area over
+// height, so a doorway open to the ceiling counts its opening's width) were cut where no wall stands (a wall
+// line through open floor: a balcony's edge, a wall extended too far): they are one room again. Not the
+// contact's extent along the floor: parts cut at a door may also touch at a corner far from it, through a gap
+// of a voxel or two.
 int DoorCuts::rejoin_wide_cuts() {
     LabelSets sets(static_cast<std::size_t>(next_));
     bool merged = false;
     if (next_ > uncut_)
         for (const auto& [ab, ct] : contacts(g_)) {
             if (cut_from_[std::size_t(ab.first)] != cut_from_[std::size_t(ab.second)]) continue;
-            if (contact_width(ct, g_.vox) <= p_.wall_door_max_m + 2 * g_.vox) continue;
+            if (ct.width(g_.vox) <= p_.wall_door_max_m + 2 * g_.vox) continue;
             merged = sets.join(ab.first, ab.second) || merged;
         }
     if (merged) return renumber(g_.V.label, [&](int l) { return sets.find(l); });

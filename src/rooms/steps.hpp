@@ -71,8 +71,6 @@ using Clearance = std::vector<float>;
 // Per stored voxel, 1 where step 1b set it free (unseen space: no seed there); empty when 1b did not run.
 using UnseenVoxels = std::vector<std::uint8_t>;
 
-// The voxel grid of step 1, as the later steps walk it: the volume it lays out (whose states and labels they
-// change through it), its corner, and its stored columns and their neighbours.
 // The voxel of local point q in a volume whose corner is `lo` (local) and edge `vox`; false outside it.
 inline bool voxel_of(const RoomVolume& V, const Eigen::Vector3d& lo, double vox, const Eigen::Vector3d& q, int& x, int& y, int& z) {
     x = int(std::floor((q.x() - lo.x()) / vox));
@@ -81,6 +79,8 @@ inline bool voxel_of(const RoomVolume& V, const Eigen::Vector3d& lo, double vox,
     return x >= 0 && y >= 0 && z >= 0 && x < V.nx && y < V.ny && z < V.nz;
 }
 
+// The voxel grid of step 1, as the later steps walk it: the volume it lays out (whose states and labels they
+// change through it), its corner, and its stored columns and their neighbours.
 struct Grid {
     RoomVolume& V;
     Eigen::Vector3d lo;     // the grid's corner, in the cloud's local coordinates
@@ -216,6 +216,15 @@ struct Contact {
     // Area of the contact: a plane with unit normal n shows area·|n_k| of faces along axis k, so the norm of
     // the counts is its area whatever its orientation to the grid (their sum would be up to √3 times more).
     double area(double voxel) const { return std::sqrt(faces[0] * faces[0] + faces[1] * faces[1] + faces[2] * faces[2]) * voxel * voxel; }
+    // Its vertical extent, from the lowest face centre's voxel to the highest's.
+    double height(double voxel) const {
+        double lo = 1e300, hi = -1e300;
+        for (const auto& q : pts) lo = std::min(lo, q.z()), hi = std::max(hi, q.z());
+        return hi - lo + voxel;
+    }
+    // Its width across that height, area over height: a doorway open to the ceiling is as wide as its opening,
+    // as one under a lintel is; a contact across open floor is as wide as the floor it crosses.
+    double width(double voxel) const { return area(voxel) / height(voxel); }
 };
 // Per pair of rooms (smaller label first) that touch: where.
 using Contacts = std::map<std::pair<int, int>, Contact>;
