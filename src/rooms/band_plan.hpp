@@ -20,6 +20,15 @@ struct BandPlan {
     std::vector<std::int32_t> room;
     std::vector<float> clearance;
     bool free(std::size_t c) const { return state[c] == 1; }
+    /// fn(n) for each of cell c's four side neighbours within the plan (+x, -x, +y, -y).
+    template <class F>
+    void for_each_side(std::size_t c, F&& fn) const {
+        const int x = int(c % std::size_t(nx)), y = int(c / std::size_t(nx));
+        if (x + 1 < nx) fn(c + 1);
+        if (x > 0) fn(c - 1);
+        if (y + 1 < ny) fn(c + std::size_t(nx));
+        if (y > 0) fn(c - std::size_t(nx));
+    }
 };
 
 /// The layers of a storey's band, 1.0–1.8 m above its floor (above furniture, below lintels) and below its

@@ -159,10 +159,7 @@ std::vector<int> absorb_weak(const BandPlan& B, std::int32_t room, const std::ve
         float inside = 0, beyond = 0;           // the highest saddle into a region of the room, into another room
         for (std::size_t i = 0; i < cells.size(); ++i) {
             if (region[i] != small) continue;
-            const int x = int(cells[i] % std::size_t(B.nx)), y = int(cells[i] / std::size_t(B.nx));
-            for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
-                if (x + dx < 0 || y + dy < 0 || x + dx >= B.nx || y + dy >= B.ny) continue;
-                const std::size_t n = std::size_t(y + dy) * std::size_t(B.nx) + std::size_t(x + dx);
+            B.for_each_side(cells[i], [&](std::size_t n) {
                 const auto it = slot.find(n);
                 const float saddle = std::min(B.clearance[cells[i]], B.clearance[n]);
                 if (it != slot.end() && region[std::size_t(it->second)] != small) {
@@ -171,7 +168,7 @@ std::vector<int> absorb_weak(const BandPlan& B, std::int32_t room, const std::ve
                 } else if (it == slot.end() && B.room[n] > 0 && B.room[n] != room && B.free(n)) {
                     beyond = std::max(beyond, saddle);
                 }
-            }
+            });
         }
         int into = -1;
         for (const auto& [r, n] : border)
@@ -199,12 +196,9 @@ bool piece_of_a_wider_space(const BandPlan& B, std::int32_t room, const std::vec
     for (const std::size_t c : cells) {
         if (witnessed[c]) return false;
         peak = std::max(peak, B.clearance[c]);
-        const int x = int(c % std::size_t(B.nx)), y = int(c / std::size_t(B.nx));
-        for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
-            if (x + dx < 0 || y + dy < 0 || x + dx >= B.nx || y + dy >= B.ny) continue;
-            const std::size_t n = std::size_t(y + dy) * std::size_t(B.nx) + std::size_t(x + dx);
+        B.for_each_side(c, [&](std::size_t n) {
             if (B.room[n] > 0 && B.room[n] != room && B.free(n)) beyond = std::max(beyond, std::min(B.clearance[c], B.clearance[n]));
-        }
+        });
     }
     return peak > 0 && beyond >= 0.9f * peak;
 }
@@ -223,15 +217,12 @@ void join_left_pieces(RoomVolume& V, int z0, int z1, const std::vector<int>& lef
         const auto it = border.find(B.room[c]);
         if (it == border.end() || !B.free(c)) continue;
         ++size[B.room[c]];
-        const int x = int(c % std::size_t(B.nx)), y = int(c / std::size_t(B.nx));
-        for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
-            if (x + dx < 0 || y + dy < 0 || x + dx >= B.nx || y + dy >= B.ny) continue;
-            const std::size_t n = std::size_t(y + dy) * std::size_t(B.nx) + std::size_t(x + dx);
+        B.for_each_side(c, [&](std::size_t n) {
             if (B.room[n] > 0 && B.room[n] != B.room[c] && B.free(n)) {
                 float& saddle = it->second[B.room[n]];
                 saddle = std::max(saddle, std::min(B.clearance[c], B.clearance[n]));
             }
-        }
+        });
     }
     std::vector<int> order(left);
     std::sort(order.begin(), order.end(), [&](int a, int b) { return size[a] != size[b] ? size[a] < size[b] : a < b; });
@@ -313,15 +304,12 @@ int split_at_passages(RoomVolume& V, const std::vector<StoreyInfo>& storeys, con
             std::vector<char> in_room(B.room.size(), 0);
             for (const std::size_t k : voxels) in_room[column_of(k)] = 1;
             for (std::size_t q = 0; q < queue.size(); ++q) {
-                const int x = int(queue[q] % std::size_t(B.nx)), y = int(queue[q] / std::size_t(B.nx));
-                for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
-                    if (x + dx < 0 || y + dy < 0 || x + dx >= B.nx || y + dy >= B.ny) continue;
-                    const std::size_t n = std::size_t(y + dy) * std::size_t(B.nx) + std::size_t(x + dx);
+                B.for_each_side(queue[q], [&](std::size_t n) {
                     if (in_room[n] && col_region[n] < 0) {
                         col_region[n] = col_region[queue[q]];
                         queue.push_back(n);
                     }
-                }
+                });
             }
             std::map<int, int> id;  // region -> label: region 0 keeps the room's
             for (const std::size_t k : voxels) {
