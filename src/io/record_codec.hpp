@@ -3,7 +3,6 @@
 #pragma once
 
 #include "binary.hpp"
-#include "stream_impl.hpp"
 #include "indoormap/io/file.hpp"
 #include "stream_impl.hpp"
 

@@ -291,18 +291,17 @@ void Extractor::close_doorways(std::vector<WallSegment>& walls, std::vector<Wall
     const std::vector<Doorway> all = doorway_candidates(walls, p.max_doorway_m, &pts);
     // The doorways first, as without walls seen in pieces; then those walls on top of the doorways kept, which
     // stay (a wall in pieces that parts nothing must not take a doorway with it).
-    std::vector<char> ordinary(all.size());
-    for (std::size_t k = 0; k < all.size(); ++k) ordinary[k] = !all[k].in_pieces;
     std::vector<Doorway> first;
-    for (std::size_t k = 0; k < all.size(); ++k)
-        if (ordinary[k]) first.push_back(all[k]);
+    for (const Doorway& c : all)
+        if (!c.in_pieces) first.push_back(c);
     const std::vector<char> keep_first = doorways_parting_scanned_spaces(walls, first, stations);
     std::vector<Doorway> second;
     std::vector<char> fixed;
     std::vector<std::size_t> index;  // into all
     for (std::size_t k = 0, f = 0; k < all.size(); ++k) {
-        if (ordinary[k] && !keep_first[f++]) continue;
-        second.push_back(all[k]), fixed.push_back(ordinary[k]), index.push_back(k);
+        const bool ordinary = !all[k].in_pieces;
+        if (ordinary && !keep_first[f++]) continue;
+        second.push_back(all[k]), fixed.push_back(ordinary), index.push_back(k);
     }
     const std::vector<char> keep_second = doorways_parting_scanned_spaces(walls, second, stations, fixed);
     std::vector<char> keep(all.size(), 0);
