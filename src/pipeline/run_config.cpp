@@ -87,6 +87,7 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"rooms", "face_join_m", "with the walls, rooms of one closed face touching over wider than this are one; a narrower contact may be a doorway [m]", &r.face_join_m},
         {"rooms", "min_room_m3", "a smaller room joins the room it touches most; 0 = off [m3]", &r.min_room_m3},
         {"rooms", "wall_door_max_m", "with the walls: door openings up to this width, closed, cut rooms in two (0 = off) [m]", &r.wall_door_max_m},
+        {"rooms", "wall_wide_door_max_m", "... and wider ones up to this width where the free space widens past them on one side at least (a room's mouth onto a corridor, not the corridor's cross-section) [m]", &r.wall_wide_door_max_m},
         {"rooms", "min_part_m2", "... into parts of at least this floor area [m2]", &r.min_part_m2},
         {"rooms", "passage_ratio", "a passage narrower than this share of the clearance of both spaces it joins is a doorway; 0 = off [1]", &r.passage_ratio},
         {"rooms", "passage_pinch_ratio", "the same for a narrowing that is no gap in a wall (a corridor's pinch, a shelf beside a wall) [1]", &r.passage_pinch_ratio},

@@ -5,6 +5,7 @@
 #include "indoormap/preprocess/storeys.hpp"
 #include "indoormap/rooms/rooms.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -20,6 +21,17 @@ struct BandPlan {
     std::vector<std::int32_t> room;
     std::vector<float> clearance;
     bool free(std::size_t c) const { return state[c] == 1; }
+    /// Whether the cell at (x, y) [cells, a cell's corner at integers] is occupied; outside the plan is.
+    bool occupied_at(double x, double y) const {
+        const int X = int(std::floor(x)), Y = int(std::floor(y));
+        return X < 0 || Y < 0 || X >= nx || Y >= ny || state[std::size_t(Y) * std::size_t(nx) + std::size_t(X)] == 2;
+    }
+    /// Free run from cell (x, y)'s centre along (ux, uy) to the first occupied cell, up to `max` [cells].
+    double free_run(double x, double y, double ux, double uy, double max) const {
+        double t = 0;
+        while (t < max && !occupied_at(x + 0.5 + ux * t, y + 0.5 + uy * t)) t += 0.5;
+        return t;
+    }
     /// fn(n) for each of cell c's four side neighbours within the plan (+x, -x, +y, -y).
     template <class F>
     void for_each_side(std::size_t c, F&& fn) const {

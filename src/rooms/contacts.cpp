@@ -77,8 +77,15 @@ Contact largest_patch(const Contact& ct, const Eigen::Vector3d& lo, double vox) 
     for (std::size_t i = 0; i < n; ++i) ++size[std::size_t(sets.find(int(i)))];
     const std::size_t best = std::size_t(std::max_element(size.begin(), size.end()) - size.begin());
     Contact patch;
-    for (std::size_t i = 0; i < n; ++i)
-        if (std::size_t(sets.find(int(i))) == best) patch.pts.push_back(ct.pts[i]);
+    for (std::size_t i = 0; i < n; ++i) {
+        if (std::size_t(sets.find(int(i))) != best) continue;
+        patch.pts.push_back(ct.pts[i]);
+        // A face's centre lies on a voxel boundary along the axis it faces, mid-voxel along the other two.
+        for (int k = 0; k < 3; ++k) {
+            const double u = (ct.pts[i][k] - lo[k]) / vox;
+            if (std::abs(u - std::round(u)) < 0.25) ++patch.faces[k];
+        }
+    }
     return patch;
 }
 

@@ -1,19 +1,89 @@
 // Step 8 of the rooms stage: the walls stage's walls, their doors closed, cut a room into parts of at least
 // min_part_m2 each: that many rooms. See steps.hpp.
+#include "band_plan.hpp"
 #include "steps.hpp"
 
 #include <deque>
+#include <optional>
 
 namespace indoormap::rooms::detail {
 
 namespace {
 
+// A door opening of the walls closed across the floor: where, and how wide it is.
+struct ClosedOpening {
+    Eigen::Vector2d a, b;
+    double width = 0;
+    int z0 = 0, z1 = 0;  // the storey's voxel layers
+};
+
+// The two ends of an opening on its wall (world x, y).
+void opening_ends(const FloorPlan& fp, const WallOpening& op, Eigen::Vector2d& a, Eigen::Vector2d& b) {
+    const WallSegment& w = fp.walls[std::size_t(op.wall - 1)];
+    const Eigen::Vector2d d = (w.b - w.a).normalized();
+    a = w.a + d * op.s0, b = w.a + d * op.s1;
+}
+
+// Whether a door opening spans a corridor from side to side: at each of its ends a wall of the plan runs
+// across its line (at 60° or more) and on to both sides of it by kOn. Partitions on both sides of a corridor
+// that lie in line are one wall with the corridor as its "door"; a doorway's jambs, and a room's mouth onto a
+// corridor, have no wall going on across the line at one end at least.
+bool spans_a_corridor(const FloorPlan& fp, const WallOpening& op) {
+    constexpr double kNear = 0.15, kOn = 0.3, kCos60 = 0.5;  // [m], [m], [1]
+    Eigen::Vector2d p0, p1;
+    opening_ends(fp, op, p0, p1);
+    if ((p1 - p0).norm() <= 0) return false;
+    const Eigen::Vector2d u = (p1 - p0).normalized();
+    auto crossed = [&](const Eigen::Vector2d& end) {
+        for (std::size_t wi = 0; wi < fp.walls.size(); ++wi) {
+            const WallSegment& w = fp.walls[wi];
+            const double len = w.length();
+            if (int(wi) + 1 == op.wall || len <= 0) continue;
+            const Eigen::Vector2d d = (w.b - w.a) / len, e = end - w.a;
+            const double c = d.dot(u);
+            if (std::abs(c) > kCos60) continue;
+            const double s = e.dot(d), off = std::abs(e.x() * d.y() - e.y() * d.x()), on = kOn / std::sqrt(1 - c * c);
+            if (off <= kNear + w.thickness_m / 2 && s >= on && s <= len - on) return true;
+        }
+        return false;
+    };
+    return crossed(p0) && crossed(p1);
+}
+
+// Whether the free space widens past a door opening's ends on at least one side of its wall (at shoulder
+// height, the median over 0.3–1.0 m off the wall's faces, by 0.3 m beyond each end): a doorway between two
+// rooms, a room's mouth onto a corridor. Where it is no wider than the opening on both sides, the opening
+// spans a corridor from side to side, and closing it would cut the corridor in two.
+bool widens_past(const BandPlan& B, const Eigen::Vector2d& origin, const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
+                 double half_thickness) {
+    constexpr double kOffFrom = 0.3, kOffTo = 1.0, kBeyond = 0.3;  // [m]
+    const double w = (p1 - p0).norm();
+    if (w <= 0) return false;
+    const Eigen::Vector2d u = (p1 - p0) / w, n(-u.y(), u.x()), mid = (p0 + p1) / 2;
+    const double wide = (w + 2 * kBeyond) / B.cell, reach = wide / 2 + 1;
+    for (const double side : {1.0, -1.0}) {
+        std::vector<double> runs;
+        for (double t = half_thickness + kOffFrom; t <= half_thickness + kOffTo + 1e-9; t += B.cell) {
+            const Eigen::Vector2d q = (mid + side * t * n - origin) / B.cell - Eigen::Vector2d(0.5, 0.5);
+            runs.push_back(B.occupied_at(q.x() + 0.5, q.y() + 0.5)
+                               ? 0
+                               : B.free_run(q.x(), q.y(), u.x(), u.y(), reach) + B.free_run(q.x(), q.y(), -u.x(), -u.y(), reach));
+        }
+        std::nth_element(runs.begin(), runs.begin() + std::ptrdiff_t(runs.size() / 2), runs.end());
+        if (runs[runs.size() / 2] > wide) return true;
+    }
+    return false;
+}
+
 // Barrier cells of a storey's plan: every wall, its door openings closed (those wider than wall_door_max_m
-// left open), extended by a voxel at each end and drawn 4-connected so that no diagonal step crosses it. The
-// walls seal what the occupancy leaves open along them: where two walls' voxels meet at a corner only
-// diagonally, a wall seen in the slice but not below it. (Drawing only the doors and the walls' ends found 139
-// of 168 synth rooms, whole walls 157.) Over the bounding box's columns; empty when the plan has no wall.
-std::vector<char> wall_barrier(const FloorPlan& fp, const Grid& g, const RoomParams& p) {
+// left open, but for those up to wall_wide_door_max_m that span no corridor and past which the free space
+// widens: `spans_a_corridor`, `widens_past`; appended to `closed_wide`), extended by a voxel at each end and
+// drawn 4-connected so that no diagonal step crosses it. The walls seal what the occupancy leaves open along
+// them: where two walls' voxels meet at a corner only diagonally, a wall seen in the slice but not below it.
+// (Drawing only the doors and the walls' ends found 139 of 168 synth rooms, whole walls 157.) Over the
+// bounding box's columns; empty when the plan has no wall. `B`: the storey's plan at shoulder height (null: no wide opening is closed).
+std::vector<char> wall_barrier(const FloorPlan& fp, const Grid& g, const RoomParams& p, const BandPlan* B,
+                               std::vector<ClosedOpening>& closed_wide) {
     if (fp.walls.empty()) return {};
     const RoomVolume& V = g.V;
     const double vox = g.vox;
@@ -38,8 +108,17 @@ std::vector<char> wall_barrier(const FloorPlan& fp, const Grid& g, const RoomPar
         const WallSegment& w = fp.walls[wi];
         const Eigen::Vector2d d = (w.b - w.a).normalized();
         std::vector<std::pair<double, double>> open;
-        for (const auto& op : fp.openings)
-            if (op.wall == int(wi) + 1 && op.door && op.s1 - op.s0 > p.wall_door_max_m) open.push_back({op.s0, op.s1});
+        for (const auto& op : fp.openings) {
+            const double width = op.s1 - op.s0;
+            if (op.wall != int(wi) + 1 || !op.door || width <= p.wall_door_max_m) continue;
+            Eigen::Vector2d a, b;
+            opening_ends(fp, op, a, b);
+            if (B && width <= p.wall_wide_door_max_m && !spans_a_corridor(fp, op) &&
+                widens_past(*B, V.origin.head<2>(), a, b, w.thickness_m / 2))
+                closed_wide.push_back({a, b, width, 0, 0});
+            else
+                open.push_back({op.s0, op.s1});
+        }
         std::sort(open.begin(), open.end());
         double from = -vox;
         for (const auto& [s0, s1] : open) {
@@ -73,6 +152,7 @@ public:
 private:
     bool on_barrier(std::size_t k) const { return barrier_[std::size_t(g_.V.xy[k % g_.C])] != 0; }
     RoomParts parts_of(int l, const std::vector<std::size_t>& vs, bool spans);
+    double widest_cut(const Contact& ct) const;
     void cut_room(int l, const std::vector<std::size_t>& vs, bool spans);
 
     const Grid& g_;
@@ -84,6 +164,7 @@ private:
     std::vector<std::size_t> touched_;
     // The storey being cut: its barrier, layers, and the layers within 0.4 m above a floor level.
     std::vector<char> barrier_;
+    std::vector<ClosedOpening> closed_wide_;  // of all storeys
     int z0_ = 0, z1_ = 0;
     std::vector<char> standing_;
 };
@@ -95,7 +176,11 @@ void DoorCuts::cut_storey(const FloorPlan& fp, const StoreyInfo& st, const std::
     const double vox = g_.vox;
     const std::size_t C = g_.C;
     z0_ = std::max(0, int((st.z_min - V.origin.z()) / vox)), z1_ = std::min(V.nz - 1, int((st.z_max - V.origin.z()) / vox));
-    barrier_ = wall_barrier(fp, g_, p_);
+    std::optional<BandPlan> band;
+    if (int b0 = 0, b1 = 0; p_.wall_wide_door_max_m > p_.wall_door_max_m && band_layers(V, st, b0, b1)) band = band_plan(V, b0, b1);
+    const std::size_t first = closed_wide_.size();
+    barrier_ = wall_barrier(fp, g_, p_, band ? &*band : nullptr, closed_wide_);
+    for (std::size_t i = first; i < closed_wide_.size(); ++i) closed_wide_[i].z0 = z0_, closed_wide_[i].z1 = z1_;
     if (barrier_.empty()) return;
     const std::vector<char> multi = spanning_storeys(g_, storeys, next_);
     std::map<int, std::vector<std::size_t>> voxels;
@@ -196,18 +281,40 @@ void DoorCuts::cut_room(int l, const std::vector<std::size_t>& vs, bool spans) {
     }
 }
 
-// Parts of one room that touch wider than a door (wall_door_max_m and two voxels, Contact::width: area over
-// height, so a doorway open to the ceiling counts its opening's width) were cut where no wall stands (a wall
-// line through open floor: a balcony's edge, a wall extended too far): they are one room again. Not the
-// contact's extent along the floor: parts cut at a door may also touch at a corner far from it, through a gap
-// of a voxel or two.
+// The width a contact may have and still be a cut at a door: wall_door_max_m, or the widest opening closed by
+// `widens_past` that most of the contact lies along (within two voxels).
+double DoorCuts::widest_cut(const Contact& ct) const {
+    const Eigen::Vector3d to_world = g_.V.origin - g_.lo;  // contacts are in the cloud's local coordinates
+    double widest = p_.wall_door_max_m;
+    for (const auto& op : closed_wide_) {
+        if (op.width <= widest) continue;
+        const Eigen::Vector2d ab = op.b - op.a;
+        std::size_t along = 0;
+        for (const auto& local : ct.pts) {
+            const Eigen::Vector3d q = local + to_world;
+            const int z = int(std::floor((q.z() - g_.V.origin.z()) / g_.vox));
+            if (z < op.z0 - 1 || z > op.z1 + 1) continue;
+            const double s = std::clamp((q.head<2>() - op.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+            along += (q.head<2>() - (op.a + s * ab)).norm() <= 2 * g_.vox;
+        }
+        if (2 * along > ct.pts.size()) widest = op.width;
+    }
+    return widest;
+}
+
+// Parts of one room whose contact's largest patch is wider than a door (`widest_cut` and two voxels,
+// Contact::width: area over height, so a doorway open to the ceiling counts its opening's width) were cut
+// where no wall stands (a wall line through open floor: a balcony's edge, a wall extended too far): they are
+// one room again. The largest patch, not the whole contact: parts cut at two doors side by side touch at
+// both, and parts cut at a door may also touch at a corner far from it, through a gap of a voxel or two.
 int DoorCuts::rejoin_wide_cuts() {
     LabelSets sets(static_cast<std::size_t>(next_));
     bool merged = false;
     if (next_ > uncut_)
         for (const auto& [ab, ct] : contacts(g_)) {
             if (cut_from_[std::size_t(ab.first)] != cut_from_[std::size_t(ab.second)]) continue;
-            if (ct.width(g_.vox) <= p_.wall_door_max_m + 2 * g_.vox) continue;
+            const Contact patch = largest_patch(ct, g_.lo, g_.vox);
+            if (patch.width(g_.vox) <= widest_cut(patch) + 2 * g_.vox) continue;
             merged = sets.join(ab.first, ab.second) || merged;
         }
     if (merged) return renumber(g_.V.label, [&](int l) { return sets.find(l); });

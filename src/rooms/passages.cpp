@@ -27,18 +27,6 @@ struct UnionFind {
     }
 };
 
-bool occupied_at(const BandPlan& B, double x, double y) {
-    const int X = int(std::floor(x)), Y = int(std::floor(y));
-    return X < 0 || Y < 0 || X >= B.nx || Y >= B.ny || B.state[std::size_t(Y) * std::size_t(B.nx) + std::size_t(X)] == 2;
-}
-
-/// Free run from (x, y) along (ux, uy) to the first occupied cell, up to `max` [cells].
-double free_run(const BandPlan& B, double x, double y, double ux, double uy, double max) {
-    double t = 0;
-    while (t < max && !occupied_at(B, x + 0.5 + ux * t, y + 0.5 + uy * t)) t += 0.5;
-    return t;
-}
-
 /// Whether stepping from cell (x, y) across a wall of direction (ux, uy), both ways (±n), the walls beside
 /// the way end within kMaxWall: the free run along ±u grows past d + kBeyond.
 bool walls_end_both_ways(const BandPlan& B, int x, int y, double d, double ux, double uy) {
@@ -48,8 +36,8 @@ bool walls_end_both_ways(const BandPlan& B, int x, int y, double d, double ux, d
         bool ended = false;
         for (double t = 0; t <= reach && !ended; t += 1.0) {
             const double px = x + side * nx * t, py = y + side * ny * t;
-            if (occupied_at(B, px + 0.5, py + 0.5)) break;
-            ended = free_run(B, px, py, ux, uy, far + 1) > far && free_run(B, px, py, -ux, -uy, far + 1) > far;
+            if (B.occupied_at(px + 0.5, py + 0.5)) break;
+            ended = B.free_run(px, py, ux, uy, far + 1) > far && B.free_run(px, py, -ux, -uy, far + 1) > far;
         }
         if (!ended) return false;
     }
@@ -65,7 +53,7 @@ bool wall_gap(const BandPlan& B, int x, int y, double d) {
     double best = 1e300, ax = 0, ay = 0;
     for (int dy = -R; dy <= R; ++dy)
         for (int dx = -R; dx <= R; ++dx)
-            if (occupied_at(B, x + dx, y + dy) && dx * dx + dy * dy < best) best = dx * dx + dy * dy, ax = dx, ay = dy;
+            if (B.occupied_at(x + dx, y + dy) && dx * dx + dy * dy < best) best = dx * dx + dy * dy, ax = dx, ay = dy;
     if (best > 1e299 || best == 0) return false;
     const double len = std::sqrt(best), ux = ax / len, uy = ay / len;
     return walls_end_both_ways(B, x, y, d, ux, uy) || walls_end_both_ways(B, x, y, d, -uy, ux);

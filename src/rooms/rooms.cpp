@@ -20,7 +20,7 @@ void check_params(const RoomParams& p) {
     if (!(p.door_width_m > 0)) throw UsageError("rooms: door width must be positive");
     if (!(p.overlap >= 0)) throw UsageError("rooms: overlap must not be negative");
     if (!(p.min_sphere_m >= 0)) throw UsageError("rooms: min sphere must not be negative");
-    if (!(p.wall_door_max_m >= 0) || !(p.min_part_m2 >= 0) || !(p.face_join_m >= 0))
+    if (!(p.wall_door_max_m >= 0) || !(p.wall_wide_door_max_m >= 0) || !(p.min_part_m2 >= 0) || !(p.face_join_m >= 0))
         throw UsageError("rooms: wall door width, face join width and part area must not be negative");
 }
 

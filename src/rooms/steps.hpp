@@ -233,7 +233,7 @@ Contacts contacts(const Grid& g);
 // Centre, height and width of a contact; the width over all its faces, or (`per_layer`, for a door's size) the
 // median over the voxel layers of the extent in each.
 void extent(const Contact& ct, double vox, double& width, double& height, Eigen::Vector3d& centre, bool per_layer = false);
-// The largest connected patch of a contact (faces sharing an edge or side by side).
+// The largest connected patch of a contact (faces sharing an edge or side by side), its faces counted by axis.
 Contact largest_patch(const Contact& ct, const Eigen::Vector3d& lo, double vox);
 // A room is on a storey that holds 10 % of its voxels, or a stair well's share of one storey (20 m³).
 inline bool on_storey(std::size_t n, std::size_t total, double vox) {

@@ -447,6 +447,63 @@ TEST(Rooms, TheUnseenInteriorBesideFreeSpaceIsFreeButNotTheOutsideOrAPillarsCore
     EXPECT_EQ(free_unseen_interior(W, {st}, p), 0u);
 }
 
+TEST(Rooms, Step8ARoomsTwoMetreMouthOntoACorridorCutsItButAWallLineAcrossTheCorridorDoesNot) {
+    // 0.1 m voxels, a 14 × 10 m storey: a corridor 2 m wide (y 4.0–6.0 m) across it, rooms north and south of
+    // it parted by partitions in line on both sides of the corridor (x = 7 m). The south-west room opens onto
+    // the corridor through a 2 m opening with no leaf or lintel, and an earlier step left it one room with the
+    // corridor (label 1; the clearance has no saddle there); it also has a 1 m door onto the corridor. The walls stage's plan: the corridor's two walls,
+    // the mouth an opening of the south one, and the partitions one wall across the corridor, the corridor its
+    // 2.1 m "door", with a door beside it on either side. The mouth (up to wall_wide_door_max_m, the space
+    // widening past it) parts the room from the corridor; the partitions' line, from one corridor wall to the
+    // other, leaves the corridor whole although the space widens past it through the doors beside it.
+    RoomVolume V;
+    V.voxel = 0.1;
+    V.nx = 140, V.ny = 100, V.nz = 30;
+    V.origin = Eigen::Vector3d(0, 0, -0.15);
+    rooms::detail::Grid g{V, Eigen::Vector3d::Zero(), 0.1, 0, 0, 0, {}};
+    g.plane = g.C = std::size_t(V.nx * V.ny);
+    g.N = g.C * std::size_t(V.nz);
+    for (std::size_t k = 0; k < g.C; ++k) V.column.push_back(std::int32_t(k)), V.xy.push_back(std::int32_t(k));
+    V.state.assign(g.N, 2);
+    V.label.assign(g.N, 0);
+    for (int y = 1; y < V.ny - 1; ++y)
+        for (int x = 1; x < V.nx - 1; ++x) {
+            const bool corridor = y >= 40 && y < 60, south = y < 39, north = y > 60;
+            const bool mouth = y == 39 && ((x >= 20 && x < 40) || (x >= 58 && x < 68));  // and a door
+            const bool door = (y == 60 || y == 39) && x >= 72 && x < 82, partition = x == 70 && (south || north);
+            if (partition || (!corridor && !south && !north && !mouth && !door)) continue;
+            const int label = corridor || mouth || (south && x < 70) ? 1 : south || y == 39 ? 2 : x < 70 ? 3 : 4;
+            for (int z = 1; z < V.nz - 1; ++z) V.state[V.index(x, y, z)] = 1, V.label[V.index(x, y, z)] = label;
+        }
+    g.link_columns();
+    FloorPlan fp;
+    auto wall = [&](Eigen::Vector2d a, Eigen::Vector2d b) {
+        WallSegment w;
+        w.id = int(fp.walls.size()) + 1, w.a = a, w.b = b, w.z_min = 1.0, w.z_max = 2.0;
+        fp.walls.push_back(w);
+        return w.id;
+    };
+    const int south_wall = wall({0.05, 3.95}, {13.95, 3.95}), north_wall = wall({0.05, 6.05}, {13.95, 6.05});
+    const int partitions = wall({7.05, 0.05}, {7.05, 9.95});
+    fp.openings.push_back({south_wall, 1.95, 3.95, true});  // the mouth, x 2.0–4.0 m
+    fp.openings.push_back({south_wall, 5.75, 6.75, true});  // its door
+    fp.openings.push_back({south_wall, 7.15, 8.15, true});  // doors beside the partitions: past the corridor's
+    fp.openings.push_back({north_wall, 7.15, 8.15, true});  // cross-section the space widens through them
+    fp.openings.push_back({partitions, 3.9, 6.0, true});    // the corridor between the corridor's walls
+    const std::vector<StoreyInfo> storeys{one_storey()};
+    for (const double wide : {0.0, 2.5}) {
+        RoomVolume before = V;
+        RoomParams p;
+        p.wall_wide_door_max_m = wide;
+        rooms::detail::cut_at_wall_doors(g, storeys, {fp}, p, 5);
+        auto at = [&](double x, double y) { return V.label[V.index(int(x / 0.1), int(y / 0.1), 15)]; };
+        EXPECT_EQ(at(1.0, 5.0), at(13.0, 5.0)) << wide;  // one corridor
+        if (wide > 0) EXPECT_NE(at(3.0, 2.0), at(3.0, 5.0));  // the room apart from it
+        else EXPECT_EQ(at(3.0, 2.0), at(3.0, 5.0));
+        V = before;
+    }
+}
+
 TEST(Rooms, Step8bACorridorsPieceNoSensorStoodInJoinsTheCorridorNotTheRoomItsDoorLeadsTo) {
     // 0.1 m voxels: a corridor 2 m wide and 13.8 m long (y 0.1-2.1 m), two rooms north of it (parted at x = 7 m),
     // each with a 0.8 m door into it. An earlier step left room A with the corridor's west half (label 1) and

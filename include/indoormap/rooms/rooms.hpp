@@ -68,6 +68,7 @@ struct RoomParams {
     double face_join_m = 1.1;       ///< with the walls' plans, rooms of one face touching over wider than this are one (see 7.): a doorway's rough opening [m]
     double min_room_m3 = 1.0;       ///< a smaller room joins the room it touches most; 0 = off [m³]
     double wall_door_max_m = 1.5;   ///< with the walls' plans: door openings up to this width cut rooms (see 8.); 0 = off [m]
+    double wall_wide_door_max_m = 2.5;  ///< ... and wider ones up to this width where the free space widens past them on one side at least (a room's mouth, not a corridor's cross-section); <= wall_door_max_m = off [m]
     double min_part_m2 = 2.0;       ///< ... into parts of at least this floor area each [m²]
     double unseen_close_m = 0.4;    ///< 1b: walls seen in pieces are closed over gaps up to twice this, and the unknown space they enclose beside free space is free; 0 = off (rooms/unseen_space.hpp) [m]
     double unseen_pocket_m2 = 20.0; ///< 1b: ... when its pocket is no larger than this (the shadow of a room's corner), [m²]
