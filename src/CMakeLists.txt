@@ -103,6 +103,7 @@ if(NOT INDOORMAP_IO_ONLY)
 
   add_library(indoormap_rooms STATIC
     rooms/band_plan.cpp
+    rooms/column_surfaces.cpp
     rooms/contacts.cpp
     rooms/distance_transform.cpp
     rooms/door_cuts.cpp

@@ -110,35 +110,57 @@ void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans) {
     io::write_json(dir / "openings.geojson", j.openings);
 }
 
-std::pair<double, double> footprint_band(const StoreyInfo& s) { return {s.floor_z + 0.2, std::min(s.z_max, s.floor_z + 2.0)}; }
-
 namespace {
 
 // A room's free columns stop at the first column occupied by its wall, whose surface lies somewhere inside
-// that column: on average half a column further out. The outlines are traced on columns halved, each half
-// of an occupied column next to a room's column taken by that room (the smaller id where two meet at a
-// corner), so an edge at a wall lies where the surface is expected and the rooms on the two sides of a
-// one-column wall meet in its middle. Edges at unknown space (a window, the unseen outside) stay.
+// that column. The outlines are traced on quarters of columns: of an occupied column next to a room's column
+// (4-neighbours), the room takes the quarters on its side of the column's points nearest to it
+// (RoomVolume::surface: per row or column of quarters, else over the whole column), or the half next to it
+// where the column holds no point in the band (or the volume has no surfaces); the smaller id where two
+// rooms claim a quarter. An edge at a wall lies on the wall's surface to a quarter of a voxel, the rooms on
+// the two sides of a one-column wall stop at its two faces, a pillar's hole is the pillar. Edges at unknown
+// space (a window, the unseen outside) stay.
 std::map<int, MultiPolygon> to_wall_surfaces(const std::vector<std::int32_t>& cols, const std::vector<char>& blocked, const RoomVolume& V) {
-    const int w = 2 * V.nx, h = 2 * V.ny;
-    std::vector<std::int32_t> fine(std::size_t(w) * std::size_t(h), 0);
-    auto coarse = [&](int x, int y) { return std::size_t(y / 2) * std::size_t(V.nx) + std::size_t(x / 2); };
+    constexpr int F = 4;  // quarters
+    const int w = F * V.nx, h = F * V.ny;
+    std::vector<std::int32_t> out(std::size_t(w) * std::size_t(h), 0);
+    auto coarse = [&](int x, int y) { return std::size_t(y) * std::size_t(V.nx) + std::size_t(x); };
     for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) fine[std::size_t(y) * std::size_t(w) + std::size_t(x)] = cols[coarse(x, y)];
-    std::vector<std::int32_t> out = fine;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            if (fine[std::size_t(y) * std::size_t(w) + std::size_t(x)] != 0 || !blocked[coarse(x, y)]) continue;
-            std::int32_t best = 0;
-            for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
-                const int u = x + dx, v = y + dy;
-                if (u < 0 || v < 0 || u >= w || v >= h || blocked[coarse(u, v)]) continue;
-                const std::int32_t l = fine[std::size_t(v) * std::size_t(w) + std::size_t(u)];
-                if (l > 0 && (best == 0 || l < best)) best = l;
-            }
-            out[std::size_t(y) * std::size_t(w) + std::size_t(x)] = best;
+        for (int x = 0; x < w; ++x) out[std::size_t(y) * std::size_t(w) + std::size_t(x)] = cols[coarse(x / F, y / F)];
+    // Whether quarter (i, j) of occupied column (cx, cy) lies between its points and its neighbour (dx, dy).
+    auto on_side = [&](int cx, int cy, int i, int j, int dx, int dy) {
+        const std::array<std::uint8_t, 16>* s =
+            V.surface.empty() || !V.stored(cx, cy) ? nullptr : &V.surface[V.column.empty() ? coarse(cx, cy) : std::size_t(V.column[coarse(cx, cy)])];
+        const int along = dx != 0 ? j : i;      // the row (or column) of quarters
+        const int across = dx != 0 ? i : j;     // the quarter's place across it
+        const int lo = dx != 0 ? 0 : 8, hi = lo + 4;
+        int low = 256, high = -1;
+        if (s && (*s)[std::size_t(lo + along)] <= (*s)[std::size_t(hi + along)]) {
+            low = (*s)[std::size_t(lo + along)], high = (*s)[std::size_t(hi + along)];
+        } else if (s) {
+            for (int k = 0; k < 4; ++k)
+                if ((*s)[std::size_t(lo + k)] <= (*s)[std::size_t(hi + k)]) low = std::min(low, int((*s)[std::size_t(lo + k)])), high = std::max(high, int((*s)[std::size_t(hi + k)]));
         }
-    return label_outlines(out, w, h, V.origin.head<2>(), V.voxel / 2);
+        const int centre = (2 * across + 1) * 256 / (2 * F);
+        if (high < 0) return (dx + dy < 0) ? across < F / 2 : across >= F / 2;  // no point: the half next to the room
+        return (dx + dy < 0) ? centre < low : centre > high;
+    };
+    for (int cy = 0; cy < V.ny; ++cy)
+        for (int cx = 0; cx < V.nx; ++cx) {
+            if (cols[coarse(cx, cy)] != 0 || !blocked[coarse(cx, cy)]) continue;
+            for (int j = 0; j < F; ++j)
+                for (int i = 0; i < F; ++i) {
+                    std::int32_t best = 0;
+                    for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+                        const int u = cx + dx, v = cy + dy;
+                        if (u < 0 || v < 0 || u >= V.nx || v >= V.ny || blocked[coarse(u, v)]) continue;
+                        const std::int32_t l = cols[coarse(u, v)];
+                        if (l > 0 && (best == 0 || l < best) && on_side(cx, cy, i, j, dx, dy)) best = l;
+                    }
+                    out[std::size_t(F * cy + j) * std::size_t(w) + std::size_t(F * cx + i)] = best;
+                }
+        }
+    return label_outlines(out, w, h, V.origin.head<2>(), V.voxel / F);
 }
 
 /// OpenVDB gives every file a random UUID (36 characters after the 21-byte header start): it is replaced by one

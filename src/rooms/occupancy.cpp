@@ -228,6 +228,7 @@ Grid occupancy(const ScanSet& scans, const std::vector<StoreyInfo>& storeys, con
     } else {
         interior_occupancy(scans.points, storeys, g);
     }
+    column_surfaces(scans.points, storeys, g);  // 1c.
     return g;
 }
 

@@ -1,7 +1,8 @@
 // Internal: the steps of the 3D room segmentation (seed 001, Algorithms 1 and 2, and our refinements) and the
 // structures they pass on. The step numbers are those of include/indoormap/rooms/rooms.hpp.
 //  occupancy.cpp           1. the voxel grid over the columns the rays cross; occupancy by ray casting, or the
-//                             storeys' interiors without sensor positions (1b: unseen_space.cpp)
+//                             storeys' interiors without sensor positions (1b: unseen_space.cpp; 1c: where
+//                             each column's points lie, column_surfaces.cpp)
 //  distance_transform.cpp  2. distance transform of free space to the nearest non-free voxel
 //  sphere_packing.cpp      3.-4. inner-sphere packing above the door threshold; sphere graph, seed rooms
 //  wavefront_growth.cpp    5. wavefront growth from the seeds by decreasing clearance
@@ -136,6 +137,9 @@ void stored_columns(const ScanSet& scans, const RoomParams& p, Context& ctx, Gri
 void cast_rays(const ScanSet& scans, const RoomParams& p, Context& ctx, const Grid& g);
 // Occupancy without sensor positions: each storey's interior between its floor and ceiling is free.
 void interior_occupancy(const PointCloud& c, const std::vector<StoreyInfo>& storeys, const Grid& g);
+// 1c. Where the points of each stored column lie within it, over the storeys' footprint bands
+// (RoomVolume::surface; column_surfaces.cpp).
+void column_surfaces(const PointCloud& c, const std::vector<StoreyInfo>& storeys, const Grid& g);
 
 // ---- 2. distance transform (distance_transform.cpp) ------------------------------------------------------
 

@@ -210,6 +210,53 @@ TEST(Outputs, RoomFootprintsReachTheirWallsSurfaces) {
     EXPECT_NEAR(west.max().y(), 3.25, 1e-9);
 }
 
+TEST(Outputs, RoomFootprintsStopAtTheWallSurfacesTheirPointsShow) {
+    // The two rooms of the test above, with the points their walls returned (RoomVolume::surface): the west
+    // wall's face at x 0.19 (0.9 into its column), the shared wall's faces at x 2.21 and 2.29, the south wall's
+    // face at y 0.12. Each footprint edge lies within a quarter column (0.025 m) of its face; halves of
+    // columns put them 0.04 m off, into the walls.
+    RoomVolume V = unknown_volume(50, 34, 25);
+    for (int z = 0; z < V.nz; ++z)
+        for (int y = 1; y <= 32; ++y)
+            for (int x = 1; x <= 42; ++x) {
+                const bool wall = y == 1 || y == 32 || x == 1 || x == 22;
+                if (wall) V.state[V.index(x, y, z)] = 2;
+                else if (x <= 21) V.label[V.index(x, y, z)] = 1, V.state[V.index(x, y, z)] = 1;
+                else if (x <= 42) V.label[V.index(x, y, z)] = 2, V.state[V.index(x, y, z)] = 1;
+            }
+    std::array<std::uint8_t, 16> none{};
+    std::fill(none.begin(), none.begin() + 4, 255);
+    std::fill(none.begin() + 8, none.begin() + 12, 255);
+    V.surface.assign(std::size_t(V.nx) * std::size_t(V.ny), none);
+    auto face_x = [&](int x, int y, std::initializer_list<double> at) {  // points at these fractions of the column in x
+        auto& s = V.surface[std::size_t(y) * std::size_t(V.nx) + std::size_t(x)];
+        for (int r = 0; r < 4; ++r)
+            for (const double u : at) {
+                s[std::size_t(r)] = std::min<std::uint8_t>(s[std::size_t(r)], std::uint8_t(u * 256));
+                s[std::size_t(4 + r)] = std::max<std::uint8_t>(s[std::size_t(4 + r)], std::uint8_t(u * 256));
+            }
+    };
+    for (int y = 2; y <= 31; ++y) face_x(1, y, {0.9}), face_x(22, y, {0.1, 0.9});
+    for (int x = 2; x <= 42; ++x) {
+        auto& s = V.surface[std::size_t(1) * std::size_t(V.nx) + std::size_t(x)];
+        for (int q = 0; q < 4; ++q) s[std::size_t(8 + q)] = s[std::size_t(12 + q)] = std::uint8_t(0.2 * 256);
+    }
+    const auto fp = room_footprints(V, 0.2, 2.0);
+    auto box = [&](int id) {
+        Eigen::AlignedBox2d b;
+        for (const auto& poly : fp.at(id))
+            for (const auto& q : poly.outer) b.extend(q);
+        return b;
+    };
+    const auto west = box(1), east = box(2);
+    EXPECT_NEAR(west.min().x(), 0.19, 0.025);
+    EXPECT_NEAR(west.max().x(), 2.21, 0.025);
+    EXPECT_NEAR(east.min().x(), 2.29, 0.025);
+    EXPECT_NEAR(west.min().y(), 0.12, 0.025);
+    EXPECT_NEAR(east.min().y(), 0.12, 0.025);
+    EXPECT_NEAR(west.max().y(), 3.25, 1e-9);  // no points in the north wall's columns: half into it
+}
+
 TEST(Outputs, DxfOpensInGdalWithLayersPerStorey) {
     if (!have("ogrinfo")) GTEST_SKIP() << "ogrinfo (gdal-bin) not installed";
     test::TempDir d;

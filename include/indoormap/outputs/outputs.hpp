@@ -49,8 +49,6 @@ std::vector<std::int32_t> column_rooms(const RoomVolume& V, double z0, double z1
 /// Room footprints of one storey: each column of the label volume between z0 and z1 goes to the room
 /// holding most of its voxels there; outlines per room.
 std::map<int, MultiPolygon> room_footprints(const RoomVolume& V, double z0, double z1);
-/// The band a storey's footprints are taken in: 0.2 m above its floor to 2 m (below ceilings and lintels).
-std::pair<double, double> footprint_band(const StoreyInfo& s);
 
 /// Point classes, as LAS classification codes in the user-definable range (docs/outputs.md).
 enum class PointClass : std::uint8_t { Unclassified = 1, Floor = 64, Ceiling = 65, Wall = 66, Door = 67, Object = 68, Stair = 69 };

@@ -49,6 +49,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -107,6 +108,12 @@ struct RoomVolume {
     std::vector<std::int32_t> xy;      ///< y · nx + x of each compact column
     std::vector<std::int32_t> label;
     std::vector<std::uint8_t> state;  ///< 0 unknown, 1 free, 2 occupied
+    /// Where the points of each stored column lie within it, over the storeys' footprint bands, per quarter of
+    /// the column: for each of its 4 rows of quarters (by y) the lowest and highest x of their points
+    /// ([0..3], [4..7]), for each of its 4 columns of quarters (by x) the lowest and highest y ([8..11],
+    /// [12..15]); in 1/256 of the voxel from the column's corner, low > high where no point lies. Empty: not
+    /// known (a label grid alone). The footprints reach the walls' surfaces by it (outputs, room_footprints).
+    std::vector<std::array<std::uint8_t, 16>> surface;
 
     /// Voxels per layer: the stride of z.
     std::size_t layer() const { return column.empty() ? std::size_t(nx) * std::size_t(ny) : xy.size(); }
@@ -136,6 +143,9 @@ struct RoomSegmentation {
     std::size_t spheres = 0, seeds = 0;
     RoomStepTimes times;
 };
+
+/// The band a storey's footprints are taken in: 0.2 m above its floor to 2 m (below ceilings and lintels).
+std::pair<double, double> footprint_band(const StoreyInfo& s);
 
 /// Throws UsageError for parameters out of range; InputError when the points have no sensor positions.
 /// With `plans` (the walls stage's floor plans), the closed room faces of the walls refine the rooms on
