@@ -63,6 +63,9 @@ void add_rooms(CLI::App& app, Runner* run) {
     cmd->add_option("--max-door-width", o->p.max_door_width_m, "Rooms are also split at passages up to this width; with the walls and a wider --door-width, rooms a seed at this width spans are joined [m]")->capture_default_str();
     cmd->add_option("--wall-door-max", o->p.wall_door_max_m, "With the walls: door openings up to this width, closed, cut rooms in two (0 = off) [m]")
         ->capture_default_str();
+    cmd->add_option("--wall-wide-door-max", o->p.wall_wide_door_max_m,
+                    "... and wider ones up to this width where they span no corridor and the space widens past them (a room's mouth onto a corridor) [m]")
+        ->capture_default_str();
     cmd->add_option("--min-part", o->p.min_part_m2, "... into parts of at least this floor area [m2]")->capture_default_str();
     cmd->add_option("--merge-contact", o->p.merge_contact_m2,
                     "With the walls: rooms of one storey touching over more than this area are one room; 0 = no joining [m2]")
