@@ -153,6 +153,28 @@ RoomVolume unknown_volume(int nx, int ny, int nz) {
     return V;
 }
 
+// Two rooms of 2 m x 3 m free columns side by side (0.1 m voxels), parted by a wall one column thick at x 2.2-2.3
+// and closed by occupied columns around (x 0.1-0.2, y 0.1-0.2 and 3.2-3.3), but for the east room's east side.
+RoomVolume two_rooms_and_a_wall() {
+    RoomVolume V = unknown_volume(50, 34, 25);
+    for (int z = 0; z < V.nz; ++z)
+        for (int y = 1; y <= 32; ++y)
+            for (int x = 1; x <= 42; ++x) {
+                const bool wall = y == 1 || y == 32 || x == 1 || x == 22;
+                if (wall) V.state[V.index(x, y, z)] = 2;
+                else if (x <= 21) V.label[V.index(x, y, z)] = 1, V.state[V.index(x, y, z)] = 1;
+                else if (x <= 42) V.label[V.index(x, y, z)] = 2, V.state[V.index(x, y, z)] = 1;
+            }
+    return V;
+}
+
+Eigen::AlignedBox2d outer_box(const MultiPolygon& mp) {
+    Eigen::AlignedBox2d b;
+    for (const auto& poly : mp)
+        for (const auto& q : poly.outer) b.extend(q);
+    return b;
+}
+
 }  // namespace
 
 TEST(Outputs, RoomFootprintsSpanGapsBetweenRayFans) {
@@ -185,23 +207,9 @@ TEST(Outputs, RoomFootprintsReachTheirWallsSurfaces) {
     // by occupied columns around: each footprint reaches half a column into its walls (the expected surface),
     // 2.1 m x 3.1 m, and the two meet in the middle of the wall they share without overlapping. An edge at
     // unknown space (the east room's east side, a window) stays at the last free column.
-    RoomVolume V = unknown_volume(50, 34, 25);
-    for (int z = 0; z < V.nz; ++z)
-        for (int y = 1; y <= 32; ++y)
-            for (int x = 1; x <= 42; ++x) {
-                const bool wall = y == 1 || y == 32 || x == 1 || x == 22;
-                if (wall) V.state[V.index(x, y, z)] = 2;
-                else if (x <= 21) V.label[V.index(x, y, z)] = 1, V.state[V.index(x, y, z)] = 1;
-                else if (x <= 42) V.label[V.index(x, y, z)] = 2, V.state[V.index(x, y, z)] = 1;
-            }
+    RoomVolume V = two_rooms_and_a_wall();
     const auto fp = room_footprints(V, 0.2, 2.0);
-    auto box = [&](int id) {
-        Eigen::AlignedBox2d b;
-        for (const auto& poly : fp.at(id))
-            for (const auto& q : poly.outer) b.extend(q);
-        return b;
-    };
-    const auto west = box(1), east = box(2);
+    const auto west = outer_box(fp.at(1)), east = outer_box(fp.at(2));
     EXPECT_NEAR(west.min().x(), 0.15, 1e-9);  // half into the wall at x 0.1-0.2
     EXPECT_NEAR(west.max().x(), 2.25, 1e-9);  // to the middle of the shared wall at x 2.2-2.3
     EXPECT_NEAR(east.min().x(), 2.25, 1e-9);
@@ -215,15 +223,7 @@ TEST(Outputs, RoomFootprintsStopAtTheWallSurfacesTheirPointsShow) {
     // wall's face at x 0.19 (0.9 into its column), the shared wall's faces at x 2.21 and 2.29, the south wall's
     // face at y 0.12. Each footprint edge lies within a quarter column (0.025 m) of its face; halves of
     // columns put them 0.04 m off, into the walls.
-    RoomVolume V = unknown_volume(50, 34, 25);
-    for (int z = 0; z < V.nz; ++z)
-        for (int y = 1; y <= 32; ++y)
-            for (int x = 1; x <= 42; ++x) {
-                const bool wall = y == 1 || y == 32 || x == 1 || x == 22;
-                if (wall) V.state[V.index(x, y, z)] = 2;
-                else if (x <= 21) V.label[V.index(x, y, z)] = 1, V.state[V.index(x, y, z)] = 1;
-                else if (x <= 42) V.label[V.index(x, y, z)] = 2, V.state[V.index(x, y, z)] = 1;
-            }
+    RoomVolume V = two_rooms_and_a_wall();
     std::array<std::uint8_t, 16> none{};
     std::fill(none.begin(), none.begin() + 4, 255);
     std::fill(none.begin() + 8, none.begin() + 12, 255);
@@ -242,13 +242,7 @@ TEST(Outputs, RoomFootprintsStopAtTheWallSurfacesTheirPointsShow) {
         for (int q = 0; q < 4; ++q) s[std::size_t(8 + q)] = s[std::size_t(12 + q)] = std::uint8_t(0.2 * 256);
     }
     const auto fp = room_footprints(V, 0.2, 2.0);
-    auto box = [&](int id) {
-        Eigen::AlignedBox2d b;
-        for (const auto& poly : fp.at(id))
-            for (const auto& q : poly.outer) b.extend(q);
-        return b;
-    };
-    const auto west = box(1), east = box(2);
+    const auto west = outer_box(fp.at(1)), east = outer_box(fp.at(2));
     EXPECT_NEAR(west.min().x(), 0.19, 0.025);
     EXPECT_NEAR(west.max().x(), 2.21, 0.025);
     EXPECT_NEAR(east.min().x(), 2.29, 0.025);
