@@ -75,10 +75,76 @@ bool widens_past(const BandPlan& B, const Eigen::Vector2d& origin, const Eigen::
     return false;
 }
 
+// The line from a wall's end on along the wall across the free floor, when it meets another wall (at 60° or
+// more to it) within 0.6 m–max_width; false otherwise.
+bool line_on_to_a_wall(const FloorPlan& fp, const WallSegment& w, bool at_b, const BandPlan& B, const Eigen::Vector2d& origin,
+                       double max_width, Eigen::Vector2d& end, Eigen::Vector2d& hit) {
+    const double len = w.length();
+    if (len <= 0) return false;
+    end = at_b ? w.b : w.a;
+    const Eigen::Vector2d d = (at_b ? w.b - w.a : w.a - w.b) / len, c0 = (end - origin) / B.cell;
+    // From two cells past the end (off the wall's own cells) to the first occupied cell.
+    const double width = (B.free_run(c0.x() - 0.5 + d.x() * 2, c0.y() - 0.5 + d.y() * 2, d.x(), d.y(), max_width / B.cell + 1) + 2) * B.cell;
+    if (width < 0.6 || width > max_width) return false;
+    hit = end + d * width;
+    for (const auto& v : fp.walls) {
+        const double vl = v.length();
+        if (&v == &w || vl <= 0) continue;
+        const Eigen::Vector2d u = (v.b - v.a) / vl, h = hit - v.a;
+        const double s = h.dot(u), off = std::abs(h.x() * u.y() - h.y() * u.x());
+        if (std::abs(u.dot(d)) <= 0.5 && s >= -0.1 && s <= vl + 0.1 && off <= 0.15 + v.thickness_m / 2 + B.cell) return true;
+    }
+    return false;
+}
+
+// Whether the line from p0 to p1 has a corridor on one side and a wider space on the other, over the cells of
+// the room it crosses at shoulder height (0.3 m off the line or more): a clearance of at most 1.2 × half the
+// line's length within 2 m of its middle on one side, and of twice that within 3 m on the other.
+bool corridor_beside_a_wider_space(const BandPlan& B, const Eigen::Vector2d& origin, const Eigen::Vector2d& p0, const Eigen::Vector2d& p1) {
+    const double half = (p1 - p0).norm() / 2;
+    const Eigen::Vector2d u = (p1 - p0).normalized(), n(-u.y(), u.x()), cm = ((p0 + p1) / 2 - origin) / B.cell;
+    if (B.occupied_at(cm.x(), cm.y())) return false;
+    const std::int32_t room = B.room[std::size_t(int(cm.y())) * std::size_t(B.nx) + std::size_t(int(cm.x()))];
+    if (room <= 0) return false;
+    float wide[2] = {0, 0}, near[2] = {0, 0};  // per side: the clearance's highest within 3 m, within 2 m
+    const int R = int(std::ceil(3.0 / B.cell));
+    for (int dy = -R; dy <= R; ++dy)
+        for (int dx = -R; dx <= R; ++dx) {
+            const int x = int(cm.x()) + dx, y = int(cm.y()) + dy;
+            if (x < 0 || y < 0 || x >= B.nx || y >= B.ny) continue;
+            const std::size_t c = std::size_t(y) * std::size_t(B.nx) + std::size_t(x);
+            const Eigen::Vector2d off = Eigen::Vector2d(dx, dy) * B.cell;
+            const double across = off.dot(n), r = off.norm();
+            if (!B.free(c) || B.room[c] != room || std::abs(across) < 0.3 || r > 3.0) continue;
+            const int k = across > 0 ? 0 : 1;
+            wide[k] = std::max(wide[k], B.clearance[c]);
+            if (r <= 2.0) near[k] = std::max(near[k], B.clearance[c]);
+        }
+    for (int k = 0; k < 2; ++k)
+        if (near[k] > 0 && near[k] <= 1.2 * half && wide[1 - k] >= 2.0 * half) return true;
+    return false;
+}
+
+// Where a corridor runs into a wider space with no narrowing and no opening in a wall (a lab's corridor into
+// its hall, whose wall stops at the corridor's side): the line from that wall's end on across the corridor to
+// its far wall, when it has the corridor on one side and the wider space on the other. At a corridor's turn or
+// junction both sides are corridors; at a doorway the line is the door opening, closed already.
+std::vector<ClosedOpening> corridor_mouths(const FloorPlan& fp, const BandPlan& B, const Eigen::Vector2d& origin, double max_width) {
+    std::vector<ClosedOpening> out;
+    for (const auto& w : fp.walls)
+        for (const bool at_b : {false, true}) {
+            Eigen::Vector2d end, hit;
+            if (line_on_to_a_wall(fp, w, at_b, B, origin, max_width, end, hit) && corridor_beside_a_wider_space(B, origin, end, hit))
+                out.push_back({end, hit, (hit - end).norm(), 0, 0});
+        }
+    return out;
+}
+
 // Barrier cells of a storey's plan: every wall, its door openings closed (those wider than wall_door_max_m
 // left open, but for those up to wall_wide_door_max_m that span no corridor and past which the free space
-// widens: `spans_a_corridor`, `widens_past`; appended to `closed_wide`), extended by a voxel at each end and
-// drawn 4-connected so that no diagonal step crosses it. The walls seal what the occupancy leaves open along
+// widens: `spans_a_corridor`, `widens_past`), and the corridors' mouths (`corridor_mouths`; these two
+// appended to `closed_wide`), extended by a voxel at each end and drawn 4-connected so that no diagonal step
+// crosses it. The walls seal what the occupancy leaves open along
 // them: where two walls' voxels meet at a corner only diagonally, a wall seen in the slice but not below it.
 // (Drawing only the doors and the walls' ends found 139 of 168 synth rooms, whole walls 157.) Over the
 // bounding box's columns; empty when the plan has no wall. `B`: the storey's plan at shoulder height (null: no wide opening is closed).
@@ -127,6 +193,11 @@ std::vector<char> wall_barrier(const FloorPlan& fp, const Grid& g, const RoomPar
         }
         if (w.length() + vox > from) draw(w.a + d * from, w.a + d * (w.length() + vox));
     }
+    if (B && p.wall_wide_door_max_m > p.wall_door_max_m)
+        for (const auto& m : corridor_mouths(fp, *B, V.origin.head<2>(), p.wall_wide_door_max_m)) {
+            draw(m.a, m.b);
+            closed_wide.push_back(m);
+        }
     return barrier;
 }
 

@@ -504,6 +504,60 @@ TEST(Rooms, Step8ARoomsTwoMetreMouthOntoACorridorCutsItButAWallLineAcrossTheCorr
     }
 }
 
+TEST(Rooms, Step8ACorridorsMouthIntoAHallPartsThemButNotTheCorridorsTurn) {
+    // 0.1 m voxels, 15 × 6.7 m: a hall 6 × 6.5 m (x 0.1–6.0) whose right wall (x 6.15) stops at a corridor's
+    // side; the corridor, 1.5 m wide (y 5.1–6.6), runs from the hall's top to the right, then turns down
+    // (x 13.4–14.9); a room (label 2) below it. An earlier step left the hall, the corridor and its turn one room
+    // (label 1): no saddle, no opening of a wall. The line on from the hall's wall across the corridor to its far
+    // wall has the corridor on one side and the hall on the other: it parts them. At the turn the lines on from
+    // the corridor's inner corner have a corridor on both sides: the corridor stays one, the hall keeps the
+    // corridor's width above it.
+    RoomVolume V;
+    V.voxel = 0.1;
+    V.nx = 151, V.ny = 68, V.nz = 30;
+    V.origin = Eigen::Vector3d(0, 0, -0.15);
+    rooms::detail::Grid g{V, Eigen::Vector3d::Zero(), 0.1, 0, 0, 0, {}};
+    g.plane = g.C = std::size_t(V.nx * V.ny);
+    g.N = g.C * std::size_t(V.nz);
+    for (std::size_t k = 0; k < g.C; ++k) V.column.push_back(std::int32_t(k)), V.xy.push_back(std::int32_t(k));
+    V.state.assign(g.N, 2);
+    V.label.assign(g.N, 0);
+    for (int y = 1; y <= 65; ++y)
+        for (int x = 1; x <= 148; ++x) {
+            const bool hall = x <= 60, corridor = (y >= 51 && x >= 61) || x >= 134, room = x >= 62 && x <= 132 && y <= 49;
+            if (!hall && !corridor && !room) continue;
+            for (int z = 1; z < V.nz - 1; ++z) V.state[V.index(x, y, z)] = 1, V.label[V.index(x, y, z)] = room ? 2 : 1;
+        }
+    g.link_columns();
+    FloorPlan fp;
+    auto wall = [&](Eigen::Vector2d a, Eigen::Vector2d b) {
+        WallSegment w;
+        w.id = int(fp.walls.size()) + 1, w.a = a, w.b = b, w.z_min = 1.0, w.z_max = 2.0;
+        fp.walls.push_back(w);
+    };
+    wall({0.05, 6.65}, {14.95, 6.65});  // the corridor's far wall, over the hall too
+    wall({6.15, 5.05}, {13.35, 5.05});  // its near wall, from the hall's corner to the turn
+    wall({6.15, 0.05}, {6.15, 5.05});   // the hall's right wall
+    wall({13.35, 0.05}, {13.35, 5.05}); // the turn's inner wall
+    wall({14.95, 0.05}, {14.95, 6.65});
+    wall({0.05, 0.05}, {0.05, 6.65});
+    wall({0.05, 0.05}, {14.95, 0.05});
+    const std::vector<StoreyInfo> storeys{one_storey()};
+    for (const double wide : {0.0, 2.5}) {
+        RoomVolume before = V;
+        RoomParams p;
+        p.wall_wide_door_max_m = wide;
+        rooms::detail::cut_at_wall_doors(g, storeys, {fp}, p, 3);
+        auto at = [&](double x, double y) { return V.label[V.index(int(x / 0.1), int(y / 0.1), 15)]; };
+        EXPECT_EQ(at(10.0, 5.8), at(14.1, 2.0)) << wide;  // the corridor and its turn
+        EXPECT_EQ(at(3.0, 3.0), at(3.0, 5.8)) << wide;    // the hall and the corridor's width above it
+        if (wide > 0) EXPECT_NE(at(3.0, 3.0), at(10.0, 5.8));
+        else EXPECT_EQ(at(3.0, 3.0), at(10.0, 5.8));
+        EXPECT_EQ(at(9.0, 2.0), 2);
+        V = before;
+    }
+}
+
 TEST(Rooms, Step8bACorridorsPieceNoSensorStoodInJoinsTheCorridorNotTheRoomItsDoorLeadsTo) {
     // 0.1 m voxels: a corridor 2 m wide and 13.8 m long (y 0.1-2.1 m), two rooms north of it (parted at x = 7 m),
     // each with a 0.8 m door into it. An earlier step left room A with the corridor's west half (label 1) and
