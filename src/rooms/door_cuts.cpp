@@ -144,10 +144,10 @@ std::vector<ClosedOpening> corridor_mouths(const FloorPlan& fp, const BandPlan& 
 // left open, but for those up to wall_wide_door_max_m that span no corridor and past which the free space
 // widens: `spans_a_corridor`, `widens_past`), and the corridors' mouths (`corridor_mouths`; these two
 // appended to `closed_wide`), extended by a voxel at each end and drawn 4-connected so that no diagonal step
-// crosses it. The walls seal what the occupancy leaves open along
-// them: where two walls' voxels meet at a corner only diagonally, a wall seen in the slice but not below it.
-// (Drawing only the doors and the walls' ends found 139 of 168 synth rooms, whole walls 157.) Over the
-// bounding box's columns; empty when the plan has no wall. `B`: the storey's plan at shoulder height (null: no wide opening is closed).
+// crosses it. The walls seal what the occupancy leaves open along them: where two walls' voxels meet at a
+// corner only diagonally, a wall seen in the slice but not below it. (Drawing only the doors and the walls'
+// ends found 139 of 168 synth rooms, whole walls 157.) Over the bounding box's columns; empty when the plan
+// has no wall. `B`: the storey's plan at shoulder height (null: no wide opening or mouth is closed).
 std::vector<char> wall_barrier(const FloorPlan& fp, const Grid& g, const RoomParams& p, const BandPlan* B,
                                std::vector<ClosedOpening>& closed_wide) {
     if (fp.walls.empty()) return {};

@@ -447,25 +447,47 @@ TEST(Rooms, TheUnseenInteriorBesideFreeSpaceIsFreeButNotTheOutsideOrAPillarsCore
     EXPECT_EQ(free_unseen_interior(W, {st}, p), 0u);
 }
 
+namespace {
+
+// A dense volume of 0.1 m voxels over one storey (z from -0.15 m, 30 layers), every voxel occupied and
+// unlabelled until a test carves its rooms; and a wall of a floor plan, seen 1.0–2.0 m above the floor.
+struct SolidStorey {
+    RoomVolume V;
+    rooms::detail::Grid g{V, Eigen::Vector3d::Zero(), 0.1, 0, 0, 0, {}};
+    SolidStorey(int nx, int ny) {
+        V.voxel = 0.1;
+        V.nx = nx, V.ny = ny, V.nz = 30;
+        V.origin = Eigen::Vector3d(0, 0, -0.15);
+        g.plane = g.C = std::size_t(V.nx * V.ny);
+        g.N = g.C * std::size_t(V.nz);
+        for (std::size_t k = 0; k < g.C; ++k) V.column.push_back(std::int32_t(k)), V.xy.push_back(std::int32_t(k));
+        V.state.assign(g.N, 2);
+        V.label.assign(g.N, 0);
+    }
+};
+
+int add_wall(FloorPlan& fp, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    WallSegment w;
+    w.id = int(fp.walls.size()) + 1, w.a = a, w.b = b, w.z_min = 1.0, w.z_max = 2.0;
+    fp.walls.push_back(w);
+    return w.id;
+}
+
+}  // namespace
+
 TEST(Rooms, Step8ARoomsTwoMetreMouthOntoACorridorCutsItButAWallLineAcrossTheCorridorDoesNot) {
     // 0.1 m voxels, a 14 × 10 m storey: a corridor 2 m wide (y 4.0–6.0 m) across it, rooms north and south of
     // it parted by partitions in line on both sides of the corridor (x = 7 m). The south-west room opens onto
     // the corridor through a 2 m opening with no leaf or lintel, and an earlier step left it one room with the
-    // corridor (label 1; the clearance has no saddle there); it also has a 1 m door onto the corridor. The walls stage's plan: the corridor's two walls,
-    // the mouth an opening of the south one, and the partitions one wall across the corridor, the corridor its
-    // 2.1 m "door", with a door beside it on either side. The mouth (up to wall_wide_door_max_m, the space
-    // widening past it) parts the room from the corridor; the partitions' line, from one corridor wall to the
-    // other, leaves the corridor whole although the space widens past it through the doors beside it.
-    RoomVolume V;
-    V.voxel = 0.1;
-    V.nx = 140, V.ny = 100, V.nz = 30;
-    V.origin = Eigen::Vector3d(0, 0, -0.15);
-    rooms::detail::Grid g{V, Eigen::Vector3d::Zero(), 0.1, 0, 0, 0, {}};
-    g.plane = g.C = std::size_t(V.nx * V.ny);
-    g.N = g.C * std::size_t(V.nz);
-    for (std::size_t k = 0; k < g.C; ++k) V.column.push_back(std::int32_t(k)), V.xy.push_back(std::int32_t(k));
-    V.state.assign(g.N, 2);
-    V.label.assign(g.N, 0);
+    // corridor (label 1; the clearance has no saddle there); it also has a 1 m door onto the corridor. The
+    // walls stage's plan: the corridor's two walls, the mouth an opening of the south one, and the partitions
+    // one wall across the corridor, the corridor its 2.1 m "door", with a door beside it on either side. The
+    // mouth (up to wall_wide_door_max_m, the space widening past it) parts the room from the corridor; the
+    // partitions' line, from one corridor wall to the other, leaves the corridor whole although the space
+    // widens past it through the doors beside it.
+    SolidStorey st(140, 100);
+    RoomVolume& V = st.V;
+    rooms::detail::Grid& g = st.g;
     for (int y = 1; y < V.ny - 1; ++y)
         for (int x = 1; x < V.nx - 1; ++x) {
             const bool corridor = y >= 40 && y < 60, south = y < 39, north = y > 60;
@@ -477,12 +499,7 @@ TEST(Rooms, Step8ARoomsTwoMetreMouthOntoACorridorCutsItButAWallLineAcrossTheCorr
         }
     g.link_columns();
     FloorPlan fp;
-    auto wall = [&](Eigen::Vector2d a, Eigen::Vector2d b) {
-        WallSegment w;
-        w.id = int(fp.walls.size()) + 1, w.a = a, w.b = b, w.z_min = 1.0, w.z_max = 2.0;
-        fp.walls.push_back(w);
-        return w.id;
-    };
+    auto wall = [&](Eigen::Vector2d a, Eigen::Vector2d b) { return add_wall(fp, a, b); };
     const int south_wall = wall({0.05, 3.95}, {13.95, 3.95}), north_wall = wall({0.05, 6.05}, {13.95, 6.05});
     const int partitions = wall({7.05, 0.05}, {7.05, 9.95});
     fp.openings.push_back({south_wall, 1.95, 3.95, true});  // the mouth, x 2.0–4.0 m
@@ -512,16 +529,9 @@ TEST(Rooms, Step8ACorridorsMouthIntoAHallPartsThemButNotTheCorridorsTurn) {
     // wall has the corridor on one side and the hall on the other: it parts them. At the turn the lines on from
     // the corridor's inner corner have a corridor on both sides: the corridor stays one, the hall keeps the
     // corridor's width above it.
-    RoomVolume V;
-    V.voxel = 0.1;
-    V.nx = 151, V.ny = 68, V.nz = 30;
-    V.origin = Eigen::Vector3d(0, 0, -0.15);
-    rooms::detail::Grid g{V, Eigen::Vector3d::Zero(), 0.1, 0, 0, 0, {}};
-    g.plane = g.C = std::size_t(V.nx * V.ny);
-    g.N = g.C * std::size_t(V.nz);
-    for (std::size_t k = 0; k < g.C; ++k) V.column.push_back(std::int32_t(k)), V.xy.push_back(std::int32_t(k));
-    V.state.assign(g.N, 2);
-    V.label.assign(g.N, 0);
+    SolidStorey st(151, 68);
+    RoomVolume& V = st.V;
+    rooms::detail::Grid& g = st.g;
     for (int y = 1; y <= 65; ++y)
         for (int x = 1; x <= 148; ++x) {
             const bool hall = x <= 60, corridor = (y >= 51 && x >= 61) || x >= 134, room = x >= 62 && x <= 132 && y <= 49;
@@ -530,11 +540,7 @@ TEST(Rooms, Step8ACorridorsMouthIntoAHallPartsThemButNotTheCorridorsTurn) {
         }
     g.link_columns();
     FloorPlan fp;
-    auto wall = [&](Eigen::Vector2d a, Eigen::Vector2d b) {
-        WallSegment w;
-        w.id = int(fp.walls.size()) + 1, w.a = a, w.b = b, w.z_min = 1.0, w.z_max = 2.0;
-        fp.walls.push_back(w);
-    };
+    auto wall = [&](Eigen::Vector2d a, Eigen::Vector2d b) { return add_wall(fp, a, b); };
     wall({0.05, 6.65}, {14.95, 6.65});  // the corridor's far wall, over the hall too
     wall({6.15, 5.05}, {13.35, 5.05});  // its near wall, from the hall's corner to the turn
     wall({6.15, 0.05}, {6.15, 5.05});   // the hall's right wall
