@@ -64,9 +64,8 @@ WallsJson walls_json(const std::vector<FloorPlan>& plans) {
                                                 {{"id", fid++}, {"storey", fp.storey}, {"area_m2", f.area()}}));
         }
         for (const auto& o : fp.openings) {
-            const auto& w = fp.walls[std::size_t(o.wall - 1)];
-            const Eigen::Vector2d d = (w.b - w.a).normalized();
-            ops.push_back(io::geojson_feature({{"type", "LineString"}, {"coordinates", {xy(w.a + d * o.s0), xy(w.a + d * o.s1)}}},
+            const auto [a, b] = opening_ends(fp, o);
+            ops.push_back(io::geojson_feature({{"type", "LineString"}, {"coordinates", {xy(a), xy(b)}}},
                                               {{"wall", o.wall}, {"storey", fp.storey}, {"kind", o.door ? "door" : "window"},
                                                {"width_m", o.s1 - o.s0}}));
         }
@@ -94,9 +93,8 @@ void write_walls(const fs::path& dir, const std::vector<FloorPlan>& plans) {
             canvas.text((w.a + w.b) / 2, std::to_string(w.id), 11, {0, 0, 0, 1});
         }
         for (const auto& o : fp.openings) {
-            const auto& w = fp.walls[std::size_t(o.wall - 1)];
-            const Eigen::Vector2d d = (w.b - w.a).normalized();
-            canvas.polyline({w.a + d * o.s0, w.a + d * o.s1}, o.door ? report::Colour{0, 0.7, 0, 1} : report::Colour{0, 0.6, 1, 1}, 6);
+            const auto [a, b] = opening_ends(fp, o);
+            canvas.polyline({a, b}, o.door ? report::Colour{0, 0.7, 0, 1} : report::Colour{0, 0.6, 1, 1}, 6);
         }
         canvas.write_png(dir / fmt::format("floorplan_{}.png", fp.storey));
         if (fp.storey == plans.front().storey) {

@@ -17,11 +17,23 @@ struct ClosedOpening {
     int z0 = 0, z1 = 0;  // the storey's voxel layers
 };
 
-// The two ends of an opening on its wall (world x, y).
-void opening_ends(const FloorPlan& fp, const WallOpening& op, Eigen::Vector2d& a, Eigen::Vector2d& b) {
-    const WallSegment& w = fp.walls[std::size_t(op.wall - 1)];
-    const Eigen::Vector2d d = (w.b - w.a).normalized();
-    a = w.a + d * op.s0, b = w.a + d * op.s1;
+// Whether a wall of the plan other than `skip` runs across direction u (at 60° or more) at q: its line within
+// `near` of q (plus half the wall's thickness), q within the wall's length but for `margin(sin)` at each end
+// (sin: of the angle between the wall and u).
+template <class Margin>
+bool wall_across(const FloorPlan& fp, const WallSegment* skip, const Eigen::Vector2d& q, const Eigen::Vector2d& u, double near,
+                 Margin margin) {
+    constexpr double kCos60 = 0.5;
+    for (const auto& w : fp.walls) {
+        const double len = w.length();
+        if (&w == skip || len <= 0) continue;
+        const Eigen::Vector2d d = (w.b - w.a) / len, e = q - w.a;
+        const double c = d.dot(u);
+        if (std::abs(c) > kCos60) continue;
+        const double s = e.dot(d), off = std::abs(e.x() * d.y() - e.y() * d.x()), m = margin(std::sqrt(1 - c * c));
+        if (off <= near + w.thickness_m / 2 && s >= m && s <= len - m) return true;
+    }
+    return false;
 }
 
 // Whether a door opening spans a corridor from side to side: at each of its ends a wall of the plan runs
@@ -29,25 +41,13 @@ void opening_ends(const FloorPlan& fp, const WallOpening& op, Eigen::Vector2d& a
 // that lie in line are one wall with the corridor as its "door"; a doorway's jambs, and a room's mouth onto a
 // corridor, have no wall going on across the line at one end at least.
 bool spans_a_corridor(const FloorPlan& fp, const WallOpening& op) {
-    constexpr double kNear = 0.15, kOn = 0.3, kCos60 = 0.5;  // [m], [m], [1]
-    Eigen::Vector2d p0, p1;
-    opening_ends(fp, op, p0, p1);
+    constexpr double kNear = 0.15, kOn = 0.3;  // [m]
+    const auto [p0, p1] = opening_ends(fp, op);
     if ((p1 - p0).norm() <= 0) return false;
     const Eigen::Vector2d u = (p1 - p0).normalized();
-    auto crossed = [&](const Eigen::Vector2d& end) {
-        for (std::size_t wi = 0; wi < fp.walls.size(); ++wi) {
-            const WallSegment& w = fp.walls[wi];
-            const double len = w.length();
-            if (int(wi) + 1 == op.wall || len <= 0) continue;
-            const Eigen::Vector2d d = (w.b - w.a) / len, e = end - w.a;
-            const double c = d.dot(u);
-            if (std::abs(c) > kCos60) continue;
-            const double s = e.dot(d), off = std::abs(e.x() * d.y() - e.y() * d.x()), on = kOn / std::sqrt(1 - c * c);
-            if (off <= kNear + w.thickness_m / 2 && s >= on && s <= len - on) return true;
-        }
-        return false;
-    };
-    return crossed(p0) && crossed(p1);
+    const WallSegment* own = &fp.walls[std::size_t(op.wall - 1)];
+    auto on_both_sides = [&](double sin) { return kOn / sin; };
+    return wall_across(fp, own, p0, u, kNear, on_both_sides) && wall_across(fp, own, p1, u, kNear, on_both_sides);
 }
 
 // Whether the free space widens past a door opening's ends on at least one side of its wall (at shoulder
@@ -87,14 +87,7 @@ bool line_on_to_a_wall(const FloorPlan& fp, const WallSegment& w, bool at_b, con
     const double width = (B.free_run(c0.x() - 0.5 + d.x() * 2, c0.y() - 0.5 + d.y() * 2, d.x(), d.y(), max_width / B.cell + 1) + 2) * B.cell;
     if (width < 0.6 || width > max_width) return false;
     hit = end + d * width;
-    for (const auto& v : fp.walls) {
-        const double vl = v.length();
-        if (&v == &w || vl <= 0) continue;
-        const Eigen::Vector2d u = (v.b - v.a) / vl, h = hit - v.a;
-        const double s = h.dot(u), off = std::abs(h.x() * u.y() - h.y() * u.x());
-        if (std::abs(u.dot(d)) <= 0.5 && s >= -0.1 && s <= vl + 0.1 && off <= 0.15 + v.thickness_m / 2 + B.cell) return true;
-    }
-    return false;
+    return wall_across(fp, &w, hit, d, 0.15 + B.cell, [](double) { return -0.1; });  // up to 0.1 m past its ends
 }
 
 // Whether the line from p0 to p1 has a corridor on one side and a wider space on the other, over the cells of
@@ -177,8 +170,7 @@ std::vector<char> wall_barrier(const FloorPlan& fp, const Grid& g, const RoomPar
         for (const auto& op : fp.openings) {
             const double width = op.s1 - op.s0;
             if (op.wall != int(wi) + 1 || !op.door || width <= p.wall_door_max_m) continue;
-            Eigen::Vector2d a, b;
-            opening_ends(fp, op, a, b);
+            const auto [a, b] = opening_ends(fp, op);
             if (B && width <= p.wall_wide_door_max_m && !spans_a_corridor(fp, op) &&
                 widens_past(*B, V.origin.head<2>(), a, b, w.thickness_m / 2))
                 closed_wide.push_back({a, b, width, 0, 0});
@@ -352,21 +344,21 @@ void DoorCuts::cut_room(int l, const std::vector<std::size_t>& vs, bool spans) {
     }
 }
 
-// The width a contact may have and still be a cut at a door: wall_door_max_m, or the widest opening closed by
-// `widens_past` that most of the contact lies along (within two voxels).
+// The width a contact may have and still be a cut at a door: wall_door_max_m, or the widest of the wide
+// openings and corridor mouths closed (closed_wide_) that most of the contact lies along (within two voxels).
 double DoorCuts::widest_cut(const Contact& ct) const {
-    const Eigen::Vector3d to_world = g_.V.origin - g_.lo;  // contacts are in the cloud's local coordinates
+    const Eigen::Vector2d to_world = (g_.V.origin - g_.lo).head<2>();  // contacts are in the cloud's local coordinates
     double widest = p_.wall_door_max_m;
     for (const auto& op : closed_wide_) {
         if (op.width <= widest) continue;
         const Eigen::Vector2d ab = op.b - op.a;
         std::size_t along = 0;
         for (const auto& local : ct.pts) {
-            const Eigen::Vector3d q = local + to_world;
-            const int z = int(std::floor((q.z() - g_.V.origin.z()) / g_.vox));
+            const int z = int(std::floor((local.z() - g_.lo.z()) / g_.vox));
             if (z < op.z0 - 1 || z > op.z1 + 1) continue;
-            const double s = std::clamp((q.head<2>() - op.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-            along += (q.head<2>() - (op.a + s * ab)).norm() <= 2 * g_.vox;
+            const Eigen::Vector2d q = local.head<2>() + to_world;
+            const double s = std::clamp((q - op.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+            along += (q - (op.a + s * ab)).norm() <= 2 * g_.vox;
         }
         if (2 * along > ct.pts.size()) widest = op.width;
     }

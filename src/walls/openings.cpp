@@ -101,3 +101,13 @@ void Extractor::openings_on_extensions(const std::vector<WallSegment>& walls, co
 }
 
 }  // namespace indoormap::walls::detail
+
+namespace indoormap {
+
+std::array<Eigen::Vector2d, 2> opening_ends(const FloorPlan& fp, const WallOpening& op) {
+    const WallSegment& w = fp.walls[std::size_t(op.wall - 1)];
+    const Eigen::Vector2d d = (w.b - w.a).normalized();
+    return {w.a + d * op.s0, w.a + d * op.s1};
+}
+
+}  // namespace indoormap

@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <array>
 #include <vector>
 
 namespace indoormap {
@@ -98,6 +99,9 @@ struct FloorPlan {
     std::vector<RoomFace> faces;                       ///< closed regions bounded by walls (rooms)
     PointCloud slice;                                  ///< the points the walls were found in
 };
+
+/// The two ends of an opening on its wall (world x, y; from the wall's start).
+std::array<Eigen::Vector2d, 2> opening_ends(const FloorPlan& fp, const WallOpening& op);
 
 /// `stations`: where sensors stood (ScanSet::sensor_stations, world coordinates). The floor under each, which
 /// a scanner on a tripod or a walker's sensor does not see (the blind cone below it), is taken as floor when
