@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <map>
 #include <set>
 
@@ -464,6 +465,17 @@ struct SolidStorey {
         V.state.assign(g.N, 2);
         V.label.assign(g.N, 0);
     }
+    // Step 8 on the storey's labels with wall_wide_door_max_m = wide (the storey itself left as it was): the
+    // room at each (x, y), 1.35 m above the floor, after the cut.
+    std::function<int(double, double)> cut_at_wall_doors(const FloorPlan& fp, double wide, int next) {
+        const rooms::detail::Labels before = V.label;
+        RoomParams p;
+        p.wall_wide_door_max_m = wide;
+        rooms::detail::cut_at_wall_doors(g, {one_storey()}, {fp}, p, next);
+        rooms::detail::Labels after = std::move(V.label);
+        V.label = before;
+        return [this, after = std::move(after)](double x, double y) { return after[V.index(int(x / 0.1), int(y / 0.1), 15)]; };
+    }
 };
 
 int add_wall(FloorPlan& fp, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -507,17 +519,11 @@ TEST(Rooms, Step8ARoomsTwoMetreMouthOntoACorridorCutsItButAWallLineAcrossTheCorr
     fp.openings.push_back({south_wall, 7.15, 8.15, true});  // doors beside the partitions: past the corridor's
     fp.openings.push_back({north_wall, 7.15, 8.15, true});  // cross-section the space widens through them
     fp.openings.push_back({partitions, 3.9, 6.0, true});    // the corridor between the corridor's walls
-    const std::vector<StoreyInfo> storeys{one_storey()};
     for (const double wide : {0.0, 2.5}) {
-        RoomVolume before = V;
-        RoomParams p;
-        p.wall_wide_door_max_m = wide;
-        rooms::detail::cut_at_wall_doors(g, storeys, {fp}, p, 5);
-        auto at = [&](double x, double y) { return V.label[V.index(int(x / 0.1), int(y / 0.1), 15)]; };
+        const auto at = st.cut_at_wall_doors(fp, wide, 5);
         EXPECT_EQ(at(1.0, 5.0), at(13.0, 5.0)) << wide;  // one corridor
         if (wide > 0) EXPECT_NE(at(3.0, 2.0), at(3.0, 5.0));  // the room apart from it
         else EXPECT_EQ(at(3.0, 2.0), at(3.0, 5.0));
-        V = before;
     }
 }
 
@@ -548,19 +554,13 @@ TEST(Rooms, Step8ACorridorsMouthIntoAHallPartsThemButNotTheCorridorsTurn) {
     wall({14.95, 0.05}, {14.95, 6.65});
     wall({0.05, 0.05}, {0.05, 6.65});
     wall({0.05, 0.05}, {14.95, 0.05});
-    const std::vector<StoreyInfo> storeys{one_storey()};
     for (const double wide : {0.0, 2.5}) {
-        RoomVolume before = V;
-        RoomParams p;
-        p.wall_wide_door_max_m = wide;
-        rooms::detail::cut_at_wall_doors(g, storeys, {fp}, p, 3);
-        auto at = [&](double x, double y) { return V.label[V.index(int(x / 0.1), int(y / 0.1), 15)]; };
+        const auto at = st.cut_at_wall_doors(fp, wide, 3);
         EXPECT_EQ(at(10.0, 5.8), at(14.1, 2.0)) << wide;  // the corridor and its turn
         EXPECT_EQ(at(3.0, 3.0), at(3.0, 5.8)) << wide;    // the hall and the corridor's width above it
         if (wide > 0) EXPECT_NE(at(3.0, 3.0), at(10.0, 5.8));
         else EXPECT_EQ(at(3.0, 3.0), at(10.0, 5.8));
         EXPECT_EQ(at(9.0, 2.0), 2);
-        V = before;
     }
 }
 
