@@ -72,29 +72,55 @@ void follow_moved_starts(const std::vector<WallSegment>& walls, const WallEnds& 
     }
 }
 
+// How far the stretch added at an end of wall i runs on in line with another wall's: where the end met the end
+// of a wall in line (within 10 cm, within 10 degrees) that was extended to the same point, as two jambs of a
+// doorway are when a partition beyond it ends in the doorway's middle and both sides snap to that end, the
+// position along wall i (from w.a) of that wall's end before the junctions; `at` otherwise.
+namespace {
+double runs_on_in_line(const std::vector<WallSegment>& walls, const WallEnds& before, std::size_t i, int end, double at) {
+    const WallSegment& w = walls[i];
+    const V2 d = (w.b - w.a).normalized(), E = end ? w.b : w.a;
+    for (std::size_t k = 0; k < walls.size(); ++k) {
+        if (k == i) continue;
+        const V2 e = (walls[k].b - walls[k].a).normalized();
+        if (!e.allFinite() || std::abs(e.dot(d)) < std::cos(10 * M_PI / 180)) continue;
+        for (int ke = 0; ke < 2; ++ke) {
+            const V2 K = ke ? walls[k].b : walls[k].a, was = ke ? before.ends[k] : before.starts[k];
+            if ((K - E).norm() > 0.1 || (was - K).norm() < 0.05) continue;
+            const double u = d.dot(was - w.a);
+            if (end ? u > at : u < at) return u;
+        }
+    }
+    return at;
+}
+}  // namespace
+
 void Extractor::openings_on_extensions(const std::vector<WallSegment>& walls, const WallEnds& before,
                                        std::vector<WallOpening>& openings) const {
     // Where an end was extended, the stretch added may hold an opening (the door or window the wall ran
-    // on over): gaps of at least 0.5 m in the wall's points 1.0-1.6 m above the floor, as in cluster().
+    // on over): gaps of at least 0.5 m in the wall's points 1.0-1.6 m above the floor, as in cluster(). A
+    // stretch that runs on in line with another wall's stretch (runs_on_in_line) is looked at with it, and
+    // each wall takes its own part of a gap the two share.
     for (std::size_t i = 0; i < walls.size(); ++i) {
         const WallSegment& w = walls[i];
         const V2 d = (w.b - w.a).normalized();
         const double len = w.length(), half = w.thickness_m / 2 + 0.05;
         const double was0 = d.dot(before.starts[i] - w.a), was1 = d.dot(before.ends[i] - w.a);
-        for (const auto& [g0, g1] : {std::pair{0.0, was0}, std::pair{was1, len}}) {
-            if (g1 - g0 < 0.5) continue;
-            std::vector<double> um{g0, g1};
+        for (const auto& [g0, g1, end] : {std::tuple{0.0, was0, 0}, std::tuple{was1, len, 1}}) {
+            if (g1 - g0 < 0.05) continue;
+            const double f0 = end ? g0 : runs_on_in_line(walls, before, i, 0, g0), f1 = end ? runs_on_in_line(walls, before, i, 1, g1) : g1;
+            if (f1 - f0 < 0.5) continue;
+            std::vector<double> um{f0, f1};
             for (const auto& q : mid) {
                 const double u = d.dot(q.head<2>() - w.a);
-                if (u >= g0 && u <= g1 && std::abs(V2(-d.y(), d.x()).dot(q.head<2>() - w.a)) <= half) um.push_back(u);
+                if (u >= f0 && u <= f1 && std::abs(V2(-d.y(), d.x()).dot(q.head<2>() - w.a)) <= half) um.push_back(u);
             }
             const auto runs = occupied_runs(um, p.grid_m, 0.1);
             for (std::size_t r = 0; r + 1 < runs.size(); ++r) {
-                if (runs[r + 1].first - runs[r].second < 0.5) continue;
+                const double r0 = runs[r].second, r1 = runs[r + 1].first, s0 = std::max(r0, g0), s1 = std::min(r1, g1);
+                if (r1 - r0 < 0.5 || s1 - s0 < 0.05) continue;
                 const double base = d.dot(w.a);
-                openings.push_back({int(i), runs[r].second, runs[r + 1].first,
-                                    open_to_floor(Line::along(w.a, d), base + runs[r].second, base + runs[r + 1].first, false,
-                                                  -w.thickness_m / 2, w.thickness_m / 2)});
+                openings.push_back({int(i), s0, s1, open_to_floor(Line::along(w.a, d), base + r0, base + r1, false, -w.thickness_m / 2, w.thickness_m / 2)});
             }
         }
     }

@@ -471,6 +471,31 @@ TEST(Walls, TwoWallsInLineAcrossADoorwayAreOneWallWithItsDoor) {
     EXPECT_EQ(doors_at(fp, {4, 2.5}), 1u);
 }
 
+TEST(Walls, ADoorwaySplitByAPartitionEndingInItIsADoorOnBothSides) {
+    // A room south of a corridor; its north wall has a 1 m doorway at x 3.5-4.5, open to the ceiling, the
+    // floor seen through it. Across the corridor a partition runs south and stops 0.4 m short of the wall's
+    // line at the doorway's middle. The partition's end snaps to the wall's line and both jambs run on to meet
+    // it there, each over half the doorway: the two halves together are the door, an opening on each wall.
+    HandScene s;
+    s.wall({0, 0}, {8, 0});
+    s.wall({8, 0}, {8, 5});
+    s.wall({8, 5}, {0, 5});
+    s.wall({0, 5}, {0, 0});
+    s.wall({0, 3}, {3.5, 3});
+    s.wall({4.5, 3}, {8, 3});
+    s.wall({4, 5}, {4, 3.4});
+    s.floor({0.05, 0.05}, {7.95, 4.95});
+    const FloorPlan fp = s.plan({{4, 1.5, 1.5}, {2, 4, 1.5}, {6, 4, 1.5}});
+    double open = 0;
+    for (const auto& op : fp.openings) {
+        const WallSegment& w = fp.walls.at(std::size_t(op.wall - 1));
+        const Eigen::Vector2d a = w.a + (w.b - w.a).normalized() * op.s0, b = w.a + (w.b - w.a).normalized() * op.s1;
+        if (op.door && std::abs(a.y() - 3) < 0.1 && std::abs(b.y() - 3) < 0.1 && std::max(a.x(), b.x()) > 3.4 && std::min(a.x(), b.x()) < 4.6)
+            open += std::min(4.5, std::max(a.x(), b.x())) - std::max(3.5, std::min(a.x(), b.x()));
+    }
+    EXPECT_GE(open, 0.8);
+}
+
 TEST(Walls, ADoorwayBesideACornerClosesTheRoom) {
     // A corridor west of two rooms. Room A's 2 m doorway runs from its west wall's free end at (4, 3) to the
     // corner where the partition between A and B meets B's west wall; that wall stands 0.2 m further east
