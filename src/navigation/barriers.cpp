@@ -36,6 +36,27 @@ bool open_low_by_rays(const RoomSegmentation& seg, const WallSegment& w, const W
     return double(open) * step >= 0.3 - 1e-9;
 }
 
+// Door openings of walls beside w and in line with it (within 15 degrees, both ends of the opening within a
+// thick wall's 0.6 m of w's line) as stretches of w [m from w.a]: a door passes through both faces of a wall.
+// Where the walls stage took a wall's two faces for separate walls (a walk's noisy points, a fuzzy jamb), one
+// of them may have run on into the doorway to meet a partition beyond it, with no opening of its own.
+std::vector<std::pair<double, double>> doors_beside(const FloorPlan& fp, const WallSegment& w) {
+    std::vector<std::pair<double, double>> out;
+    const double len = w.length();
+    const Eigen::Vector2d d = (w.b - w.a) / len;
+    for (const auto& o : fp.openings) {
+        if (!o.door || o.wall == w.id) continue;
+        const auto [p, q] = opening_ends(fp, o);
+        const Eigen::Vector2d e = (q - p).normalized();
+        if (!e.allFinite() || std::abs(e.dot(d)) < std::cos(15 * M_PI / 180)) continue;
+        auto off = [&](const Eigen::Vector2d& x) { return std::abs((x - w.a).x() * d.y() - (x - w.a).y() * d.x()); };
+        if (off(p) > 0.6 || off(q) > 0.6) continue;
+        const double s0 = std::max(0.0, std::min(d.dot(p - w.a), d.dot(q - w.a))), s1 = std::min(len, std::max(d.dot(p - w.a), d.dot(q - w.a)));
+        if (s1 - s0 >= 0.1) out.push_back({s0, s1});
+    }
+    return out;
+}
+
 }  // namespace
 
 std::vector<Barrier> barriers_from_walls(const std::vector<FloorPlan>& plans, const RoomSegmentation& seg) {
@@ -48,6 +69,7 @@ std::vector<Barrier> barriers_from_walls(const std::vector<FloorPlan>& plans, co
             std::vector<std::pair<double, double>> gaps;  // along the wall [m]
             for (const auto& o : fp.openings)
                 if (o.wall == w.id && (o.door || open_low_by_rays(seg, w, o, fp.floor_z))) gaps.push_back({o.s0, o.s1});
+            for (const auto& g : doors_beside(fp, w)) gaps.push_back(g);
             for (auto& [g0, g1] : gaps)
                 for (const auto& door : seg.doors) {
                     const Eigen::Vector2d q = door.centre.head<2>() - w.a;

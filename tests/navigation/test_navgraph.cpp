@@ -511,3 +511,36 @@ TEST(NavGraph, AnOpeningTheRaysCrossedBelowSillHeightIsNoBarrier) {
     EXPECT_TRUE(barred(4.0));
     EXPECT_TRUE(barred(6.0));
 }
+
+TEST(NavGraph, ADoorThroughOneFaceOfAWallOpensTheFaceBesideIt) {
+    // A wall 0.25 m thick whose two faces the walls stage took for two walls: the north face has a door
+    // opening at 3-4 m, the south face ran on across the doorway with none (it met a partition beyond). The
+    // door passes through both faces: neither bars 3-4 m. A wall 1.5 m away (across a corridor) is no face of
+    // it and keeps its barrier there.
+    FloorPlan fp;
+    fp.floor_z = 0;
+    WallSegment north, south, across;
+    north.id = 1, north.a = Eigen::Vector2d(0, 0.25), north.b = Eigen::Vector2d(7, 0.25);
+    south.id = 2, south.a = Eigen::Vector2d(7, 0), south.b = Eigen::Vector2d(0, 0.02);  // a little off parallel
+    across.id = 3, across.a = Eigen::Vector2d(0, -1.5), across.b = Eigen::Vector2d(7, -1.5);
+    fp.walls = {north, south, across};
+    fp.openings = {{1, 3.0, 4.0, true}};
+    const auto bars = barriers_from_walls({fp}, RoomSegmentation{});
+    auto barred = [&](double x, double y) {
+        for (const auto& b : bars) {
+            const Eigen::Vector2d d = b.b - b.a;
+            const double t = std::clamp((Eigen::Vector2d(x, y) - b.a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+            if ((b.a + t * d - Eigen::Vector2d(x, y)).norm() < 0.05) return true;
+        }
+        return false;
+    };
+    for (double x : {3.1, 3.5, 3.9}) {
+        EXPECT_FALSE(barred(x, 0.25)) << x;
+        EXPECT_FALSE(barred(x, 0.02 * (7 - x) / 7)) << x;
+        EXPECT_TRUE(barred(x, -1.5)) << x;
+    }
+    for (double x : {1.0, 2.8, 4.2, 6.0}) {
+        EXPECT_TRUE(barred(x, 0.25)) << x;
+        EXPECT_TRUE(barred(x, 0.02 * (7 - x) / 7)) << x;
+    }
+}
