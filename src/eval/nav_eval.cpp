@@ -124,8 +124,8 @@ int truth_room_at(const std::vector<Footprint>& rooms, const Eigen::Vector3d& p,
 }
 
 // The pairs of truth rooms the graph joins: along each link, the transitions between truth rooms; a node outside
-// every room (in a doorway) joins the rooms its links lead into. Meanwhile m gets the clearance figures and the
-// count of marked links.
+// every room (in a doorway), or a run of such nodes linked outside every room, joins the rooms its links lead
+// into. Meanwhile m gets the clearance figures and the count of marked links.
 std::set<std::pair<int, int>> joined_rooms(const NavGraph& g, const std::vector<Footprint>& rooms, double agent_radius_m, NavMetrics& m) {
     std::set<std::pair<int, int>> found;
     auto add_pair = [&](int a, int b) {
@@ -135,6 +135,7 @@ std::set<std::pair<int, int>> joined_rooms(const NavGraph& g, const std::vector<
     for (std::size_t i = 0; i < g.nodes.size(); ++i) node_room[i] = truth_room_at(rooms, g.nodes[i].position, g.nodes[i].storey);
     // Along each link: transitions between truth rooms; per end, the first room met going away from the node.
     std::vector<std::vector<int>> first_room_at(g.nodes.size());
+    std::vector<char> outside_rooms;  // per link: it runs outside every room, from end to end
     m.min_clearance_m = std::numeric_limits<double>::infinity();
     for (const auto& l : g.links) {
         const int storey = g.nodes[std::size_t(l.a)].storey;
@@ -160,6 +161,7 @@ std::set<std::pair<int, int>> joined_rooms(const NavGraph& g, const std::vector<
                 if (*it > 0) return *it;
             return 0;
         };
+        outside_rooms.push_back(first_nonzero(seq.begin(), seq.end()) == 0);
         first_room_at[std::size_t(l.a)].push_back(first_nonzero(seq.begin(), seq.end()));
         first_room_at[std::size_t(l.b)].push_back(first_nonzero(seq.rbegin(), seq.rend()));
         if (l.via.empty() || l.via == "shortcut" || l.via == "lattice") {
@@ -170,11 +172,24 @@ std::set<std::pair<int, int>> joined_rooms(const NavGraph& g, const std::vector<
         }
     }
     if (!std::isfinite(m.min_clearance_m)) m.min_clearance_m = 0;
-    // A node outside every room (in a doorway) joins the rooms its links lead into.
+    // A node outside every room (in a doorway) joins the rooms its links lead into; nodes outside every room
+    // linked to one another outside every room (a door node, and one on a divider of the truth just beyond
+    // the door) join them as one.
+    std::vector<std::size_t> root(g.nodes.size());
+    for (std::size_t i = 0; i < root.size(); ++i) root[i] = i;
+    auto find = [&](std::size_t i) {
+        while (root[i] != i) i = root[i] = root[root[i]];
+        return i;
+    };
+    for (std::size_t k = 0; k < g.links.size(); ++k)
+        if (outside_rooms[k]) root[find(std::size_t(g.links[k].a))] = find(std::size_t(g.links[k].b));
+    std::map<std::size_t, std::set<int>> led_into;
     for (std::size_t i = 0; i < g.nodes.size(); ++i)
         if (node_room[i] == 0)
-            for (int a : first_room_at[i])
-                for (int b : first_room_at[i]) add_pair(a, b);
+            for (int a : first_room_at[i]) led_into[find(i)].insert(a);
+    for (const auto& [r, rooms_led] : led_into)
+        for (int a : rooms_led)
+            for (int b : rooms_led) add_pair(a, b);
     return found;
 }
 

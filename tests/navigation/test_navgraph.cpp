@@ -544,3 +544,39 @@ TEST(NavGraph, ADoorThroughOneFaceOfAWallOpensTheFaceBesideIt) {
         EXPECT_TRUE(barred(x, 0.02 * (7 - x) / 7)) << x;
     }
 }
+
+TEST(NavEval, AWayThroughTwoNodesInADoorwayJoinsTheRoomsEitherSide) {
+    // Two truth rooms with a 0.2 m door stroke between them (outside both). The graph's way from one room to
+    // the other runs through two nodes in the stroke (a door node, and one on the line beyond it): the pair
+    // is joined. A way that turns back in the stroke joins nothing.
+    const auto square = [](double x0, double x1) { return nlohmann::json::array({{x0, 0}, {x1, 0}, {x1, 4}, {x0, 4}}); };
+    nlohmann::json truth = {{"rooms", {{{"id", 1}, {"storeys", {0}}, {"polygon", square(0, 4)}, {"holes", nlohmann::json::array()}},
+                                       {{"id", 2}, {"storeys", {0}}, {"polygon", square(4.2, 8)}, {"holes", nlohmann::json::array()}}}},
+                            {"storeys", {{{"index", 0}, {"floor_z", 0.0}}}},
+                            {"walls", nlohmann::json::array()},
+                            {"doors", nlohmann::json::array()},
+                            {"stairs", nlohmann::json::array()},
+                            {"connectivity", {{{"rooms", {1, 2}}, {"open", true}}}}};
+    auto graph = [](const std::vector<double>& xs) {
+        NavGraph g;
+        for (std::size_t i = 0; i < xs.size(); ++i) {
+            NavNode n;
+            n.id = int(i) + 1;
+            n.position = Eigen::Vector3d(xs[i], 2, 0);
+            g.nodes.push_back(n);
+        }
+        for (std::size_t i = 0; i + 1 < xs.size(); ++i) {
+            NavLink l;
+            l.id = int(i) + 1, l.a = int(i), l.b = int(i) + 1;
+            l.polyline = {g.nodes[i].position, g.nodes[i + 1].position};
+            l.length_m = std::abs(xs[i + 1] - xs[i]);
+            g.links.push_back(l);
+        }
+        return g;
+    };
+    const NavMetrics through = evaluate_navgraph(graph({2, 4.05, 4.15, 6}), truth, 0.3, 0);
+    EXPECT_EQ(through.matched_pairs, 1u);
+    EXPECT_EQ(through.recall, 1.0);
+    const NavMetrics back = evaluate_navgraph(graph({2, 4.05, 4.15}), truth, 0.3, 0);
+    EXPECT_EQ(back.matched_pairs, 0u);
+}
