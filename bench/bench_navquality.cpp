@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
                     const auto plans = extract_walls(pre.cloud, pre.storeys, WallParams{}, ctx, set.sensor_stations());
                     const RoomSegmentation seg = segment_rooms(set, pre.storeys, RoomParams{}, ctx, &plans);
                     NavGraph g = build_navgraph(pre.cloud, pre.storeys, NavParams{}, ctx, barriers_from_walls(plans, seg), rays ? &seg : nullptr);
-                    attach_rooms(g, seg);
+                    attach_rooms(g, seg, &plans);
                     const NavMetrics m = evaluate_navgraph(g, synth::truth_json(b, sp, sim), NavParams{}.agent_radius_m);
                     prec += m.precision, rec += m.recall, cov += m.coverage, ratio += m.median_route_ratio;
                     clearance = std::min(clearance, m.min_clearance_m);

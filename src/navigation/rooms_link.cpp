@@ -1,6 +1,8 @@
 // The navigation graph joined to the rooms stage: room ids on nodes, door nodes, links through doors.
 #include "indoormap/navigation/navgraph.hpp"
 
+#include "indoormap/core/geometry2d.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -243,13 +245,28 @@ bool door_passed(const NavGraph& g, const DoorInfo& d) {
     return false;
 }
 
+// Whether the walls stage has a door 0.6 m wide or more at door d: an opening open to the floor, its line
+// within 0.3 m of d's centre, on d's storey.
+bool wall_door_at(const std::vector<FloorPlan>* plans, const DoorInfo& d) {
+    if (!plans) return false;
+    for (const auto& fp : *plans) {
+        if (std::abs(d.centre.z() - (fp.floor_z + 1.0)) > 1.2) continue;
+        for (const auto& op : fp.openings) {
+            if (!op.door || op.s1 - op.s0 < 0.6) continue;
+            const auto [a, b] = opening_ends(fp, op);
+            if (distance_to_segment(d.centre.head<2>(), a, b) <= 0.3) return true;
+        }
+    }
+    return false;
+}
+
 // A door no link passes (closed, too narrow for the agent's clearance, under a lintel below the head, or its
 // two rooms joined only the long way round): a door node and links along the cheapest non-wall paths to the
 // nearest node of each room (marked via = "door").
-void join_through_door(NavGraph& g, const DoorInfo& d) {
+void join_through_door(NavGraph& g, const DoorInfo& d, const std::vector<FloorPlan>* plans) {
     // A contact a person could not pass upright or stooping (a gap under a wall, a crack beside a jamb) only
-    // when the graph has no other way between its rooms.
-    const bool passable = d.width_m >= 0.6 && d.height_m >= 1.5;
+    // when the graph has no other way between its rooms; a door of the walls stage there says it is a door.
+    const bool passable = (d.width_m >= 0.6 && d.height_m >= 1.5) || wall_door_at(plans, d);
     if (passable ? door_passed(g, d) : rooms_connected(g, d)) return;
     std::vector<int> in_a, in_b;
     for (std::size_t i = 0; i < g.nodes.size(); ++i) {
@@ -452,7 +469,7 @@ void join_storeys(NavGraph& g, const RoomSegmentation& seg) {
 
 }  // namespace
 
-void attach_rooms(NavGraph& g, const RoomSegmentation& seg) {
+void attach_rooms(NavGraph& g, const RoomSegmentation& seg, const std::vector<FloorPlan>* plans) {
     for (auto& n : g.nodes) n.room = room_at(seg.volume, n.position);
     for (const auto& d : seg.doors) {
         // Links on the door's storey: their nodes stand on a floor 0–2.5 m below the door's centre.
@@ -496,7 +513,7 @@ void attach_rooms(NavGraph& g, const RoomSegmentation& seg) {
     // Doors whose two rooms the graph does not connect (closed, or too narrow for the agent's clearance):
     // a path over the raster's non-wall cells from the door to the nearest node of each room, as links
     // marked via = "door".
-    for (const auto& d : seg.doors) join_through_door(g, d);
+    for (const auto& d : seg.doors) join_through_door(g, d, plans);
     join_storeys(g, seg);
     std::vector<int> degree(g.nodes.size(), 0);
     for (std::size_t i = 0; i < g.links.size(); ++i) {

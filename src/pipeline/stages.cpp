@@ -41,7 +41,7 @@ NavGraph run_navigation(const PreprocessResult& pre, const std::vector<FloorPlan
     NavGraph graph = build_navgraph(pre.cloud, pre.storeys, cfg.navigation, ctx,
                                     cfg.navigation_wall_barriers ? barriers_from_walls(plans, rooms) : std::vector<Barrier>{},
                                     cfg.navigation_rays ? &rooms : nullptr);
-    attach_rooms(graph, rooms);
+    attach_rooms(graph, rooms, cfg.navigation_wall_barriers ? &plans : nullptr);
     return graph;
 }
 

@@ -213,7 +213,10 @@ std::vector<Barrier> barriers_from_walls(const std::vector<FloorPlan>& plans, co
 /// over the flight's foot and the top of what was seen of it, to the room's node on the storey above, with
 /// the rise's riser as step_m and the horizontal distance between its nodes plus twice the rise as its walking
 /// length. A double-height room's floor and a gallery above it are not joined: no flight climbs there.
-void attach_rooms(NavGraph& graph, const RoomSegmentation& rooms);
+/// With `plans`, a door of the walls stage (an opening open to the floor, 0.6 m wide or more) at a door of the
+/// rooms stage says that door is passable where the rooms' contact is narrower or lower than a person (a
+/// walk's noisy jambs, rays that crossed the doorway only at a slant).
+void attach_rooms(NavGraph& graph, const RoomSegmentation& rooms, const std::vector<FloorPlan>* plans = nullptr);
 
 /// The connected part of the graph every node is in: two nodes are joined by links when their values are equal.
 std::vector<int> node_components(const NavGraph& graph);
