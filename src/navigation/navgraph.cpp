@@ -99,6 +99,33 @@ void close_floor_gaps(NavRaster& R, double floor_close_m) {
         if (R.cls[k] == 0 && d[k] > r2) R.cls[k] = 1;
 }
 
+// Cells no ray saw (class 4) in runs of at most `max_cells` (4-connected) with no wall or object cell beside
+// them are gaps between the rooms stage's rays (one to each point, the points centimetres to decimetres apart
+// far from the sensor), not the core of a wall or pillar, whose faces return points: they go back to
+// unobserved, for the gaps and holes to fill. Under a doorway's lintel, past the legs of a desk beside it,
+// single cells had gone unseen and blocked the doorway.
+void ray_gaps_unobserved(NavRaster& R, std::size_t max_cells) {
+    const std::size_t n = R.cls.size();
+    std::vector<std::uint8_t> seen(n, 0);
+    for (std::size_t k0 = 0; k0 < n; ++k0) {
+        if (R.cls[k0] != 4 || seen[k0]) continue;
+        const auto run = flood4(R.w, R.h, {k0}, seen, [&](std::size_t m) { return R.cls[m] == 4; });
+        if (run.size() > max_cells) continue;
+        bool beside_solid = false;
+        for (const auto k : run) {
+            const int x = int(k % std::size_t(R.w)), y = int(k / std::size_t(R.w));
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    if (x + dx < 0 || y + dy < 0 || x + dx >= R.w || y + dy >= R.h) continue;
+                    const std::uint8_t cl = R.cls[std::size_t(y + dy) * std::size_t(R.w) + std::size_t(x + dx)];
+                    beside_solid = beside_solid || cl == 2 || cl == 3;
+                }
+        }
+        if (!beside_solid)
+            for (const auto k : run) R.cls[k] = 0;
+    }
+}
+
 // Floor holes: empty cells not reachable from the border through empty cells. Each enclosed empty region is
 // floor when small (a shadow, up to max_hole_m2) and its rim mostly floor; left unobserved when large (a void)
 // or walled in (the core of a thick wall, a pillar).
@@ -379,6 +406,7 @@ NavGraph build_navgraph(const PointCloud& cloud, const std::vector<StoreyInfo>& 
             apply_ray_evidence(R, ev);
             for (std::size_t k = 0; k < R.cls.size(); ++k)
                 if (R.cls[k] == 0 && ev[k] == RayEvidence::None) R.cls[k] = 4;
+            ray_gaps_unobserved(R, 4);
         }
         grow_sparse_floor(R, p.floor_gap_m);
         if (p.floor_close_m > 0) close_floor_gaps(R, p.floor_close_m);

@@ -631,3 +631,32 @@ TEST(NavGraph, ADoorOfTheWallsStageVouchesForANarrowContactOfTheRooms) {
     const std::vector<FloorPlan> plans{fp};
     EXPECT_GT(door_links_at_the_doorway(&plans), 0);
 }
+
+TEST(NavGraph, ACellNoRaySawAmidTheFloorIsAGapBetweenRaysNotAPillar) {
+    // A corridor 7 m long and 2 m wide, its floor seen but for a 10 cm square at x 3.4-3.5, y 0.9-1.0 and a
+    // block of 0.8 x 0.6 m at x 5-5.8, y 0.7-1.3; no ray of the rooms stage crossed either. The square is a
+    // gap between the rays (one to each point): floor, walkable. The block, larger than
+    // a few cells, stays what no ray saw, off the walkable area.
+    PointCloud all = walled_corridor(7.0, 2.0, [](double) { return true; });
+    auto in_square = [](double x, double y) { return x > 3.4 && x < 3.5 && y > 0.9 && y < 1.0; };
+    auto in_block = [](double x, double y) { return x > 5.0 && x < 5.8 && y > 0.7 && y < 1.3; };
+    PointCloud cloud;
+    for (std::size_t i = 0; i < all.size(); ++i)
+        if (!in_square(all.x[i], all.y[i]) && !in_block(all.x[i], all.y[i]))
+            cloud.x.push_back(all.x[i]), cloud.y.push_back(all.y[i]), cloud.z.push_back(all.z[i]);
+    const RoomSegmentation seg = occupancy_of(85, 30, [&](double cx, double cy, double cz, bool&) -> std::uint8_t {
+        if (cz < 0) return 2;
+        const bool inside = cx > 0.05 && cx < 6.95 && cy > 0.05 && cy < 1.95 && cz < 2.6;
+        return inside && !in_square(cx, cy) && !in_block(cx, cy) ? 1 : 0;
+    });
+    NavParams p;
+    p.lattice_m = 0, p.shortcut_max_m = 0;
+    const NavGraph g = build_navgraph(cloud, {flat_storey()}, p, quiet(), {}, &seg);
+    const NavRaster& R = g.rasters.at(0);
+    auto walkable = [&](double x, double y) { return R.walkable.at(std::size_t(R.cell_at(x, y))) != 0; };
+    EXPECT_TRUE(walkable(3.45, 0.95));
+    EXPECT_TRUE(walkable(3.45, 1.2));
+    EXPECT_EQ(R.rayless.at(std::size_t(R.cell_at(3.45, 0.95))), 0);
+    EXPECT_FALSE(walkable(5.4, 1.0));
+    EXPECT_EQ(R.rayless.at(std::size_t(R.cell_at(5.4, 1.0))), 1);
+}
