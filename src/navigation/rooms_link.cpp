@@ -298,9 +298,11 @@ void join_through_door(NavGraph& g, const DoorInfo& d, const std::vector<FloorPl
         if (path.empty()) return;
         // The way from the door into a room runs over floor: one that crosses a cell of neither floor nor wall
         // (a crack beside a partition's end that no ray closed, an obstacle) leaves the door by another way
-        // than its own, and the two rooms stay apart.
+        // than its own, and the two rooms stay apart. In the door's own opening (within half its width and a
+        // thick wall's half, 0.35 m, of its centre) what stands over the way is the door's lintel or leaf.
+        const double own = d.width_m / 2 + 0.35;
         for (const auto c : path)
-            if (R->cls[std::size_t(c)] != 1) return;
+            if (R->cls[std::size_t(c)] != 1 && (R->cell_centre(c, 0).head<2>() - d.centre.head<2>()).norm() > own) return;
         ends.push_back(node_at[path.back()]);
         paths.push_back(std::move(path));
     }

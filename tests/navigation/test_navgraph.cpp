@@ -581,43 +581,41 @@ TEST(NavEval, AWayThroughTwoNodesInADoorwayJoinsTheRoomsEitherSide) {
     EXPECT_EQ(back.matched_pairs, 0u);
 }
 
-TEST(NavGraph, ADoorOfTheWallsStageVouchesForANarrowContactOfTheRooms) {
-    // Two rooms of 4 x 4 m either side of a partition at x = 4 with a 0.7 m doorway at y 1-1.7 and a 1.2 m
-    // passage at y 2.8-4. For an agent of 0.4 m radius only the passage is walkable. The rooms stage's contact
-    // through the doorway is 0.45 x 0.8 m (a walk's noisy jambs, rays that crossed it at a slant): taken alone, a
-    // crack beside a jamb, and no link goes through it while the passage joins the rooms. The walls stage has a
-    // door of 0.7 m there: then a door link passes it.
+namespace {
+
+// Two rooms of 4 x 4 m either side of a partition at x = 4 with a doorway at y 1-1.7 (a lintel over it from
+// lintel_z, when below 2.6 m) and, when `passage`, a 1.2 m passage at y 2.8-4; floor seen everywhere. The
+// rooms stage's occupancy is free inside but for the partition (and the lintel), labelled 1 west and 2 east,
+// its doors `doors`.
+struct PartitionedRooms {
     PointCloud cloud;
-    auto add = [&](double x, double y, double z) { cloud.x.push_back(float(x)), cloud.y.push_back(float(y)), cloud.z.push_back(float(z)); };
-    auto wall = [&](double x0, double y0, double x1, double y1) {
-        const double len = std::hypot(x1 - x0, y1 - y0);
-        for (double s = 0; s <= len + 1e-9; s += 0.02)
-            for (double z = 0.02; z <= 2.6; z += 0.05) add(x0 + (x1 - x0) * s / len, y0 + (y1 - y0) * s / len, z);
-    };
-    wall(0, 0, 8, 0), wall(8, 0, 8, 4), wall(8, 4, 0, 4), wall(0, 4, 0, 0);
-    wall(4, 0, 4, 1.0), wall(4, 1.7, 4, 2.8);
-    for (double x = 0.05; x < 7.96; x += 0.05)
-        for (double y = 0.05; y < 3.96; y += 0.05) add(x, y, 0);
-    RoomSegmentation seg = occupancy_of(90, 50, [](double cx, double cy, double cz, bool&) -> std::uint8_t {
-        if (cz < 0) return 2;
-        const bool partition = std::abs(cx - 4) < 0.05 && (cy < 1.0 || (cy > 1.7 && cy < 2.8));
-        return cx > 0 && cx < 8 && cy > 0 && cy < 4 && cz < 2.6 && !partition ? 1 : 2;
-    });
-    RoomVolume& V = seg.volume;
-    for (int z = 0; z < V.nz; ++z)
-        for (int y = 0; y < V.ny; ++y)
-            for (int x = 0; x < V.nx; ++x)
-                if (V.state[V.index(x, y, z)] == 1) V.label[V.index(x, y, z)] = V.origin.x() + (x + 0.5) * V.voxel < 4 ? 1 : 2;
-    seg.doors = {{1, 1, 2, Eigen::Vector3d(4, 1.35, 1.2), 0.45, 0.8}, {2, 1, 2, Eigen::Vector3d(4, 3.4, 1.3), 1.2, 2.6}};
-    FloorPlan fp;
-    fp.floor_z = 0;
-    WallSegment partition;
-    partition.id = 1, partition.a = Eigen::Vector2d(4, 0), partition.b = Eigen::Vector2d(4, 2.8);
-    fp.walls = {partition};
-    fp.openings = {{1, 1.0, 1.7, true}};
-    NavParams p;
-    p.agent_radius_m = 0.4, p.lattice_m = 0, p.shortcut_max_m = 0;
-    auto door_links_at_the_doorway = [&](const std::vector<FloorPlan>* plans) {
+    RoomSegmentation seg;
+    PartitionedRooms(bool passage, double lintel_z, const std::vector<DoorInfo>& doors) {
+        auto add = [&](double x, double y, double z) { cloud.x.push_back(float(x)), cloud.y.push_back(float(y)), cloud.z.push_back(float(z)); };
+        auto wall = [&](double x0, double y0, double x1, double y1, double z0) {
+            const double len = std::hypot(x1 - x0, y1 - y0);
+            for (double s = 0; s <= len + 1e-9; s += 0.02)
+                for (double z = z0 + 0.02; z <= 2.6; z += 0.05) add(x0 + (x1 - x0) * s / len, y0 + (y1 - y0) * s / len, z);
+        };
+        wall(0, 0, 8, 0, 0), wall(8, 0, 8, 4, 0), wall(8, 4, 0, 4, 0), wall(0, 4, 0, 0, 0);
+        wall(4, 0, 4, 1.0, 0), wall(4, 1.7, 4, passage ? 2.8 : 4, 0);
+        if (lintel_z < 2.6) wall(4, 1.0, 4, 1.7, lintel_z);
+        for (double x = 0.05; x < 7.96; x += 0.05)
+            for (double y = 0.05; y < 3.96; y += 0.05) add(x, y, 0);
+        seg = occupancy_of(90, 50, [&](double cx, double cy, double cz, bool&) -> std::uint8_t {
+            if (cz < 0) return 2;
+            const bool partition = std::abs(cx - 4) < 0.05 && (cy < 1.0 || (cy > 1.7 && (!passage || cy < 2.8)) || cz > lintel_z);
+            return cx > 0 && cx < 8 && cy > 0 && cy < 4 && cz < 2.6 && !partition ? 1 : 2;
+        });
+        RoomVolume& V = seg.volume;
+        for (int z = 0; z < V.nz; ++z)
+            for (int y = 0; y < V.ny; ++y)
+                for (int x = 0; x < V.nx; ++x)
+                    if (V.state[V.index(x, y, z)] == 1) V.label[V.index(x, y, z)] = V.origin.x() + (x + 0.5) * V.voxel < 4 ? 1 : 2;
+        seg.doors = doors;
+    }
+    // The door links' polyline points within 0.3 m of the doorway's centre, after attach_rooms.
+    int door_links_at_the_doorway(const NavParams& p, const std::vector<FloorPlan>* plans) const {
         NavGraph g = build_navgraph(cloud, {flat_storey()}, p, quiet(), {}, &seg);
         EXPECT_FALSE(g.rasters.at(0).walkable.at(std::size_t(g.rasters.at(0).cell_at(4, 1.35))));
         attach_rooms(g, seg, plans);
@@ -626,10 +624,38 @@ TEST(NavGraph, ADoorOfTheWallsStageVouchesForANarrowContactOfTheRooms) {
             if (l.via == "door")
                 for (const auto& q : l.polyline) n += (q.head<2>() - Eigen::Vector2d(4, 1.35)).norm() < 0.3;
         return n;
-    };
-    EXPECT_EQ(door_links_at_the_doorway(nullptr), 0);
+    }
+};
+
+}  // namespace
+
+TEST(NavGraph, ADoorOfTheWallsStageVouchesForANarrowContactOfTheRooms) {
+    // The doorway is 0.7 m wide, open to the ceiling, beside the passage. For an agent of 0.4 m radius only the
+    // passage is walkable. The rooms stage's contact through the doorway is 0.45 x 0.8 m (a walk's noisy jambs,
+    // rays that crossed it at a slant): taken alone, a crack beside a jamb, and no link goes through it while
+    // the passage joins the rooms. The walls stage has a door of 0.7 m there: then a door link passes it.
+    const PartitionedRooms scene(true, 2.6, {{1, 1, 2, Eigen::Vector3d(4, 1.35, 1.2), 0.45, 0.8}, {2, 1, 2, Eigen::Vector3d(4, 3.4, 1.3), 1.2, 2.6}});
+    FloorPlan fp;
+    fp.floor_z = 0;
+    WallSegment partition;
+    partition.id = 1, partition.a = Eigen::Vector2d(4, 0), partition.b = Eigen::Vector2d(4, 2.8);
+    fp.walls = {partition};
+    fp.openings = {{1, 1.0, 1.7, true}};
+    NavParams p;
+    p.agent_radius_m = 0.4, p.lattice_m = 0, p.shortcut_max_m = 0;
+    EXPECT_EQ(scene.door_links_at_the_doorway(p, nullptr), 0);
     const std::vector<FloorPlan> plans{fp};
-    EXPECT_GT(door_links_at_the_doorway(&plans), 0);
+    EXPECT_GT(scene.door_links_at_the_doorway(p, &plans), 0);
+}
+
+TEST(NavGraph, ADoorUnderALintelLowerThanTheHeadHasItsDoorLink) {
+    // The 0.7 m doorway has a lintel from 1.6 m: lower than a person's head (1.9 m), its cells are objects on
+    // the raster, and for an agent of 0.4 m radius only the passage is walkable. The rooms stage's door
+    // (0.7 x 1.6 m) is one a person passes, stooping: a door link runs through it over the lintel's cells.
+    const PartitionedRooms scene(true, 1.6, {{1, 1, 2, Eigen::Vector3d(4, 1.35, 0.8), 0.7, 1.6}, {2, 1, 2, Eigen::Vector3d(4, 3.4, 1.3), 1.2, 2.6}});
+    NavParams p;
+    p.agent_radius_m = 0.4, p.lattice_m = 0, p.shortcut_max_m = 0;
+    EXPECT_GT(scene.door_links_at_the_doorway(p, nullptr), 0);
 }
 
 TEST(NavGraph, ACellNoRaySawAmidTheFloorIsAGapBetweenRaysNotAPillar) {
