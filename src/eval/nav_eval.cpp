@@ -161,8 +161,9 @@ std::set<std::pair<int, int>> joined_rooms(const NavGraph& g, const std::vector<
                 if (*it > 0) return *it;
             return 0;
         };
-        outside_rooms.push_back(first_nonzero(seq.begin(), seq.end()) == 0);
-        first_room_at[std::size_t(l.a)].push_back(first_nonzero(seq.begin(), seq.end()));
+        const int from_a = first_nonzero(seq.begin(), seq.end());
+        outside_rooms.push_back(from_a == 0);
+        first_room_at[std::size_t(l.a)].push_back(from_a);
         first_room_at[std::size_t(l.b)].push_back(first_nonzero(seq.rbegin(), seq.rend()));
         if (l.via.empty() || l.via == "shortcut" || l.via == "lattice") {
             m.min_clearance_m = std::min(m.min_clearance_m, l.clearance_m);

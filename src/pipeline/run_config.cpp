@@ -101,7 +101,7 @@ std::vector<ConfigEntry> config_entries(RunConfig& c) {
         {"rooms", "hit_log_odds", "occupancy evidence of a return", &r.hit_log_odds},
         {"rooms", "miss_log_odds", "free evidence of a ray passing", &r.miss_log_odds},
         {"rooms", "free_log_odds", "a voxel with returns is free only below this log-odds", &r.free_log_odds},
-        {"navigation", "wall_barriers", "the walls stage's walls (without door openings) are barriers of the walkable raster", &c.navigation_wall_barriers},
+        {"navigation", "wall_barriers", "the walls stage's walls (without door openings) are barriers of the walkable raster, and its doors vouch for the rooms stage's doors narrower than a person", &c.navigation_wall_barriers},
         {"navigation", "rays", "the rooms stage's rays: unobserved cells they prove free above a floor are floor; cells no ray saw are not filled as floor", &c.navigation_rays},
         {"navigation", "cell_m", "raster cell [m]", &n.cell_m},
         {"navigation", "clip_from_m", "storey clip bottom above the floor [m]", &n.clip_from_m},

@@ -72,11 +72,12 @@ void follow_moved_starts(const std::vector<WallSegment>& walls, const WallEnds& 
     }
 }
 
+namespace {
+
 // How far the stretch added at an end of wall i runs on in line with another wall's: where the end met the end
 // of a wall in line (within 10 cm, within 10 degrees) that was extended to the same point, as two jambs of a
 // doorway are when a partition beyond it ends in the doorway's middle and both sides snap to that end, the
 // position along wall i (from w.a) of that wall's end before the junctions; `at` otherwise.
-namespace {
 double runs_on_in_line(const std::vector<WallSegment>& walls, const WallEnds& before, std::size_t i, int end, double at) {
     const WallSegment& w = walls[i];
     const V2 d = (w.b - w.a).normalized(), E = end ? w.b : w.a;
@@ -93,6 +94,7 @@ double runs_on_in_line(const std::vector<WallSegment>& walls, const WallEnds& be
     }
     return at;
 }
+
 }  // namespace
 
 void Extractor::openings_on_extensions(const std::vector<WallSegment>& walls, const WallEnds& before,

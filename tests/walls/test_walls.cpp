@@ -277,6 +277,13 @@ struct HandScene {
             for (double z = 0.02; z <= 2.6; z += 0.02) add(q, z);
         }
     }
+    // The four walls of the rectangle lo-hi.
+    void box(Eigen::Vector2d lo, Eigen::Vector2d hi) {
+        wall(lo, {hi.x(), lo.y()});
+        wall({hi.x(), lo.y()}, hi);
+        wall(hi, {lo.x(), hi.y()});
+        wall({lo.x(), hi.y()}, lo);
+    }
     void floor(Eigen::Vector2d lo, Eigen::Vector2d hi) {
         for (double x = lo.x(); x <= hi.x(); x += 0.05)
             for (double y = lo.y(); y <= hi.y(); y += 0.05) add({x, y}, 0);
@@ -414,9 +421,8 @@ namespace {
 std::size_t doors_at(const FloorPlan& fp, const Eigen::Vector2d& c) {
     std::size_t n = 0;
     for (const auto& op : fp.openings) {
-        const WallSegment& w = fp.walls.at(std::size_t(op.wall - 1));
-        const Eigen::Vector2d m = w.a + (w.b - w.a).normalized() * (0.5 * (op.s0 + op.s1));
-        n += op.door && (m - c).norm() < 0.15;
+        const auto [a, b] = opening_ends(fp, op);
+        n += op.door && ((a + b) / 2 - c).norm() < 0.15;
     }
     return n;
 }
@@ -477,10 +483,7 @@ TEST(Walls, ADoorwaySplitByAPartitionEndingInItIsADoorOnBothSides) {
     // line at the doorway's middle. The partition's end snaps to the wall's line and both jambs run on to meet
     // it there, each over half the doorway: the two halves together are the door, an opening on each wall.
     HandScene s;
-    s.wall({0, 0}, {8, 0});
-    s.wall({8, 0}, {8, 5});
-    s.wall({8, 5}, {0, 5});
-    s.wall({0, 5}, {0, 0});
+    s.box({0, 0}, {8, 5});
     s.wall({0, 3}, {3.5, 3});
     s.wall({4.5, 3}, {8, 3});
     s.wall({4, 5}, {4, 3.4});
@@ -488,8 +491,7 @@ TEST(Walls, ADoorwaySplitByAPartitionEndingInItIsADoorOnBothSides) {
     const FloorPlan fp = s.plan({{4, 1.5, 1.5}, {2, 4, 1.5}, {6, 4, 1.5}});
     double open = 0;
     for (const auto& op : fp.openings) {
-        const WallSegment& w = fp.walls.at(std::size_t(op.wall - 1));
-        const Eigen::Vector2d a = w.a + (w.b - w.a).normalized() * op.s0, b = w.a + (w.b - w.a).normalized() * op.s1;
+        const auto [a, b] = opening_ends(fp, op);
         if (op.door && std::abs(a.y() - 3) < 0.1 && std::abs(b.y() - 3) < 0.1 && std::max(a.x(), b.x()) > 3.4 && std::min(a.x(), b.x()) < 4.6)
             open += std::min(4.5, std::max(a.x(), b.x())) - std::max(3.5, std::min(a.x(), b.x()));
     }
@@ -502,10 +504,7 @@ TEST(Walls, ADoorwayBesideACornerClosesTheRoom) {
     // than A's (a wall seen a little off its line), so the jamb points 0.2 m past the partition's end. The
     // partition runs on to meet A's wall, the doorway is a door opening, and A is a face of its own.
     HandScene s;
-    s.wall({0, 0}, {10, 0});
-    s.wall({10, 0}, {10, 10});
-    s.wall({10, 10}, {0, 10});
-    s.wall({0, 10}, {0, 0});
+    s.box({0, 0}, {10, 10});
     s.wall({4, 0}, {4, 3});
     s.wall({4.2, 5}, {4.2, 10});
     s.wall({4.2, 5}, {10, 5});
